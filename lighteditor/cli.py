@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from lighteditor.atomic import write_atomically
+from lighteditor.errors import RenderError
 from lighteditor.presets import PresetError, load_preset
 from lighteditor.resources import default_preset
 
@@ -124,7 +125,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UserError as error:
         _complain(str(error))
         return EXIT_USAGE
-    except (PresetError, *_gl_errors()) as error:
+    except (PresetError, RenderError) as error:
         _complain(str(error))
         return EXIT_FAILURE
     except KeyboardInterrupt:
@@ -134,15 +135,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _complain(message: str) -> None:
     print(f"lighteditor: {' '.join(message.split())}", file=sys.stderr)
-
-
-def _gl_errors() -> tuple[type[Exception], ...]:
-    from lighteditor.gpu.context import GLUnavailableError
-    from lighteditor.gpu.deferred import GBufferRangeError
-    from lighteditor.gpu.forward import TooManyLightsError
-    from lighteditor.gpu.programs import ShaderError
-
-    return (GLUnavailableError, TooManyLightsError, GBufferRangeError, ShaderError)
 
 
 def frame_paths(output: Path, count: int) -> list[Path]:

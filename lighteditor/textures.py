@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lighteditor.errors import RenderError
 from lighteditor.scene import CHECKER, Ground
 
 BROWN = (153, 102, 51)
@@ -14,7 +15,7 @@ CHECKER_CELLS = 12
 CHECKER_TEXELS_PER_CELL = 16
 
 
-class TextureError(ValueError):
+class TextureError(RenderError):
     pass
 
 

@@ -21,9 +21,8 @@ from imgui_bundle import imgui, imguizmo
 from lighteditor.camera import look_at, perspective, view_basis, view_projection
 from lighteditor.editor.camera_control import orbit, pan, zoom
 from lighteditor.editor.state import EditorState
+from lighteditor.errors import RenderError
 from lighteditor.falloff import STEP_8BIT, light_radius
-from lighteditor.gpu.forward import TooManyLightsError
-from lighteditor.gpu.programs import ShaderError
 from lighteditor.gpu.renderer import Renderer
 from lighteditor.light_table import LightTable
 from lighteditor.scene import Scene
@@ -108,7 +107,7 @@ class Viewport:
         try:
             self.renderer.draw(state.view_scene(), fbo, state.time, state.options, self.light_table(state))
             self.ctx.finish()
-        except (ShaderError, TooManyLightsError) as error:
+        except RenderError as error:
             self.error = str(error)
             self._drawn = key  # do not retry every frame; a change of anything retries
             return

@@ -9,6 +9,8 @@ from contextlib import contextmanager
 
 import moderngl
 
+from lighteditor.errors import RenderError
+
 REQUIRED_GL = 330
 
 HOW_TO_GET_GL = (
@@ -19,7 +21,7 @@ HOW_TO_GET_GL = (
 )
 
 
-class GLUnavailableError(RuntimeError):
+class GLUnavailableError(RenderError):
     """No OpenGL 3.3 context could be made; the message says how to get one."""
 
 

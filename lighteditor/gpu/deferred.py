@@ -23,6 +23,7 @@ import numpy as np
 
 from lighteditor.camera import view_basis
 from lighteditor.culling import screen_bounds
+from lighteditor.errors import RenderError
 from lighteditor.gpu.forward import draw_ground
 from lighteditor.gpu.frame import FrameInputs, gl_matrix
 from lighteditor.gpu.light_storage import LightTexture
@@ -67,7 +68,7 @@ INSTANCE = np.dtype([("sphere", np.float32, 4), ("index", np.int32)])
 FLOAT16_MAX = 65504.0
 
 
-class GBufferRangeError(ValueError):
+class GBufferRangeError(RenderError):
     """The G-buffer's position format cannot hold the scene's coordinates (they would become infinite)."""
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import moderngl
 
+from lighteditor.errors import RenderError
 from lighteditor.gpu.frame import FrameInputs
 from lighteditor.gpu.light_storage import STORAGES, LightStorage
 from lighteditor.gpu.options import RenderOptions
@@ -13,7 +14,7 @@ from lighteditor.gpu.uniforms import COMMON_DEFINES, GROUND_TEXTURE_UNIT, set_sc
 from lighteditor.scene import Scene
 
 
-class TooManyLightsError(ValueError):
+class TooManyLightsError(RenderError):
     """The chosen light storage cannot hold the scene's lights on this GL."""
 
 

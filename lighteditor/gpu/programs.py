@@ -13,6 +13,7 @@ from pathlib import Path
 
 import moderngl
 
+from lighteditor.errors import RenderError
 from lighteditor.resources import shaders_dir
 
 Defines = tuple[tuple[str, str], ...]
@@ -23,7 +24,7 @@ _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
 _DRIVER_LINE = re.compile(r"^\s*(\d+)[:(](\d+)\)?")
 
 
-class ShaderError(RuntimeError):
+class ShaderError(RenderError):
     """A shader failed to compile or link; `message` is the driver's text with file names resolved."""
 
     def __init__(self, message: str, file: str | None = None, line: int | None = None) -> None:
