@@ -5,9 +5,9 @@ from __future__ import annotations
 import io
 
 from lighteditor.bench.methods import Results, Row, culled_series
+from lighteditor.gpu.registry import REGISTRY
 
 ERROR_FLOOR = 0.01  # RMSE steps drawn at least this high: a log axis cannot show 0
-SHAPES = {"forward": "o", "vertex": "s", "culled": "^", "deferred": "D"}  # the method's family
 FILLS = ("full", "none", "left", "bottom", "right", "top")  # its setting, in the plan's order
 
 
@@ -19,7 +19,8 @@ def marker_styles(methods: list[str]) -> dict[str, dict[str, str]]:
         family = method.partition(":")[0]
         index = seen.get(family, 0)
         seen[family] = index + 1
-        styles[method] = {"marker": SHAPES.get(family, "*"), "fillstyle": FILLS[index % len(FILLS)]}
+        spec = REGISTRY.get(family)
+        styles[method] = {"marker": spec.marker if spec else "*", "fillstyle": FILLS[index % len(FILLS)]}
     return styles
 
 

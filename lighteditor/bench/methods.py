@@ -251,7 +251,7 @@ def measure_uploads(renderer, plan: BenchPlan, bar) -> Iterator[UploadRow]:  # n
 
     forward = renderer.method("forward")
     for storage_name in UPLOADS:
-        storage = forward._storage(storage_name)
+        storage = forward.storage_named(storage_name)
         for requested in plan.upload_counts:
             bar.set_postfix_str(f"upload={storage_name} with {requested} lights")
             count, note = requested, ""

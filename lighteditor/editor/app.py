@@ -26,15 +26,14 @@ from lighteditor.editor.viewport import Viewport
 from lighteditor.gpu.context import renderer_name
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import ShaderError
+from lighteditor.gpu.registry import menu_entries
 from lighteditor.gpu.renderer import Renderer
 from lighteditor.presets import PresetError
 
 WINDOW_SIZE = (1280, 800)
 POLL_SECONDS = 0.5  # how often the open file and the shaders are checked for changes
 SCREENSHOT_DT = 1.0 / 60.0
-METHOD_CHOICES = ("forward", "forward:upload=uniforms", "forward:upload=arrays", "forward:upload=texture",
-                  "vertex", "vertex:cells=16", "vertex:cells=128", "culled", "culled:eps=0.02",
-                  "deferred", "deferred:normals=u8,position=f16", "deferred:position=depth")
+METHOD_CHOICES = menu_entries()  # every registered method's menu entries
 
 Key = imgui.Key
 CTRL, SHIFT = Key.mod_ctrl, Key.mod_shift

@@ -15,6 +15,7 @@ from lighteditor.culling import TileBins, bin_lights, screen_bounds
 from lighteditor.gpu.forward import draw_ground
 from lighteditor.gpu.frame import FrameInputs
 from lighteditor.gpu.light_storage import LightTexture
+from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources
 from lighteditor.gpu.uniforms import COMMON_DEFINES, set_value
@@ -57,12 +58,12 @@ class IntegerTexture:
             self.texture = None
 
 
-class CulledMethod:
+class CulledMethod(Method):
     vertex_shader = "lighting.vs"
     fragment_shader = "lighting.fs"
 
-    def __init__(self, gpu: GpuResources) -> None:
-        self.gpu = gpu
+    def __init__(self, gpu: GpuResources, methods: MethodLookup) -> None:
+        super().__init__(gpu, methods)
         self.lights = LightTexture(gpu.ctx)
         self.ranges = IntegerTexture(gpu.ctx, 2)
         self.indices = IntegerTexture(gpu.ctx, 1)

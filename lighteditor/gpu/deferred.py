@@ -27,6 +27,7 @@ from lighteditor.errors import RenderError
 from lighteditor.gpu.forward import draw_ground
 from lighteditor.gpu.frame import FrameInputs, gl_matrix
 from lighteditor.gpu.light_storage import LightTexture
+from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import Defines
 from lighteditor.gpu.resources import GpuResources
@@ -146,9 +147,9 @@ class InstanceBuffer:
             self.buffer = None
 
 
-class DeferredMethod:
-    def __init__(self, gpu: GpuResources) -> None:
-        self.gpu = gpu
+class DeferredMethod(Method):
+    def __init__(self, gpu: GpuResources, methods: MethodLookup) -> None:
+        super().__init__(gpu, methods)
         ctx = gpu.ctx
         self.lights = LightTexture(ctx)
         self.gbuffer: GBuffer | None = None

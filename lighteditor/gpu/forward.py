@@ -7,6 +7,7 @@ import moderngl
 from lighteditor.errors import RenderError
 from lighteditor.gpu.frame import FrameInputs
 from lighteditor.gpu.light_storage import STORAGES, LightStorage
+from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import Defines
 from lighteditor.gpu.resources import GpuResources
@@ -28,21 +29,21 @@ def draw_ground(gpu: GpuResources, program: moderngl.Program, scene: Scene, fram
     vao.render(moderngl.TRIANGLES)
 
 
-class ForwardMethod:
+class ForwardMethod(Method):
     vertex_shader = "lighting.vs"
     fragment_shader = "lighting.fs"
 
-    def __init__(self, gpu: GpuResources) -> None:
-        self.gpu = gpu
+    def __init__(self, gpu: GpuResources, methods: MethodLookup) -> None:
+        super().__init__(gpu, methods)
         self._storages: dict[str, LightStorage] = {}
 
     def storage(self, options: RenderOptions, count: int) -> LightStorage:
         """The options' storage; `auto` takes the uniform block while the lights fit in it."""
         name = options.upload
         if name == "auto":
-            block = self._storage("block")
+            block = self.storage_named("block")
             name = "block" if count <= (block.max_lights() or count) else "texture"
-        storage = self._storage(name)
+        storage = self.storage_named(name)
         limit = storage.max_lights()
         if limit is not None and count > limit:
             raise TooManyLightsError(
@@ -50,7 +51,8 @@ class ForwardMethod:
                 "use upload=texture (or auto) or the culled method")
         return storage
 
-    def _storage(self, name: str) -> LightStorage:
+    def storage_named(self, name: str) -> LightStorage:
+        """One of light_storage.STORAGES by name, made on first use and kept (the bench times each)."""
         if name not in self._storages:
             self._storages[name] = STORAGES[name](self.gpu.ctx)
         return self._storages[name]

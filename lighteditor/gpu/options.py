@@ -1,96 +1,92 @@
-"""Rendering methods and their settings, named by short strings such as `deferred:normals=u8`.
+"""A method and its settings, named by short strings such as `deferred:normals=u8`.
 
 The same string selects a method in the Python API, on the command line (--method), in the editor
-and in the bench's tables.
+and in the bench's tables. Which methods and settings exist is lighteditor.gpu.registry's business.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
+from typing import Any
 
-from lighteditor.falloff import CULL_THRESHOLD
-
-METHODS = ("forward", "vertex", "culled", "deferred")
-UPLOADS = ("auto", "uniforms", "arrays", "block", "texture")
-NORMAL_FORMATS = ("u8", "f16", "f32")
-POSITION_FORMATS = ("f16", "f32", "depth")
+from lighteditor.gpu.registry import COMMON_SETTINGS, MethodSpec, method_spec
 
 
 @dataclass(frozen=True, slots=True)
 class RenderOptions:
+    """A registered method with a value for each of its settings (missing ones take the defaults).
+
+    A setting reads as an attribute: `options.eps`, `options.cells`; reading one the method does not have
+    is an AttributeError. Build them with parse("culled:eps=0.01") or of("culled", eps=0.01).
+    """
+
     method: str = "forward"
-    upload: str = "auto"  # forward, vertex: how lights reach the shader; auto = block, else texture
-    cells: int = 1  # vertex: the ground is tessellated into cells x cells quads
-    eps: float = CULL_THRESHOLD  # culled, deferred: a light's reach ends where it adds less than eps
-    tile: int = 16  # culled: screen tile edge in pixels
-    normals: str = "f32"  # deferred: format of the G-buffer's normal and albedo targets
-    position: str = "f32"  # deferred: stored position format, or rebuilt from depth
+    settings: tuple[tuple[str, Any], ...] = ()  # normalised: every setting of the method, in its spec's order
     camera_relative: bool = True  # the eye is the GPU's origin
 
     def __post_init__(self) -> None:
-        _check("method", self.method, METHODS)
-        _check("upload", self.upload, UPLOADS)
-        _check("normals", self.normals, NORMAL_FORMATS)
-        _check("position", self.position, POSITION_FORMATS)
-        if self.cells < 1 or self.cells > 4096:
-            raise ValueError(f"cells must be 1..4096, got {self.cells}")
-        if not 0.0 < self.eps < 1.0:
-            raise ValueError(f"eps must be in (0, 1), got {self.eps}")
-        if self.tile < 1 or self.tile > 256:
-            raise ValueError(f"tile must be 1..256 pixels, got {self.tile}")
+        spec = method_spec(self.method)
+        given = dict(self.settings)
+        if len(given) != len(self.settings):
+            raise ValueError(f"{self.method}: a setting is given twice")
+        for name in given:
+            if spec.setting(name) in COMMON_SETTINGS:
+                raise ValueError(f"{name} is an option of its own, not a setting of {self.method}")
+        values = tuple((s.name, s.check(given.get(s.name, s.default))) for s in spec.settings)
+        object.__setattr__(self, "settings", values)
+        object.__setattr__(self, "camera_relative", COMMON_SETTINGS[0].check(self.camera_relative))
+
+    def __getattr__(self, name: str) -> Any:
+        # Only called when the normal lookup fails; the guard keeps copy/pickle (and a half-built object) sane.
+        if name.startswith("_") or name == "settings":
+            raise AttributeError(name)
+        for key, value in self.settings:
+            if key == name:
+                return value
+        raise AttributeError(f"method {self.method!r} has no setting {name!r}")
+
+    @property
+    def spec(self) -> MethodSpec:
+        return method_spec(self.method)
+
+    @classmethod
+    def of(cls, method: str, camera_relative: bool = True, **settings: Any) -> RenderOptions:
+        return cls(method, tuple(settings.items()), camera_relative)
 
     @classmethod
     def parse(cls, text: str) -> RenderOptions:
-        """`method[:key=value,...]`, for example `vertex:cells=16` or `culled:eps=0.01,tile=32`."""
+        """`method[:key=value,...]`, for example `vertex:cells=16` or `culled:eps=0.01,tile=32`.
+
+        ValueError with one line naming the problem: an unknown method or setting (with the closest
+        name), a value of the wrong type or out of range, a setting given twice."""
         method, _, settings = text.strip().partition(":")
-        values: dict[str, object] = {"method": method}
-        types = {f.name: f.type for f in fields(cls)}
+        spec = method_spec(method.strip())
+        values: dict[str, Any] = {}
         for item in filter(None, (s.strip() for s in settings.split(","))):
             key, eq, raw = item.partition("=")
             key = key.strip()
-            if not eq or key not in types or key == "method":
-                known = ", ".join(name for name in types if name != "method")
-                raise ValueError(f"unknown method setting {item!r} (settings: {known})")
-            values[key] = _convert(key, raw.strip(), str(types[key]))
-        return cls(**values)  # type: ignore[arg-type]
+            if not eq:
+                raise ValueError(f"method setting {item!r} needs a value: {key}=VALUE")
+            setting = spec.setting(key)
+            if key in values:
+                raise ValueError(f"{text.strip()!r}: {key} is given twice")
+            values[key] = setting.parse(raw)
+        relative = values.pop("camera_relative", True)
+        return cls(spec.name, tuple(values.items()), relative)
 
     def label(self) -> str:
-        """The shortest string that parse() turns back into these options."""
-        default = RenderOptions(method=self.method)
-        relevant = _RELEVANT[self.method]
-        parts = [f"{name}={getattr(self, name)}" for name in relevant
-                 if getattr(self, name) != getattr(default, name)]
+        """The shortest string that parse() turns back into these options (settings in the spec's order)."""
+        spec = self.spec
+        parts = [f"{s.name}={s.format(value)}" for s, (_, value) in zip(spec.settings, self.settings, strict=True)
+                 if value != s.default]
         if not self.camera_relative:
             parts.append("camera_relative=false")
         return self.method + (":" + ",".join(parts) if parts else "")
 
     def with_method(self, method: str) -> RenderOptions:
-        return replace(self, method=method)
+        """Another method with its default settings, keeping camera_relative."""
+        return RenderOptions(method, (), self.camera_relative)
 
-
-_RELEVANT = {
-    "forward": ("upload",),
-    "vertex": ("cells", "upload"),
-    "culled": ("eps", "tile"),
-    "deferred": ("normals", "position", "eps"),
-}
-
-
-def _check(name: str, value: str, allowed: tuple[str, ...]) -> None:
-    if value not in allowed:
-        raise ValueError(f"{name} must be one of {', '.join(allowed)}; got {value!r}")
-
-
-def _convert(key: str, raw: str, type_name: str) -> object:
-    try:
-        if type_name == "int":
-            return int(raw)
-        if type_name == "float":
-            return float(raw)
-        if type_name == "bool":
-            if raw.lower() not in ("true", "false", "1", "0"):
-                raise ValueError
-            return raw.lower() in ("true", "1")
-        return raw
-    except ValueError:
-        raise ValueError(f"{key}={raw!r} is not a valid {type_name}") from None
+    def with_settings(self, **settings: Any) -> RenderOptions:
+        """The same method with some settings changed (checked as parse checks them)."""
+        return replace(self, settings=(*((k, v) for k, v in self.settings if k not in settings), *settings.items()))

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import moderngl
 import numpy as np
 
-from lighteditor.gpu.forward import ForwardMethod
 from lighteditor.gpu.frame import frame_inputs
+from lighteditor.gpu.method import Method
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import ShaderError, compile_program
+from lighteditor.gpu.registry import method_spec
 from lighteditor.gpu.resources import GpuResources
 from lighteditor.light_table import LightTable
 from lighteditor.scene import Scene
@@ -24,12 +26,13 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context, shader_dir: Path | None = None) -> None:
         self.ctx = ctx
         self.gpu = GpuResources(ctx, shader_dir)
-        self._methods: dict[str, object] = {}
+        self._methods: dict[str, Method] = {}
         self._targets: dict[tuple[tuple[int, int], bool], moderngl.Framebuffer] = {}
 
-    def method(self, name: str):  # noqa: ANN201 - one of the method classes
+    def method(self, name: str) -> Any:
+        """The registered method `name`, made on first use and kept (Any: tests read a method's own fields)."""
         if name not in self._methods:
-            self._methods[name] = _method_class(name)(self.gpu)
+            self._methods[name] = method_spec(name).load()(self.gpu, self.method)
         return self._methods[name]
 
     def draw(self, scene: Scene, target: moderngl.Framebuffer, time: float = 0.0,
@@ -93,7 +96,7 @@ class Renderer:
         # moderngl re-binds the last framebuffer after a read: never leave it one we delete.
         self.ctx.detect_framebuffer(0).use()
         for method in self._methods.values():
-            method.release()  # type: ignore[attr-defined]
+            method.release()
         for target in self._targets.values():
             for attachment in target.color_attachments:
                 attachment.release()
@@ -102,20 +105,3 @@ class Renderer:
         self._targets.clear()
         self.gpu.release()
 
-
-def _method_class(name: str) -> type:
-    if name == "forward":
-        return ForwardMethod
-    if name == "vertex":
-        from lighteditor.gpu.vertex import VertexMethod
-
-        return VertexMethod
-    if name == "culled":
-        from lighteditor.gpu.culled import CulledMethod
-
-        return CulledMethod
-    if name == "deferred":
-        from lighteditor.gpu.deferred import DeferredMethod
-
-        return DeferredMethod
-    raise ValueError(f"unknown method {name!r}")

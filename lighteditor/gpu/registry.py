@@ -1,0 +1,212 @@
+"""The one place that names a rendering method: its class, its settings, its chart marker and menu entries.
+
+RenderOptions.parse/label (the `culled:eps=0.01` strings), the Renderer's dispatch, the bench chart's
+shapes and the editor's Method menu all read REGISTRY. Adding a method is one module with a Method
+subclass and one `register(MethodSpec(...))` below; importing this module loads no GL (classes are
+named as `module:Class` and imported on first use).
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from lighteditor.falloff import CULL_THRESHOLD
+
+if TYPE_CHECKING:
+    from lighteditor.gpu.method import Method
+
+
+@dataclass(frozen=True, slots=True)
+class Setting:
+    """One `name=value` of a method string: its type, default, allowed values and one line of help.
+
+    kind is int, float, bool or str; str settings take one of `choices`; numbers lie in [low, high]
+    (or (low, high) with open=True)."""
+
+    name: str
+    kind: type
+    default: object
+    help: str
+    choices: tuple[str, ...] = ()
+    low: float | None = None
+    high: float | None = None
+    open: bool = False
+
+    def parse(self, text: str) -> object:
+        """The value of `name=text`; ValueError with a one-line reason."""
+        text = text.strip()
+        try:
+            if self.kind is bool:
+                if text.lower() not in ("true", "false", "1", "0"):
+                    raise ValueError
+                value: object = text.lower() in ("true", "1")
+            elif self.kind is int:
+                value = int(text)
+            elif self.kind is float:
+                value = float(text)
+            else:
+                value = text
+        except ValueError:
+            raise ValueError(f"{self.name}={text!r} is not {self.describe()}") from None
+        return self.check(value)
+
+    def check(self, value: object) -> object:
+        """The value, normalised to the setting's kind, or ValueError naming the setting and its range."""
+        if self.kind is bool:
+            if not isinstance(value, bool):
+                raise ValueError(f"{self.name} must be true or false, got {value!r}")
+            return value
+        if self.kind is str:
+            if value not in self.choices:
+                raise ValueError(f"{self.name} must be one of {', '.join(self.choices)}; got {value!r}")
+            return value
+        number_types = (int,) if self.kind is int else (int, float)
+        if isinstance(value, bool) or not isinstance(value, number_types) or not math.isfinite(value):
+            raise ValueError(f"{self.name} must be {self.describe()}, got {value!r}")
+        low_ok = self.low is None or (value > self.low if self.open else value >= self.low)
+        high_ok = self.high is None or (value < self.high if self.open else value <= self.high)
+        if not (low_ok and high_ok):
+            raise ValueError(f"{self.name} must be {self.describe()}, got {value!r}")
+        return self.kind(value)
+
+    def describe(self) -> str:
+        if self.kind is bool:
+            return "true or false"
+        if self.kind is str:
+            return "one of " + ", ".join(self.choices)
+        what = "a whole number" if self.kind is int else "a number"
+        if self.low is not None and self.high is not None:
+            left, right = ("(", ")") if self.open else ("", "")
+            between = f"{left}{_number(self.low)}, {_number(self.high)}{right}" if self.open else \
+                f"{_number(self.low)}..{_number(self.high)}"
+            return f"{what} in {between}"
+        if self.low is not None:
+            return f"{what} {'>' if self.open else '>='} {_number(self.low)}"
+        return what
+
+    def format(self, value: object) -> str:
+        if self.kind is bool:
+            return "true" if value else "false"
+        return str(value)
+
+
+def choice(name: str, choices: Iterable[str], default: str, help: str) -> Setting:
+    return Setting(name, str, default, help, choices=tuple(choices))
+
+
+def whole(name: str, default: int, low: int, high: int | None, help: str) -> Setting:
+    return Setting(name, int, default, help, low=low, high=high)
+
+
+def real(name: str, default: float, low: float | None, high: float | None, help: str,
+         open: bool = True) -> Setting:
+    return Setting(name, float, default, help, low=low, high=high, open=open)
+
+
+def flag(name: str, default: bool, help: str) -> Setting:
+    return Setting(name, bool, default, help)
+
+
+def _number(value: float) -> str:
+    return str(int(value)) if float(value).is_integer() else str(value)
+
+
+@dataclass(frozen=True, slots=True)
+class MethodSpec:
+    """A method: `name` in method strings, the Method subclass as `module:Class`, its settings (in label order),
+    the bench chart's marker (a matplotlib marker) and the strings the editor's Method menu offers."""
+
+    name: str
+    loader: str | type[Method]  # "module:Class", imported on first use (or the class itself)
+    settings: tuple[Setting, ...]
+    marker: str
+    menu: tuple[str, ...]
+    summary: str
+
+    def load(self) -> type[Method]:
+        if not isinstance(self.loader, str):
+            return self.loader
+        module, _, attribute = self.loader.partition(":")
+        return getattr(importlib.import_module(module), attribute)
+
+    def setting(self, name: str) -> Setting:
+        for setting in (*self.settings, *COMMON_SETTINGS):
+            if setting.name == name:
+                return setting
+        known = [s.name for s in (*self.settings, *COMMON_SETTINGS)]
+        close = difflib.get_close_matches(name, known, n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        raise ValueError(f"{self.name} has no setting {name!r} ({hint}its settings: {', '.join(known)})")
+
+
+# Settings every method takes (the Renderer reads them, not the method).
+COMMON_SETTINGS = (
+    flag("camera_relative", True, "the eye is the GPU's origin (float64 on the CPU); false to compare"),
+)
+
+REGISTRY: dict[str, MethodSpec] = {}
+
+
+def register(spec: MethodSpec) -> MethodSpec:
+    if spec.name in REGISTRY:
+        raise ValueError(f"method {spec.name!r} is registered twice")
+    names = [s.name for s in (*spec.settings, *COMMON_SETTINGS)]
+    if len(set(names)) != len(names):
+        raise ValueError(f"method {spec.name!r} names a setting twice: {names}")
+    REGISTRY[spec.name] = spec
+    return spec
+
+
+def method_spec(name: str) -> MethodSpec:
+    """The registered method called `name`; ValueError naming the known ones (and the closest) otherwise."""
+    spec = REGISTRY.get(name)
+    if spec is None:
+        close = difflib.get_close_matches(name, list(REGISTRY), n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise ValueError(f"method must be one of {', '.join(REGISTRY)}; got {name!r}{hint}")
+    return spec
+
+
+def menu_entries() -> tuple[str, ...]:
+    """The editor's Method menu: every method's entries, in registration order."""
+    return tuple(entry for spec in REGISTRY.values() for entry in spec.menu)
+
+
+# ------------------------------------------------------------------------------------------ the methods
+
+UPLOADS = ("auto", "uniforms", "arrays", "block", "texture")  # lighteditor.gpu.light_storage.STORAGES, and auto
+UPLOAD = choice("upload", UPLOADS, "auto",
+                "how lights reach the shader: uniforms (tutorial's method 1), arrays (method 2), block, texture; "
+                "auto = block while the lights fit, else texture")
+EPS = real("eps", CULL_THRESHOLD, 0.0, 1.0, "a light's reach ends where it adds less than eps to a channel")
+
+register(MethodSpec(
+    "forward", "lighteditor.gpu.forward:ForwardMethod", (UPLOAD,), marker="o",
+    menu=("forward", "forward:upload=uniforms", "forward:upload=arrays", "forward:upload=texture"),
+    summary="the tutorial's per-pixel shading: every lit light at every pixel (exact)",
+))
+register(MethodSpec(
+    "vertex", "lighteditor.gpu.vertex:VertexMethod",
+    (whole("cells", 1, 1, 4096, "the ground in cells x cells quads (1 = the tutorial's quad)"), UPLOAD), marker="s",
+    menu=("vertex", "vertex:cells=16", "vertex:cells=128"),
+    summary="lighting per vertex (Gouraud) on a tessellated ground: fastest, a preview",
+))
+register(MethodSpec(
+    "culled", "lighteditor.gpu.culled:CulledMethod",
+    (EPS, whole("tile", 16, 1, 256, "screen tile edge in pixels")), marker="^",
+    menu=("culled", "culled:eps=0.02"),
+    summary="per pixel, only the lights whose reach at eps meets its screen tile",
+))
+register(MethodSpec(
+    "deferred", "lighteditor.gpu.deferred:DeferredMethod",
+    (choice("normals", ("u8", "f16", "f32"), "f32", "format of the G-buffer's normal and albedo targets"),
+     choice("position", ("f16", "f32", "depth"), "f32", "stored position format, or rebuilt from depth"),
+     EPS), marker="D",
+    menu=("deferred", "deferred:normals=u8,position=f16", "deferred:position=depth"),
+    summary="a G-buffer, then one light volume per point light (OGLDev's deferred shading)",
+))
