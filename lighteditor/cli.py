@@ -13,6 +13,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from lighteditor import cli_interop
 from lighteditor.atomic import write_atomically
 from lighteditor.errors import RenderError
 from lighteditor.presets import PresetError, load_preset
@@ -111,6 +112,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--editor", action="store_true",
                        help="frame times of the editor at a 1280x720 viewport (needs a display, e.g. xvfb-run)")
     bench.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)  # a few-second run, for the tests
+
+    cli_interop.add_parsers(commands)
     return parser
 
 
@@ -224,7 +227,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise UserError(f"cannot write to {str(args.out)!r}: {error.strerror or error}") from None
 
 
-_COMMANDS = {"render": cmd_render, "validate": cmd_validate, "edit": cmd_edit, "bench": cmd_bench}
+_COMMANDS = {"render": cmd_render, "validate": cmd_validate, "edit": cmd_edit, "bench": cmd_bench,
+             "export": cli_interop.cmd_export, "import": cli_interop.cmd_import}
 
 if __name__ == "__main__":
     sys.exit(main())

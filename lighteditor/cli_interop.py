@@ -1,0 +1,94 @@
+"""lighteditor export | import: the command line of the converters in lighteditor.interop.
+
+Kept apart from cli.py so that cli.py only lists the subcommands; every failure is a PresetError (GltfError
+is one), which cli.main reports in one line with a non-zero exit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from lighteditor.atomic import write_atomically
+from lighteditor.presets import PresetError, load_preset, save_preset
+
+CODE_TARGETS = ("cpp", "glsl")
+GLTF_SUFFIXES = (".gltf", ".glb")
+
+
+def add_parsers(commands: Any) -> None:
+    export = commands.add_parser("export",
+                                 help="write a preset as glTF 2.0 (.gltf or .glb) or as code for the tutorial")
+    export.add_argument("preset", type=Path, help="a preset JSON file")
+    export.add_argument("-o", "--output", type=Path, default=None, metavar="OUT",
+                        help="OUT.gltf or OUT.glb; with --to, the code file (default: print it)")
+    export.add_argument("--to", choices=CODE_TARGETS, default=None,
+                        help="C++ setting tutorial 20's own variables, or a block of GLSL constants")
+    export.add_argument("--match-at", type=_positive_float, default=None, metavar="D",
+                        help="glTF: the distance where point light intensities match the tutorial's (default 1)")
+    imported = commands.add_parser("import", help="read a glTF 2.0 file's KHR_lights_punctual lights into a preset")
+    imported.add_argument("scene", type=Path, metavar="SCENE", help="SCENE.gltf or SCENE.glb")
+    imported.add_argument("-o", "--output", type=Path, required=True, metavar="PRESET.json")
+    imported.add_argument("--ground-like", type=Path, default=None, metavar="PRESET",
+                          help="take the ground, the material (and the camera if the file has none) from this preset")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0.0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def _warn(message: str) -> None:
+    print(f"lighteditor: warning: {' '.join(message.split())}", file=sys.stderr)
+
+
+def _write(path: Path, data: bytes) -> None:
+    try:
+        write_atomically(path, data)
+    except OSError as error:
+        raise PresetError(str(path), f"cannot write: {error.strerror or error}") from None
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from lighteditor.interop.code_export import cpp_code, glsl_code
+    from lighteditor.interop.conversion import REFERENCE_DISTANCE
+    from lighteditor.interop.gltf_export import export_gltf
+
+    scene = load_preset(args.preset)
+    if args.to is not None:
+        if args.match_at is not None:
+            raise PresetError("--match-at", "applies to glTF only, not to --to code")
+        code = cpp_code(scene) if args.to == "cpp" else glsl_code(scene)
+        if args.output is None:
+            sys.stdout.write(code)
+        else:
+            _write(args.output, code.encode("utf-8"))
+        return 0
+    if args.output is None or args.output.suffix.lower() not in GLTF_SUFFIXES:
+        raise PresetError("--output", "give -o OUT.gltf or -o OUT.glb, or --to cpp|glsl for code")
+    export_gltf(scene, args.output, args.match_at or REFERENCE_DISTANCE)
+    return 0
+
+
+def cmd_import(args: argparse.Namespace) -> int:
+    from lighteditor.interop.gltf_import import import_gltf
+
+    if args.output.suffix.lower() != ".json":
+        raise PresetError("--output", f"the preset must be a .json file, got {str(args.output)!r}")
+    ground_like = load_preset(args.ground_like) if args.ground_like is not None else None
+    result = import_gltf(args.scene, ground_like)
+    for warning in result.warnings:
+        _warn(warning)
+    if result.texture_png is not None:
+        texture = args.output.with_name(f"{args.output.stem}.ground.png")
+        _write(texture, result.texture_png)
+        result.scene.ground.texture = texture.resolve()
+    save_preset(result.scene, args.output)
+    return 0

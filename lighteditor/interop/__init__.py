@@ -1,0 +1,6 @@
+"""Lights that leave lighteditor and come back: glTF 2.0 with KHR_lights_punctual, and code for the tutorial.
+
+Converters only: a scene in, a document out (and back), no GL and no UI, so the command line, the editor and
+the tests call the same functions. The conversion's maths lives in `conversion`; what each format keeps is
+listed in the README's interop section.
+"""

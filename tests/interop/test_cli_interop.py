@@ -1,0 +1,90 @@
+"""lighteditor export | import end to end, in subprocesses as a user runs them."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from lighteditor.interop.figures import main as figures_main
+from lighteditor.resources import default_preset, presets_dir
+
+TUTORIAL = default_preset()
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "lighteditor.cli", *args], capture_output=True, text=True,
+                          env=os.environ.copy(), timeout=300)
+
+
+def assert_one_line_error(result: subprocess.CompletedProcess, *words: str) -> None:
+    assert result.returncode != 0
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert lines[0].startswith("lighteditor: ")
+    for word in words:
+        assert word in lines[0], lines[0]
+
+
+def test_export_and_import_round_trip_through_the_command_line(tmp_path: Path):
+    for suffix in (".gltf", ".glb"):
+        scene = tmp_path / f"tutorial{suffix}"
+        assert run("export", str(TUTORIAL), "-o", str(scene)).returncode == 0
+        preset = tmp_path / f"back{suffix}.json"
+        result = run("import", str(scene), "-o", str(preset))
+        assert result.returncode == 0 and result.stderr == "", result.stderr
+        assert preset.read_text() == TUTORIAL.read_text()
+
+
+def test_export_code_prints_or_writes(tmp_path: Path):
+    printed = run("export", str(TUTORIAL), "--to", "cpp")
+    assert printed.returncode == 0 and "SetPointLights(PointLight* pl, float Scale)" in printed.stdout
+    out = tmp_path / "lights.glsl"
+    assert run("export", str(TUTORIAL), "--to", "glsl", "-o", str(out)).returncode == 0
+    assert "const PointLight PointLightValues[2]" in out.read_text()
+
+
+def test_export_match_at_changes_the_intensity(tmp_path: Path):
+    import json
+
+    near, far = tmp_path / "near.gltf", tmp_path / "far.gltf"
+    assert run("export", str(TUTORIAL), "-o", str(near)).returncode == 0
+    assert run("export", str(TUTORIAL), "-o", str(far), "--match-at", "10").returncode == 0
+    intensity = [json.loads(p.read_text())["extensions"]["KHR_lights_punctual"]["lights"][1]["intensity"]
+                 for p in (near, far)]
+    assert intensity[1] / intensity[0] == __import__("pytest").approx(0.25 * 100 / (0.5 / 1.1), rel=1e-3)
+
+
+def test_import_warns_in_lines_and_takes_a_ground(three_files: Path, tmp_path: Path):
+    out = tmp_path / "three.json"
+    result = run("import", str(three_files / "three.glb"), "-o", str(out),
+                 "--ground-like", str(presets_dir() / "studio.json"))
+    assert result.returncode == 0, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 2 and all(line.startswith("lighteditor: warning: ") for line in lines)
+    assert '"texture": null' in out.read_text()  # studio's white floor
+    assert run("validate", str(out)).returncode == 0
+
+
+def test_errors_are_one_line_and_keep_the_old_file(tmp_path: Path):
+    broken = tmp_path / "broken.glb"
+    broken.write_bytes(b"glTF\x02\x00\x00\x00\xff\x00\x00\x00" + b"\x00" * 20)
+    out = tmp_path / "out.json"
+    out.write_text("previous")
+    assert_one_line_error(run("import", str(broken), "-o", str(out)), "broken.glb", "truncated GLB")
+    assert out.read_text() == "previous"
+    assert_one_line_error(run("import", str(tmp_path / "none.gltf"), "-o", str(out)), "none.gltf", "cannot read")
+    assert_one_line_error(run("import", str(broken), "-o", str(tmp_path / "out.txt")), ".json")
+    assert_one_line_error(run("export", str(TUTORIAL), "-o", str(tmp_path / "x.obj")), "OUT.gltf")
+    assert_one_line_error(run("export", str(TUTORIAL)), "--to cpp|glsl")
+    assert_one_line_error(run("export", str(TUTORIAL), "--to", "cpp", "--match-at", "2"), "glTF only")
+    assert_one_line_error(run("export", str(TUTORIAL), "--to", "java"), "invalid choice")
+    assert_one_line_error(run("export", str(TUTORIAL), "-o", str(tmp_path / "x.glb"), "--match-at", "-1"), "> 0")
+
+
+def test_figures_print_both_models_and_draw_the_plot(tmp_path: Path, capsys):
+    assert figures_main(["--plot", str(tmp_path / "falloff.png")]) == 0
+    table = capsys.readouterr().out
+    assert "| tutorial20 | orange (+1 alike) | 1.428 | 1265 | 0.4545 | 0.4545 | 0.3333 | 0.01818 | 0.1667 |" in table
+    assert (tmp_path / "falloff.png").stat().st_size > 10_000

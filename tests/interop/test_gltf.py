@@ -1,0 +1,305 @@
+"""glTF export and import: exact round trips, the Khronos validator, three.js's files, bad files."""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from lighteditor.interop.container import GltfError, parse_gltf
+from lighteditor.interop.conversion import gltf_window, point_to_gltf
+from lighteditor.interop.gltf_export import SAMPLE_RATE, export_gltf, gltf_document
+from lighteditor.interop.gltf_import import import_gltf
+from lighteditor.presets import PresetError, dumps_preset, load_preset, save_preset
+from lighteditor.resources import presets_dir
+from lighteditor.scene import Motion, PointLight
+
+from .conftest import validate
+
+PRESETS = sorted(p for p in presets_dir().glob("*.json") if not p.name.endswith(".schema.json"))
+
+
+def _read_accessor(document: dict, binary: bytes, index: int) -> np.ndarray:
+    accessor = document["accessors"][index]
+    view = document["bufferViews"][accessor["bufferView"]]
+    width = {"SCALAR": 1, "VEC2": 2, "VEC3": 3}[accessor["type"]]
+    dtype = np.uint16 if accessor["componentType"] == 5123 else np.float32
+    start = view["byteOffset"]
+    data = np.frombuffer(binary[start:start + view["byteLength"]], dtype=dtype)
+    return data.reshape(accessor["count"], width)
+
+
+@pytest.mark.parametrize("preset", PRESETS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("suffix", [".gltf", ".glb"])
+def test_own_files_come_back_exactly(preset: Path, suffix: str, tmp_path: Path):
+    scene = load_preset(preset)
+    out = tmp_path / f"{preset.stem}{suffix}"
+    export_gltf(scene, out)
+    result = import_gltf(out)
+    assert result.warnings == []
+    assert result.scene == scene
+    assert dumps_preset(result.scene, presets_dir()) == preset.read_text(encoding="utf-8")
+
+
+def test_the_validator_reports_nothing_for_any_shipped_preset(tmp_path: Path):
+    files = []
+    for preset in PRESETS:
+        for suffix in (".gltf", ".glb"):
+            files.append(tmp_path / f"{preset.stem}{suffix}")
+            export_gltf(load_preset(preset), files[-1])
+    reports = validate(files)
+    assert len(reports) == len(files)
+    for report in reports:
+        assert (report["errors"], report["warnings"]) == (0, 0), report
+
+
+def test_the_validator_does_catch_a_broken_file(tmp_path: Path):
+    """The check above can fail: a quaternion that is not unit length is an error."""
+    document, binary = gltf_document(load_preset(PRESETS[0]))
+    document["nodes"][1]["rotation"] = [0.0, 2.0, 0.0, 0.0]
+    from lighteditor.interop.container import pack_gltf
+
+    broken = tmp_path / "broken.gltf"
+    broken.write_bytes(pack_gltf(document, binary))
+    assert validate([broken])[0]["errors"] > 0
+
+
+def test_what_a_viewer_sees(tmp_path: Path):
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    document, binary = gltf_document(scene)
+    lights = document["extensions"]["KHR_lights_punctual"]["lights"]
+    sun, orange = lights[0], lights[1]
+    assert sun["type"] == "directional" and sun["intensity"] == pytest.approx(math.pi * 0.01)
+    sun_node = document["nodes"][2]
+    from lighteditor.interop.transforms import matrix_from_quaternion
+
+    minus_z = matrix_from_quaternion(np.asarray(sun_node["rotation"])) @ [0, 0, -1]
+    assert minus_z == pytest.approx(np.array([-1, -1, 0]) / math.sqrt(2))
+    assert orange["type"] == "point" and orange["range"] == pytest.approx(1265.0)
+    camera_node = document["nodes"][1]
+    forward = matrix_from_quaternion(np.asarray(camera_node["rotation"])) @ [0, 0, -1]
+    assert forward == pytest.approx([0, 0, 1]) and camera_node["translation"] == [5.0, 1.0, -3.0]
+    assert document["cameras"][0]["perspective"] == {"yfov": pytest.approx(math.pi / 3), "znear": 1.0, "zfar": 50.0}
+    # the ground: a quad facing +y with the checker embedded as PNG
+    primitive = document["meshes"][0]["primitives"][0]
+    positions = _read_accessor(document, binary, primitive["attributes"]["POSITION"])
+    indices = _read_accessor(document, binary, primitive["indices"]).ravel()
+    a, b, c = positions[indices[:3]]
+    assert np.cross(b - a, c - a)[1] > 0  # counter-clockwise seen from above
+    assert positions.max(axis=0) == pytest.approx([10, 0, 20])
+    view = document["bufferViews"][document["images"][0]["bufferView"]]
+    png = binary[view["byteOffset"]:view["byteOffset"] + view["byteLength"]]
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    assert document["materials"][0]["pbrMetallicRoughness"]["metallicFactor"] == 0.0
+
+
+def test_motion_is_a_linear_animation_over_one_period():
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    document, binary = gltf_document(scene)
+    animation = document["animations"][0]
+    assert [c["target"] for c in animation["channels"]] == [{"node": 3, "path": "translation"},
+                                                           {"node": 4, "path": "translation"}]
+    sampler = animation["samplers"][1]
+    assert sampler["interpolation"] == "LINEAR"
+    times = _read_accessor(document, binary, sampler["input"]).ravel()
+    period = 2 * math.pi / 0.342
+    assert times[0] == 0.0 and times[-1] == pytest.approx(period, rel=1e-6)
+    assert np.diff(times).max() <= 1 / SAMPLE_RATE + 1e-6
+    keys = _read_accessor(document, binary, sampler["output"])
+    blue = scene.point_lights[1]
+    for k in (0, 137, len(times) - 1):
+        assert keys[k] == pytest.approx(blue.position_at(float(times[k])), abs=1e-5)
+    assert document["nodes"][4]["translation"] == list(blue.position_at(0.0))
+
+
+def test_a_muted_light_is_kept_but_lights_nothing(tmp_path: Path):
+    scene = load_preset(presets_dir() / "studio.json")
+    scene.point_lights[1].enabled = False
+    document, _ = gltf_document(scene)
+    node = document["nodes"][3 + 1]
+    assert "extensions" not in node and node["name"] == scene.point_lights[1].name
+    assert len(document["extensions"]["KHR_lights_punctual"]["lights"]) == 1 + 2
+    export_gltf(scene, tmp_path / "muted.glb")
+    assert import_gltf(tmp_path / "muted.glb").scene == scene
+
+
+def test_a_textured_ground_keeps_its_reference_or_its_embedded_copy(tmp_path: Path):
+    image = np.zeros((4, 8, 3), np.uint8)
+    image[:, :4] = (255, 0, 0)
+    Image.fromarray(image).save(tmp_path / "tiles.png")
+    scene = load_preset(presets_dir() / "studio.json")
+    scene.ground.texture = (tmp_path / "tiles.png").resolve()
+    out = tmp_path / "out" / "textured.gltf"
+    out.parent.mkdir()
+    export_gltf(scene, out)
+    assert import_gltf(out).scene == scene
+    (tmp_path / "tiles.png").unlink()
+    result = import_gltf(out)
+    assert "embedded copy" in result.warnings[0]
+    assert result.scene.ground.texture is None
+    from io import BytesIO
+
+    assert np.array_equal(np.asarray(Image.open(BytesIO(result.texture_png))), image)
+
+
+def test_a_light_moved_elsewhere_keeps_its_new_place(tmp_path: Path):
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    document, binary = gltf_document(scene)
+    document["nodes"][3]["translation"][0] += 2.0
+    from lighteditor.interop.container import pack_glb
+
+    out = tmp_path / "moved.glb"
+    out.write_bytes(pack_glb(document, binary))
+    result = import_gltf(out)
+    assert result.scene.point_lights[0].position == (9.0, 1.0, 10.0)
+    assert result.scene.point_lights[0].motion == scene.point_lights[0].motion
+    assert "moved" in result.warnings[0]
+
+
+def test_a_light_named_like_the_sun_stays_a_light(tmp_path: Path):
+    scene = load_preset(presets_dir() / "studio.json")
+    for light, name in zip(scene.point_lights, ("sun", "camera", "ground"), strict=True):
+        light.name = name
+    export_gltf(scene, tmp_path / "names.gltf")
+    assert import_gltf(tmp_path / "names.gltf").scene == scene
+
+
+# ------------------------------------------------------------------------------ third-party files
+
+@pytest.mark.parametrize("suffix", [".gltf", ".glb"])
+def test_three_js_files_import_with_the_stated_conversion(three_files: Path, suffix: str):
+    expected = json.loads((three_files / "expected.json").read_text())
+    result = import_gltf(three_files / f"three{suffix}")
+    scene = result.scene
+    assert [light.name for light in scene.point_lights] == ["bulb", "spot", "lamp"]
+    for light in scene.point_lights:
+        want = expected["lights"][light.name]
+        assert light.position == pytest.approx(want["position"], abs=1e-9)  # nested, rotated, scaled nodes
+        assert light.color == pytest.approx(want["color"])
+        window = gltf_window(1.0, want["range"])
+        assert light.diffuse_intensity == pytest.approx(want["intensity"] / math.pi * window * 1.01)
+        assert (light.attenuation.constant, light.attenuation.linear, light.attenuation.exp) == (0.01, 0.0, 1.0)
+    # bulb: 10 cd, range 30, in a rig scaled by 2 and turned 90 degrees about y: at (2, 4, 1)
+    assert scene.point_lights[0].position == pytest.approx((2.0, 4.0, 1.0))
+    assert scene.point_lights[0].diffuse_intensity == pytest.approx(10 / math.pi * (1 - (1 / 30) ** 4) * 1.01)
+    sun = scene.sun
+    assert sun.direction == pytest.approx(expected["sun"]["direction"])
+    assert sun.diffuse_intensity == pytest.approx(3.0 / math.pi)
+    assert sun.color == pytest.approx(expected["sun"]["color"])
+    cam = expected["camera"]
+    assert scene.camera.position == pytest.approx(cam["position"])
+    view = np.subtract(scene.camera.target, scene.camera.position)
+    assert view == pytest.approx(cam["forward"])
+    assert scene.camera.up == pytest.approx(cam["up"])
+    assert (scene.camera.fov_y, scene.camera.near, scene.camera.far) == pytest.approx((50.0, 0.1, 200.0))
+    assert any("spot light 'spot'" in w for w in result.warnings)
+    assert any("directional light 'fill' dropped" in w for w in result.warnings)
+    # a quad under the lights
+    assert scene.ground.origin[1] == pytest.approx(min(p.position[1] for p in scene.point_lights) - 1.0)
+
+
+def test_three_js_import_saves_a_valid_preset_and_takes_a_ground(three_files: Path, tmp_path: Path):
+    like = load_preset(presets_dir() / "studio.json")
+    result = import_gltf(three_files / "three.glb", ground_like=like)
+    assert result.scene.ground == like.ground and result.scene.material == like.material
+    save_preset(result.scene, tmp_path / "three.json")
+    assert load_preset(tmp_path / "three.json") == result.scene
+    # and our export of it is a light three.js would recognise: the same intensity back
+    exported = point_to_gltf(result.scene.point_lights[2], result.scene.material)
+    assert exported.intensity == pytest.approx(2.5, rel=1e-3)
+
+
+# ------------------------------------------------------------------------------------- bad files
+
+def _gltf_text(**document: object) -> bytes:
+    return json.dumps({"asset": {"version": "2.0"}, **document}).encode()
+
+
+BAD = {
+    "truncated.glb": (lambda good: good[: len(good) // 2], "truncated GLB"),
+    "magic.glb": (lambda good: b"glTX" + good[4:], "magic"),
+    "version.glb": (lambda good: good[:4] + struct.pack("<I", 1) + good[8:], "version 1"),
+    "tiny.glb": (lambda good: good[:10], "truncated"),
+    "notjson.gltf": (lambda good: b"{ this is not json", "not valid JSON"),
+    "notgltf.gltf": (lambda good: b'{"format": "lighteditor-preset"}', "not glTF"),
+    "version.gltf": (lambda good: b'{"asset": {"version": "1.0"}}', "only glTF 2.0"),
+    "binary.gltf": (lambda good: b"\xff\xfe\x00garbage", "neither GLB"),
+    "nolights.gltf": (lambda good: _gltf_text(nodes=[{"name": "a"}], scenes=[{"nodes": [0]}]), "KHR_lights_punctual"),
+    "nan.gltf": (lambda good: _gltf_text(nodes=[{"matrix": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}])
+                 .replace(b"[1, 0, 0, 0, 0, 1", b"[NaN, 0, 0, 0, 0, 1"), "nodes[0].matrix[0]"),
+    "shortmatrix.gltf": (lambda good: _gltf_text(nodes=[{"matrix": [1, 0, 0]}], scenes=[{"nodes": [0]}],
+                                                 extensions={"KHR_lights_punctual": {"lights": []}}),
+                         "nodes[0].matrix: must be a list of 16 numbers"),
+    "badlight.gltf": (lambda good: _gltf_text(
+        nodes=[{"extensions": {"KHR_lights_punctual": {"light": 3}}}], scenes=[{"nodes": [0]}],
+        extensions={"KHR_lights_punctual": {"lights": [{"type": "point"}]}}), "3 is not one of the 1 lights"),
+    "undeclared.gltf": (lambda good: _gltf_text(
+        nodes=[{"extensions": {"KHR_lights_punctual": {"light": 0}}}], scenes=[{"nodes": [0]}],
+        extensions={"OTHER": {}}), "KHR_lights_punctual"),
+    "cycle.gltf": (lambda good: _gltf_text(nodes=[{"children": [1]}, {"children": [0]}], scenes=[{"nodes": [0]}],
+                                           extensions={"KHR_lights_punctual": {"lights": []}}), "twice"),
+    "area.gltf": (lambda good: _gltf_text(
+        nodes=[{"extensions": {"KHR_lights_punctual": {"light": 0}}}], scenes=[{"nodes": [0]}],
+        extensions={"KHR_lights_punctual": {"lights": [{"type": "area"}]}}), "'area' is not directional"),
+    "negative.gltf": (lambda good: _gltf_text(
+        nodes=[{"extensions": {"KHR_lights_punctual": {"light": 0}}}], scenes=[{"nodes": [0]}],
+        extensions={"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": -1}]}}), "intensity"),
+    "extras.glb": (None, "extras.lighteditor"),
+}
+
+
+@pytest.fixture(scope="module")
+def good_glb(tmp_path_factory: pytest.TempPathFactory) -> bytes:
+    out = tmp_path_factory.mktemp("good") / "good.glb"
+    export_gltf(load_preset(presets_dir() / "tutorial20.json"), out)
+    return out.read_bytes()
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_bad_files_get_one_clean_line(name: str, good_glb: bytes, tmp_path: Path):
+    make, words = BAD[name]
+    if make is None:  # our own extras, tampered with: the preset checks still apply
+        document, binary = gltf_document(load_preset(presets_dir() / "tutorial20.json"))
+        document["nodes"][3]["extras"]["lighteditor"]["attenuation"]["constant"] = 0
+        from lighteditor.interop.container import pack_glb
+
+        data = pack_glb(document, binary)
+    else:
+        data = make(good_glb)
+    path = tmp_path / name
+    path.write_bytes(data)
+    with pytest.raises(GltfError) as caught:
+        import_gltf(path)
+    assert isinstance(caught.value, PresetError)
+    message = str(caught.value)
+    assert "\n" not in message and message.startswith(name) and words in message, message
+
+
+def test_a_data_uri_that_is_not_base64_is_refused():
+    document = {"asset": {"version": "2.0"},
+                "buffers": [{"byteLength": 4, "uri": "data:application/octet-stream;base64,@@@"}]}
+    with pytest.raises(GltfError, match=r"buffers\[0\].uri"):
+        parse_gltf(json.dumps(document).encode(), "x.gltf")
+    ok = {**document, "buffers": [{"byteLength": 3, "uri": "data:application/octet-stream;base64,"
+                                   + base64.b64encode(b"abc").decode()}]}
+    assert parse_gltf(json.dumps(ok).encode(), "x.gltf").buffers == [b"abc"]
+
+
+def test_export_refuses_a_bad_name_and_keeps_the_old_file(tmp_path: Path):
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    with pytest.raises(GltfError, match=r"must end in \.gltf or \.glb"):
+        export_gltf(scene, tmp_path / "scene.obj")
+    out = tmp_path / "scene.glb"
+    out.write_bytes(b"previous")
+    scene.point_lights.append(PointLight(name="bad", motion=Motion(axis=(0.0, 0.0, 0.0))))
+    with pytest.raises(PresetError, match=r"motion\.axis"):
+        export_gltf(scene, out)
+    assert out.read_bytes() == b"previous"
+    with pytest.raises(GltfError, match="cannot write"):
+        export_gltf(load_preset(presets_dir() / "tutorial20.json"), tmp_path / "missing" / "scene.glb")
