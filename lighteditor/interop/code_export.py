@@ -118,6 +118,30 @@ def _camera_lines(camera: Camera, frame: TutorialFrame, suffix: str, vec: str, d
             f"{declare} float ZFar = {float_literal(camera.far, suffix)};"]
 
 
+def _cpp_light_lines(light: PointLight, i: int, frame: TutorialFrame) -> list[str]:
+    a = light.attenuation
+    return [
+        f"    // {light.name}",
+        f"    pl[{i}].Color = {_vec(light.color, 'f', 'Vector3f')};",
+        f"    pl[{i}].AmbientIntensity = {float_literal(light.ambient_intensity)};",
+        f"    pl[{i}].DiffuseIntensity = {float_literal(light.diffuse_intensity)};",
+        f"    pl[{i}].Position = {_position_expression(light, frame, 'Scale', 'f', 'Vector3f', 'f')};",
+        f"    pl[{i}].Attenuation.Constant = {float_literal(a.constant)};",
+        f"    pl[{i}].Attenuation.Linear = {float_literal(a.linear)};",
+        f"    pl[{i}].Attenuation.Exp = {float_literal(a.exp)};",
+    ]
+
+
+def cpp_light(scene: Scene, index: int) -> str:
+    """One light's statements for SetPointLights (Copy as C++): pl[i] is its place among the lit lights."""
+    light = scene.point_lights[index]
+    slot = sum(other.enabled for other in scene.point_lights[:index])
+    lines = [line[4:] for line in _cpp_light_lines(light, slot, TutorialFrame.of(scene))]
+    if not light.enabled:
+        lines.insert(0, "// muted in lighteditor")
+    return "\n".join(lines) + "\n"
+
+
 def cpp_code(scene: Scene) -> str:
     """C++ for tutorial20.cpp; needs lighting_technique.h (Vector3f, DirectionalLight, PointLight) and <cmath>."""
     frame = TutorialFrame.of(scene)
@@ -156,17 +180,7 @@ def cpp_code(scene: Scene) -> str:
     if not any(_moving(light) for light in lights):
         lines.append("    (void)Scale;  // nothing moves")
     for i, light in enumerate(lights):
-        a = light.attenuation
-        lines += [
-            f"    // {light.name}",
-            f"    pl[{i}].Color = {_vec(light.color, 'f', 'Vector3f')};",
-            f"    pl[{i}].AmbientIntensity = {float_literal(light.ambient_intensity)};",
-            f"    pl[{i}].DiffuseIntensity = {float_literal(light.diffuse_intensity)};",
-            f"    pl[{i}].Position = {_position_expression(light, frame, 'Scale', 'f', 'Vector3f', 'f')};",
-            f"    pl[{i}].Attenuation.Constant = {float_literal(a.constant)};",
-            f"    pl[{i}].Attenuation.Linear = {float_literal(a.linear)};",
-            f"    pl[{i}].Attenuation.Exp = {float_literal(a.exp)};",
-        ]
+        lines += _cpp_light_lines(light, i, frame)
     lines.append("}")
     return "\n".join(lines) + "\n"
 
