@@ -11,8 +11,8 @@ The two models, for a surface facing the light (the largest colour channel, what
 Export (tutorial -> glTF), per point light:
 - color = C / max(C) (glTF colours are 0..1; the strength goes into the intensity);
 - range = the light's 1/255 reach, falloff.light_radius(light, material, STEP_8BIT) (ambient, diffuse and
-  specular counted, as lighteditor's culling does), so an engine cuts the light where lighteditor's reach
-  ends; no range when the light never fades (linear = exp = 0) or never reaches 1/255;
+  specular counted: the radius the editor's Falloff panel shows), so an engine cuts the light where
+  lighteditor's reach ends; no range when the light never fades (linear = exp = 0) or never reaches 1/255;
 - intensity I = pi * T(d_m) * d_m^2 / W(d_m): both models agree at the match distance d_m = min(d_ref, range/2),
   d_ref = 1 unit by default (the tutorial's lights hang 1 unit above its ground).
 Sun: a directional light, color = C / max(C), illuminance (lux) = pi * max(C) * Kd.

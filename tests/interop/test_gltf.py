@@ -20,7 +20,7 @@ from lighteditor.presets import PresetError, dumps_preset, load_preset, save_pre
 from lighteditor.resources import presets_dir
 from lighteditor.scene import Motion, PointLight
 
-from .conftest import validate
+from .conftest import run_node, validate
 
 PRESETS = sorted(p for p in presets_dir().glob("*.json") if not p.name.endswith(".schema.json"))
 
@@ -171,6 +171,34 @@ def test_a_light_named_like_the_sun_stays_a_light(tmp_path: Path):
 
 
 # ------------------------------------------------------------------------------ third-party files
+
+@pytest.mark.parametrize(("name", "suffix"), [("tutorial20", ".glb"), ("torches", ".gltf")])
+def test_three_js_loads_our_export_and_plays_the_chase(name: str, suffix: str, tmp_path: Path):
+    scene = load_preset(presets_dir() / f"{name}.json")
+    out = tmp_path / f"{name}{suffix}"
+    export_gltf(scene, out)
+    times = [0.0, 0.7, 2.5, 10.0]
+    loaded = json.loads(run_node("three_load.mjs", str(out), *map(str, times)))
+    lights = loaded["lights"]
+
+    def three_name(light: PointLight) -> str:
+        return light.name.replace(" ", "_")  # three.js's PropertyBinding.sanitizeNodeName
+
+    assert [(light["name"], light["type"]) for light in lights] == [("sun", "DirectionalLight")] + [
+        (three_name(light), "PointLight") for light in scene.point_lights]
+    for light, seen in zip(scene.point_lights, lights[1:], strict=True):
+        converted = point_to_gltf(light, scene.material)
+        assert seen["intensity"] == pytest.approx(converted.intensity)
+        assert (seen["distance"], seen["decay"]) == (pytest.approx(converted.range), 2)
+    assert loaded["camera"]["fov"] == pytest.approx(scene.camera.fov_y)
+    moving = [light for light in scene.point_lights if light.motion is not None]
+    (clip,) = loaded["animations"]
+    assert clip["duration"] == pytest.approx(2 * math.pi / min(light.motion.speed for light in moving), rel=1e-6)
+    assert clip["tracks"] == [f"{three_name(light)}.position" for light in moving]
+    for t, positions in zip(times, loaded["sampled"], strict=True):
+        for light in scene.point_lights:  # LINEAR keys at 60 per second follow the motion closely
+            assert positions[three_name(light)] == pytest.approx(light.position_at(t), abs=1e-3), (light.name, t)
+
 
 @pytest.mark.parametrize("suffix", [".gltf", ".glb"])
 def test_three_js_files_import_with_the_stated_conversion(three_files: Path, suffix: str):
