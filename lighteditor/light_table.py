@@ -14,6 +14,18 @@ from lighteditor.falloff import effective_radius, peak_intensity
 from lighteditor.scene import PointLight, Scene, motion_positions
 
 
+def is_lit(light: PointLight, index: int, solo: int | None) -> bool:
+    """The one definition of a lit light: while a light is soloed only that one (muted or not), else
+    every enabled one. The renderer's table, the editor's light list, markers and status bar use it."""
+    return index == solo if solo is not None else light.enabled
+
+
+def lit_indices(lights: list[PointLight], solo: int | None = None) -> list[int]:
+    if solo is not None:
+        return [solo] if 0 <= solo < len(lights) else []
+    return [i for i, light in enumerate(lights) if light.enabled]
+
+
 @dataclass(frozen=True, slots=True)
 class LightTable:
     """Struct-of-arrays view of the lit point lights: n rows, float64."""
@@ -33,12 +45,9 @@ class LightTable:
 
     @classmethod
     def from_scene(cls, scene: Scene, solo: int | None = None) -> LightTable:
-        """The enabled lights (or only light `solo`, a view state of the editor)."""
-        if solo is not None:
-            chosen = [(solo, scene.point_lights[solo])]
-        else:
-            chosen = [(i, light) for i, light in enumerate(scene.point_lights) if light.enabled]
-        return cls.from_lights([i for i, _ in chosen], [light for _, light in chosen])
+        """The lit lights (see is_lit): the enabled ones, or only light `solo`, a view state of the editor."""
+        index = lit_indices(scene.point_lights, solo)
+        return cls.from_lights(index, [scene.point_lights[i] for i in index])
 
     @classmethod
     def from_lights(cls, index: list[int], lights: list[PointLight]) -> LightTable:

@@ -7,6 +7,7 @@ worker thread, so the editor keeps answering while it computes.
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,6 +16,7 @@ import numpy as np
 from imgui_bundle import imgui
 
 from lighteditor.accuracy import Accuracy, compare
+from lighteditor.editor.panel import LOWER_SIDE_SPACE, Panel
 from lighteditor.editor.state import EditorState
 from lighteditor.gpu.renderer import Renderer
 from lighteditor.reference import render_reference
@@ -32,22 +34,31 @@ class Measurement:
     error: str | None = None
 
 
-class AccuracyPanel:
-    def __init__(self, ctx: moderngl.Context, renderer: Renderer) -> None:
-        self.ctx = ctx
-        self.renderer = renderer
+class AccuracyPanel(Panel):
+    title = "Accuracy"
+    dock_space = LOWER_SIDE_SPACE
+
+    def __init__(self, aspect: Callable[[], float] = lambda: 16 / 9) -> None:
+        self.aspect = aspect  # the viewport's width / height: the measurement renders the same view
+        self.ctx: moderngl.Context | None = None
+        self.renderer: Renderer | None = None
         self.measurement: Measurement | None = None
         self._worker: threading.Thread | None = None
         self._chart: moderngl.Texture | None = None
         self._chart_mtime: int | None = None
         self.chart_path = BENCH_CHART
 
+    def start(self, ctx: moderngl.Context, renderer: Renderer) -> None:
+        self.ctx = ctx
+        self.renderer = renderer
+
     @property
     def busy(self) -> bool:
         return self._worker is not None and self._worker.is_alive()
 
-    def start(self, state: EditorState, aspect: float) -> None:
+    def measure(self, state: EditorState, aspect: float) -> None:
         """Render the view on the GPU now; compare it with the reference in the background."""
+        assert self.ctx is not None and self.renderer is not None
         size = (MEASURE_WIDTH, max(1, round(MEASURE_WIDTH / max(aspect, 1e-3))))
         scene = state.view_scene().copy()
         measurement = Measurement(state.options.label(), size)
@@ -75,10 +86,12 @@ class AccuracyPanel:
         if self._worker is not None:
             self._worker.join()
 
-    def draw(self, state: EditorState, aspect: float = 16 / 9) -> None:
+    def draw(self, state: EditorState) -> None:
+        if self.ctx is None:
+            return
         imgui.begin_disabled(self.busy)
         if imgui.button("Measure error"):
-            self.start(state, aspect)
+            self.measure(state, self.aspect())
         imgui.end_disabled()
         imgui.set_item_tooltip(f"Render this view at {MEASURE_WIDTH} px wide and compare it with the float64 "
                                "reference (ground pixels, 2 px from the edges)")
@@ -125,6 +138,7 @@ class AccuracyPanel:
         except OSError:
             return
         self.release()
+        assert self.ctx is not None
         self._chart = self.ctx.texture((pixels.shape[1], pixels.shape[0]), 4, pixels.tobytes())
 
     def release(self) -> None:

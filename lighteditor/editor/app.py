@@ -1,4 +1,8 @@
-"""The editor application: hello_imgui's runner, a docked layout, menus, shortcuts and file handling."""
+"""The editor application: hello_imgui's runner, the docked panels, the frame loop and the status bar.
+
+The windows are the panels listed in EditorApp.panels (panel.py gives them one shape); the menus
+and shortcuts come from commands.py, the file commands from file_commands.py.
+"""
 
 from __future__ import annotations
 
@@ -18,25 +22,25 @@ from imgui_bundle.glfw_utils import glfw_window_hello_imgui
 
 from lighteditor.editor import dialogs
 from lighteditor.editor.accuracy_panel import AccuracyPanel
+from lighteditor.editor.commands import Commands
 from lighteditor.editor.document import Document
-from lighteditor.editor.panels import PanelState, draw_lights_window
+from lighteditor.editor.file_commands import FileCommands
+from lighteditor.editor.lights_panel import LightsPanel
+from lighteditor.editor.panel import LOWER_SIDE_SPACE, MAIN_SPACE, SIDE_SPACE, Panel
 from lighteditor.editor.settings import RecentFiles, layout_ini
 from lighteditor.editor.state import EditorState, Notice
+from lighteditor.editor.toolbar import METHOD_CHOICES as METHOD_CHOICES  # read by tests
 from lighteditor.editor.viewport import Viewport
+from lighteditor.editor.viewport_panel import ViewportPanel
 from lighteditor.gpu.context import renderer_name
-from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import ShaderError
-from lighteditor.gpu.registry import menu_entries
 from lighteditor.gpu.renderer import Renderer
+from lighteditor.light_table import lit_indices
 from lighteditor.presets import PresetError
 
 WINDOW_SIZE = (1280, 800)
 POLL_SECONDS = 0.5  # how often the open file and the shaders are checked for changes
 SCREENSHOT_DT = 1.0 / 60.0
-METHOD_CHOICES = menu_entries()  # every registered method's menu entries
-
-Key = imgui.Key
-CTRL, SHIFT = Key.mod_ctrl, Key.mod_shift
 
 
 class WindowUnavailableError(RuntimeError):
@@ -47,9 +51,7 @@ class EditorApp:
     def __init__(self, preset: Path | None, screenshot: Path | None = None, frames: int = 30,
                  shader_dir: Path | None = None, render_size: tuple[int, int] | None = None) -> None:
         self.shader_dir = shader_dir
-        self.render_size = render_size
         self.state = EditorState(Document.open(preset) if preset else Document.new())
-        self.panel = PanelState()
         self.recent = RecentFiles()
         if self.state.document.path:
             self.recent.add(self.state.document.path)
@@ -57,12 +59,14 @@ class EditorApp:
         self.screenshot_frames = frames
         self.file_dialog = dialogs.FileDialog()
         self.question = dialogs.Question()
+        self.files = FileCommands(self.state, self.file_dialog, self.question, self.recent, self._quit_now)
+        self.viewport_panel = ViewportPanel(render_size)
+        self.lights_panel = LightsPanel()
+        self.accuracy = AccuracyPanel(lambda: self.viewport_panel.aspect)
+        self.panels: list[Panel] = [self.viewport_panel, self.lights_panel, self.accuracy]
         self.ctx = None
         self.renderer: Renderer | None = None
-        self.viewport: Viewport | None = None
-        self.accuracy: AccuracyPanel | None = None
         self.shader_error: str | None = None
-        self.method_text = "culled:eps=0.001"
         self.frames = 0
         self.frame_ms: deque[float] = deque(maxlen=60)
         self._last_frame = time.perf_counter()
@@ -70,10 +74,14 @@ class EditorApp:
         self._shader_state: dict | None = None
         self._title = ""
         self._window = None
-        self.viewport_busy = False
         self._frame_calls: list[Callable[[], None]] = []
         self.runner_params = self._runner_params()
+        self.commands = Commands(self.state, self.files, self.recent, self.runner_params, self._dialog_open)
         self.add_ons = immapp.AddOnsParams(with_implot=True)
+
+    @property
+    def viewport(self) -> Viewport | None:
+        return self.viewport_panel.viewport
 
     # ------------------------------------------------------------------------------ set-up
 
@@ -88,7 +96,7 @@ class EditorApp:
         params.imgui_window_params.show_menu_view = False
         params.imgui_window_params.show_status_bar = True
         params.imgui_window_params.show_status_fps = False
-        params.callbacks.show_menus = self._menus
+        params.callbacks.show_menus = lambda: self.commands.draw_menus()
         params.callbacks.show_status = self._status
         params.callbacks.post_init = self._post_init
         params.callbacks.show_gui = self._frame
@@ -105,17 +113,15 @@ class EditorApp:
         return params
 
     def _layout(self) -> hello_imgui.DockingParams:
-        split_panel = hello_imgui.DockingSplit("MainDockSpace", "PanelSpace", imgui.Dir.left, 0.34)
-        split_lower = hello_imgui.DockingSplit("PanelSpace", "LowerPanelSpace", imgui.Dir.down, 0.3)
-        windows = []
-        for label, space, gui in (("Viewport", "MainDockSpace", self._viewport_window),
-                                  ("Lights", "PanelSpace", lambda: draw_lights_window(self.state, self.panel)),
-                                  ("Accuracy", "LowerPanelSpace", self._accuracy_window)):
-            window = hello_imgui.DockableWindow(label, space, gui)
-            windows.append(window)
-        windows[0].imgui_window_flags = imgui.WindowFlags_.no_scrollbar | imgui.WindowFlags_.no_scroll_with_mouse
         docking = hello_imgui.DockingParams()
-        docking.docking_splits = [split_panel, split_lower]
+        docking.docking_splits = [hello_imgui.DockingSplit(MAIN_SPACE, SIDE_SPACE, imgui.Dir.left, 0.34),
+                                  hello_imgui.DockingSplit(SIDE_SPACE, LOWER_SIDE_SPACE, imgui.Dir.down, 0.3)]
+        windows = []
+        for panel in self.panels:
+            window = hello_imgui.DockableWindow(panel.title, panel.dock_space,
+                                                lambda panel=panel: panel.draw(self.state))
+            window.imgui_window_flags = panel.window_flags
+            windows.append(window)
         docking.dockable_windows = windows
         return docking
 
@@ -124,19 +130,18 @@ class EditorApp:
 
         self.ctx = moderngl.create_context(require=330)
         self.renderer = Renderer(self.ctx, self.shader_dir)
-        self.viewport = Viewport(self.ctx, self.renderer)
-        self.viewport.fixed_size = self.render_size
-        self.accuracy = AccuracyPanel(self.ctx, self.renderer)
+        for panel in self.panels:
+            panel.start(self.ctx, self.renderer)
         self._shader_state = self.renderer.gpu.shaders.files_state()
         # Drags inside windows orbit, pan and move gizmos; windows move by their title bar only.
         imgui.get_io().config_windows_move_from_title_bar_only = True
         self._window = glfw_window_hello_imgui()
-        glfw.set_drop_callback(self._window, self._on_drop)
-        glfw.set_window_close_callback(self._window, self._on_close)
+        glfw.set_drop_callback(self._window, self.files.on_drop)
+        glfw.set_window_close_callback(self._window, self.files.on_close)
 
     def _before_exit(self) -> None:
-        if self.accuracy is not None:
-            self.accuracy.release()
+        for panel in self.panels:
+            panel.release()
         if self.renderer is not None:
             self.renderer.release()
 
@@ -172,10 +177,10 @@ class EditorApp:
         self.state.advance(dt)
         if self.state.playing:
             hello_imgui.request_refresh()  # keep full speed while the animation moves
-        self._shortcuts()
+        self.commands.handle_shortcuts()
         if now - self._last_poll > POLL_SECONDS:
             self._last_poll = now
-            self._poll_file()
+            self.files.poll_file()
             self._poll_shaders()
         self._show_notice()
         self.file_dialog.draw()
@@ -183,61 +188,14 @@ class EditorApp:
         self._update_title()
 
     def _end_frame(self) -> None:
-        interacting = imgui.is_any_item_active() or imguizmo.im_guizmo.is_using() or self.viewport_busy
+        interacting = imgui.is_any_item_active() or imguizmo.im_guizmo.is_using() or self.viewport_panel.busy
         self.state.end_frame(interacting)
         self.frames += 1
         if self.screenshot is not None and self.frames >= self.screenshot_frames:
             self.runner_params.app_shall_exit = True
 
-    def _viewport_window(self) -> None:
-        self._viewport_toolbar()
-        if self.viewport is not None:
-            self.viewport_busy = self.viewport.draw(self.state, imgui.is_any_item_active())
-
-    def _viewport_toolbar(self) -> None:
-        state = self.state
-        if imgui.button("Pause" if state.playing else "Play"):
-            state.playing = not state.playing
-        imgui.same_line()
-        imgui.set_next_item_width(imgui.get_font_size() * 8)
-        _, state.time = imgui.slider_float("Time", state.time, 0.0, state.period, "%.2f s")
-        imgui.same_line()
-        imgui.set_next_item_width(imgui.get_font_size() * 11)
-        if imgui.begin_combo("Method", state.options.label()):
-            for choice in METHOD_CHOICES:
-                if imgui.selectable(choice, choice == state.options.label())[0]:
-                    state.options = RenderOptions.parse(choice)
-            imgui.separator()
-            imgui.set_next_item_width(imgui.get_font_size() * 14)
-            entered, self.method_text = imgui.input_text("##custom", self.method_text,
-                                                         imgui.InputTextFlags_.enter_returns_true)
-            imgui.set_item_tooltip("Any method and settings, e.g. culled:eps=0.001,tile=32 (Enter applies)")
-            if entered:
-                try:
-                    state.options = RenderOptions.parse(self.method_text)
-                    imgui.close_current_popup()
-                except ValueError as error:
-                    state.notice = Notice(f"Method {self.method_text!r}: {error}")
-            imgui.end_combo()
-        imgui.same_line()
-        if imgui.button("Reset camera"):
-            state.reset_camera()
-        imgui.set_item_tooltip("Back to the preset's camera")
-        imgui.same_line()
-        if imgui.button("Save camera"):
-            state.save_camera()
-        imgui.set_item_tooltip("Store this view as the preset's camera")
-        imgui.same_line()
-        _, state.show_radius = imgui.checkbox("Radius", state.show_radius)
-        imgui.set_item_tooltip("Draw the selected light's reach (1/255) on the ground")
-        imgui.same_line()
-        _, state.show_markers = imgui.checkbox("Markers", state.show_markers)
-        imgui.set_item_tooltip("Draw a dot in its colour at every light (the selected one is always marked)")
-
-    def _accuracy_window(self) -> None:
-        if self.accuracy is not None and self.viewport is not None:
-            width, height = self.viewport.image_size
-            self.accuracy.draw(self.state, width / max(height, 1))
+    def _dialog_open(self) -> bool:
+        return self.file_dialog.title is not None or self.question.title is not None
 
     def _status(self) -> None:
         imgui.text(self.status_text())
@@ -253,7 +211,7 @@ class EditorApp:
         if self.viewport is not None and self.viewport.median_draw_ms is not None:
             parts.append(f"view {self.viewport.median_draw_ms:.1f} ms")
         lights = self.state.scene.point_lights
-        parts.append(f"{sum(light.enabled for light in lights)} of {len(lights)} lights lit")
+        parts.append(f"{len(lit_indices(lights, self.state.solo))} of {len(lights)} lights lit")
         parts.append(self.state.options.label())
         if self.ctx is not None:
             parts.append(renderer_name(self.ctx))
@@ -279,137 +237,10 @@ class EditorApp:
     def title(self) -> str:
         return self._title
 
-    # ------------------------------------------------------------------------------ menus and keys
-
-    def _menus(self) -> None:
-        if imgui.begin_menu("File"):
-            if imgui.menu_item("New", "Ctrl+N", False)[0]:
-                self.new()
-            if imgui.menu_item("Open...", "Ctrl+O", False)[0]:
-                self.open_dialog()
-            if imgui.begin_menu("Open recent", bool(self.recent.paths)):
-                for path in list(self.recent.paths):
-                    if imgui.menu_item(str(path), "", False)[0]:
-                        self.request_open(path)
-                imgui.end_menu()
-            if imgui.menu_item("Save", "Ctrl+S", False)[0]:
-                self.save()
-            if imgui.menu_item("Save as...", "Ctrl+Shift+S", False)[0]:
-                self.save_as()
-            imgui.separator()
-            if imgui.menu_item("Quit", "Ctrl+Q", False)[0]:
-                self.request_quit()
-            imgui.end_menu()
-        if imgui.begin_menu("Edit"):
-            if imgui.menu_item("Undo", "Ctrl+Z", False, self.state.history.can_undo)[0]:
-                self.state.undo()
-            if imgui.menu_item("Redo", "Ctrl+Shift+Z", False, self.state.history.can_redo)[0]:
-                self.state.redo()
-            imgui.separator()
-            if imgui.menu_item("Add light", "", False)[0]:
-                self.state.add_light()
-            imgui.end_menu()
-        hello_imgui.show_view_menu(self.runner_params)
-        if imgui.begin_menu("Help"):
-            imgui.text(CONTROLS_HELP)
-            imgui.end_menu()
-
-    def _shortcuts(self) -> None:
-        route = imgui.InputFlags_.route_global
-        state = self.state
-        for chord, action in ((CTRL | Key.s, self.save), (CTRL | SHIFT | Key.s, self.save_as),
-                              (CTRL | Key.o, self.open_dialog), (CTRL | Key.n, self.new),
-                              (CTRL | Key.q, self.request_quit), (CTRL | Key.z, state.undo),
-                              (CTRL | SHIFT | Key.z, state.redo), (CTRL | Key.y, state.redo)):
-            if imgui.shortcut(chord, route):
-                action()
-        if imgui.get_io().want_text_input:
-            return
-        if imgui.shortcut(Key.space, route):
-            state.playing = not state.playing
-        if imgui.shortcut(Key.f, route):
-            state.reset_camera()
-        if state.selected is not None and imgui.shortcut(Key.delete, route):
-            state.delete_light(state.selected)
-        if state.selected is not None and imgui.shortcut(CTRL | Key.d, route):
-            state.duplicate_light(state.selected)
-
-    # ------------------------------------------------------------------------------ files
-
-    def _when_saved_or_discarded(self, action: Callable[[], None], what: str) -> None:
-        """Run `action`, asking first if it would lose unsaved edits."""
-        if not self.state.dirty:
-            action()
-            return
-
-        def save_then() -> None:
-            if self.state.document.path is None:
-                self.save_as(then=action)
-            elif self._save_now():
-                action()
-
-        self.question.ask(dialogs.UNSAVED_TITLE,
-                          f"{self.state.document.title} has unsaved changes. Save them before {what}?",
-                          [("Save", save_then), ("Discard", action), ("Cancel", None)])
-
-    def new(self) -> None:
-        self._when_saved_or_discarded(lambda: self.state.replace_document(Document.new()), "starting a new preset")
-
-    def open_dialog(self) -> None:
-        start = self.state.document.path or Path.cwd()
-        self.file_dialog.show(dialogs.OPEN_TITLE, start, self.request_open)
-
-    def request_open(self, path: Path) -> None:
-        self._when_saved_or_discarded(lambda: self._open_now(path), f"opening {Path(path).name}")
-
-    def _open_now(self, path: Path) -> None:
-        if self.state.open(Path(path)):
-            self.recent.add(self.state.document.path)
-
-    def save(self) -> None:
-        if self.state.document.path is None:
-            self.save_as()
-        else:
-            self._save_now()
-
-    def _save_now(self, path: Path | None = None) -> bool:
-        saved = self.state.save(path)
-        if saved:
-            self.recent.add(self.state.document.path)
-        return saved
-
-    def save_as(self, then: Callable[[], None] | None = None) -> None:
-        def chosen(path: Path) -> None:
-            if self._save_now(path) and then is not None:
-                then()
-
-        start = self.state.document.path or Path.cwd() / "untitled.json"
-        self.file_dialog.show(dialogs.SAVE_TITLE, start, chosen)
-
-    def request_quit(self) -> None:
-        self._when_saved_or_discarded(self._quit_now, "quitting")
+    # ------------------------------------------------------------------------------ the rest
 
     def _quit_now(self) -> None:
         self.runner_params.app_shall_exit = True
-
-    def _on_close(self, window: object) -> None:
-        if self.state.dirty:
-            glfw.set_window_should_close(window, False)  # ask first
-            self.request_quit()
-
-    def _on_drop(self, _window: object, paths: list[str]) -> None:
-        if paths:
-            self.request_open(Path(paths[0]))
-
-    def _poll_file(self) -> None:
-        if not self.state.document.changed_on_disk():
-            return
-        if not self.state.dirty:
-            self.state.reload_from_disk()
-            return
-        self.question.ask(dialogs.CHANGED_TITLE,
-                          f"{self.state.document.title} changed on disk, and you have unsaved edits here.",
-                          [("Reload", self.state.reload_from_disk), ("Keep mine", None)])
 
     def _poll_shaders(self) -> None:
         if self.renderer is None:
@@ -448,20 +279,6 @@ class EditorApp:
             print(f"lighteditor: cannot write {self.screenshot}: {error.strerror or error}", file=sys.stderr)
             return 1
         return 0
-
-
-CONTROLS_HELP = """Viewport
-  left drag       orbit around the target
-  right/middle    pan
-  wheel           zoom
-  click a marker  select that light
-  gizmo arrows    move the selected light
-Keys
-  Ctrl+N / O / S  new, open, save;  Ctrl+Shift+S save as
-  Ctrl+Z          undo;  Ctrl+Shift+Z or Ctrl+Y redo
-  Space           play / pause;  F  reset the camera
-  Delete / Ctrl+D delete / duplicate the selected light
-  Ctrl+click a slider to type any value (kept beyond the slider's range)"""
 
 
 def run_editor(preset: Path | None, screenshot: Path | None = None, frames: int = 30) -> int:

@@ -24,7 +24,7 @@ from lighteditor.editor.state import EditorState
 from lighteditor.errors import RenderError
 from lighteditor.falloff import STEP_8BIT, light_radius
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.light_table import LightTable
+from lighteditor.light_table import LightTable, is_lit
 from lighteditor.scene import Scene
 
 gizmo = imguizmo.im_guizmo
@@ -233,8 +233,7 @@ class Viewport:
             centre = imgui.ImVec2(float(screen[i, 0]), float(screen[i, 1]))
             peak = max(max(light.color), 1e-6)
             colour = imgui.get_color_u32(imgui.ImVec4(*(min(1.0, c / peak) for c in light.color), 1.0))
-            lit = light.enabled and (state.solo is None or state.solo == i)
-            if lit:
+            if is_lit(light, i, state.solo):
                 draw.add_circle_filled(centre, MARKER_RADIUS_PX, colour, 16)
             else:
                 draw.add_circle(centre, MARKER_RADIUS_PX, colour, 16, 1.5)

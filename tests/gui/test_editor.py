@@ -279,7 +279,7 @@ def test_unsaved_changes_are_never_lost_without_asking(workdir: Path, drive):
         assert ctx.item_exists("//Unsaved changes/Cancel")
         ctx.item_click("//Unsaved changes/Cancel")
         assert len(state.scene.point_lights) == 3
-        app._on_drop(None, [str(workdir / "presets" / "studio.json")])  # a file dropped on the window
+        app.files.on_drop(None, [str(workdir / "presets" / "studio.json")])  # a file dropped on the window
         ctx.yield_(2)
         ctx.item_click("//Unsaved changes/Cancel")
         assert state.document.path == preset.resolve()
@@ -287,7 +287,7 @@ def test_unsaved_changes_are_never_lost_without_asking(workdir: Path, drive):
         ctx.yield_(2)
         ctx.item_click("//Unsaved changes/Cancel")
         assert not app.runner_params.app_shall_exit
-        app._on_drop(None, [str(workdir / "presets" / "studio.json")])
+        app.files.on_drop(None, [str(workdir / "presets" / "studio.json")])
         ctx.yield_(2)
         ctx.item_click("//Unsaved changes/Save")  # saves, then opens the dropped file
         assert state.document.path.name == "studio.json"
@@ -297,7 +297,7 @@ def test_unsaved_changes_are_never_lost_without_asking(workdir: Path, drive):
 
         window = app._window
         glfw.set_window_should_close(window, True)  # the window's close button
-        app._on_close(window)
+        app.files.on_close(window)
         assert not glfw.window_should_close(window)
         ctx.yield_(2)
         ctx.item_click("//Unsaved changes/Cancel")

@@ -1,4 +1,4 @@
-"""The editing panels, top to bottom as they appear: sun, material, point lights, falloff.
+"""The Lights window, top to bottom as it appears: sun, material, point lights, falloff.
 
 Each widget edits the scene in place and calls state.touch(); the app turns a finished interaction
 into one undo step.
@@ -11,6 +11,7 @@ import math
 import numpy as np
 from imgui_bundle import imgui, implot
 
+from lighteditor.editor.panel import SIDE_SPACE, Panel
 from lighteditor.editor.state import EditorState
 from lighteditor.editor.widgets import (
     angles_to_direction,
@@ -22,6 +23,7 @@ from lighteditor.editor.widgets import (
     vec3_drag,
 )
 from lighteditor.falloff import STEP_8BIT, attenuation_for_range, intensity_at, light_radius
+from lighteditor.light_table import is_lit, lit_indices
 from lighteditor.scene import Motion, PointLight, normalized
 
 RADIUS_THRESHOLD = STEP_8BIT  # the editor's radius: where the largest channel falls below 1/255
@@ -35,20 +37,27 @@ class PanelState:
         self.stashed_motion: dict[int, Motion] = {}  # a light's motion while switched off
 
 
-def draw_lights_window(state: EditorState, panel: PanelState) -> None:
-    if imgui.collapsing_header("Sun (directional light)", imgui.TreeNodeFlags_.default_open):
-        imgui.push_id("sun")
-        draw_sun(state)
-        imgui.pop_id()
-    if imgui.collapsing_header("Material", imgui.TreeNodeFlags_.default_open):
-        draw_material(state)
-    if imgui.collapsing_header("Point lights", imgui.TreeNodeFlags_.default_open):
-        draw_light_list(state)
-        if state.selected is not None:
-            imgui.separator()
-            imgui.push_id(f"light{state.selected}")
-            draw_selected_light(state, panel, state.scene.point_lights[state.selected])
+class LightsPanel(Panel):
+    title = "Lights"
+    dock_space = SIDE_SPACE
+
+    def __init__(self) -> None:
+        self.panel = PanelState()
+
+    def draw(self, state: EditorState) -> None:
+        if imgui.collapsing_header("Sun (directional light)", imgui.TreeNodeFlags_.default_open):
+            imgui.push_id("sun")
+            draw_sun(state)
             imgui.pop_id()
+        if imgui.collapsing_header("Material", imgui.TreeNodeFlags_.default_open):
+            draw_material(state)
+        if imgui.collapsing_header("Point lights", imgui.TreeNodeFlags_.default_open):
+            draw_light_list(state)
+            if state.selected is not None:
+                imgui.separator()
+                imgui.push_id(f"light{state.selected}")
+                draw_selected_light(state, self.panel, state.scene.point_lights[state.selected])
+                imgui.pop_id()
 
 
 def draw_sun(state: EditorState) -> None:
@@ -94,7 +103,7 @@ def draw_light_list(state: EditorState) -> None:
         state.delete_light(state.selected)
     imgui.end_disabled()
     imgui.same_line()
-    imgui.text_disabled(f"{sum(light.enabled for light in lights)} of {len(lights)} lit")
+    imgui.text_disabled(f"{len(lit_indices(lights, state.solo))} of {len(lights)} lit")
 
     height = min(len(lights), 8) * imgui.get_frame_height_with_spacing() + imgui.get_style().window_padding.y
     if imgui.begin_child("light list", (0, max(height, imgui.get_frame_height())), imgui.ChildFlags_.borders):
@@ -120,8 +129,13 @@ def _draw_light_row(state: EditorState, i: int, light: PointLight) -> None:
     imgui.color_button("##swatch", imgui.ImVec4(*swatch), imgui.ColorEditFlags_.no_tooltip,
                        (imgui.get_text_line_height(), imgui.get_text_line_height()))
     imgui.same_line()
+    lit = is_lit(light, i, state.solo)
+    if not lit:  # muted, or another light is soloed
+        imgui.push_style_color(imgui.Col_.text, imgui.get_style_color_vec4(imgui.Col_.text_disabled))
     if imgui.selectable(light.name or f"(light {i})", state.selected == i)[0]:
         state.selected = i
+    if not lit:
+        imgui.pop_style_color()
     if toggled:
         state.touch()
     imgui.pop_id()

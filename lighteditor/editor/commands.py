@@ -1,0 +1,144 @@
+"""The menu bar and the keyboard shortcuts, from one table: a command's menu entry shows its shortcut.
+
+Ctrl chords work everywhere; bare keys (Space, F, Delete, Esc) only while no text field has the
+keyboard and no dialog is open, so typing a name or a value never deletes a light.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from imgui_bundle import hello_imgui, imgui
+
+from lighteditor.editor.file_commands import FileCommands
+from lighteditor.editor.settings import RecentFiles
+from lighteditor.editor.state import EditorState
+
+Key = imgui.Key
+CTRL, SHIFT = Key.mod_ctrl, Key.mod_shift
+
+
+def _always() -> bool:
+    return True
+
+
+@dataclass(frozen=True)
+class Command:
+    menu: str
+    label: str
+    action: Callable[[], None]
+    chords: tuple[int, ...] = ()
+    shortcut: str = ""  # as shown in the menu
+    enabled: Callable[[], bool] = _always
+    separator_before: bool = False
+
+    @property
+    def bare(self) -> bool:
+        """A key without Ctrl: it must not fire while the user types."""
+        return any(not chord & CTRL for chord in self.chords)
+
+
+class Commands:
+    def __init__(self, state: EditorState, files: FileCommands, recent: RecentFiles,
+                 runner_params: hello_imgui.RunnerParams, dialog_open: Callable[[], bool]) -> None:
+        self.state = state
+        self.files = files
+        self.recent = recent
+        self.runner_params = runner_params
+        self.dialog_open = dialog_open
+        self.table = self._table()
+
+    def _table(self) -> list[Command]:
+        state, files = self.state, self.files
+
+        def selected() -> bool:
+            return state.selected is not None
+
+        def duplicate() -> None:
+            if state.selected is not None:
+                state.duplicate_light(state.selected)
+
+        def delete() -> None:
+            if state.selected is not None:
+                state.delete_light(state.selected)
+
+        def play() -> None:
+            state.playing = not state.playing
+
+        return [
+            Command("File", "New", files.new, (CTRL | Key.n,), "Ctrl+N"),
+            Command("File", "Open...", files.open_dialog, (CTRL | Key.o,), "Ctrl+O"),
+            Command("File", "Save", files.save, (CTRL | Key.s,), "Ctrl+S"),
+            Command("File", "Save as...", files.save_as, (CTRL | SHIFT | Key.s,), "Ctrl+Shift+S"),
+            Command("File", "Quit", files.request_quit, (CTRL | Key.q,), "Ctrl+Q", separator_before=True),
+            Command("Edit", "Undo", state.undo, (CTRL | Key.z,), "Ctrl+Z", lambda: state.history.can_undo),
+            Command("Edit", "Redo", state.redo, (CTRL | SHIFT | Key.z, CTRL | Key.y), "Ctrl+Shift+Z",
+                    lambda: state.history.can_redo),
+            Command("Edit", "Add light", state.add_light, separator_before=True),
+            Command("Edit", "Duplicate light", duplicate, (CTRL | Key.d,), "Ctrl+D", selected),
+            Command("Edit", "Delete light", delete, (Key.delete,), "Delete", selected),
+            Command("View", "Play / pause", play, (Key.space,), "Space"),
+            Command("View", "Reset camera", state.reset_camera, (Key.f,), "F"),
+        ]
+
+    # ------------------------------------------------------------------------------ menus
+
+    def draw_menus(self) -> None:
+        for menu in ("File", "Edit"):
+            if imgui.begin_menu(menu):
+                self._items(menu)
+                imgui.end_menu()
+        hello_imgui.show_view_menu(self.runner_params)
+        if imgui.begin_menu("View"):  # adds to hello_imgui's View menu
+            imgui.separator()
+            self._items("View")
+            imgui.end_menu()
+        if imgui.begin_menu("Help"):
+            imgui.text(CONTROLS_HELP)
+            imgui.end_menu()
+
+    def _items(self, menu: str) -> None:
+        for command in self.table:
+            if command.menu != menu:
+                continue
+            if command.separator_before:
+                imgui.separator()
+            if menu == "File" and command.label == "Save":
+                self._recent_menu()
+            if imgui.menu_item(command.label, command.shortcut, False, command.enabled())[0]:
+                command.action()
+
+    def _recent_menu(self) -> None:
+        if imgui.begin_menu("Open recent", bool(self.recent.paths)):
+            for path in list(self.recent.paths):
+                if imgui.menu_item(str(path), "", False)[0]:
+                    self.files.request_open(path)
+            imgui.end_menu()
+
+    # ------------------------------------------------------------------------------ keys
+
+    def handle_shortcuts(self) -> None:
+        route = imgui.InputFlags_.route_global
+        typing = imgui.get_io().want_text_input or self.dialog_open()
+        for command in self.table:
+            if command.bare and typing:
+                continue
+            for chord in command.chords:
+                if imgui.shortcut(chord, route) and command.enabled():
+                    command.action()
+                    break
+
+
+CONTROLS_HELP = """Viewport
+  left drag       orbit around the target
+  right/middle    pan
+  wheel           zoom
+  click a marker  select that light
+  gizmo arrows    move the selected light
+Keys
+  Ctrl+N / O / S  new, open, save;  Ctrl+Shift+S save as
+  Ctrl+Z          undo;  Ctrl+Shift+Z or Ctrl+Y redo
+  Space           play / pause;  F  reset the camera
+  Delete / Ctrl+D delete / duplicate the selected light
+  Ctrl+click a slider to type any value (kept beyond the slider's range)"""
