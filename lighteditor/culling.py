@@ -120,6 +120,11 @@ def tile_footprints(view_projection: np.ndarray, plane_y: float, size: tuple[int
     holding every ground point the tile shows, if all four meet it ahead of the near plane; otherwise (a tile
     over the horizon, or the eye below the plane) the footprint is unbounded and the tile keeps every candidate.
     """
+    return _tile_rays(view_projection, plane_y, size, tile)
+
+
+def tile_corners(view_projection: np.ndarray, size: tuple[int, int], tile: int) -> np.ndarray:
+    """Per tile widened by PIXEL_MARGIN, its frustum's corners: rows x columns x 2 (y) x 2 (x) x 2 (near, far) x 3."""
     columns, rows = tiles_for(size, tile)
     width, height = size
     margin = np.array([-PIXEL_MARGIN, tile + PIXEL_MARGIN])
@@ -131,7 +136,14 @@ def tile_footprints(view_projection: np.ndarray, plane_y: float, size: tuple[int
     ndc[..., 2] = np.array([-1.0, 1.0])  # the corner's points on the near and far planes
     ndc[..., 3] = 1.0
     points = ndc @ np.linalg.inv(view_projection).T
-    points = points[..., :3] / points[..., 3:]
+    return points[..., :3] / points[..., 3:]
+
+
+def _tile_rays(view_projection: np.ndarray, plane_y: float, size: tuple[int, int],
+               tile: int) -> tuple[np.ndarray, np.ndarray]:
+    """tile_footprints' box and whether it is bounded."""
+    columns, rows = tiles_for(size, tile)
+    points = tile_corners(view_projection, size, tile)
     start, direction = points[..., 0, :], points[..., 1, :] - points[..., 0, :]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (plane_y - start[..., 1]) / direction[..., 1]

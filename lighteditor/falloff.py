@@ -115,3 +115,14 @@ def _loglog(r: float, ranges: np.ndarray, values: list[float], slope: float) -> 
     if r >= ranges[-1]:
         return float(math.exp(logs[-1] + slope * (r - ranges[-1])))
     return float(math.exp(np.interp(r, ranges, logs)))
+
+
+def contribution_bound(max_channel: ArrayLike, ambient: ArrayLike, diffuse: ArrayLike,
+                       specular_intensity: ArrayLike, constant: ArrayLike, linear: ArrayLike, exp: ArrayLike,
+                       distance: ArrayLike, diffuse_factor: ArrayLike = 1.0,
+                       specular_factor: ArrayLike = 1.0) -> np.ndarray:
+    """Largest channel a light adds where the distance is at least `distance` and the diffuse factor and
+    s^p are at most the given bounds (the texture is at most 1): the culled and deferred error budgets."""
+    peak = peak_intensity(max_channel, ambient, np.asarray(diffuse) * diffuse_factor,
+                          np.asarray(specular_intensity) * specular_factor)
+    return peak / attenuation_factor(constant, linear, exp, distance)

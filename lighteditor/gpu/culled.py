@@ -2,8 +2,9 @@
 
 The binning is lighteditor.culling (numpy, every frame); the tile ranges and the index list reach the
 shader as integer textures, the lights as the `texture` storage, and lighting.fs's TILED_LIGHTS branch
-loops over them. A light skipped at a pixel is beyond its effective radius at eps there, so it would have
-added less than eps to each channel.
+loops over them. Under a budget (the default) the lights a pixel skips add at most `budget` steps together
+(lighteditor.budget); with eps set, each skipped light is beyond its effective radius at eps there, so it
+would have added less than eps to each channel (but any number of them may be skipped).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
+from lighteditor.budget import BoundInputs, BudgetBins, budget_bins
 from lighteditor.culling import TileBins, bin_lights, screen_bounds
 from lighteditor.gpu.forward import draw_ground
 from lighteditor.gpu.frame import FrameInputs
@@ -26,12 +28,30 @@ RANGES_UNIT = 2
 INDICES_UNIT = 3
 
 
-def frame_bins(scene: Scene, frame: FrameInputs, eps: float, tile: int) -> TileBins:
-    """The frame's lights binned into tiles of `tile` pixels at threshold eps."""
+def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions) -> TileBins:
+    """The frame's lights binned into tiles of options.tile pixels: within options.budget, or at eps if set."""
+    if options.eps > 0.0:
+        return eps_bins(scene, frame, options.eps, options.tile)
+    return frame_budget(scene, frame, options.budget, options.tile).bins
+
+
+def eps_bins(scene: Scene, frame: FrameInputs, eps: float, tile: int) -> TileBins:
+    """The frame's lights binned into tiles of `tile` pixels at threshold eps (each skipped light < eps)."""
     radii = frame.lights.radii(scene.material.specular_intensity, eps)
     bounds = screen_bounds(frame.view_projection, frame.ground_world[:3, 3], scene.ground.size,
                            frame.light_positions, radii, frame.size)
     return bin_lights(bounds, frame.size, tile, frame.view_projection, float(frame.ground_world[1, 3]))
+
+
+def bound_inputs(scene: Scene, frame: FrameInputs) -> BoundInputs:
+    return BoundInputs(frame.lights, frame.light_positions, scene.material.specular_intensity,
+                       scene.material.specular_power, frame.eye, float(frame.ground_world[1, 3]))
+
+
+def frame_budget(scene: Scene, frame: FrameInputs, budget: float, tile: int, with_reach: bool = False) -> BudgetBins:
+    """The frame's lights per tile so that those a pixel skips add at most `budget` steps (lighteditor.budget)."""
+    return budget_bins(bound_inputs(scene, frame), frame.view_projection, frame.ground_world[:3, 3],
+                       scene.ground.size, frame.size, tile, budget, with_reach)
 
 
 class IntegerTexture:
@@ -71,7 +91,7 @@ class CulledMethod(Method):
 
     def draw(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
              options: RenderOptions) -> None:
-        bins = frame_bins(scene, frame, options.eps, options.tile)
+        bins = frame_bins(scene, frame, options)
         self.last_bins = bins
         kept = np.flatnonzero(bins.kept)
         # Only the lights that reach a tile go to the GPU, renumbered in the scene's order.

@@ -10,7 +10,8 @@
 3. Final pass: albedo times light into the caller's target, as lighting.fs's last line.
 
 Settings: `normals` = u8 | f16 | f32 is the format of the normal and albedo targets, `position` = f16 | f32
-stores the position, `depth` rebuilds it from the 24-bit depth buffer.
+stores the position, `depth` rebuilds it from the 24-bit depth buffer; `budget` (steps, the default) or `eps`
+as in culled.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import numpy as np
 from lighteditor.camera import view_basis
 from lighteditor.culling import screen_bounds
 from lighteditor.errors import RenderError
+from lighteditor.gpu.culled import frame_budget
 from lighteditor.gpu.forward import draw_ground
 from lighteditor.gpu.frame import FrameInputs, gl_matrix
 from lighteditor.gpu.light_storage import LightTexture
@@ -37,6 +39,7 @@ from lighteditor.scene import Scene
 
 GBUFFER_UNITS = {"gAlbedoMap": 4, "gNormalMap": 5, "gPositionMap": 6, "gDepthMap": 6, "gLightMap": 7}
 TEXTURE_DTYPES = {"u8": "f1", "f16": "f2", "f32": "f4"}  # moderngl: f1 is 8-bit unsigned normalised
+BUDGET_TILE = 16  # pixels: the tiles whose lists set the volumes' reach under a budget
 NEAR_MARGIN = 1e-3  # relative: volumes this close to the near plane are drawn full-screen
 
 
@@ -208,7 +211,7 @@ class DeferredMethod(Method):
         draw_ground(self.gpu, geometry, scene, frame, gbuffer.geometry)
 
         # 2. Light pass.
-        volumes, full_screen, lights, positions = self.light_instances(scene, frame, options.eps)
+        volumes, full_screen, lights, positions = self.light_instances(scene, frame, options)
         self.last_counts = (len(volumes), full_screen)
         defines = COMMON_DEFINES + formats + self.lights.defines(len(lights))
         gbuffer.accumulate.use()
@@ -244,17 +247,23 @@ class DeferredMethod(Method):
         ctx.enable_only(moderngl.CULL_FACE)
 
     def light_instances(self, scene: Scene, frame: FrameInputs,
-                        eps: float) -> tuple[np.ndarray, int, LightTable, np.ndarray]:
+                        options: RenderOptions) -> tuple[np.ndarray, int, LightTable, np.ndarray]:
         """(volume instances, how many lights go full-screen, the drawn lights, their positions).
 
         The drawn lights are those that reach visible ground, the full-screen ones first: those with an
-        infinite radius, or whose volume would reach the near plane.
+        infinite radius, or whose volume would reach the near plane. Under a budget a light's volume reaches
+        the farthest ground of every tile that may not skip it (culled's binning, lighteditor.budget), so a
+        pixel misses only lights its tile skips; with eps set, it is the sphere where the light adds eps.
         """
         table = frame.lights
-        radii = table.radii(scene.material.specular_intensity, eps)
-        bounds = screen_bounds(frame.view_projection, frame.ground_world[:3, 3], scene.ground.size,
-                               frame.light_positions, radii, frame.size)
-        kept = np.flatnonzero(bounds.visible)
+        if options.eps > 0.0:
+            radii = table.radii(scene.material.specular_intensity, options.eps)
+            bounds = screen_bounds(frame.view_projection, frame.ground_world[:3, 3], scene.ground.size,
+                                   frame.light_positions, radii, frame.size)
+            kept = np.flatnonzero(bounds.visible)
+        else:
+            radii = frame_budget(scene, frame, options.budget, BUDGET_TILE, with_reach=True).reach
+            kept = np.flatnonzero(radii > 0.0)
         forward = view_basis(scene.camera).forward
         depth = (frame.light_positions[kept] - frame.eye) @ forward
         near = scene.camera.near * (1.0 + NEAR_MARGIN)

@@ -15,6 +15,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from lighteditor.budget import DEFAULT_BUDGET
 from lighteditor.falloff import CULL_THRESHOLD
 
 if TYPE_CHECKING:
@@ -183,7 +184,13 @@ UPLOADS = ("auto", "uniforms", "arrays", "block", "texture")  # lighteditor.gpu.
 UPLOAD = choice("upload", UPLOADS, "auto",
                 "how lights reach the shader: uniforms (tutorial's method 1), arrays (method 2), block, texture; "
                 "auto = block while the lights fit, else texture")
-EPS = real("eps", CULL_THRESHOLD, 0.0, 1.0, "a light's reach ends where it adds less than eps to a channel")
+# A budget bounds what the lights a pixel skips add together (lighteditor.budget); eps > 0 instead ends each
+# light's reach where it adds less than eps (any number of such lights may be skipped): kept to compare.
+BUDGET = real("budget", DEFAULT_BUDGET, 0.0, 255.0,
+              "the lights a pixel skips add at most this many 8-bit steps together (unless eps is set)", open=False)
+EPS = real("eps", 0.0, 0.0, 1.0, f"> 0: a light's reach ends where it adds less than eps to a channel "
+           f"(1/{round(1 / CULL_THRESHOLD)} was the default; bounds each skipped light, not their sum); "
+           "0: use the budget", open=False)
 
 register(MethodSpec(
     "forward", "lighteditor.gpu.forward:ForwardMethod", (UPLOAD,), marker="o",
@@ -198,15 +205,15 @@ register(MethodSpec(
 ))
 register(MethodSpec(
     "culled", "lighteditor.gpu.culled:CulledMethod",
-    (EPS, whole("tile", 16, 1, 256, "screen tile edge in pixels")), marker="^",
+    (BUDGET, EPS, whole("tile", 16, 1, 256, "screen tile edge in pixels")), marker="^",
     menu=("culled", "culled:eps=0.02"),
-    summary="per pixel, only the lights whose reach at eps meets its screen tile",
+    summary="per pixel, only the lights its screen tile cannot skip within the error budget (or at eps)",
 ))
 register(MethodSpec(
     "deferred", "lighteditor.gpu.deferred:DeferredMethod",
     (choice("normals", ("u8", "f16", "f32"), "f32", "format of the G-buffer's normal and albedo targets"),
      choice("position", ("f16", "f32", "depth"), "f32", "stored position format, or rebuilt from depth"),
-     EPS), marker="D",
+     BUDGET, EPS), marker="D",
     menu=("deferred", "deferred:normals=u8,position=f16", "deferred:position=depth"),
     summary="a G-buffer, then one light volume per point light (OGLDev's deferred shading)",
 ))

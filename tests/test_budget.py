@@ -1,0 +1,174 @@
+"""The error budget of culled and deferred: what a pixel skips adds at most B steps, at every pixel.
+
+The bound itself is checked against the float64 reference's per-light contribution at many points of many
+boxes (specular included, eyes anywhere above the plane); the renderings against the reference at every
+pixel of the bench's light fields and of random scenes; the skipped light (forward minus culled, in float)
+against B / 255 directly; and the work against the per-pixel minimum.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lighteditor.accuracy import compare, interior
+from lighteditor.bench.methods import spread_field
+from lighteditor.budget import BoundInputs, Boxes, budget_bins, pair_bounds, pixel_minimum
+from lighteditor.falloff import STEP_8BIT
+from lighteditor.generate import light_field, random_scene
+from lighteditor.gpu.culled import bound_inputs, frame_budget
+from lighteditor.gpu.frame import frame_inputs
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.light_table import LightTable
+from lighteditor.reference import ground_hits, render_reference, total_light
+from lighteditor.scene import Attenuation, Camera, DirectionalLight, Ground, Material, PointLight, Scene
+
+SIZE = (96, 54)
+BUDGETED = ["culled", "culled:tile=7", "deferred", "culled:budget=0.25,tile=32"]
+
+
+def _one_light_scene(rng: np.random.Generator, eye: tuple[float, float, float], power: float) -> Scene:
+    light = PointLight("l", True, tuple(rng.uniform(0, 1, 3).tolist()), float(rng.uniform(0, 0.2)),
+                       float(rng.uniform(0, 1)), tuple(rng.uniform([-3, -0.5, -3], [3, 3, 3]).tolist()),
+                       Attenuation(float(rng.uniform(0.2, 2)), float(rng.uniform(0, 1)), float(rng.uniform(0, 1))))
+    dark_sun = DirectionalLight((0.0, 0.0, 0.0), 0.0, 0.0, (0.0, -1.0, 0.0))
+    camera = Camera(eye, (0.0, 0.0, 0.0))
+    return Scene("one", camera, Ground((-5.0, 0.0, -5.0), (10.0, 10.0)), Material(float(rng.uniform(0, 1)), power),
+                 dark_sun, [light])
+
+
+@pytest.mark.parametrize("power", [0.0, 1.0, 16.0, 200.0])
+def test_the_bound_is_never_below_the_light_at_any_point_of_its_box(power):
+    """Many random lights, eyes and boxes; 400 points per box (corners and edges included)."""
+    rng = np.random.default_rng(8)
+    tightest = np.inf
+    for _ in range(60):
+        eye = tuple(rng.uniform([-6, 0.3, -6], [6, 8, 6]).tolist())
+        scene = _one_light_scene(rng, eye, power)
+        lights = LightTable.from_scene(scene)
+        inputs = BoundInputs(lights, lights.positions_at(0.0), scene.material.specular_intensity, power,
+                             np.asarray(eye), 0.0)
+        for _ in range(5):
+            low = rng.uniform(-4, 3, 2)
+            box = np.array([low[0], low[1], *(low + rng.uniform(0.01, 2.0, 2))])
+            bound = pair_bounds(inputs, Boxes.of(box[None, :], inputs), np.array([0]), np.array([0]))[0]
+            u = np.linspace(0.0, 1.0, 20)
+            gx, gz = np.meshgrid(box[0] + u * (box[2] - box[0]), box[1] + u * (box[3] - box[1]))
+            points = np.stack([gx.ravel(), np.zeros(gx.size), gz.ravel()], axis=1)
+            light = total_light(scene, points, 0.0).max()
+            assert light <= bound * (1 + 1e-9) + 1e-15, (light, bound)
+            if light > 1e-6:
+                tightest = min(tightest, bound / light)
+    assert tightest < 1.5  # the bound is not vacuous: somewhere it is close to the light
+
+
+def test_a_point_box_bounds_the_light_exactly():
+    rng = np.random.default_rng(3)
+    scene = _one_light_scene(rng, (1.0, 4.0, -6.0), 16.0)
+    lights = LightTable.from_scene(scene)
+    inputs = BoundInputs(lights, lights.positions_at(0.0), scene.material.specular_intensity, 16.0,
+                         np.asarray(scene.camera.position), 0.0)
+    points = np.stack([rng.uniform(-4, 4, 50), np.zeros(50), rng.uniform(-4, 4, 50)], axis=1)
+    boxes = Boxes.of(np.stack([points[:, 0], points[:, 2], points[:, 0], points[:, 2]], axis=1), inputs)
+    bound = pair_bounds(inputs, boxes, np.arange(50), np.zeros(50, dtype=int))
+    np.testing.assert_allclose(bound, total_light(scene, points, 0.0).max(axis=1), rtol=1e-6, atol=1e-12)
+
+
+def _frame(scene: Scene, size: tuple[int, int] = SIZE):
+    return frame_inputs(scene, LightTable.from_scene(scene), size, 0.0)
+
+
+@pytest.mark.parametrize("count", [16, 128, 1024])
+def test_no_tile_spends_more_than_its_budget_and_no_pixel_does_less_than_its_minimum(count):
+    scene = light_field(count)
+    size = (640, 360)
+    frame = _frame(scene, size)
+    budget = frame_budget(scene, frame, 0.5, 16)
+    assert budget.skipped_bound.max() <= 0.5 * STEP_8BIT
+    assert budget.skipped_bound.max() > 0.25 * STEP_8BIT  # it does skip: the budget is used
+    hits = ground_hits(scene, size)
+    sample = np.arange(0, len(hits.points), 151)
+    done = budget.bins.lights_per_pixel(size)[hits.mask][sample]
+    least = pixel_minimum(bound_inputs(scene, frame), hits.points[sample] - frame.origin, 0.5)
+    # Skipping smallest first keeps the fewest lights under a sum: a tile (whose bounds are larger) can
+    # never keep fewer than a pixel of it must.
+    assert (done >= least).all()
+    assert done.sum() < 3 * least.sum() + 2 * len(sample)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("count", [2, 16, 128, 1024])
+def test_the_budget_holds_at_every_pixel_of_the_light_fields(renderer, count):
+    scene = light_field(count)
+    reference, mask = render_reference(scene, SIZE)
+    forward = renderer.render(scene, SIZE, 0.0, RenderOptions.parse("forward"), linear=True)
+    inside = interior(mask)
+    for method in BUDGETED:
+        options = RenderOptions.parse(method)
+        image = renderer.render(scene, SIZE, 0.0, options)
+        linear = renderer.render(scene, SIZE, 0.0, options, linear=True)
+        result = compare(image, reference, mask, linear)
+        assert result.non_finite == 0
+        assert result.max_steps <= 1, (method, result)
+        # What was skipped, in float: never negative, never more than the budget (plus float32 rounding).
+        cut = (forward - linear)[inside]
+        assert cut.min() >= -2e-5, method
+        assert cut.max() <= options.budget * STEP_8BIT + 2e-5, (method, cut.max() / STEP_8BIT)
+
+
+@pytest.mark.gl
+def test_a_per_light_eps_skips_more_than_the_budget_where_the_budget_does_not(renderer):
+    """eps bounds each skipped light, not their sum: on the 1024 field at 1/512 the cut passes half a step."""
+    scene = light_field(1024)
+    forward = renderer.render(scene, SIZE, 0.0, RenderOptions.parse("forward"), linear=True)
+    cuts = {}
+    for method in ("culled:eps=0.001953125", "culled"):
+        linear = renderer.render(scene, SIZE, 0.0, RenderOptions.parse(method), linear=True)
+        cuts[method] = float((forward - linear).max()) / STEP_8BIT
+    assert cuts["culled:eps=0.001953125"] > 0.6, cuts
+    assert cuts["culled"] <= 0.5 + 0.01, cuts
+
+
+@pytest.mark.gl
+def test_the_budget_holds_on_random_scenes(renderer):
+    rng = np.random.default_rng(88)
+    worst = 0
+    for i in range(16):
+        scene = random_scene(rng, textured=i % 2 == 0, max_lights=48)
+        time = float(rng.uniform(0, 10))
+        reference, mask = render_reference(scene, (64, 40), time)
+        for method in ("culled", "deferred"):
+            options = RenderOptions.parse(method)
+            image = renderer.render(scene, (64, 40), time, options)
+            worst = max(worst, compare(image, reference, mask).max_steps)
+    assert worst <= 1
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+@pytest.mark.parametrize("count", [4096, 10000])
+def test_the_budget_holds_on_the_spread_fields(renderer, count):
+    """The bench's fields of 4096 and 10,000 lights (field-1024's density), at a small size."""
+    scene = spread_field(count)
+    size = (48, 27)
+    reference, mask = render_reference(scene, size)
+    for method in ("culled", "deferred"):
+        options = RenderOptions.parse(method)
+        image = renderer.render(scene, size, 0.0, options)
+        result = compare(image, reference, mask)
+        assert result.pixels > 300
+        assert result.max_steps <= 1, (method, result)
+
+
+def test_budget_bins_with_no_lights_and_with_the_ground_out_of_view():
+    scene = light_field(0)
+    frame = _frame(scene)
+    empty = budget_bins(bound_inputs(scene, frame), frame.view_projection, frame.ground_world[:3, 3],
+                        scene.ground.size, SIZE, 16, 0.5)
+    assert len(empty.bins.indices) == 0
+    away = light_field(64)
+    away.camera = Camera((20.0, 5.0, -10.0), (20.0, 10.0, -30.0))  # looking up and away
+    frame = _frame(away)
+    bins = budget_bins(bound_inputs(away, frame), frame.view_projection, frame.ground_world[:3, 3],
+                       away.ground.size, SIZE, 16, 0.5)
+    assert len(bins.bins.indices) == 0 and not bins.bins.kept.any()
