@@ -98,7 +98,7 @@ BAD_RENDER_ARGS = [
     (["render", "TUTORIAL", "-o", "OUT", "--frames", "0"], ["--frames", "at least 1"]),
     (["render", "TUTORIAL", "-o", "OUT", "--frames", "2", "--fps", "0"], ["--fps", "> 0"]),
     (["render", "TUTORIAL", "-o", "OUT", "--method", "magic"], ["--method", "method must be one of"]),
-    (["render", "TUTORIAL", "-o", "OUT", "--method", "culled:eps=2"], ["eps must be a number in (0, 1)"]),
+    (["render", "TUTORIAL", "-o", "OUT", "--method", "culled:eps=2"], ["eps must be a number in 0..1"]),
     (["render", "TUTORIAL", "-o", "nowhere/x.png"], ["does not exist"]),
     (["render", "TUTORIAL", "-o", "OUT.jpg"], ["must be a .png"]),
     (["render", "TUTORIAL"], ["-o/--output"]),
