@@ -199,8 +199,10 @@ register(MethodSpec(
 ))
 register(MethodSpec(
     "vertex", "lighteditor.gpu.vertex:VertexMethod",
-    (whole("cells", 1, 1, 4096, "the ground in cells x cells quads (1 = the tutorial's quad)"), UPLOAD), marker="s",
-    menu=("vertex", "vertex:cells=16", "vertex:cells=128"),
+    (whole("cells", 1, 1, 4096, "the ground in cells x cells quads (1 = the tutorial's quad)"), UPLOAD,
+     real("max_error", 0.0, 0.0, 255.0, "> 0: an adaptive mesh, refined until the lighting between its vertices "
+          "is within this many 8-bit steps (up to a depth cap); cells is then ignored", open=False)), marker="s",
+    menu=("vertex", "vertex:cells=16", "vertex:cells=128", "vertex:max_error=1"),
     summary="lighting per vertex (Gouraud) on a tessellated ground: fastest, a preview",
 ))
 register(MethodSpec(

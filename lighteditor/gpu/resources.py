@@ -92,7 +92,7 @@ class GpuResources:
         vao = self._vertex_arrays.get(key)
         if vao is None:
             vbo, ibo, _ = mesh
-            layout = [(vbo, *_vertex_format(program))]
+            layout = [(vbo, *vertex_format(program))]
             vao = self.ctx.vertex_array(program, layout, index_buffer=ibo, index_element_size=4)
             self._vertex_arrays[key] = vao
         return vao
@@ -108,7 +108,7 @@ class GpuResources:
         self._meshes.clear()
 
 
-def _vertex_format(program: moderngl.Program) -> tuple[str, ...]:
+def vertex_format(program: moderngl.Program) -> tuple[str, ...]:
     """moderngl's format for Position, TexCoord, Normal, padding over those the compiler removed."""
     parts, names = [], []
     for name, width in (("Position", 3), ("TexCoord", 2), ("Normal", 3)):
