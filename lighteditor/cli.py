@@ -90,7 +90,10 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--fps", type=_finite_float, default=60.0, metavar="F",
                         help="frames per second of the animation (default 60)")
     render.add_argument("--method", type=_method, default="forward",
-                        help="rendering method and settings, e.g. forward, vertex:cells=32, culled:eps=0.002")
+                        help="rendering method and settings, e.g. auto:max_error=1, forward, vertex:cells=32, "
+                             "culled:budget=0.5")
+    render.add_argument("-v", "--verbose", action="store_true",
+                        help="with --method auto: say what it picked and why")
 
     validate = commands.add_parser("validate", help="check preset files and report the first problem of each")
     validate.add_argument("presets", type=Path, nargs="+", metavar="PRESET")
@@ -111,6 +114,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="only time the tutorial preset at 1920x1200: GPU against the numpy reference")
     bench.add_argument("--editor", action="store_true",
                        help="frame times of the editor at a 1280x720 viewport (needs a display, e.g. xvfb-run)")
+    bench.add_argument("--calibrate", action="store_true",
+                       help="redo auto's calibration on this GL (cached per GL renderer in the config folder)")
     bench.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)  # a few-second run, for the tests
 
     cli_interop.add_parsers(commands)
@@ -180,13 +185,23 @@ def cmd_render(args: argparse.Namespace) -> int:
     with headless() as renderer:
         if args.frames is None:
             _write_png(args.output, renderer.render(scene, args.size, args.time, options))
+            _explain(renderer, options, args.verbose)
             return 0
         from tqdm import tqdm
 
         paths = frame_paths(args.output, args.frames)
         for i, path in enumerate(tqdm(paths, desc="rendering", unit="frame", file=sys.stderr)):
             _write_png(path, renderer.render(scene, args.size, args.time + i / args.fps, options))
+        _explain(renderer, options, args.verbose)
     return 0
+
+
+def _explain(renderer, options, verbose: bool) -> None:  # noqa: ANN001 - a Renderer and RenderOptions
+    """With -v and --method auto: what auto picked and why, on stderr."""
+    if verbose and options.method == "auto":
+        choice = renderer.method("auto").last_choice
+        if choice is not None:
+            print(choice.explain(), file=sys.stderr)
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -219,6 +234,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             raise UserError("bench --editor opens the editor's window and needs a display: try xvfb-run -a")
     try:
         return run_bench(quick=args.quick, out=args.out, tutorial_only=args.tutorial, smoke=args.smoke,
+                         calibrate=args.calibrate,
                          editor=args.editor)
     except BenchDependencyError as error:
         _complain(str(error))

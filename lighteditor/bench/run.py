@@ -5,7 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 
-def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, editor: bool = False) -> int:
+def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, editor: bool = False,
+              calibrate: bool = False) -> int:
     if editor:  # a window, not the headless context
         from lighteditor.bench.editor_frames import editor_table
 
@@ -14,7 +15,23 @@ def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, 
     from lighteditor.gpu.context import headless_current
 
     with headless_current():
+        if calibrate:
+            return _calibrate()
         return _run(quick, out, tutorial_only, smoke)
+
+
+def _calibrate() -> int:
+    """auto's cost model, measured again on this GL and cached."""
+    from lighteditor.gpu.auto import calibrate, calibration_path, save_model
+    from lighteditor.gpu.context import headless_context, renderer_name
+
+    ctx = headless_context()
+    model = calibrate(ctx, renderer_name(ctx))
+    save_model(model)
+    print(f"auto's cost model for {model.renderer} ({model.seconds:.1f} s), written to {calibration_path()}:")
+    for family, constants in model.constants.items():
+        print(f"  {family:<9} " + "  ".join(f"{c:10.4g}" for c in constants))
+    return 0
 
 
 def _run(quick: bool, out: Path, tutorial_only: bool, smoke: bool) -> int:

@@ -7,23 +7,12 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
 from pathlib import Path
 
 from lighteditor.atomic import write_atomically
+from lighteditor.config import config_dir
 
 RECENT_LIMIT = 8
-
-
-def config_dir() -> Path:
-    override = os.environ.get("LIGHTEDITOR_CONFIG_DIR")
-    if override:
-        folder = Path(override)
-    else:
-        base = os.environ.get("XDG_CONFIG_HOME") or str(Path.home() / ".config")
-        folder = Path(base) / "lighteditor"
-    folder.mkdir(parents=True, exist_ok=True)
-    return folder
 
 
 def layout_ini() -> Path:

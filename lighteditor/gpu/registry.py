@@ -219,3 +219,11 @@ register(MethodSpec(
     menu=("deferred", "deferred:normals=u8,position=f16", "deferred:position=depth"),
     summary="a G-buffer, then one light volume per point light (OGLDev's deferred shading)",
 ))
+register(MethodSpec(
+    "auto", "lighteditor.gpu.auto:AutoMethod",
+    (real("max_error", 1.0, 0.0, 255.0, "the largest error accepted, in 8-bit steps against the float64 "
+          "reference; auto picks the cheapest method and setting known to stay within it", open=False),),
+    marker="*",
+    menu=("auto", "auto:max_error=2"),
+    summary="the cheapest registered method and setting whose error is known to stay within max_error",
+))

@@ -59,7 +59,7 @@ class VertexMethod(ForwardMethod):
         """The adaptive mesh for this frame's lights and camera, rebuilt only when they change."""
         key = _mesh_key(scene, frame, max_error)
         if key != self._mesh_key or self.last_mesh is None:
-            self.last_mesh = build_mesh(scene, _frozen_lights(frame), 0.0, max_error)
+            self.last_mesh = build_mesh(scene, frozen_lights(frame), 0.0, max_error)
             self._mesh_key = key
             self._release_buffers()
         return self.last_mesh
@@ -92,7 +92,7 @@ class VertexMethod(ForwardMethod):
         super().release()
 
 
-def _frozen_lights(frame: FrameInputs) -> LightTable:
+def frozen_lights(frame: FrameInputs) -> LightTable:
     """The frame's lights at rest where they are now, in world coordinates (the CPU lighting's input)."""
     lights = frame.lights
     return replace(lights, position=frame.light_positions + frame.origin,

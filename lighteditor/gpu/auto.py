@@ -1,0 +1,338 @@
+"""`auto:max_error=E`: the cheapest registered method and setting whose error is known to stay within E steps.
+
+Error, from the guarantees: forward is exact (within 1 step: float32 and the 8-bit rounding); culled and
+deferred with budget = E - 1/2 skip at most that much, so with the rounding they are within E; vertex with
+max_error = E - 1/2 is checked (its mesh reports whether every cell met it at its samples; a mesh that did
+not is dropped). Below E = 1 nothing is guaranteed, and auto draws forward and says so.
+
+Cost, from a model per candidate: ms = a + b * x1 + c * x2 with features of the scene, the view and the size
+(ground pixels P, lights N, the per-pixel least work K under the budget at sampled ground points, tiles,
+mesh vertices). The constants come from a short calibration on this GL (calibrate(), a few renders of light
+fields at small sizes), cached per GL renderer string in the config folder; `lighteditor bench --calibrate`
+redoes it. The choice is remade when what it depends on changes (size, camera, material, light count or
+their intensities and falloff; not when lights only move), in the background when `background` is set (the
+editor keeps drawing the previous pick meanwhile).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import statistics
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from lighteditor.atomic import write_atomically
+from lighteditor.budget import pixel_minimum
+from lighteditor.config import config_dir
+from lighteditor.gpu.culled import bound_inputs
+from lighteditor.gpu.frame import FrameInputs, frame_inputs
+from lighteditor.gpu.method import Method, MethodLookup
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.gpu.resources import GpuResources
+from lighteditor.light_table import LightTable
+from lighteditor.reference import ground_hits
+from lighteditor.scene import Scene
+
+CALIBRATION_FILE = "auto-calibration.json"
+CALIBRATION_VERSION = 1
+FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex")
+SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
+SAMPLE_POINTS = 96
+VERTEX_LIGHT_LIMIT = 256  # beyond this the CPU lighting that builds the adaptive mesh costs more than it saves
+ROUNDING = 0.5  # steps: what the 8-bit rounding adds to a bound on the float result
+
+
+def candidates(max_error: float) -> list[tuple[str, str, str]]:
+    """(family, method string, why its error is within max_error) for every candidate that qualifies."""
+    if max_error < 1.0:
+        return [("forward", "forward", "exact up to float32 and the 8-bit rounding (no method guarantees less "
+                 "than 1 step)")]
+    budget = round(max_error - ROUNDING, 6)
+    guarantee = f"skips at most {budget:g} steps at any pixel, + the 8-bit rounding"
+    return [
+        ("forward", "forward", "exact: within 1 step (float32 and the 8-bit rounding)"),
+        ("culled16", RenderOptions.of("culled", budget=budget).label(), guarantee),
+        ("culled32", RenderOptions.of("culled", budget=budget, tile=32).label(), guarantee),
+        ("deferred", RenderOptions.of("deferred", budget=budget).label(), guarantee),
+        ("vertex", RenderOptions.of("vertex", max_error=budget).label(),
+         f"mesh checked to {budget:g} steps at every cell's samples, + the 8-bit rounding"),
+    ]
+
+
+@dataclass(frozen=True, slots=True)
+class SceneStats:
+    """What the cost model reads of a scene, a view and a size."""
+
+    pixels: float  # ground pixels at the output size
+    lights: int
+    least_work: float  # mean over sampled ground points of the fewest lights the budget lets a pixel evaluate
+    size: tuple[int, int]
+    vertices: int = 0  # the adaptive mesh's, where built
+    mesh_ms: float = 0.0  # what building it cost (paid every frame while lights move)
+    mesh_met: bool = False
+
+
+def scene_stats(scene: Scene, frame: FrameInputs, budget: float) -> SceneStats:
+    hits = ground_hits(scene, SAMPLE_SIZE)
+    pixels = hits.mask.mean() * frame.size[0] * frame.size[1]
+    n = len(frame.lights)
+    least = 0.0
+    if n and len(hits.points):
+        pick = np.linspace(0, len(hits.points) - 1, min(SAMPLE_POINTS, len(hits.points))).astype(int)
+        least = float(pixel_minimum(bound_inputs(scene, frame), hits.points[pick] - frame.origin, budget).mean())
+    return SceneStats(float(pixels), n, least, frame.size)
+
+
+def features(family: str, stats: SceneStats) -> np.ndarray:
+    """The model's inputs per family (a constant first), in millions so that the constants read as ms."""
+    p, n, k = stats.pixels * 1e-6, stats.lights, stats.least_work
+    if family == "forward":
+        return np.array([1.0, p * (n + 1), 0.0])
+    if family in ("culled16", "culled32"):
+        tile = 16 if family == "culled16" else 32
+        tiles = math.ceil(stats.size[0] / tile) * math.ceil(stats.size[1] / tile)
+        return np.array([1.0, p * (k + 1), tiles * (k + 1) * 1e-6])
+    if family == "deferred":
+        return np.array([1.0, p * (k + 1), n * 1e-3])
+    return np.array([1.0, stats.vertices * (n + 1) * 1e-6, p])  # vertex
+
+
+@dataclass(slots=True)
+class CostModel:
+    renderer: str
+    constants: dict[str, list[float]]
+    seconds: float = 0.0  # what the calibration took
+
+    def predict(self, family: str, stats: SceneStats, moving: bool = False) -> float:
+        ms = float(np.dot(self.constants[family], features(family, stats)))
+        if family == "vertex" and moving:
+            ms += stats.mesh_ms  # rebuilt every frame while the lights move
+        return max(ms, 0.01)
+
+
+def _fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
+    """Least squares with every constant >= 0: a negative one is dropped and the rest refitted."""
+    x = np.array([r[0] for r in rows])
+    y = np.array([r[1] for r in rows])
+    active = np.ones(x.shape[1], dtype=bool) & (np.abs(x).max(axis=0) > 0)
+    coefficients = np.zeros(x.shape[1])
+    while active.any():
+        solution, *_ = np.linalg.lstsq(x[:, active], y, rcond=None)
+        if (solution >= 0).all():
+            coefficients[active] = solution
+            break
+        active[np.flatnonzero(active)[np.argmin(solution)]] = False
+    return coefficients.tolist()
+
+
+def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -> CostModel:
+    """Time each family on light fields of 16 and 256 lights at two small sizes; fit the constants."""
+    from lighteditor.generate import light_field
+    from lighteditor.gpu.renderer import Renderer
+
+    started = time.perf_counter()
+    renderer = Renderer(ctx)
+    rows: dict[str, list[tuple[np.ndarray, float]]] = {f: [] for f in FAMILIES}
+    try:
+        for count in (16, 256):
+            scene = light_field(count)
+            lights = LightTable.from_scene(scene)
+            for size in ((256, 144), (512, 288)):
+                target = renderer.offscreen_target(size, linear=False)
+                frame = frame_inputs(scene, lights, size, 0.0)
+                stats = scene_stats(scene, frame, 0.5)
+                for family, method, _ in candidates(1.0):
+                    options = RenderOptions.parse(method)
+                    ms = _time(lambda o=options, s=scene, t=target, lt=lights: renderer.draw(s, t, 0.0, o, lt),
+                               ctx, repetitions)
+                    if family == "vertex":
+                        mesh = renderer.method("vertex").last_mesh
+                        stats_v = replace(stats, vertices=mesh.vertex_count)
+                        rows[family].append((features(family, stats_v), ms))
+                    else:
+                        rows[family].append((features(family, stats), ms))
+    finally:
+        renderer.release()
+    return CostModel(renderer_name, {f: _fit(rows[f]) for f in FAMILIES}, time.perf_counter() - started)
+
+
+def _time(draw, ctx: moderngl.Context, repetitions: int) -> float:  # noqa: ANN001 - a no-argument callable
+    draw()
+    ctx.finish()
+    times = []
+    for _ in range(repetitions):
+        t0 = time.perf_counter()
+        draw()
+        ctx.finish()
+        times.append(1000.0 * (time.perf_counter() - t0))
+    return statistics.median(times)
+
+
+def calibration_path() -> Path:
+    return config_dir() / CALIBRATION_FILE
+
+
+def load_model(renderer_name: str) -> CostModel | None:
+    """The cached constants for this GL renderer, or None (missing, damaged, older or another GL's)."""
+    try:
+        data = json.loads(calibration_path().read_text())
+        entry = data["renderers"][renderer_name]
+        if data.get("version") != CALIBRATION_VERSION or set(entry["constants"]) != set(FAMILIES):
+            return None
+        return CostModel(renderer_name, {k: [float(v) for v in entry["constants"][k]] for k in FAMILIES},
+                         float(entry.get("seconds", 0.0)))
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def save_model(model: CostModel) -> None:
+    path = calibration_path()
+    try:
+        data = json.loads(path.read_text())
+        if data.get("version") != CALIBRATION_VERSION:
+            raise ValueError
+    except (OSError, ValueError):
+        data = {"version": CALIBRATION_VERSION, "renderers": {}}
+    data["renderers"][model.renderer] = {"constants": model.constants, "seconds": round(model.seconds, 2)}
+    write_atomically(path, (json.dumps(data, indent=2) + "\n").encode())
+
+
+@dataclass(frozen=True, slots=True)
+class Candidate:
+    method: str
+    predicted_ms: float | None  # None where it does not qualify
+    error: str  # why its error is within E, or why it was left out
+
+
+@dataclass(frozen=True, slots=True)
+class Choice:
+    method: str
+    max_error: float
+    predicted_ms: float
+    reason: str
+    considered: tuple[Candidate, ...] = field(default=())
+
+    def explain(self) -> str:
+        lines = [f"auto:max_error={self.max_error:g} picked {self.method}: {self.reason}"]
+        for c in self.considered:
+            cost = "-" if c.predicted_ms is None else f"{c.predicted_ms:.1f} ms"
+            lines.append(f"  {c.method:<34} {cost:>10}  {c.error}")
+        return "\n".join(lines)
+
+
+def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel) -> Choice:
+    """The cheapest candidate for this scene, view and size whose error is within max_error."""
+    options = candidates(max_error)
+    if len(options) == 1:
+        family, method, why = options[0]
+        return Choice(method, max_error, 0.0, why, (Candidate(method, None, why),))
+    budget = max_error - ROUNDING
+    stats = scene_stats(scene, frame, budget)
+    considered = []
+    for family, method, why in options:
+        if family == "vertex":
+            if not 0 < stats.lights <= VERTEX_LIGHT_LIMIT:
+                considered.append(Candidate(method, None, f"left out: {stats.lights} lights (the CPU builds its "
+                                                          f"mesh; at most {VERTEX_LIGHT_LIMIT})"))
+                continue
+            from lighteditor.adaptive_mesh import build_mesh
+            from lighteditor.gpu.vertex import frozen_lights
+
+            t0 = time.perf_counter()
+            mesh = build_mesh(scene, frozen_lights(frame), 0.0, budget)
+            stats_v = replace(stats, vertices=mesh.vertex_count, mesh_ms=1000 * (time.perf_counter() - t0),
+                              mesh_met=mesh.met)
+            if not mesh.met:
+                considered.append(Candidate(method, None, f"left out: its mesh cannot meet {budget:g} steps "
+                                                          f"(worst sample {mesh.worst_steps:.1f} at the depth cap)"))
+                continue
+            cost = model.predict(family, stats_v, moving=scene.has_motion)
+        else:
+            cost = model.predict(family, stats)
+        considered.append(Candidate(method, cost, why))
+    best = min((c for c in considered if c.predicted_ms is not None), key=lambda c: c.predicted_ms)
+    others = sorted(c.predicted_ms for c in considered if c.predicted_ms is not None and c is not best)
+    margin = f"; next {others[0]:.1f} ms" if others else ""
+    reason = (f"{best.error}; predicted {best.predicted_ms:.1f} ms{margin} ({stats.lights} lights, "
+              f"{stats.pixels / 1e3:.0f}k ground pixels, about {stats.least_work:.0f} lights a pixel must evaluate)")
+    return Choice(best.method, max_error, best.predicted_ms, reason, tuple(considered))
+
+
+def choice_key(scene: Scene, frame: FrameInputs, max_error: float) -> str:
+    """What a choice depends on: not where the lights are (moving lights keep the pick), but how many, how
+    bright and how far they reach, and the view, the material and the size."""
+    digest = hashlib.blake2b(digest_size=16)
+    lights = frame.lights
+    for column in (lights.color, lights.ambient_intensity, lights.diffuse_intensity, lights.constant,
+                   lights.linear, lights.exp):
+        digest.update(np.ascontiguousarray(column).tobytes())
+    digest.update(repr((frame.size, max_error, scene.camera, scene.material, scene.ground.origin,
+                        scene.ground.size, scene.has_motion)).encode())
+    return digest.hexdigest()
+
+
+class AutoMethod(Method):
+    """Draws with the pick of choose(); calibrates on first use where this GL has no cached constants."""
+
+    def __init__(self, gpu: GpuResources, methods: MethodLookup) -> None:
+        super().__init__(gpu, methods)
+        self.background = False  # the editor: remake the choice off the UI thread, keep drawing the last
+        self.last_choice: Choice | None = None
+        self._key: str | None = None
+        self._model: CostModel | None = None
+        self._pending: tuple[str, Future] | None = None
+        self._executor: ThreadPoolExecutor | None = None
+
+    def model(self) -> CostModel:
+        if self._model is None:
+            from lighteditor.gpu.context import renderer_name
+
+            name = renderer_name(self.gpu.ctx)
+            self._model = load_model(name)
+            if self._model is None:
+                self._model = calibrate(self.gpu.ctx, name)
+                save_model(self._model)
+        return self._model
+
+    def choice(self, scene: Scene, frame: FrameInputs, max_error: float) -> Choice:
+        key = choice_key(scene, frame, max_error)
+        if key == self._key and self.last_choice is not None:
+            return self.last_choice
+        model = self.model()
+        if not self.background or self.last_choice is None:
+            self.last_choice, self._key = choose(scene, frame, max_error, model), key
+            return self.last_choice
+        if self._pending is not None and self._pending[1].done():
+            pending_key, future = self._pending
+            self._pending = None
+            self.last_choice, self._key = future.result(), pending_key
+            if pending_key == key:
+                return self.last_choice
+        if self._pending is None:
+            self._executor = self._executor or ThreadPoolExecutor(max_workers=1, thread_name_prefix="auto")
+            self._pending = (key, self._executor.submit(choose, scene.copy(), frame, max_error, model))
+        return self.last_choice  # the previous pick until the new one is ready
+
+    def draw(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
+             options: RenderOptions) -> None:
+        choice = self.choice(scene, frame, options.max_error)
+        target.use()  # a first calibration drew elsewhere
+        target.viewport = (0, 0, *frame.size)
+        picked = replace(RenderOptions.parse(choice.method), camera_relative=options.camera_relative)
+        self.methods(picked.method).draw(scene, frame, target, picked)
+        if picked.method == "vertex":
+            mesh = self.methods("vertex").last_mesh
+            if mesh is not None and not mesh.met:
+                self._key = None  # the lights moved where the mesh cannot meet E: choose again next frame
+
+    def release(self) -> None:
+        if self._executor is not None:
+            self._executor.shutdown(wait=True, cancel_futures=True)
+            self._executor = None
