@@ -15,7 +15,7 @@ from lighteditor.gpu.registry import REGISTRY, MethodSpec, choice, menu_entries,
 
 
 def test_every_registered_method_loads_a_method_class_and_its_menu_parses_back():
-    assert list(REGISTRY) == ["forward", "vertex", "culled", "deferred"]
+    assert list(REGISTRY) == ["forward", "vertex", "culled", "deferred", "auto"]
     for spec in REGISTRY.values():
         assert issubclass(spec.load(), Method)
         assert spec.menu and spec.menu[0] == spec.name

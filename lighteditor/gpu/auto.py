@@ -45,7 +45,7 @@ CALIBRATION_VERSION = 1
 FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex")
 SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
 SAMPLE_POINTS = 96
-VERTEX_LIGHT_LIMIT = 256  # beyond this the CPU lighting that builds the adaptive mesh costs more than it saves
+VERTEX_LIGHT_LIMIT = 32  # beyond this the CPU lighting that builds the adaptive mesh costs seconds
 ROUNDING = 0.5  # steps: what the 8-bit rounding adds to a bound on the float result
 
 
@@ -289,6 +289,10 @@ class AutoMethod(Method):
         self._model: CostModel | None = None
         self._pending: tuple[str, Future] | None = None
         self._executor: ThreadPoolExecutor | None = None
+
+    def forget(self) -> None:
+        """Drop the model and the choice: the next frame reads the cache again and chooses afresh."""
+        self._model, self.last_choice, self._key, self._pending = None, None, None, None
 
     def model(self) -> CostModel:
         if self._model is None:

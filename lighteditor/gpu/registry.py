@@ -93,6 +93,8 @@ class Setting:
     def format(self, value: object) -> str:
         if self.kind is bool:
             return "true" if value else "false"
+        if self.kind is float:
+            return _number(float(value))  # type: ignore[arg-type] - "max_error=1", not "1.0"
         return str(value)
 
 
@@ -114,7 +116,7 @@ def flag(name: str, default: bool, help: str) -> Setting:
 
 
 def _number(value: float) -> str:
-    return str(int(value)) if float(value).is_integer() else str(value)
+    return str(int(value)) if float(value).is_integer() and abs(value) < 1e15 else str(value)
 
 
 @dataclass(frozen=True, slots=True)

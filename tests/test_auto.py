@@ -1,0 +1,135 @@
+"""auto:max_error=E: candidates from the guarantees, the cheapest by the calibrated model, the cache per GL,
+the pick within E against the reference, `render --method auto -v`, and the choice remade in the background."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+import pytest
+
+from lighteditor.accuracy import compare
+from lighteditor.generate import light_field, random_scene
+from lighteditor.gpu import auto
+from lighteditor.gpu.context import renderer_name
+from lighteditor.gpu.frame import frame_inputs
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.light_table import LightTable
+from lighteditor.reference import render_reference
+from lighteditor.resources import default_preset
+
+SIZE = (96, 54)
+
+
+def _model(name: str = "test GL", forward: float = 1.0, culled: float = 1.0) -> auto.CostModel:
+    constants = {f: [1.0, 1.0, 0.0] for f in auto.FAMILIES}
+    constants["forward"] = [0.0, forward, 0.0]
+    constants["culled16"] = [0.0, culled, 0.0]
+    constants["vertex"] = [1e6, 0.0, 0.0]  # never the cheapest here
+    return auto.CostModel(name, constants)
+
+
+@pytest.fixture
+def config(tmp_path, monkeypatch):
+    monkeypatch.setenv("LIGHTEDITOR_CONFIG_DIR", str(tmp_path))
+    return tmp_path
+
+
+def test_the_candidates_follow_the_guarantees():
+    methods = [m for _, m, _ in auto.candidates(1.0)]
+    assert methods == ["forward", "culled", "culled:tile=32", "deferred", "vertex:max_error=0.5"]
+    assert [m for _, m, _ in auto.candidates(3.0)][1] == "culled:budget=2.5"
+    assert [m for _, m, _ in auto.candidates(0.5)] == ["forward"]  # nothing guarantees less than a step
+
+
+def test_auto_picks_the_cheapest_by_the_model_and_says_why():
+    scene = light_field(128)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
+    cheap_culled = auto.choose(scene, frame, 1.0, _model(forward=10.0, culled=1.0))
+    assert cheap_culled.method == "culled"
+    assert "skips at most 0.5 steps" in cheap_culled.explain() and "forward" in cheap_culled.explain()
+    cheap_forward = auto.choose(scene, frame, 1.0, _model(forward=0.001, culled=1.0))
+    assert cheap_forward.method == "forward"
+    assert cheap_forward.predicted_ms < min(c.predicted_ms for c in cheap_forward.considered
+                                            if c.predicted_ms is not None and c.method != "forward")
+
+
+def test_the_model_is_cached_per_gl_renderer(config):
+    auto.save_model(_model("GL one", forward=2.0))
+    auto.save_model(_model("GL two", forward=3.0))
+    assert auto.load_model("GL one").constants["forward"] == [0.0, 2.0, 0.0]
+    assert auto.load_model("GL two").constants["forward"] == [0.0, 3.0, 0.0]
+    assert auto.load_model("GL three") is None
+    (config / auto.CALIBRATION_FILE).write_text("{not json")
+    assert auto.load_model("GL one") is None  # a damaged cache is recalibrated, never a crash
+
+
+@pytest.mark.gl
+def test_auto_stays_within_its_error_on_fields_and_random_scenes(renderer, config, gl_context):
+    auto.save_model(_model(renderer_name(gl_context), forward=5.0, culled=1.0))
+    method = renderer.method("auto")
+    method.forget()  # read this test's cache
+    scenes = [light_field(n) for n in (16, 1024)]
+    import numpy as np
+
+    rng = np.random.default_rng(5)
+    scenes += [random_scene(rng, textured=True, max_lights=40) for _ in range(4)]
+    for scene in scenes:
+        reference, mask = render_reference(scene, SIZE)
+        image = renderer.render(scene, SIZE, 0.0, RenderOptions.parse("auto"))
+        result = compare(image, reference, mask)
+        assert result.max_steps <= 1, (method.last_choice.method, result)
+    assert method.last_choice is not None and method.last_choice.method != "auto"
+
+
+@pytest.mark.gl
+def test_the_choice_is_remade_in_the_background_when_lights_are_added(renderer, config, gl_context):
+    auto.save_model(_model(renderer_name(gl_context), forward=0.2, culled=1.0))
+    method = renderer.method("auto")
+    method.forget()
+    method.background = True
+    try:
+        few = light_field(4)
+        renderer.render(few, SIZE, 0.0, RenderOptions.parse("auto"))
+        assert method.last_choice.method == "forward"  # few lights: forward is cheapest by this model
+        many = light_field(1024)
+        renderer.render(many, SIZE, 0.0, RenderOptions.parse("auto"))
+        assert method.last_choice.method == "forward"  # the old pick draws while the new one is worked out
+        for _ in range(200):
+            renderer.render(many, SIZE, 0.0, RenderOptions.parse("auto"))
+            if method.last_choice.method != "forward":
+                break
+            time.sleep(0.05)
+        assert method.last_choice.method == "culled"
+    finally:
+        method.background = False
+        method.forget()
+
+
+def test_render_method_auto_verbose_says_what_it_picked(tmp_path, config):
+    from lighteditor.gpu.context import headless_context
+
+    auto.save_model(_model(renderer_name(headless_context()), forward=1.0, culled=5.0))
+    out = tmp_path / "auto.png"
+    done = subprocess.run([sys.executable, "-m", "lighteditor.cli", "render", str(default_preset()), "-o", str(out),
+                           "--size", "64x40", "--method", "auto", "-v"], capture_output=True, text=True,
+                          env={**os.environ, "LIGHTEDITOR_CONFIG_DIR": str(config)}, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert out.is_file()
+    assert "auto:max_error=1 picked forward" in done.stderr
+    assert "culled" in done.stderr  # the others it weighed
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+def test_calibration_fits_non_negative_constants_and_is_cached(renderer, gl_context, config):
+    model = auto.calibrate(gl_context, renderer_name(gl_context), repetitions=1)
+    assert set(model.constants) == set(auto.FAMILIES)
+    assert all(c >= 0 for values in model.constants.values() for c in values)
+    assert model.predict("forward", auto.SceneStats(1e6, 1024, 50.0, (1280, 720))) > \
+        model.predict("forward", auto.SceneStats(1e6, 2, 2.0, (1280, 720)))
+    auto.save_model(model)
+    assert json.loads((config / auto.CALIBRATION_FILE).read_text())["renderers"][model.renderer]
