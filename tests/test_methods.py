@@ -210,4 +210,4 @@ def test_the_editors_method_menu_offers_labels_that_parse_back():
     for text in METHOD_CHOICES:
         assert RenderOptions.parse(text).label() == text
     assert {RenderOptions.parse(text).method for text in METHOD_CHOICES} == {"forward", "vertex", "culled",
-                                                                              "deferred"}
+                                                                              "deferred", "auto"}
