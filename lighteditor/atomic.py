@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import os
 import tempfile
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -12,32 +15,81 @@ def write_atomically(path: str | Path, data: bytes) -> None:
 
     Raises OSError; on any failure the temporary file is removed and `path` is untouched.
     """
-    path = Path(path)
-    folder = path.parent
-    # Keep the permissions of the file we replace; a new file gets what open() would give it.
-    mode = path.stat().st_mode & 0o777 if path.exists() else 0o666 & ~_umask()
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    publish(stage(path, data), path)
+
+
+def stage(path: str | Path, data: bytes) -> Path:
+    """The first half of write_atomically: `data` in a temporary beside `path`, on disk (fsynced).
+
+    Writers on several threads stage in parallel and publish in the order they choose.
+    """
+    handle, name = tempfile.mkstemp(prefix=f".{Path(path).name}.", suffix=".tmp", dir=Path(path).parent)
     try:
         with os.fdopen(handle, "wb") as file:
             file.write(data)
             file.flush()
             os.fsync(file.fileno())
+    except BaseException:
+        Path(name).unlink(missing_ok=True)
+        raise
+    return Path(name)
+
+
+def publish(temporary: Path, path: str | Path, sync: bool = True) -> None:
+    """The second half: rename a staged temporary over `path` (removing it on failure).
+
+    sync=False leaves the folder's fsync (which makes the rename survive a power cut) to a later
+    sync_folder(), for writers that publish many files; atomicity does not depend on it.
+    """
+    path = Path(path)
+    try:
+        # Keep the permissions of the file we replace; a new file gets what open() would give it.
+        mode = path.stat().st_mode & 0o777 if path.exists() else 0o666 & ~_umask()
         os.chmod(temporary, mode)
         os.replace(temporary, path)
     except BaseException:
-        Path(temporary).unlink(missing_ok=True)
+        temporary.unlink(missing_ok=True)
         raise
-    _fsync_folder(folder)
+    if sync:
+        sync_folder(path.parent)
+
+
+@contextmanager
+def replacing(path: str | Path) -> Iterator[Path]:
+    """A temporary path beside `path` for a writer that needs a file name (a video encoder).
+
+    When the block ends normally the temporary is fsynced and renamed over `path`; when it raises
+    (Ctrl+C included) the temporary is removed and `path` is untouched.
+    """
+    handle, name = tempfile.mkstemp(prefix=f".{Path(path).name}.", suffix=".tmp", dir=Path(path).parent)
+    os.close(handle)
+    temporary = Path(name)
+    try:
+        yield temporary
+        fd = os.open(temporary, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+    publish(temporary, path)
+
+
+_umask_lock = threading.Lock()
 
 
 def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
+    # Reading the umask means setting it for a moment: never let two writer threads interleave that.
+    with _umask_lock:
+        mask = os.umask(0)
+        os.umask(mask)
     return mask
 
 
-def _fsync_folder(folder: Path) -> None:
-    # Makes the rename itself durable; not every system lets a folder be opened, which is fine.
+def sync_folder(folder: str | Path) -> None:
+    """fsync a folder, which makes the renames in it durable; not every system lets a folder be opened."""
     try:
         fd = os.open(folder, os.O_RDONLY)
     except OSError:

@@ -1,4 +1,4 @@
-"""lighteditor render | validate | edit | bench.
+"""lighteditor render | validate | edit | generate | bench.
 
 Every failure the user can cause ends in one line on stderr and a non-zero exit, never a traceback,
 and never a damaged output file.
@@ -14,8 +14,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from lighteditor import cli_interop
-from lighteditor.atomic import write_atomically
 from lighteditor.errors import RenderError
+from lighteditor.output.batch import CLUSTERS
+from lighteditor.output.formats import FORMAT_NAMES, video_format
 from lighteditor.presets import PresetError, load_preset
 from lighteditor.resources import default_preset
 
@@ -77,16 +78,27 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="lighteditor", description="Tune, save and render the lights of OGLDev tutorial 20.")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    render = commands.add_parser("render", help="render a preset to PNG without a display")
-    render.add_argument("preset", type=Path, help="a preset JSON file")
-    render.add_argument("-o", "--output", type=Path, required=True,
-                        help="PNG to write; with --frames, frame i goes to OUT_iiii.png (or fills a %%04d in OUT)")
+    render = commands.add_parser("render", help="render presets to PNG, video or animated images without a display")
+    render.add_argument("presets", type=Path, nargs="+", metavar="PRESET",
+                        help="preset JSON files, folders of them, or globs ('presets/*.json')")
+    render.add_argument("-o", "--output", type=Path, default=None,
+                        help="file to write (.png, .mp4, .webm, .gif, .webp); with --frames and .png, frame i goes "
+                             "to OUT_iiii.png (or fills a %%04d in OUT)")
+    render.add_argument("--out-dir", type=Path, default=None, metavar="DIR",
+                        help="write each preset's output into DIR, named after the preset")
+    render.add_argument("--format", choices=FORMAT_NAMES, default="png",
+                        help="with --out-dir: what to write (default png)")
     render.add_argument("--size", type=parse_size, default=(1920, 1200), metavar="WxH",
                         help="output size in pixels (default 1920x1200, the tutorial's window)")
     render.add_argument("--time", type=_finite_float, default=0.0, metavar="SECONDS",
                         help="animation time of the (first) frame (default 0)")
-    render.add_argument("--frames", type=_positive_int, default=None, metavar="N",
+    length = render.add_mutually_exclusive_group()
+    length.add_argument("--frames", type=_positive_int, default=None, metavar="N",
                         help="write an animation of N frames")
+    length.add_argument("--duration", type=_finite_float, default=None, metavar="SECONDS",
+                        help="write an animation this long (frames = duration * fps)")
+    length.add_argument("--loop", action="store_true",
+                        help="write exactly one period of the scene's motion, so the clip loops without a jump")
     render.add_argument("--fps", type=_finite_float, default=60.0, metavar="F",
                         help="frames per second of the animation (default 60)")
     render.add_argument("--method", type=_method, default="forward",
@@ -94,6 +106,13 @@ def build_parser() -> argparse.ArgumentParser:
                              "culled:budget=0.5")
     render.add_argument("-v", "--verbose", action="store_true",
                         help="with --method auto: say what it picked and why")
+    render.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
+                        help="render with N processes, each with its own headless OpenGL context (default 1)")
+    render.add_argument("--cluster", choices=CLUSTERS, default="local",
+                        help="local (default) or ray: run the jobs on a Ray cluster")
+    render.add_argument("--ray-address", default=None, metavar="ADDRESS",
+                        help="with --cluster ray: the cluster ('auto', 'HOST:6379', 'ray://HOST:10001'); "
+                             "default: $RAY_ADDRESS, else a local Ray instance")
 
     validate = commands.add_parser("validate", help="check preset files and report the first problem of each")
     validate.add_argument("presets", type=Path, nargs="+", metavar="PRESET")
@@ -106,6 +125,13 @@ def build_parser() -> argparse.ArgumentParser:
     edit.add_argument("--frames", type=_positive_int, default=30, metavar="N",
                       help="frames to draw before --screenshot (default 30)")
 
+    generate = commands.add_parser("generate", help="write random, valid presets for data sets (reproducible)")
+    generate.add_argument("--count", type=_positive_int, required=True, metavar="N", help="how many presets")
+    generate.add_argument("--seed", type=int, default=0, metavar="S", help="the same seed gives the same files")
+    generate.add_argument("--max-lights", type=_positive_int, default=8, metavar="K",
+                          help="each preset has 1..K point lights (default 8)")
+    generate.add_argument("-o", "--out-dir", type=Path, required=True, metavar="DIR", help="folder to write into")
+
     bench = commands.add_parser("bench", help="measure every method's speed and accuracy")
     bench.add_argument("--quick", action="store_true", help="a smaller run that finishes in about 2 minutes")
     bench.add_argument("--out", type=Path, default=Path("bench-results"), metavar="DIR",
@@ -116,6 +142,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="frame times of the editor at a 1280x720 viewport (needs a display, e.g. xvfb-run)")
     bench.add_argument("--calibrate", action="store_true",
                        help="redo auto's calibration on this GL (cached per GL renderer in the config folder)")
+    bench.add_argument("--output", action="store_true",
+                       help="frame throughput: tutorial20 at 1920x1200, 120 frames to PNG, plain loop against the "
+                            "overlapped pipeline and the render-only ceiling, and --jobs 1 against --jobs 2")
     bench.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)  # a few-second run, for the tests
 
     cli_interop.add_parsers(commands)
@@ -145,16 +174,6 @@ def _complain(message: str) -> None:
     print(f"lighteditor: {' '.join(message.split())}", file=sys.stderr)
 
 
-def frame_paths(output: Path, count: int) -> list[Path]:
-    if "%" in output.name:
-        try:
-            return [output.with_name(output.name % i) for i in range(count)]
-        except (TypeError, ValueError):
-            raise UserError(f"--output {output.name!r}: use one %d-style field such as %04d") from None
-    digits = max(4, len(str(count - 1)))
-    return [output.with_name(f"{output.stem}_{i:0{digits}d}{output.suffix}") for i in range(count)]
-
-
 def encode_png(pixels: object) -> bytes:
     from PIL import Image
 
@@ -163,45 +182,63 @@ def encode_png(pixels: object) -> bytes:
     return buffer.getvalue()
 
 
-def _write_png(path: Path, pixels: object) -> None:
-    try:
-        write_atomically(path, encode_png(pixels))
-    except OSError as error:
-        raise UserError(f"cannot write {str(path)!r}: {error.strerror or error}") from None
-
-
 def cmd_render(args: argparse.Namespace) -> int:
-    from lighteditor.gpu.headless import headless
-    from lighteditor.gpu.options import RenderOptions
+    from lighteditor.output.batch import run_batch
+    from lighteditor.output.jobs import RenderSettings
 
-    scene = load_preset(args.preset)
-    if args.output.suffix.lower() != ".png":
-        raise UserError(f"--output must be a .png file, got {str(args.output)!r}")
     if args.fps <= 0:
         raise UserError(f"--fps must be > 0, got {args.fps}")
-    if not args.output.parent.is_dir():
-        raise UserError(f"cannot write {str(args.output)!r}: folder {str(args.output.parent)!r} does not exist")
-    options = RenderOptions.parse(args.method)
-    with headless() as renderer:
-        if args.frames is None:
-            _write_png(args.output, renderer.render(scene, args.size, args.time, options))
-            _explain(renderer, options, args.verbose)
-            return 0
-        from tqdm import tqdm
+    if args.duration is not None and args.duration <= 0:
+        raise UserError(f"--duration must be > 0 seconds, got {args.duration}")
+    settings = RenderSettings(args.size, args.method, args.time, args.fps, args.frames, args.duration, args.loop,
+                              args.verbose)
+    pairs, single = _render_pairs(args)
+    if any(video_format(output) for _, output in pairs):
+        from lighteditor.output.video import require_av
 
-        paths = frame_paths(args.output, args.frames)
-        for i, path in enumerate(tqdm(paths, desc="rendering", unit="frame", file=sys.stderr)):
-            _write_png(path, renderer.render(scene, args.size, args.time + i / args.fps, options))
-        _explain(renderer, options, args.verbose)
-    return 0
+        require_av()  # before anything renders: one line saying what to install
+    report = run_batch(pairs, settings, jobs=args.jobs, cluster=args.cluster, address=args.ray_address)
+    failures = report.failures
+    for line in failures:
+        _complain(line)
+    if failures and not single:
+        _complain(f"{len(failures)} of {report.presets} presets failed; the others were written")
+    return EXIT_FAILURE if failures else 0
 
 
-def _explain(renderer, options, verbose: bool) -> None:  # noqa: ANN001 - a Renderer and RenderOptions
-    """With -v and --method auto: what auto picked and why, on stderr."""
-    if verbose and options.method == "auto":
-        choice = renderer.method("auto").last_choice
-        if choice is not None:
-            print(choice.explain(), file=sys.stderr)
+def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bool]:
+    """(preset, output) for each preset asked for, and whether it is the one-preset, -o form."""
+    from lighteditor.output.formats import is_supported
+    from lighteditor.output.jobs import duplicate_names, expand_presets, frame_paths, output_name
+
+    if args.output is not None and args.out_dir is not None:
+        raise UserError("give either -o/--output (one preset) or --out-dir DIR (any number), not both")
+    if args.output is None and args.out_dir is None:
+        raise UserError("give -o/--output for one preset, or --out-dir DIR for several")
+    presets, problems = expand_presets(args.presets)
+    if problems:
+        raise UserError(problems[0])
+    if args.output is not None:
+        if len(presets) != 1:
+            raise UserError(f"-o/--output takes one preset, got {len(presets)}: use --out-dir DIR for several")
+        output = args.output
+        if not is_supported(output):
+            raise UserError(f"--output must be a .png, .mp4, .webm, .gif or .webp file, got {str(output)!r}")
+        if not output.parent.is_dir():
+            raise UserError(f"cannot write {str(output)!r}: folder {str(output.parent)!r} does not exist")
+        try:
+            frame_paths(output, 1)
+        except ValueError as error:
+            raise UserError(str(error)) from None
+        return [(presets[0], output)], True
+    clashes = duplicate_names(presets)
+    if clashes:
+        raise UserError(clashes[0])
+    try:
+        args.out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise UserError(f"cannot make --out-dir {str(args.out_dir)!r}: {error.strerror or error}") from None
+    return [(preset, args.out_dir / output_name(preset, args.format)) for preset in presets], False
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -223,9 +260,25 @@ def cmd_edit(args: argparse.Namespace) -> int:
     return launch(args.preset or default_preset(), args.screenshot, args.frames)
 
 
+def cmd_generate(args: argparse.Namespace) -> int:
+    from lighteditor.output.dataset import write_dataset
+
+    try:
+        paths = write_dataset(args.out_dir, args.count, args.seed, args.max_lights)
+    except OSError as error:
+        raise UserError(f"cannot write to {str(args.out_dir)!r}: {error.strerror or error}") from None
+    print(f"wrote {len(paths)} presets to {args.out_dir} (seed {args.seed})")
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     from lighteditor.bench.methods import BenchDependencyError
     from lighteditor.bench.run import run_bench
+
+    if args.output:
+        from lighteditor.output.bench import run_output_bench
+
+        return run_output_bench(smoke=args.smoke)
 
     if args.editor:
         from lighteditor.editor.launch import has_display
@@ -243,8 +296,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise UserError(f"cannot write to {str(args.out)!r}: {error.strerror or error}") from None
 
 
-_COMMANDS = {"render": cmd_render, "validate": cmd_validate, "edit": cmd_edit, "bench": cmd_bench,
-             "export": cli_interop.cmd_export, "import": cli_interop.cmd_import}
+_COMMANDS = {"render": cmd_render, "validate": cmd_validate, "edit": cmd_edit, "generate": cmd_generate,
+             "bench": cmd_bench, "export": cli_interop.cmd_export, "import": cli_interop.cmd_import}
 
 if __name__ == "__main__":
     sys.exit(main())

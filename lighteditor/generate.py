@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import colorsys
 import math
 
 import numpy as np
 
-from lighteditor.falloff import attenuation_for_range
+from lighteditor.falloff import RANGE_TABLE, attenuation_for_range
 from lighteditor.scene import (
     CHECKER,
     Attenuation,
@@ -78,3 +79,38 @@ def light_field(count: int, light_range: float = 2.0, seed: int = 0, size: tuple
     return Scene(f"{count} lights of range {light_range:g}", camera,
                  Ground((0.0, 0.0, 0.0), size, CHECKER if textured else None), Material(0.3, 16.0),
                  DirectionalLight((1.0, 1.0, 1.0), 0.02, 0.05, (-1.0, -1.0, 0.5)), lights)
+
+
+# The distributions of `lighteditor generate` (the README states them too): the tutorial's ground, an
+# elevated camera, and lights drawn as a user would set them up for a gallery or a data set.
+DATASET_ATTENUATIONS = RANGE_TABLE[:7]  # the Ogre/LearnOpenGL rows for ranges 7 to 100: they fade on the ground
+DATASET_POWERS = (4.0, 8.0, 16.0, 32.0, 64.0)
+
+
+def dataset_scene(seed: int, index: int, max_lights: int = 8) -> Scene:
+    """Scene `index` of the data set `seed`: the same pair always gives the same scene.
+
+    Each scene draws from its own generator seeded with (seed, index), so a data set of N scenes is
+    the first N of any larger one with the same seed.
+    """
+    rng = np.random.default_rng([seed, index])
+    target = (5.0, 0.0, float(11 + rng.uniform(-2, 2)))
+    eye = (float(5 + rng.uniform(-4, 4)), float(rng.uniform(6, 16)), float(rng.uniform(-8, -2)))
+    camera = Camera(eye, target, (0.0, 1.0, 0.0), 60.0, 0.5, 100.0)
+    azimuth = rng.uniform(0, 2 * math.pi)
+    elevation = math.radians(rng.uniform(20, 80))
+    sun = DirectionalLight((1.0, 1.0, 1.0), float(rng.uniform(0, 0.05)), float(rng.uniform(0, 0.2)),
+                           (float(math.cos(elevation) * math.cos(azimuth)), -math.sin(elevation),
+                            float(math.cos(elevation) * math.sin(azimuth))))
+    material = Material(float(rng.uniform(0, 0.5)), float(rng.choice(DATASET_POWERS)))
+    lights = []
+    for i in range(int(rng.integers(1, max_lights + 1))):
+        color = colorsys.hsv_to_rgb(float(rng.uniform(0, 1)), float(rng.uniform(0.3, 1)), 1.0)
+        row = DATASET_ATTENUATIONS[int(rng.integers(len(DATASET_ATTENUATIONS)))]
+        lights.append(PointLight(
+            f"light {i}", True, tuple(float(c) for c in color), float(rng.uniform(0, 0.05)),
+            float(rng.uniform(0.3, 1.0)),
+            (float(rng.uniform(0, 10)), float(rng.uniform(0.2, 3.0)), float(rng.uniform(1, 21))),
+            Attenuation(row[1], row[2], row[3]), None))
+    return Scene(f"generated {seed}/{index}", camera, Ground((0.0, 0.0, 1.0), (10.0, 20.0), CHECKER),
+                 material, sun, lights)

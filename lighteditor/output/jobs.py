@@ -1,0 +1,264 @@
+"""Render jobs: presets in, files out, on this process's GL context, on N processes, or on Ray.
+
+A job is plain data (picklable, so it travels to a process or a Ray node); `run_job` is the one
+function every backend calls, and it reports failure as one line instead of raising, so a batch
+goes on past a broken preset. Ctrl+C is not a failure: it propagates.
+"""
+
+from __future__ import annotations
+
+import glob
+import math
+import os
+import sys
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from lighteditor.errors import RenderError
+from lighteditor.output.formats import check_size, video_format
+from lighteditor.output.timeline import LoopError, Timeline, timeline
+from lighteditor.presets import PresetError, load_preset, parse_preset
+from lighteditor.scene import Scene
+
+if TYPE_CHECKING:
+    from lighteditor.gpu.options import RenderOptions
+    from lighteditor.gpu.renderer import Renderer
+
+SCHEMA_SUFFIX = ".schema.json"  # a folder of presets may hold the format's schema too
+
+
+@dataclass(frozen=True, slots=True)
+class RenderSettings:
+    """What `render` was asked for, the same for every preset of a batch."""
+
+    size: tuple[int, int] = (1920, 1200)
+    method: str = "forward"
+    time: float = 0.0
+    fps: float = 60.0
+    frames: int | None = None
+    duration: float | None = None
+    loop: bool = False
+    verbose: bool = False  # with --method auto: say on stderr what it picked and why
+
+    @property
+    def animated(self) -> bool:
+        return self.frames is not None or self.duration is not None or self.loop
+
+    def timeline(self, scene: Scene) -> Timeline:
+        return timeline(scene, self.fps, self.time, self.frames, self.duration, self.loop)
+
+
+@dataclass(frozen=True, slots=True)
+class RenderJob:
+    """One preset (or one stretch of a PNG sequence: frames first .. first+count-1) to one output."""
+
+    preset: str
+    output: str
+    settings: RenderSettings
+    first: int = 0
+    count: int = 1  # frames this job renders
+    preset_text: str | None = None  # set for remote nodes, which may not see the preset's file
+
+
+@dataclass(slots=True)
+class JobResult:
+    preset: str
+    output: str
+    frames: int = 0
+    error: str | None = None  # one line, naming the preset
+    files: list[tuple[str, bytes]] = field(default_factory=list)  # only when collected (Ray)
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+JOB_ERRORS = (PresetError, RenderError, LoopError, OSError)
+
+
+def failure_line(preset: str, error: BaseException) -> str:
+    if isinstance(error, OSError):
+        message = f"cannot write {error.filename!r}: {error.strerror}" if error.filename else str(error)
+    else:
+        message = str(error)
+    message = " ".join(message.split())
+    return message if message.startswith(preset) else f"{preset}: {message}"
+
+
+# --- which presets, which outputs -----------------------------------------------------------------
+
+def expand_presets(inputs: Iterable[str | Path]) -> tuple[list[Path], list[str]]:
+    """Files as given, folders as their *.json (the schema left out), globs as their matches, sorted.
+
+    Returns the presets and a line for each input that named nothing.
+    """
+    presets: list[Path] = []
+    problems: list[str] = []
+    for item in inputs:
+        text = str(item)
+        path = Path(text)
+        if path.is_dir():
+            found = sorted(p for p in path.glob("*.json") if not p.name.endswith(SCHEMA_SUFFIX))
+            if not found:
+                problems.append(f"{text}: folder has no .json presets")
+            presets.extend(found)
+        elif glob.has_magic(text) and not path.exists():
+            found = sorted(Path(p) for p in glob.glob(text, recursive=True)
+                           if not p.endswith(SCHEMA_SUFFIX) and Path(p).is_file())
+            if not found:
+                problems.append(f"{text}: no file matches")
+            presets.extend(found)
+        else:
+            presets.append(path)
+    return presets, problems
+
+
+def output_name(preset: Path, fmt: str) -> str:
+    return f"{preset.stem}.{fmt}"
+
+
+def duplicate_names(presets: list[Path]) -> list[str]:
+    """Lines for presets that would write the same output in one folder."""
+    seen: dict[str, Path] = {}
+    problems = []
+    for preset in presets:
+        other = seen.setdefault(preset.stem, preset)
+        if other != preset:
+            problems.append(f"{preset}: its output would overwrite that of {other} (same name {preset.stem!r})")
+    return problems
+
+
+def frame_paths(output: Path, count: int) -> list[Path]:
+    """Frame i of an animation to OUT_iiii.png, or to the %d-style field of OUT if it has one."""
+    if "%" in output.name:
+        try:
+            return [output.with_name(output.name % i) for i in range(count)]
+        except (TypeError, ValueError):
+            raise ValueError(f"--output {output.name!r}: use one %d-style field such as %04d") from None
+    digits = max(4, len(str(count - 1)))
+    return [output.with_name(f"{output.stem}_{i:0{digits}d}{output.suffix}") for i in range(count)]
+
+
+def plan(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs: int = 1,
+         ship_presets: bool = False) -> tuple[list[RenderJob], list[JobResult]]:
+    """Jobs for (preset, output) pairs, and a failed result for each preset that does not load.
+
+    With several processes a PNG sequence is cut into stretches so that they share it; a video is
+    one job, since its frames go through one encoder in order.
+    """
+    planned: list[RenderJob] = []
+    failed: list[JobResult] = []
+    for preset, output in pairs:
+        try:
+            scene = load_preset(preset)
+            line = _size_problem(output, settings)
+            if line:
+                raise RenderError(line)
+            count = settings.timeline(scene).count
+        except JOB_ERRORS as error:
+            failed.append(JobResult(str(preset), str(output), error=failure_line(str(preset), error)))
+            continue
+        text = preset.read_text(encoding="utf-8") if ship_presets else None
+        job = RenderJob(str(preset), str(output), settings, count=count, preset_text=text)
+        if video_format(output) is None and settings.animated and jobs > 1:
+            stretch = max(8, math.ceil(count / (4 * jobs)))
+            planned.extend(replace(job, first=first, count=min(stretch, count - first))
+                           for first in range(0, count, stretch))
+        else:
+            planned.append(job)
+    return planned, failed
+
+
+def _size_problem(output: Path, settings: RenderSettings) -> str | None:
+    fmt = video_format(output)
+    return check_size(fmt, settings.size) if fmt is not None else None
+
+
+# --- running one job ------------------------------------------------------------------------------
+
+def run_job(job: RenderJob, progress: Callable[[int], None] | None = None) -> JobResult:
+    """Render one job on this process's headless context; failures come back as one line."""
+    result = JobResult(job.preset, job.output)
+    try:
+        result.frames = _render_job(job, progress)
+    except JOB_ERRORS as error:
+        result.error = failure_line(job.preset, error)
+    except ValueError as error:  # a bad %d pattern in --output
+        result.error = failure_line(job.preset, error)
+    return result
+
+
+def _load(job: RenderJob) -> Scene:
+    if job.preset_text is None:
+        return load_preset(job.preset)
+    path = Path(job.preset)
+    return parse_preset(job.preset_text, base_dir=path.parent, default_name=path.stem)
+
+
+def _render_job(job: RenderJob, progress: Callable[[int], None] | None) -> int:
+    from lighteditor.gpu.headless import headless
+    from lighteditor.gpu.options import RenderOptions
+    from lighteditor.output.pipeline import PngSequence, VideoFile
+    from lighteditor.output.sequence import render_overlapped
+
+    scene = _load(job)
+    settings = job.settings
+    frames = settings.timeline(scene)
+    count = job.count
+    output = Path(job.output)
+    fmt = video_format(output)
+    if fmt is not None:
+        sink = VideoFile(output, fmt, settings.size, settings.fps)
+    elif settings.animated:
+        sink = PngSequence(frame_paths(output, frames.count)[job.first:job.first + count])
+    else:
+        sink = PngSequence([output])
+    options = RenderOptions.parse(settings.method)
+    with headless() as renderer:
+        render_overlapped(renderer, scene, settings.size, frames, options, sink, progress=progress,
+                          first=job.first, count=count)
+        if settings.verbose:
+            _explain(renderer, options)
+    return count
+
+
+def _explain(renderer: Renderer, options: RenderOptions) -> None:
+    """With -v and --method auto: what auto picked and why, on stderr."""
+    if options.method == "auto":
+        choice = renderer.method("auto").last_choice
+        if choice is not None:
+            print(choice.explain(), file=sys.stderr)
+
+
+# --- backends -------------------------------------------------------------------------------------
+
+def run_here(jobs: list[RenderJob], progress: Callable[[int], None] | None = None) -> Iterator[JobResult]:
+    """One after another on this process's one GL context."""
+    for job in jobs:
+        yield run_job(job, progress)
+
+
+def run_processes(jobs: list[RenderJob], workers: int) -> Iterator[JobResult]:
+    """On `workers` processes, each with its own headless EGL context; results as they finish."""
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    # spawn, not fork: a forked child would share the parent's EGL and driver state.
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        pending = {pool.submit(run_job, job) for job in jobs}
+        try:
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    yield future.result()
+        except BaseException:
+            for future in pending:
+                future.cancel()
+            raise
+
+
+def default_workers() -> int:
+    return os.cpu_count() or 1
