@@ -86,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "to OUT_iiii.png (or fills a %%04d in OUT)")
     render.add_argument("--out-dir", type=Path, default=None, metavar="DIR",
                         help="write each preset's output into DIR, named after the preset")
-    render.add_argument("--format", choices=FORMAT_NAMES, default="png",
+    render.add_argument("--format", choices=FORMAT_NAMES, default=None,
                         help="with --out-dir: what to write (default png)")
     render.add_argument("--size", type=parse_size, default=(1920, 1200), metavar="WxH",
                         help="output size in pixels (default 1920x1200, the tutorial's window)")
@@ -215,6 +215,8 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
         raise UserError("give either -o/--output (one preset) or --out-dir DIR (any number), not both")
     if args.output is None and args.out_dir is None:
         raise UserError("give -o/--output for one preset, or --out-dir DIR for several")
+    if args.output is not None and args.format is not None:
+        raise UserError("--format goes with --out-dir; with -o/--output the file's suffix says what to write")
     presets, problems = expand_presets(args.presets)
     if problems:
         raise UserError(problems[0])
@@ -238,7 +240,8 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
         args.out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise UserError(f"cannot make --out-dir {str(args.out_dir)!r}: {error.strerror or error}") from None
-    return [(preset, args.out_dir / output_name(preset, args.format)) for preset in presets], False
+    fmt = args.format or "png"
+    return [(preset, args.out_dir / output_name(preset, fmt)) for preset in presets], False
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
