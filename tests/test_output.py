@@ -288,3 +288,15 @@ def test_generated_scenes_cover_their_stated_ranges():
     assert rows <= {row[1:] for row in RANGE_TABLE[:7]} and len(rows) == 7
     assert dataset_scene(seed=1, index=5) == scenes[5]  # each scene depends on (seed, index) only
     assert all(scene.name == f"generated 1/{i}" for i, scene in enumerate(scenes))
+
+
+@pytest.mark.gl
+def test_the_output_bench_prints_every_row(tmp_path: Path):
+    result = run("bench", "--output", "--smoke", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    rows = {line.split("|")[1].strip(): line.split("|")[2].strip() for line in result.stdout.splitlines()
+            if line.startswith("| ") and not line.startswith("| loop") and not line.startswith("| --jobs")}
+    assert len(rows) == 6
+    for label in ("plain: render, then encode and write (before)", "render and read back only (ceiling)", "1", "2"):
+        assert float(rows[label]) > 0
+    assert list(tmp_path.iterdir()) == []  # its frames went to a temporary folder, now gone

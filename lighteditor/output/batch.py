@@ -46,13 +46,13 @@ def run_batch(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs
             from lighteditor.output.ray_backend import run_on_ray
 
             results: Iterable[JobResult] = run_on_ray(planned, address)
-        elif jobs > 1:
-            results = run_processes(planned, jobs)
+        elif jobs > 1 and len(planned) > 1:
+            results = run_processes(planned, min(jobs, len(planned)))
         else:
             results = run_here(planned, bar.update if bar is not None else None)
         for result in results:
             report.results.append(result)
-            if bar is not None and (remote or jobs > 1):
+            if bar is not None and (remote or (jobs > 1 and len(planned) > 1)):
                 bar.update(result.frames)
     finally:
         if bar is not None:
