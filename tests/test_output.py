@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import signal
 import subprocess
 import sys
@@ -119,13 +120,16 @@ def test_a_failing_frame_stops_the_pipeline_and_leaves_only_complete_files(tmp_p
 
 
 def interrupt(args: list[str], ready: Callable[[], bool]) -> subprocess.CompletedProcess:
-    """Run lighteditor, wait until `ready()`, press Ctrl+C (SIGINT), wait for it to exit."""
-    process = subprocess.Popen([sys.executable, "-m", "lighteditor.cli", *args],
+    """Run lighteditor, wait until `ready()`, press Ctrl+C, wait for it to exit.
+
+    As a terminal does, SIGINT goes to the whole process group (the --jobs workers too).
+    """
+    process = subprocess.Popen([sys.executable, "-m", "lighteditor.cli", *args], start_new_session=True,
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while not ready() and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.05)
-    process.send_signal(signal.SIGINT)
+    os.killpg(process.pid, signal.SIGINT)
     _, stderr = process.communicate(timeout=60)
     return subprocess.CompletedProcess(args, process.returncode, "", stderr)
 
@@ -145,6 +149,23 @@ def test_ctrl_c_leaves_only_complete_frames_and_no_temporaries(tmp_path: Path):
         with Image.open(path) as image:
             image.load()  # a truncated PNG raises here
             assert image.size == (640, 400)
+    assert no_temporaries(tmp_path)
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+def test_ctrl_c_stops_every_job_and_leaves_only_complete_frames(tmp_path: Path):
+    presets = [str(TUTORIAL), str(presets_dir() / "tutorial20-elevated.json")]
+    result = interrupt(["render", *presets, "--out-dir", str(tmp_path), "--frames", "400", "--size", "320x200",
+                        "--jobs", "2"], lambda: len(list(tmp_path.glob("*.png"))) >= 10)
+    assert result.returncode == 130, result.stderr
+    assert result.stderr.strip().splitlines()[-1] == "lighteditor: interrupted"
+    assert "Traceback" not in result.stderr
+    frames = sorted(tmp_path.glob("*.png"))
+    assert 10 <= len(frames) < 800
+    for path in frames:
+        with Image.open(path) as image:
+            image.load()
     assert no_temporaries(tmp_path)
 
 

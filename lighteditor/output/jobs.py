@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import glob
 import math
-import os
+import signal
 import sys
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from lighteditor.errors import RenderError
 from lighteditor.output.formats import check_size, video_format
@@ -218,7 +218,7 @@ def _render_job(job: RenderJob, progress: Callable[[int], None] | None) -> int:
     options = RenderOptions.parse(settings.method)
     with headless() as renderer:
         render_overlapped(renderer, scene, settings.size, frames, options, sink, progress=progress,
-                          first=job.first, count=count)
+                          first=job.first, count=count, stop=_stopping)
         if settings.verbose:
             _explain(renderer, options)
     return count
@@ -241,13 +241,19 @@ def run_here(jobs: list[RenderJob], progress: Callable[[int], None] | None = Non
 
 
 def run_processes(jobs: list[RenderJob], workers: int) -> Iterator[JobResult]:
-    """On `workers` processes, each with its own headless EGL context; results as they finish."""
+    """On `workers` processes, each with its own headless EGL context; results as they finish.
+
+    On Ctrl+C (or any error here) the workers are told to stop: each aborts its job between two
+    frames, as one process does, so only complete files stay.
+    """
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     # spawn, not fork: a forked child would share the parent's EGL and driver state.
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    stop = context.Event()
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker,
+                             initargs=(stop,)) as pool:
         pending = {pool.submit(run_job, job) for job in jobs}
         try:
             while pending:
@@ -255,10 +261,22 @@ def run_processes(jobs: list[RenderJob], workers: int) -> Iterator[JobResult]:
                 for future in done:
                     yield future.result()
         except BaseException:
+            stop.set()
             for future in pending:
                 future.cancel()
             raise
 
 
-def default_workers() -> int:
-    return os.cpu_count() or 1
+_stop: Any = None  # in a --jobs worker process: the parent's event that asks every job to stop
+
+
+def _start_worker(stop: Any) -> None:
+    # Ctrl+C in a terminal reaches every process of its group: the parent alone decides, and says so by `stop`
+    # (a worker waiting for its next job would otherwise die with a traceback).
+    global _stop
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _stop = stop
+
+
+def _stopping() -> bool:
+    return _stop is not None and _stop.is_set()

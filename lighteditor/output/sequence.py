@@ -19,11 +19,13 @@ Progress = Callable[[int], None]  # called with 1 as each frame is committed
 
 def render_overlapped(renderer: Renderer, scene: Scene, size: tuple[int, int], timeline: Timeline,
                       options: RenderOptions, sink: FrameSink, workers: int | None = None,
-                      progress: Progress | None = None, first: int = 0, count: int | None = None) -> None:
+                      progress: Progress | None = None, first: int = 0, count: int | None = None,
+                      stop: Callable[[], bool] | None = None) -> None:
     """Frames first .. first+count-1 of the timeline into `sink` (its frame 0 is timeline frame `first`).
 
     The GL thread only draws and reads back; preparing and committing happen on the pipeline's workers.
-    Raises what rendering or a worker raised; on any error or Ctrl+C the sink is aborted.
+    Raises what rendering or a worker raised; on any error or Ctrl+C the sink is aborted. `stop()`
+    returning True between two frames counts as Ctrl+C (how a --jobs worker hears of it).
     """
     count = timeline.count - first if count is None else count
     target = renderer.offscreen_target(size, linear=False)
@@ -31,6 +33,8 @@ def render_overlapped(renderer: Renderer, scene: Scene, size: tuple[int, int], t
     on_commit = (lambda _index: progress(1)) if progress is not None else None
     with FramePipeline(sink, workers, on_commit=on_commit) as pipeline:
         for i in range(count):
+            if stop is not None and stop():
+                raise KeyboardInterrupt
             renderer.draw(scene, target, timeline.time(first + i), options, lights)
             pipeline.submit(RawFrame(i, size, target.read(components=3)))
 
