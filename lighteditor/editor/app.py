@@ -25,6 +25,7 @@ from lighteditor.editor.accuracy_panel import AccuracyPanel
 from lighteditor.editor.commands import Commands
 from lighteditor.editor.document import Document
 from lighteditor.editor.file_commands import FileCommands
+from lighteditor.editor.interop_commands import InteropCommands
 from lighteditor.editor.lights_panel import LightsPanel
 from lighteditor.editor.panel import LOWER_SIDE_SPACE, MAIN_SPACE, SIDE_SPACE, Panel
 from lighteditor.editor.settings import RecentFiles, layout_ini
@@ -76,7 +77,9 @@ class EditorApp:
         self._window = None
         self._frame_calls: list[Callable[[], None]] = []
         self.runner_params = self._runner_params()
-        self.commands = Commands(self.state, self.files, self.recent, self.runner_params, self._dialog_open)
+        self.interop = InteropCommands(self.state, self.file_dialog)
+        self.commands = Commands(self.state, self.files, self.recent, self.runner_params, self._dialog_open,
+                                 self.interop.commands())
         self.add_ons = immapp.AddOnsParams(with_implot=True)
 
     @property

@@ -6,7 +6,7 @@ keyboard and no dialog is open, so typing a name or a value never deletes a ligh
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from imgui_bundle import hello_imgui, imgui
@@ -41,8 +41,10 @@ class Command:
 
 class Commands:
     def __init__(self, state: EditorState, files: FileCommands, recent: RecentFiles,
-                 runner_params: hello_imgui.RunnerParams, dialog_open: Callable[[], bool]) -> None:
+                 runner_params: hello_imgui.RunnerParams, dialog_open: Callable[[], bool],
+                 extra: Sequence[Command] = ()) -> None:
         self.state = state
+        self.extra = extra  # more commands (interop_commands), each shown after its menu's own
         self.files = files
         self.recent = recent
         self.runner_params = runner_params
@@ -71,6 +73,7 @@ class Commands:
             Command("File", "Open...", files.open_dialog, (CTRL | Key.o,), "Ctrl+O"),
             Command("File", "Save", files.save, (CTRL | Key.s,), "Ctrl+S"),
             Command("File", "Save as...", files.save_as, (CTRL | SHIFT | Key.s,), "Ctrl+Shift+S"),
+            *(command for command in self.extra if command.menu == "File"),
             Command("File", "Quit", files.request_quit, (CTRL | Key.q,), "Ctrl+Q", separator_before=True),
             Command("Edit", "Undo", state.undo, (CTRL | Key.z,), "Ctrl+Z", lambda: state.history.can_undo),
             Command("Edit", "Redo", state.redo, (CTRL | SHIFT | Key.z, CTRL | Key.y), "Ctrl+Shift+Z",
@@ -78,6 +81,7 @@ class Commands:
             Command("Edit", "Add light", state.add_light, separator_before=True),
             Command("Edit", "Duplicate light", duplicate, (CTRL | Key.d,), "Ctrl+D", selected),
             Command("Edit", "Delete light", delete, (Key.delete,), "Delete", selected),
+            *(command for command in self.extra if command.menu == "Edit"),
             Command("View", "Play / pause", play, (Key.space,), "Space"),
             Command("View", "Reset camera", state.reset_camera, (Key.f,), "F"),
         ]

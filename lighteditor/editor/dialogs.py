@@ -57,8 +57,13 @@ class FileDialog(_Modal):
         self.folder = Path.cwd()
         self.path_text = ""
         self._on_done: Callable[[Path], None] | None = None
+        self.suffixes: tuple[str, ...] = (".json",)
+        self.confirm: str | None = None
 
-    def show(self, title: str, start: Path, on_done: Callable[[Path], None]) -> None:
+    def show(self, title: str, start: Path, on_done: Callable[[Path], None],
+             suffixes: tuple[str, ...] = (".json",), confirm: str | None = None) -> None:
+        """suffixes: the files listed; confirm: the button's label (Open or Save by the title otherwise)."""
+        self.suffixes, self.confirm = suffixes, confirm
         start = Path(start).resolve()
         self.folder = start if start.is_dir() else start.parent
         self.path_text = "" if start.is_dir() else str(start)
@@ -75,7 +80,7 @@ class FileDialog(_Modal):
         entered, self.path_text = imgui.input_text("##path", self.path_text,
                                                    imgui.InputTextFlags_.enter_returns_true)
         self._draw_listing()
-        confirm = imgui.button("Open" if self.title == OPEN_TITLE else "Save") or entered
+        confirm = imgui.button(self.confirm or ("Open" if self.title == OPEN_TITLE else "Save")) or entered
         imgui.same_line()
         if imgui.button("Cancel") or imgui.is_key_pressed(imgui.Key.escape):
             self._close()
@@ -106,7 +111,7 @@ class FileDialog(_Modal):
                 if entry.is_dir():
                     if imgui.selectable(f"{entry.name}/", False)[0]:
                         self.folder = entry
-                elif entry.suffix.lower() == ".json":
+                elif entry.suffix.lower() in self.suffixes:
                     chosen = str(entry) == self.path_text
                     if imgui.selectable(entry.name, chosen, imgui.SelectableFlags_.allow_double_click)[0]:
                         self.path_text = str(entry)

@@ -1,0 +1,171 @@
+"""The editor's interop commands: File > Import glTF..., Export glTF..., Export code...; Edit > Copy light,
+Paste light onto selected, Paste as new light, Copy as C++.
+
+The converters are lighteditor.interop's (the command line runs the same ones). The clipboard is the system's,
+through GLFW rather than ImGui's (which the ImGui test engine keeps to itself), as text: a preset's light entry,
+or C++, so lights move between two editor windows and into a text editor.
+Import and the pastes are one undo step each; a failure shows its one line and changes nothing.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lighteditor.atomic import write_atomically
+from lighteditor.editor import dialogs
+from lighteditor.editor.commands import Command
+from lighteditor.editor.state import EditorState, Notice, _unique_name
+from lighteditor.interop.clipboard import light_from_text, light_to_text
+from lighteditor.interop.code_export import cpp_code, cpp_light, glsl_code
+from lighteditor.interop.gltf_export import export_gltf
+from lighteditor.interop.gltf_import import import_gltf
+from lighteditor.presets import PresetError
+from lighteditor.scene import PointLight, Scene
+
+IMPORT_TITLE = "Import glTF"
+EXPORT_TITLE = "Export glTF"
+CODE_TITLE = "Export code"
+GLTF_SUFFIXES = (".gltf", ".glb")
+GLSL_SUFFIXES = (".glsl", ".frag", ".fs")
+CODE_SUFFIXES = (".h", ".hpp", ".cpp", ".cc", *GLSL_SUFFIXES)
+
+
+def set_clipboard(text: str) -> None:
+    import glfw  # after imgui_bundle (app.py imports it first): one GLFW library for both
+
+    glfw.set_clipboard_string(None, text)
+
+
+def clipboard() -> str:
+    import glfw
+
+    value = glfw.get_clipboard_string(None)
+    return value.decode("utf-8", errors="replace") if value else ""
+
+
+class InteropCommands:
+    def __init__(self, state: EditorState, file_dialog: dialogs.FileDialog) -> None:
+        self.state = state
+        self.file_dialog = file_dialog
+
+    def commands(self) -> list[Command]:
+        def selected() -> bool:
+            return self.state.selected is not None
+
+        return [
+            Command("File", "Import glTF...", self.import_dialog, separator_before=True),
+            Command("File", "Export glTF...", self.export_dialog),
+            Command("File", "Export code...", self.code_dialog),
+            Command("Edit", "Copy light", self.copy_light, enabled=selected, separator_before=True),
+            Command("Edit", "Paste light onto selected", self.paste_onto_selected, enabled=selected),
+            Command("Edit", "Paste as new light", self.paste_as_new),
+            Command("Edit", "Copy as C++", self.copy_cpp, enabled=selected),
+        ]
+
+    # ------------------------------------------------------------------------------ files
+
+    def _start(self, suffix: str) -> Path:
+        path = self.state.document.path
+        return path.with_suffix(suffix) if path is not None else Path.cwd() / f"untitled{suffix}"
+
+    def import_dialog(self) -> None:
+        folder = self.state.document.path.parent if self.state.document.path else Path.cwd()
+        self.file_dialog.show(IMPORT_TITLE, folder, self.import_file, suffixes=GLTF_SUFFIXES, confirm="Import")
+
+    def import_file(self, path: Path) -> None:
+        """Lights, sun and camera from a glTF file (the ground and material stay, unless it is lighteditor's)."""
+        try:
+            result = import_gltf(path, ground_like=self.state.scene)
+        except PresetError as error:
+            self.state.notice = Notice(f"Cannot import {Path(path).name}:\n{error}")
+            return
+        self._replace_scene(result.scene)
+        self.state.reset_camera()
+        lines = [f"Imported {len(result.scene.point_lights)} lights from {Path(path).name}", *result.warnings]
+        self.state.notice = Notice("\n".join(lines), error=False)
+
+    def export_dialog(self) -> None:
+        self.file_dialog.show(EXPORT_TITLE, self._start(".glb"), self.export_file, suffixes=GLTF_SUFFIXES,
+                              confirm="Export")
+
+    def export_file(self, path: Path) -> None:
+        path = path if path.suffix.lower() in GLTF_SUFFIXES else path.with_name(path.name + ".glb")
+        try:
+            export_gltf(self.state.scene, path)
+        except PresetError as error:
+            self.state.notice = Notice(f"Not exported:\n{error}")
+            return
+        self.state.notice = Notice(f"Exported {path}", error=False)
+
+    def code_dialog(self) -> None:
+        self.file_dialog.show(CODE_TITLE, self._start(".h"), self.export_code, suffixes=CODE_SUFFIXES,
+                              confirm="Export")
+
+    def export_code(self, path: Path) -> None:
+        """C++ for tutorial 20, or GLSL constants for a .glsl/.frag/.fs name."""
+        path = path if path.suffix.lower() in CODE_SUFFIXES else path.with_name(path.name + ".h")
+        code = glsl_code(self.state.scene) if path.suffix.lower() in GLSL_SUFFIXES else cpp_code(self.state.scene)
+        try:
+            write_atomically(path, code.encode("utf-8"))
+        except OSError as error:
+            self.state.notice = Notice(f"Not exported:\n{path}: {error.strerror or error}")
+            return
+        self.state.notice = Notice(f"Exported {path}", error=False)
+
+    # ------------------------------------------------------------------------------ the clipboard
+
+    def copy_light(self) -> None:
+        if self.state.selected is not None:
+            light = self.state.scene.point_lights[self.state.selected]
+            set_clipboard(light_to_text(light))
+            self.state.notice = Notice(f"Copied {light.name!r}", error=False)
+
+    def copy_cpp(self) -> None:
+        if self.state.selected is not None:
+            set_clipboard(cpp_light(self.state.scene, self.state.selected))
+            self.state.notice = Notice("Copied as C++ for the tutorial's SetPointLights", error=False)
+
+    def _pasted(self) -> PointLight | None:
+        base = self.state.document.path.parent if self.state.document.path else None
+        try:
+            return light_from_text(clipboard(), base)
+        except PresetError as error:
+            self.state.notice = Notice(f"Cannot paste:\n{error}")
+            return None
+
+    def paste_onto_selected(self) -> None:
+        """The clipboard light's settings onto the selected light; its name and place stay."""
+        index = self.state.selected
+        light = self._pasted() if index is not None else None
+        if light is None or index is None:
+            return
+        target = self.state.scene.point_lights[index]
+        light.name, light.position = target.name, target.position
+        self.state.commit()
+        self.state.scene.point_lights[index] = light
+        self._edited()
+
+    def paste_as_new(self) -> None:
+        light = self._pasted()
+        if light is None:
+            return
+        lights = self.state.scene.point_lights
+        if any(other.name == light.name for other in lights):
+            light.name = _unique_name(light.name, lights)
+        self.state.commit()
+        lights.append(light)
+        self.state.selected = len(lights) - 1
+        self._edited()
+
+    # ------------------------------------------------------------------------------ undo steps
+
+    def _replace_scene(self, scene: Scene) -> None:
+        self.state.commit()
+        self.state.document.scene = scene
+        self.state.selected = 0 if scene.point_lights else None
+        self.state.solo = None
+        self._edited()
+
+    def _edited(self) -> None:
+        self.state.touch()
+        self.state.commit()  # one undo step, whatever the mouse does next

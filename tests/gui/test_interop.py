@@ -1,0 +1,142 @@
+"""The editor's interop commands through its real GUI: menus clicked by the ImGui test engine, the system
+clipboard as text, files written and read back, every scene change undone."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from imgui_bundle import hello_imgui, imgui
+
+from lighteditor.editor.app import EditorApp
+from lighteditor.editor.interop_commands import clipboard, set_clipboard
+from lighteditor.interop.gltf_export import export_gltf
+from lighteditor.interop.gltf_import import import_gltf
+from lighteditor.presets import load_preset
+
+CTRL, Key = imgui.Key.mod_ctrl, imgui.Key
+
+
+def patient() -> None:
+    """These tests click through many dialogs: a loaded machine's slow frames must not trip the watchdog."""
+    io = imgui.test_engine.get_io(hello_imgui.get_imgui_test_engine())
+    io.config_watchdog_warning, io.config_watchdog_kill_test = 240.0, 480.0
+
+
+# Another program reading the system clipboard, as a text editor or a second editor window would.
+READ_CLIPBOARD = """
+import glfw
+glfw.init()
+glfw.window_hint(glfw.VISIBLE, False)
+glfw.create_window(64, 64, "reader", None, None)
+print(glfw.get_clipboard_string(None).decode())
+"""
+
+
+def clipboard_seen_by_another_process(ctx) -> str:
+    """Keep drawing frames while it asks: X hands the text over through the owning window's event loop."""
+    reader = subprocess.Popen([sys.executable, "-c", READ_CLIPBOARD], stdout=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while reader.poll() is None and time.monotonic() < deadline:
+        ctx.yield_(1)
+    out, _ = reader.communicate(timeout=5)
+    return out
+
+
+def menu(ctx, path: str) -> None:
+    ctx.menu_click(f"//##MainMenuBar/{path}")
+    ctx.yield_(2)
+
+
+def choose_path(ctx, title: str, path: Path, button: str) -> None:
+    ctx.item_click(f"//{title}/##path")
+    ctx.key_chars_replace(str(path))
+    ctx.item_click(f"//{title}/{button}")
+    ctx.yield_(2)
+
+
+def test_export_gltf_and_code_import_back_and_undo(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    studio = load_preset(workdir / "presets" / "studio.json")
+    export_gltf(studio, workdir / "studio.glb")
+    seen = {}
+
+    def test(ctx):
+        patient()
+        menu(ctx, "File/Export glTF...")
+        choose_path(ctx, "Export glTF", workdir / "chase.gltf", "Export")
+        menu(ctx, "File/Export code...")
+        choose_path(ctx, "Export code", workdir / "lights.h", "Export")
+        menu(ctx, "File/Export code...")
+        choose_path(ctx, "Export code", workdir / "lights.glsl", "Export")
+        before = state.scene.copy()
+        menu(ctx, "File/Import glTF...")
+        choose_path(ctx, "Import glTF", workdir / "studio.glb", "Import")
+        seen["imported"] = state.scene.copy()
+        ctx.key_press(CTRL | Key.z)
+        seen["undone"] = state.scene.copy()
+        assert state.scene == before
+        (workdir / "broken.glb").write_bytes(b"glTF\x02\x00\x00\x00")
+        menu(ctx, "File/Import glTF...")
+        choose_path(ctx, "Import glTF", workdir / "broken.glb", "Import")
+        seen["notice"] = app.question.text  # errors come up in the Problem dialog
+        ctx.item_click("//Problem/OK")
+        seen["after_broken"] = state.scene.copy()
+
+    drive(app, test)
+    tutorial = load_preset(workdir / "presets" / "tutorial20.json")
+    assert import_gltf(workdir / "chase.gltf").scene == tutorial
+    assert "SetPointLights(PointLight* pl, float Scale)" in (workdir / "lights.h").read_text()
+    assert "const PointLight PointLightValues[2]" in (workdir / "lights.glsl").read_text()
+    assert seen["imported"] == studio
+    assert seen["undone"] == tutorial == seen["after_broken"]
+    assert "Cannot import broken.glb" in seen["notice"] and "truncated" in seen["notice"]
+
+
+def test_copy_paste_lights_through_the_clipboard_and_copy_as_cpp(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        patient()
+        ctx.set_ref("Viewport")
+        ctx.item_click("**/Pause")
+        ctx.set_ref("Lights")
+        ctx.item_click("**/blue")
+        menu(ctx, "Edit/Copy light")
+        seen["copied"] = json.loads(clipboard())
+        seen["elsewhere"] = clipboard_seen_by_another_process(ctx)
+        ctx.set_ref("Lights")
+        ctx.item_click("**/orange")
+        menu(ctx, "Edit/Paste light onto selected")
+        orange = state.scene.point_lights[0]
+        seen["pasted"] = (orange.name, orange.position, orange.color, orange.motion)
+        ctx.key_press(CTRL | Key.z)
+        seen["undone_color"] = state.scene.point_lights[0].color
+        menu(ctx, "Edit/Paste as new light")
+        seen["new"] = (len(state.scene.point_lights), state.scene.point_lights[-1].name, state.selected)
+        menu(ctx, "Edit/Copy as C++")
+        seen["cpp"] = clipboard()
+        set_clipboard('{"color": [1, 1, 1]}')  # what a person might paste by mistake
+        menu(ctx, "Edit/Paste as new light")
+        seen["refused"] = (len(state.scene.point_lights), app.question.text)
+        ctx.item_click("//Problem/OK")
+        ctx.key_press(CTRL | Key.z)  # the paste as a new light
+        seen["undone_new"] = [light.name for light in state.scene.point_lights]
+
+    drive(app, test)
+    blue = load_preset(workdir / "presets" / "tutorial20.json").point_lights[1]
+    assert seen["copied"]["name"] == "blue" and seen["copied"]["color"] == [0.0, 0.5, 1.0]
+    assert json.loads(seen["elsewhere"]) == seen["copied"]
+    assert seen["pasted"] == ("orange", (7.0, 1.0, 10.0), blue.color, blue.motion)  # name and place stay
+    assert seen["undone_color"] == (1.0, 0.5, 0.0)
+    assert seen["new"] == (3, "blue 1", 2)
+    assert seen["cpp"].startswith("// blue 1\npl[2].Color = Vector3f(0.0f, 0.5f, 1.0f);")
+    count, notice = seen["refused"]
+    assert count == 3 and "Cannot paste" in notice and "missing required key" in notice
+    assert seen["undone_new"] == ["orange", "blue"]
