@@ -7,7 +7,6 @@ and never a damaged output file.
 from __future__ import annotations
 
 import argparse
-import io
 import re
 import sys
 from collections.abc import Sequence
@@ -19,10 +18,12 @@ from lighteditor.output.batch import CLUSTERS
 from lighteditor.output.formats import FORMAT_NAMES, video_format
 from lighteditor.presets import PresetError, load_preset
 from lighteditor.resources import default_preset
+from lighteditor.scene import CHECKER
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
-MAX_SIZE = 16384
+MAX_SIZE = 16384  # a side: GL_MAX_RENDERBUFFER_SIZE on llvmpipe and most GPUs
+MAX_PIXELS = 8192 * 8192  # about 1 GB while rendering (target, read-back, PNG encoding): a poster, not a bomb
 
 
 class UserError(Exception):
@@ -41,6 +42,9 @@ def parse_size(text: str) -> tuple[int, int]:
     width, height = int(match.group(1)), int(match.group(2))
     if not (1 <= width <= MAX_SIZE and 1 <= height <= MAX_SIZE):
         raise argparse.ArgumentTypeError(f"size must be 1..{MAX_SIZE} pixels each way, got {text!r}")
+    if width * height > MAX_PIXELS:
+        raise argparse.ArgumentTypeError(f"size {width}x{height} is {width * height / 1e6:.0f} megapixels; "
+                                         f"at most {MAX_PIXELS / 1e6:.0f} (8192x8192)")
     return width, height
 
 
@@ -174,12 +178,6 @@ def _complain(message: str) -> None:
     print(f"lighteditor: {' '.join(message.split())}", file=sys.stderr)
 
 
-def encode_png(pixels: object) -> bytes:
-    from PIL import Image
-
-    buffer = io.BytesIO()
-    Image.fromarray(pixels).save(buffer, format="PNG")  # type: ignore[arg-type]
-    return buffer.getvalue()
 
 
 def cmd_render(args: argparse.Namespace) -> int:
@@ -228,10 +226,13 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
             raise UserError(f"--output must be a .png, .mp4, .webm, .gif or .webp file, got {str(output)!r}")
         if not output.parent.is_dir():
             raise UserError(f"cannot write {str(output)!r}: folder {str(output.parent)!r} does not exist")
+        if output.is_dir():
+            raise UserError(f"cannot write {str(output)!r}: it is a folder")
         try:
             frame_paths(output, 1)
         except ValueError as error:
             raise UserError(str(error)) from None
+        _refuse_overwriting_the_texture(presets[0], output)
         return [(presets[0], output)], True
     clashes = duplicate_names(presets)
     if clashes:
@@ -242,6 +243,16 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
         raise UserError(f"cannot make --out-dir {str(args.out_dir)!r}: {error.strerror or error}") from None
     fmt = args.format or "png"
     return [(preset, args.out_dir / output_name(preset, fmt)) for preset in presets], False
+
+
+def _refuse_overwriting_the_texture(preset: Path, output: Path) -> None:
+    """Writing over the preset's own ground texture would lose it (the render reads it first)."""
+    try:
+        texture = load_preset(preset).ground.texture
+    except PresetError:
+        return  # the render reports it
+    if texture not in (None, CHECKER) and output.resolve() == Path(texture).resolve():
+        raise UserError(f"--output {str(output)!r} is the preset's ground texture; choose another file")
 
 
 def cmd_validate(args: argparse.Namespace) -> int:

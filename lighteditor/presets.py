@@ -7,9 +7,12 @@ strict JSON (no NaN, no infinities, no duplicate keys), the published JSON Schem
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 import os
+import re
+import stat
 from collections.abc import Callable, Iterator
 from functools import cache
 from pathlib import Path
@@ -33,6 +36,8 @@ from lighteditor.scene import (
 
 FORMAT = "lighteditor-preset"
 VERSION = 1
+MAX_PRESET_BYTES = 256 * 2**20  # 10,000 lights take about 3 MiB; a larger file is not a preset (or /dev/zero)
+MAX_DEPTH = 32  # objects and lists within each other; the format uses 4, the schema validator recurses
 PARALLEL_TOLERANCE = 1e-9  # |sin| of the angle between up and the view below this is "parallel"
 
 
@@ -40,6 +45,8 @@ class PresetError(ValueError):
     """A preset is unusable; str() is `field: problem`."""
 
     def __init__(self, field: str, problem: str) -> None:
+        # One line, always: a file name or an OS message can hold a line break.
+        field, problem = (" ".join(part.split()) or "?" for part in (field, problem))
         super().__init__(f"{field}: {problem}")
         self.field = field
         self.problem = problem
@@ -48,18 +55,53 @@ class PresetError(ValueError):
 # ---------------------------------------------------------------------------------------- reading
 
 def load_preset(path: str | Path) -> Scene:
+    """Read, validate and decode a preset file, its ground texture included: what loads also renders."""
     path = Path(path)
+    return parse_preset(read_preset_text(path), base_dir=path.parent, default_name=path.stem)
+
+
+def read_preset_text(path: Path) -> str:
+    """The file's text: a regular file of at most MAX_PRESET_BYTES, UTF-8 (a leading BOM is allowed)."""
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
+        with path.open("rb") as file:
+            if not stat.S_ISREG(os.fstat(file.fileno()).st_mode):
+                raise PresetError(str(path), "cannot read: not a regular file")
+            data = file.read(MAX_PRESET_BYTES + 1)
+    except IsADirectoryError:
+        raise PresetError(str(path), "cannot read: it is a folder, not a preset file") from None
+    except OSError as error:
         raise PresetError(str(path), f"cannot read: {_os_reason(error)}") from None
-    return parse_preset(text, base_dir=path.parent, default_name=path.stem)
+    if len(data) > MAX_PRESET_BYTES:
+        raise PresetError(str(path), f"is larger than {MAX_PRESET_BYTES // 2**20} MiB: not a preset")
+    try:
+        return data.decode("utf-8-sig")  # editors on Windows write a BOM; it carries no meaning
+    except UnicodeDecodeError as error:
+        raise PresetError(str(path), f"not UTF-8 text: byte 0x{data[error.start]:02x} at offset {error.start}") \
+            from None
 
 
-def parse_preset(text: str, base_dir: Path | None = None, default_name: str = "untitled") -> Scene:
+def parse_preset(text: str, base_dir: Path | None = None, default_name: str = "untitled",
+                 decode_texture: bool = True) -> Scene:
+    """A scene from a preset's text. With decode_texture the ground's PNG is decoded too (as render would),
+    so a damaged or oversized texture is a PresetError of `ground.texture` here rather than at the first draw."""
     document = _parse_json(text)
     check_document(document, base_dir)
-    return _scene_from_document(document, base_dir, default_name)
+    scene = _scene_from_document(document, base_dir, default_name)
+    if decode_texture:
+        check_texture_decodes(scene.ground)
+    return scene
+
+
+def check_texture_decodes(ground: Ground) -> None:
+    """PresetError of ground.texture if its PNG cannot be decoded or is larger than textures allow."""
+    if ground.texture is None or ground.texture == CHECKER:
+        return
+    from lighteditor.textures import TextureError, load_png
+
+    try:
+        load_png(ground.texture)
+    except TextureError as error:
+        raise PresetError("ground.texture", str(error)) from None
 
 
 def check_document(document: Any, base_dir: Path | None = None) -> None:
@@ -96,16 +138,25 @@ def _parse_json(text: str) -> Any:
                                     f"column {error.colno}") from None
     except RecursionError:
         raise PresetError("preset", "not valid JSON: nested too deeply") from None
+    except PresetError:
+        raise
+    except ValueError as error:  # an integer of more than sys.get_int_max_str_digits() digits
+        raise PresetError("preset", f"not valid JSON: {str(error).split(';')[0]}") from None
 
 
 def _walk(value: Any, path: str) -> Iterator[tuple[str, Any]]:
-    yield path or "preset", value
-    if isinstance(value, dict):
-        for key, item in value.items():
-            yield from _walk(item, f"{path}.{key}" if path else key)
-    elif isinstance(value, list):
-        for i, item in enumerate(value):
-            yield from _walk(item, f"{path}[{i}]")
+    """Every value with its field path, depth first; a stack, not recursion. A document nested deeper than
+    MAX_DEPTH is refused here, before the schema validator (which recurses) sees it."""
+    stack = [(path, value, 0)]
+    while stack:
+        path, value, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise PresetError(path, f"nested more than {MAX_DEPTH} levels deep (a preset needs 4)")
+        yield path or "preset", value
+        if isinstance(value, dict):
+            stack += reversed([(_child(path, key), item, depth + 1) for key, item in value.items()])
+        elif isinstance(value, list):
+            stack += reversed([(f"{path}[{i}]", item, depth + 1) for i, item in enumerate(value)])
 
 
 @cache
@@ -119,8 +170,15 @@ def _validator() -> jsonschema.protocols.Validator:
 def _json_path(parts: Any) -> str:
     out = ""
     for part in parts:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+        out = f"{out}[{part}]" if isinstance(part, int) else _child(out, part)
     return out or "preset"
+
+
+def _child(path: str, key: str) -> str:
+    """`path.key`, or `path["odd key"]` for a key that is empty or not a plain name (a line break, a dot)."""
+    if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", key):
+        return f"{path}.{key}" if path else key
+    return f"{path or 'preset'}[{json.dumps(key)}]"
 
 
 def _error_rank(error: jsonschema.ValidationError) -> tuple:
@@ -150,13 +208,8 @@ _TYPE_WORDS = {"number": "a number", "object": "an object", "array": "a list", "
 
 def _describe(error: jsonschema.ValidationError) -> str:
     kind, value, schema = error.validator, error.instance, error.schema
-    if kind == "required":
-        missing = [key for key in schema["required"] if key not in value]
-        return f"missing required key {missing[0]!r}"
-    if kind == "additionalProperties":
-        unknown = sorted(set(value) - set(schema.get("properties", {})))
-        known = ", ".join(schema.get("properties", {}))
-        return f"unknown key {unknown[0]!r} (expected one of: {known})"
+    if kind in ("required", "additionalProperties"):
+        return _describe_keys(value, schema)
     if kind == "pattern" or (kind == "type" and error.path and error.path[-1] == "texture"):
         return f'expected "checker", null or a path to a .png file, got {_type_name(value)}'
     if kind == "type" and isinstance(error.validator_value, list):
@@ -179,6 +232,22 @@ def _describe(error: jsonschema.ValidationError) -> str:
     if kind == "const":
         return f"must be {json.dumps(error.validator_value)}, got {json.dumps(value)}"
     return error.message
+
+
+def _describe_keys(value: dict, schema: dict) -> str:
+    """A missing or an unknown key; a misspelt one names both ("unknown key 'difuse_intensity' (did you mean
+    'diffuse_intensity'?)"), since the user typed the unknown one."""
+    known = list(schema.get("properties", {}))
+    missing = [key for key in schema.get("required", ()) if key not in value]
+    unknown = [key for key in value if key not in known] if schema.get("additionalProperties") is False else []
+    for key in unknown:
+        close = difflib.get_close_matches(key, missing or known, n=1, cutoff=0.6)
+        if close:
+            return f"unknown key {key!r} (did you mean {close[0]!r}?)"
+    if unknown:
+        also = f" (and missing required key {missing[0]!r})" if missing else ""
+        return f"unknown key {unknown[0]!r} (expected one of: {', '.join(known)}){also}"
+    return f"missing required key {missing[0]!r}"
 
 
 # ------------------------------------------------------------------------- checks beyond the schema
@@ -228,8 +297,15 @@ def _check_texture(doc: dict, base: Path | None) -> None:
     if texture is None or texture == CHECKER:
         return
     path = (base or Path.cwd()) / texture
-    if not path.is_file():
-        raise PresetError("ground.texture", f"no such file: {str(path)!r}")
+    try:
+        mode = path.stat().st_mode
+    except (OSError, ValueError) as error:  # ValueError: a NUL in the path
+        reason = "no such file" if isinstance(error, FileNotFoundError) else _os_reason(error)
+        raise PresetError("ground.texture", f"{reason}: {str(path)!r}") from None
+    if stat.S_ISDIR(mode):
+        raise PresetError("ground.texture", f"{str(path)!r} is a folder, not a PNG file")
+    if not stat.S_ISREG(mode):
+        raise PresetError("ground.texture", f"{str(path)!r} is not a regular file")
 
 
 _SEMANTIC_CHECKS: tuple[Callable[[dict, Path | None], None], ...] = (

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lighteditor.errors import RenderError
+from lighteditor.images import ImageError, read_png
 from lighteditor.scene import CHECKER, Ground
 
 BROWN = (153, 102, 51)
@@ -15,8 +15,8 @@ CHECKER_CELLS = 12
 CHECKER_TEXELS_PER_CELL = 16
 
 
-class TextureError(RenderError):
-    pass
+class TextureError(ImageError):
+    """The ground's PNG cannot be used (missing, not a PNG, damaged, larger than images.MAX_SIDE)."""
 
 
 def checker_image(cells: int = CHECKER_CELLS, texels_per_cell: int = CHECKER_TEXELS_PER_CELL) -> np.ndarray:
@@ -27,14 +27,11 @@ def checker_image(cells: int = CHECKER_CELLS, texels_per_cell: int = CHECKER_TEX
 
 
 def load_png(path: str | Path) -> np.ndarray:
-    """An image file as uint8 H x W x 3 (row 0 is the file's top row, sampled at v = 0)."""
-    from PIL import Image, UnidentifiedImageError
-
+    """A ground texture file as uint8 H x W x 3 (row 0 is the file's top row, sampled at v = 0)."""
     try:
-        with Image.open(path) as image:
-            return np.asarray(image.convert("RGB"), dtype=np.uint8).copy()
-    except (OSError, UnidentifiedImageError) as error:
-        raise TextureError(f"cannot read image {str(path)!r}: {error}") from error
+        return read_png(path)
+    except ImageError as error:
+        raise TextureError(str(error)) from None
 
 
 def ground_image(ground: Ground) -> np.ndarray:

@@ -2,13 +2,36 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
+from pathlib import Path
 
 import moderngl
 import pytest
+from hypothesis import HealthCheck, settings
 
 from lighteditor.gpu.context import headless_context, headless_current
 from lighteditor.gpu.renderer import Renderer
+
+# Property tests: bounded and the same on every run (no database, derandomised) unless HYPOTHESIS_PROFILE=explore.
+settings.register_profile("ci", max_examples=60, deadline=None, derandomize=True, database=None,
+                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+settings.register_profile("explore", max_examples=2000, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+GUI_FOLDER = Path(__file__).parent / "gui"
+GL_FIXTURES = {"gl_context", "session_renderer", "renderer"}
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Markers by what a test needs: `gui` for everything under tests/gui (a display, the editor), `gl` for
+    every test that takes the GL context (a module may also mark itself), so that `-m "not gui"` runs all the
+    rest and `-m gui` only the GUI tests."""
+    for item in items:
+        if GUI_FOLDER in Path(item.path).parents:
+            item.add_marker(pytest.mark.gui)
+        elif GL_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.gl)
 
 
 @pytest.fixture(scope="session")

@@ -13,8 +13,11 @@ import pytest
 from PIL import Image
 
 from lighteditor.bench.chart import pareto_front
-from lighteditor.bench.methods import CSV_COLUMNS, FULL, QUICK, SMOKE, UPLOADS, BenchPlan, measure_uploads
+from lighteditor.bench.measure import measure_uploads
+from lighteditor.bench.plan import FULL, QUICK, SMOKE, UPLOADS, BenchPlan
+from lighteditor.bench.report import CSV_COLUMNS
 from lighteditor.cli import main
+from lighteditor.gpu.context import headless_current, renderer_name
 
 
 @pytest.mark.gl
@@ -45,7 +48,9 @@ def test_smoke_bench_writes_csv_markdown_and_chart(tmp_path: Path, capsys):
             assert int(row["max_steps"]) <= 1, row
 
     markdown = (out / "results.md").read_text()
-    assert "llvmpipe" in markdown or "GL:" in markdown
+    with headless_current() as ctx:
+        measured_on = renderer_name(ctx)
+    assert f"\n- GL: {measured_on}\n" in markdown and "on " + measured_on in printed.out
     for heading in ("## Targets", "## Every case", "## Light upload, CPU per frame"):
         assert heading in markdown
     assert markdown.count("\n| deferred:normals=u8,position=depth |") == len(SMOKE.counts)

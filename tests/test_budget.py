@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from lighteditor.accuracy import compare, interior
-from lighteditor.bench.methods import spread_field
+from lighteditor.bench.plan import spread_field
 from lighteditor.budget import BoundInputs, Boxes, budget_bins, pair_bounds, pixel_minimum
 from lighteditor.falloff import STEP_8BIT
 from lighteditor.generate import light_field, random_scene

@@ -1,4 +1,5 @@
-"""The GPU's forward method held to the float64 reference: within one 8-bit step."""
+"""The GPU's forward method held to the float64 reference: within one 8-bit step (the README's claim), textured
+or not, and with a camera whose up is not orthogonal to its view, aimed off the ground's centre."""
 
 from __future__ import annotations
 
@@ -10,6 +11,17 @@ from lighteditor.generate import random_scene
 from lighteditor.presets import load_preset
 from lighteditor.reference import render_reference
 from lighteditor.resources import default_preset
+from lighteditor.scene import (
+    CHECKER,
+    Attenuation,
+    Camera,
+    DirectionalLight,
+    Ground,
+    Material,
+    Motion,
+    PointLight,
+    Scene,
+)
 
 pytestmark = pytest.mark.gl
 
@@ -36,16 +48,13 @@ def test_tutorial_preset_matches_reference(renderer, time, textured):
     result = measure(renderer, scene, (480, 300), time)
     assert result.pixels > 5000  # the ground strip is in view
     assert result.non_finite == 0
-    if textured:
-        assert result.within_one_step >= 0.995, result
-    else:
-        assert result.max_steps <= 1, result
+    assert result.max_steps <= 1, result
 
 
 def test_tutorial_preset_at_full_size(renderer):
     result = measure(renderer, load_preset(default_preset()), (1920, 1200), 3.0)
     assert result.pixels > 200_000
-    assert result.within_one_step >= 0.995
+    assert result.max_steps <= 1, result
     assert result.non_finite == 0
 
 
@@ -62,9 +71,62 @@ def test_random_scenes_match_reference(renderer, textured):
         compared += 1
         worst = max(worst, result.max_steps)
         lowest_fraction = min(lowest_fraction, result.within_one_step)
-        if textured:
-            assert result.within_one_step >= 0.995, (scene, result)
-        else:
-            assert result.max_steps <= 1, (scene, result)
+        assert result.max_steps <= 1, (scene, result)
     assert compared >= RANDOM_SCENES * 0.9  # the generator keeps the ground in view
     print(f"textured={textured}: {compared} scenes, worst {worst} steps, lowest within-1 {lowest_fraction:.4f}")
+
+
+def asymmetric_scene(lights: list[PointLight] | None = None) -> Scene:
+    """Up leans 37 degrees towards the view (not orthogonal to it), the target is off the ground's centre, the
+    sun and every light are off every axis: a view basis that swapped, dropped or mis-signed a component, or
+    assumed up orthogonal to the view, would show here."""
+    camera = Camera((3.3, 6.1, -4.7), (7.9, 0.0, 9.4), (0.45, 0.5, 0.75), 52.0, 0.5, 60.0)
+    default_lights = [
+        PointLight("a", True, (1.0, 0.6, 0.2), 0.05, 0.9, (2.3, 1.7, 6.9), Attenuation(1.0, 0.3, 0.05),
+                   Motion((0.3, -0.2, 0.9), 1.5, 0.7, 0.4)),
+        PointLight("b", True, (0.2, 0.5, 1.0), 0.02, 1.1, (8.1, 0.9, 14.3), Attenuation(0.8, 0.1, 0.2)),
+    ]
+    return Scene("asymmetric", camera, Ground((0.0, 0.0, 1.0), (10.0, 20.0), CHECKER), Material(0.7, 24.0),
+                 DirectionalLight((0.9, 0.8, 0.7), 0.1, 0.3, (-0.4, -0.8, 0.3)),
+                 default_lights if lights is None else lights)
+
+
+@pytest.mark.parametrize("method", ["forward", "culled", "deferred", "deferred:position=depth"])
+def test_asymmetric_camera_matches_reference(renderer, method):
+    scene = asymmetric_scene()
+    view = np.subtract(scene.camera.target, scene.camera.position)
+    assert abs(np.dot(view, scene.camera.up)) > 0.3 * np.linalg.norm(view) * np.linalg.norm(scene.camera.up)
+    for size, time in (((160, 100), 0.0), ((97, 131), 2.3)):  # a portrait, odd size too
+        result = measure(renderer, scene, size, time, method)
+        assert result.pixels > 0.2 * size[0] * size[1] and result.non_finite == 0
+        assert result.max_steps <= 1, (method, size, result)
+        image = renderer.render(scene, size, time)
+        assert np.abs(image.astype(int) - image[:, ::-1].astype(int)).mean() > 5  # not mirror-symmetric
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_the_screens_up_is_the_cameras_up_projected(renderer, side):
+    """Checked without the shared view basis: a point on the ground in the plane of the view and the camera's
+    up (the target plus t times right x +y, with right = view x up as gluLookAt defines it) is drawn in the
+    middle column, above the centre when it lies towards the up vector; the target itself at the centre."""
+    camera = asymmetric_scene().camera
+    eye, target, up = (np.asarray(v, dtype=np.float64) for v in (camera.position, camera.target, camera.up))
+    right = np.cross(target - eye, up)
+    along = np.cross(right, (0.0, 1.0, 0.0))
+    along *= side / np.linalg.norm(along)
+    size = (200, 120)
+    for t in (0.0, 1.5):
+        point = target + t * along
+        spot = PointLight("spot", True, (1.0, 1.0, 1.0), 0.0, 1.0, (point[0], 0.02, point[2]),
+                          Attenuation(1e-4, 0.0, 40.0))
+        scene = asymmetric_scene([spot])
+        scene.sun = DirectionalLight((0.0, 0.0, 0.0), 0.0, 0.0, (0.0, -1.0, 0.0))
+        scene.material = Material(0.0, 1.0)
+        image = renderer.render(scene, size, 0.0).astype(int).sum(axis=2)
+        row, column = np.unravel_index(np.argmax(image), image.shape)
+        assert abs(column - (size[0] - 1) / 2) <= 1.5, (t, side, row, column)
+        if t == 0.0:
+            assert abs(row - (size[1] - 1) / 2) <= 1.5, (row, column)
+        else:
+            towards_up = np.dot(along, up) > 0  # moving along +up's ground trace goes up the screen
+            assert (row < size[1] / 2 - 3) == towards_up, (side, row)

@@ -32,7 +32,12 @@ def with_change(path: str, value: object, document: dict | None = None) -> str:
     return json.dumps(doc)
 
 
-DELETE = object()
+class _Delete:
+    def __repr__(self) -> str:  # a stable test id
+        return "DELETE"
+
+
+DELETE = _Delete()
 
 
 @pytest.mark.parametrize("path", SHIPPED_PRESETS, ids=lambda p: p.stem)
@@ -170,7 +175,7 @@ def test_unreadable_files_are_errors_not_crashes(tmp_path: Path):
         load_preset(tmp_path / "absent.json")
     binary = tmp_path / "binary.json"
     binary.write_bytes(b"\xff\xfe\x00garbage")
-    with pytest.raises(PresetError, match="cannot read"):
+    with pytest.raises(PresetError, match="not UTF-8 text: byte 0xff at offset 0"):
         load_preset(binary)
     with pytest.raises(PresetError, match="cannot read"):
         load_preset(tmp_path)

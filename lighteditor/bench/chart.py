@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import io
 
-from lighteditor.bench.methods import Results, Row, culled_series
+from lighteditor.bench.measure import Results, Row
 from lighteditor.gpu.registry import REGISTRY
 
 ERROR_FLOOR = 0.01  # RMSE steps drawn at least this high: a log axis cannot show 0
@@ -75,7 +75,7 @@ def speed_vs_accuracy_png(results: Results) -> bytes:
 
     others = False
     for method in methods:
-        points = culled_series(results, "field-", method)
+        points = results.series("field-", method)
         if len(points) < 2:
             continue
         xs, ys = zip(*points, strict=True)
@@ -88,7 +88,7 @@ def speed_vs_accuracy_png(results: Results) -> bytes:
         if method == "forward":
             scaling.plot(xs, [ys[0] * x / xs[0] for x in xs], linestyle=":", color="#444444",
                          label="proportional to the light count")
-        spread = culled_series(results, "spread-", method)
+        spread = results.series("spread-", method)
         if len(spread) >= 2:
             xs, ys = zip(*spread, strict=True)
             scaling.plot(xs, ys, linestyle="--", linewidth=1.6, markersize=7,

@@ -40,6 +40,7 @@ def _run(quick: bool, out: Path, tutorial_only: bool, smoke: bool) -> int:
 
         print(tutorial_table())
         return 0
-    from lighteditor.bench.methods import SMOKE, run_methods
+    from lighteditor.bench.methods import run_methods
+    from lighteditor.bench.plan import SMOKE
 
     return run_methods(quick=quick, out=out, plan=SMOKE if smoke else None)

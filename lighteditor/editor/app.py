@@ -269,15 +269,14 @@ class EditorApp:
             self.question.ask(dialogs.PROBLEM_TITLE, notice.text, [("OK", None)])
 
     def _save_screenshot(self) -> int:
-        from lighteditor.atomic import write_atomically
-        from lighteditor.cli import encode_png
+        from lighteditor.images import write_png
 
         image = hello_imgui.final_app_window_screenshot()
         if image is None or image.size == 0:
             print("lighteditor: the window produced no picture to save", file=sys.stderr)
             return 1
         try:
-            write_atomically(self.screenshot, encode_png(image[..., :3].copy()))
+            write_png(self.screenshot, image[..., :3])
         except OSError as error:
             print(f"lighteditor: cannot write {self.screenshot}: {error.strerror or error}", file=sys.stderr)
             return 1

@@ -31,9 +31,8 @@ def launch(preset: Path, screenshot: Path | None, frames: int) -> int:
 
 
 def render_instead(preset: Path, reason: str) -> int:
-    from lighteditor.atomic import write_atomically
-    from lighteditor.cli import encode_png
     from lighteditor.gpu.headless import headless
+    from lighteditor.images import write_png
     from lighteditor.presets import load_preset
 
     scene = load_preset(preset)
@@ -43,6 +42,6 @@ def render_instead(preset: Path, reason: str) -> int:
           file=sys.stderr)
     with headless() as renderer:
         pixels = renderer.render(scene, (1920, 1200))
-    write_atomically(out, encode_png(pixels))
+    write_png(out, pixels)
     print(out)
     return 0

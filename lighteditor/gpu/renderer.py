@@ -8,6 +8,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
+from lighteditor.errors import RenderError
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.method import Method
 from lighteditor.gpu.options import RenderOptions
@@ -77,6 +78,9 @@ class Renderer:
         key = (tuple(size), linear)
         target = self._targets.get(key)
         if target is None:
+            limit = int(self.ctx.info["GL_MAX_RENDERBUFFER_SIZE"]) or max(size)  # 0: not reported
+            if min(size) < 1 or max(size) > limit:
+                raise RenderError(f"cannot render {size[0]}x{size[1]} pixels: this GL takes 1 to {limit} a side")
             color = self.ctx.renderbuffer(size, 4, dtype="f4" if linear else "f1")
             target = self.ctx.framebuffer(color_attachments=[color])
             self._targets[key] = target

@@ -9,7 +9,7 @@ import numpy as np
 
 from lighteditor.gpu.programs import Defines, ShaderLibrary, compile_program
 from lighteditor.scene import CHECKER, Ground
-from lighteditor.textures import ground_image
+from lighteditor.textures import TextureError, ground_image
 
 
 def ground_mesh_data(size: tuple[float, float], cells: int) -> tuple[np.ndarray, np.ndarray]:
@@ -72,6 +72,10 @@ class GpuResources:
         texture = self._textures.get(key)
         if texture is None:
             image = ground_image(ground)
+            limit = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"]) or image.shape[1]  # 0: not reported
+            if max(image.shape[:2]) > limit:  # images.MAX_SIDE fits every GL 3.3 driver seen; ask anyway
+                raise TextureError(f"the ground texture is {image.shape[1]} x {image.shape[0]} pixels; this GL "
+                                   f"takes at most {limit} a side")
             texture = self.ctx.texture((image.shape[1], image.shape[0]), 3, np.ascontiguousarray(image).tobytes())
             # As the tutorial: GL_LINEAR both ways, no mipmaps; clamped so that the quad's edges
             # do not blend with the opposite side.

@@ -11,12 +11,7 @@ import pytest
 
 from lighteditor.resources import presets_dir, shaders_dir
 
-pytestmark = pytest.mark.gui
-
-
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    for item in items:
-        item.add_marker(pytest.mark.gui)
+# The gui marker is given by folder in tests/conftest.py: a collection hook here would see every test.
 
 
 @pytest.fixture(autouse=True)

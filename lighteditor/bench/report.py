@@ -1,0 +1,138 @@
+"""What `lighteditor bench` reports: results.csv, results.md (targets, every case, the upload table), the chart,
+and the summary it prints. Reads the measured records; measures nothing."""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import platform
+from dataclasses import asdict
+from datetime import UTC, datetime
+from pathlib import Path
+
+from lighteditor.atomic import write_atomically
+from lighteditor.bench.chart import speed_vs_accuracy_png
+from lighteditor.bench.measure import Results
+from lighteditor.bench.plan import UPLOADS
+from lighteditor.falloff import CULL_THRESHOLD
+
+CSV_COLUMNS = ("method", "lights", "scene", "size", "median_ms", "cpu_ms", "reps", "accuracy_size",
+               "rmse_steps", "max_steps", "within_one", "mean_flip", "non_finite")
+
+
+def write_results(results: Results, out: Path) -> None:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=CSV_COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    for row in results.rows:
+        writer.writerow({k: _csv_value(v) for k, v in asdict(row).items()})
+    write_atomically(out / "results.csv", buffer.getvalue().encode())
+    write_atomically(out / "results.md", markdown(results).encode())
+    write_atomically(out / "speed_vs_accuracy.png", speed_vs_accuracy_png(results))
+
+
+def _csv_value(value: object) -> object:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return value
+
+
+def _fmt(value: float | int | None, digits: int = 2) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, int):
+        return str(value)
+    return f"{value:.{digits}f}"
+
+
+def markdown(results: Results) -> str:
+    plan = results.plan
+    lines = [
+        f"# lighteditor bench ({plan.name})",
+        "",
+        f"- GL: {results.renderer}",
+        f"- machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+        f"{datetime.now(UTC):%Y-%m-%d %H:%M} UTC",
+        f"- timing at {plan.timing_size[0]}x{plan.timing_size[1]}: median of {plan.repetitions} frames after "
+        f"{plan.warmup} warm-up, ctx.finish() and a wall clock; CPU ms = until the draw call returned",
+        f"- accuracy at {plan.accuracy_size[0]}x{plan.accuracy_size[1]} against the float64 reference, over the "
+        "ground's interior; errors in 8-bit steps; FLIP = mean LDR FLIP over the ground",
+        f"- run time {results.seconds:.0f} s",
+        "",
+        "## Targets",
+        "",
+        *targets_table(results),
+        "",
+        "## Every case",
+        "",
+        "| method | scene | lights | ms/frame | CPU ms | reps | RMSE | max | within 1 | FLIP | non-finite |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in results.rows:
+        lines.append(f"| {r.method} | {r.scene} | {r.lights} | {r.median_ms:.1f} | {r.cpu_ms:.2f} | {r.reps} "
+                     f"| {_fmt(r.rmse_steps, 3)} | {_fmt(r.max_steps)} | {_fmt(r.within_one, 4)} "
+                     f"| {_fmt(r.mean_flip, 4)} | {_fmt(r.non_finite)} |")
+    lines += ["", "## Light upload, CPU per frame", "", *upload_table(results), ""]
+    return "\n".join(lines)
+
+
+def upload_table(results: Results) -> list[str]:
+    counts = sorted({u.requested for u in results.uploads})
+    lines = ["| upload | " + " | ".join(f"{n} lights (µs)" for n in counts) + " |",
+             "|---|" + "---:|" * len(counts)]
+    names = {"uniforms": "method 1: uniform per field per light", "arrays": "method 2: array per field",
+             "block": "uniform block (std140)", "texture": "texture (RGBA32F)"}
+    for storage in UPLOADS:
+        cells = []
+        for n in counts:
+            row = next((u for u in results.uploads if u.storage == storage and u.requested == n), None)
+            cells.append("-" if row is None else f"{row.median_us:.1f}" + ("" if row.lights == n else
+                                                                        f" (at {row.lights})"))
+        lines.append(f"| {names[storage]} | " + " | ".join(cells) + " |")
+    lines += [f"\n{u.storage}: {u.note}" for u in results.uploads if u.note]
+    return lines
+
+
+def targets_table(results: Results) -> list[str]:
+    """The issue's targets, computed from this run's rows (a dash where the plan did not measure it)."""
+    rows = []
+    forward = [r for r in results.rows if r.method.startswith("forward") and r.max_steps is not None]
+    if forward:
+        worst = max(r.max_steps for r in forward)  # type: ignore[type-var]
+        rows.append(("forward: worst error <= 1 step (every upload, every scene)", f"{worst} steps", worst <= 1))
+    grid = results.find("culled", "grid64")
+    if grid is not None and grid.max_steps is not None:
+        rows.append((f"culled at eps = 1/{round(1 / CULL_THRESHOLD)}: worst error <= 1 step on grid64",
+                     f"{grid.max_steps} steps", grid.max_steps <= 1))
+    biggest = max(results.plan.counts, default=0)
+    fwd, cul = results.find("forward", f"field-{biggest}"), results.find("culled", f"field-{biggest}")
+    if fwd is not None and cul is not None:
+        ratio = fwd.median_ms / cul.median_ms
+        rows.append((f"culled >= 10x faster than forward, {biggest} small lights at {fwd.size}",
+                     f"{ratio:.1f}x ({fwd.median_ms:.0f} vs {cul.median_ms:.0f} ms)", ratio >= 10))
+    for prefix, what in (("field-", "on field-N's 40 x 40 ground"), ("spread-", "at field-1024's density")):
+        series = results.series(prefix)
+        if len(series) >= 2:
+            (n0, ms0), (n1, ms1) = series[0], series[-1]
+            growth = (ms1 / ms0) / (n1 / n0)
+            text = ", ".join(f"{n}: {ms:.0f}" for n, ms in series)
+            rows.append((f"culled ms grows far slower than the light count, {what} (ms ratio / light ratio)",
+                         f"{growth:.3f} ({text} ms)", growth < 0.25))
+    block = next((u for u in results.uploads if u.storage == "block" and u.requested == 1024), None)
+    method1 = next((u for u in results.uploads if u.storage == "uniforms" and u.requested == 1024), None)
+    if block is not None and method1 is not None:
+        ratio = method1.median_us / block.median_us
+        rows.append(("upload at 1024 lights: block >= 20x cheaper than method 1",
+                     f"{ratio:.0f}x ({method1.median_us:.0f} vs {block.median_us:.1f} µs)", ratio >= 20))
+    lines = ["| target | measured | met |", "|---|---|---|"]
+    lines += [f"| {what} | {value} | {'yes' if ok else 'NO'} |" for what, value, ok in rows]
+    return lines
+
+
+
+def summary_text(results: Results) -> str:
+    return "\n".join([f"lighteditor bench ({results.plan.name}) on {results.renderer}", "",
+                      *targets_table(results), "", "Light upload, CPU per frame:", "", *upload_table(results)])
