@@ -21,6 +21,7 @@ from lighteditor.gpu.deferred import VOLUME_CIRCUMRADIUS, VOLUME_INDICES, VOLUME
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.light_storage import capacity_for
 from lighteditor.gpu.options import RenderOptions
+from lighteditor.gpu.registry import REGISTRY
 from lighteditor.light_table import LightTable
 from lighteditor.presets import load_preset
 from lighteditor.reference import ground_hits, render_reference
@@ -209,5 +210,4 @@ def test_the_editors_method_menu_offers_labels_that_parse_back():
 
     for text in METHOD_CHOICES:
         assert RenderOptions.parse(text).label() == text
-    assert {RenderOptions.parse(text).method for text in METHOD_CHOICES} == {"forward", "vertex", "culled",
-                                                                              "deferred", "auto"}
+    assert {RenderOptions.parse(text).method for text in METHOD_CHOICES} == set(REGISTRY)
