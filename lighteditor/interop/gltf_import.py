@@ -93,9 +93,13 @@ def _walk_scene(document: dict[str, Any], name: str) -> list[_Node]:
     if scenes:
         if not isinstance(scene_index, int) or not 0 <= scene_index < len(scenes):
             raise GltfError(f"{name}: scene", f"{scene_index!r} is not one of the {len(scenes)} scenes")
-        roots = scenes[scene_index].get("nodes", []) if isinstance(scenes[scene_index], dict) else []
+        scene = scenes[scene_index]
+        roots = _numbers_list(scene.get("nodes", []) if isinstance(scene, dict) else [],
+                              f"{name}: scenes[{scene_index}].nodes")
     else:
-        children = {c for n in nodes if isinstance(n, dict) for c in n.get("children", [])}
+        children = {c for i, n in enumerate(nodes) if isinstance(n, dict)
+                    for c in _numbers_list(n.get("children", []), f"{name}: nodes[{i}].children")
+                    if isinstance(c, int)}
         roots = [i for i in range(len(nodes)) if i not in children]
     out: list[_Node] = []
     seen: set[int] = set()
@@ -126,12 +130,10 @@ def _numbers_list(value: Any, where: str) -> list[Any]:
 
 
 def _node_light(document: dict[str, Any], node: _Node, name: str) -> tuple[dict[str, Any], str] | None:
-    extension = node.data.get("extensions", {}).get("KHR_lights_punctual") \
-        if isinstance(node.data.get("extensions"), dict) else None
+    extension = _member(node.data, "extensions", "KHR_lights_punctual")
     if extension is None:
         return None
-    lights = document.get("extensions", {}).get("KHR_lights_punctual", {}).get("lights") \
-        if isinstance(document.get("extensions"), dict) else None
+    lights = _member(document, "extensions", "KHR_lights_punctual", "lights")
     if not isinstance(lights, list):
         raise GltfError(f"{name}: nodes[{node.index}]", "uses a KHR_lights_punctual light, but the file's "
                                                         "extensions.KHR_lights_punctual.lights is missing")
@@ -141,6 +143,15 @@ def _node_light(document: dict[str, Any], node: _Node, name: str) -> tuple[dict[
         raise GltfError(f"{name}: nodes[{node.index}].extensions.KHR_lights_punctual.light",
                         f"{index!r} is not one of the {len(lights)} lights")
     return lights[index], f"{name}: extensions.KHR_lights_punctual.lights[{index}]"
+
+
+def _member(value: Any, *keys: str) -> Any:
+    """value[k1][k2]...; None where a level is missing or not an object."""
+    for key in keys:
+        if not isinstance(value, dict):
+            return None
+        value = value.get(key)
+    return value
 
 
 def _position(node: _Node) -> tuple[float, float, float]:

@@ -279,6 +279,12 @@ BAD = {
         nodes=[{"extensions": {"KHR_lights_punctual": {"light": 0}}}], scenes=[{"nodes": [0]}],
         extensions={"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": -1}]}}), "intensity"),
     "extras.glb": (None, "extras.lighteditor"),
+    # found by fuzzing: a level of the document that is not the object or list it should be
+    "scenenodes.gltf": (lambda good: _gltf_text(scenes=[{"nodes": 5}], extensions={"KHR_lights_punctual": {}}),
+                        "scenes[0].nodes: must be a list"),
+    "lightsnumber.gltf": (lambda good: _gltf_text(
+        nodes=[{"extensions": {"KHR_lights_punctual": {"light": 0}}}], scenes=[{"nodes": [0]}],
+        extensions={"KHR_lights_punctual": 2.5}), "lights is missing"),
 }
 
 
