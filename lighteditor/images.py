@@ -29,12 +29,12 @@ class ImageError(RenderError):
     """An image file that cannot be used: missing, unreadable, not a PNG, damaged or too large."""
 
 
-def encode_png(pixels: np.ndarray) -> bytes:
-    """uint8 H x W x 3 (or 4, or H x W) as PNG bytes."""
+def encode_png(pixels: np.ndarray, **settings: int) -> bytes:
+    """uint8 H x W x 3 (or 4, or H x W) as PNG bytes; `settings` are Pillow's PNG options (compress_type...)."""
     from PIL import Image
 
     buffer = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="PNG")
+    Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="PNG", **settings)
     return buffer.getvalue()
 
 

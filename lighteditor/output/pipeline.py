@@ -8,7 +8,6 @@ so after Ctrl+C or an error the files present are complete and are frames 0..k w
 
 from __future__ import annotations
 
-import io
 import os
 import threading
 import zlib
@@ -21,6 +20,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from lighteditor.atomic import publish, replacing, stage, sync_folder
+from lighteditor.images import encode_png
 from lighteditor.output.formats import VideoFormat
 
 # zlib's run-length strategy after PNG's row filters: about 40% less CPU than zlib's default matching
@@ -41,16 +41,6 @@ class RawFrame:
         """H x W x 3 uint8, top row first (what Renderer.render returns)."""
         width, height = self.size
         return np.frombuffer(self.data, dtype=np.uint8).reshape(height, width, 3)[::-1]
-
-
-def encode_png(frame: RawFrame, settings: dict[str, int] = FAST_PNG) -> bytes:
-    from PIL import Image
-
-    # Pillow's raw unpacker flips the rows as it reads them (stride -1): no copy on our side.
-    image = Image.frombuffer("RGB", frame.size, frame.data, "raw", "RGB", 0, -1)
-    buffer = io.BytesIO()
-    image.save(buffer, format="PNG", **settings)
-    return buffer.getvalue()
 
 
 class FrameSink(Protocol):
@@ -77,7 +67,7 @@ class PngSequence:
         self.png = png
 
     def prepare(self, frame: RawFrame) -> Path:
-        return stage(self.paths[frame.index], encode_png(frame, self.png))
+        return stage(self.paths[frame.index], encode_png(frame.pixels(), **self.png))
 
     def commit(self, index: int, prepared: Path) -> None:
         publish(prepared, self.paths[index], sync=False)

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import io
 from collections.abc import Callable
 from pathlib import Path
 
-from lighteditor.atomic import write_atomically
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
+from lighteditor.images import write_png
 from lighteditor.light_table import LightTable
 from lighteditor.output.pipeline import FramePipeline, FrameSink, RawFrame
 from lighteditor.output.timeline import Timeline
@@ -42,13 +41,8 @@ def render_overlapped(renderer: Renderer, scene: Scene, size: tuple[int, int], t
 def render_plain(renderer: Renderer, scene: Scene, size: tuple[int, int], timeline: Timeline,
                  options: RenderOptions, paths: list[Path]) -> None:
     """The loop `render --frames` ran before the pipeline: render a frame, encode it, write it, repeat."""
-    from PIL import Image
-
     for i, path in enumerate(paths):
-        pixels = renderer.render(scene, size, timeline.time(i), options)
-        buffer = io.BytesIO()
-        Image.fromarray(pixels).save(buffer, format="PNG")  # as cli.py's render encoded each frame
-        write_atomically(path, buffer.getvalue())
+        write_png(path, renderer.render(scene, size, timeline.time(i), options))
 
 
 def render_only(renderer: Renderer, scene: Scene, size: tuple[int, int], timeline: Timeline,
