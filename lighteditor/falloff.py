@@ -21,6 +21,8 @@ but scenes built in code may hold it, and the result must stay finite.
 """
 
 STEP_8BIT = 1.0 / 255.0
+VISIBLE_SHARE = 0.1
+"""A tenth of a light's value at the light: about where its pool of light is seen to end (share_radius)."""
 CULL_THRESHOLD = 1.0 / 512.0
 """Default eps for light culling: half an 8-bit step."""
 
@@ -91,6 +93,16 @@ def effective_radius(intensity: ArrayLike, constant: ArrayLike, linear: ArrayLik
 def light_radius(light: PointLight, material: Material, threshold: float) -> float:
     a = light.attenuation
     return float(effective_radius(light_peak(light, material), a.constant, a.linear, a.exp, threshold))
+
+
+def share_radius(light: PointLight, material: Material, share: float) -> float:
+    """Distance where the light falls to `share` of its value at the light itself (d = 0, divided by the
+    constant alone): where the pool a user sees ends (share 0.1), well inside the 1/255 reach."""
+    a = light.attenuation
+    at_light = light_peak(light, material) / max(a.constant, ATTENUATION_FLOOR)
+    if not at_light > 0.0:
+        return 0.0
+    return light_radius(light, material, share * at_light)
 
 
 def attenuation_for_range(light_range: float) -> Attenuation:

@@ -16,10 +16,9 @@ def fresh() -> EditorState:
 
 def test_a_drag_over_many_frames_is_one_undo_step():
     state = fresh()
-    light = state.scene.point_lights[0]
-    before = light.diffuse_intensity
+    before = state.scene.point_lights[0].diffuse_intensity
     for value in (0.6, 0.7, 0.8):  # three frames of one drag: the slider is still active
-        light.diffuse_intensity = value
+        state.editable_light(0).diffuse_intensity = value
         state.touch()
         state.end_frame(interacting=True)
     assert not state.history.can_undo
@@ -34,7 +33,7 @@ def test_a_drag_over_many_frames_is_one_undo_step():
 def test_unsaved_changes_and_the_save_problem_follow_committed_edits():
     state = fresh()
     assert not state.dirty and state.problem is None
-    state.scene.point_lights[0].attenuation.constant = 0.0
+    state.editable_light(0).attenuation.constant = 0.0
     state.touch()
     assert state.dirty  # an edit in progress counts as unsaved
     state.end_frame(interacting=False)
@@ -83,3 +82,73 @@ def test_the_animation_loops_over_the_slowest_period():
     assert state.period == 2 * math.pi / 0.342
     state.advance(state.period + 1.0)
     assert abs(state.time - 1.0) < 1e-9
+
+
+def test_the_history_shares_the_lights_an_edit_did_not_change():
+    state = fresh()
+    before = state.committed
+    state.editable_light(1).diffuse_intensity = 0.9
+    state.touch()
+    state.end_frame(interacting=False)
+    after = state.committed
+    assert after.point_lights[0] is before.point_lights[0]  # untouched: one object, not a copy
+    assert after.point_lights[1] is not before.point_lights[1]
+    assert before.point_lights[1].diffuse_intensity == 0.5  # the history's copy never changed
+    state.undo()
+    assert state.scene.point_lights[1].diffuse_intensity == 0.5 and not state.dirty
+    state.editable_light(1).diffuse_intensity = 0.7  # an edit after an undo copies again
+    assert state.committed is before and before.point_lights[1].diffuse_intensity == 0.5
+
+
+def test_the_save_check_names_the_light_by_its_place_now():
+    state = fresh()
+    state.editable_light(1).attenuation.constant = 0.0
+    state.touch()
+    state.end_frame(interacting=False)
+    assert state.problem.startswith("point_lights[1].attenuation: constant is 0")
+    state.delete_light(0)  # the broken light moves up: the message follows it
+    state.end_frame(interacting=False)
+    assert state.problem.startswith("point_lights[0].attenuation: constant is 0")
+    state.delete_light(0)
+    state.end_frame(interacting=False)
+    assert state.problem is None
+
+
+def test_a_lights_identity_survives_copies_commits_and_undo():
+    state = fresh()
+    key = state.light_key(state.scene.point_lights[1])
+    state.editable_light(1).name = "renamed"
+    state.touch()
+    state.end_frame(interacting=False)
+    state.delete_light(0)
+    state.end_frame(interacting=False)
+    assert state.light_key(state.editable_light(0)) == key  # the same light, at another index now
+    assert state.light_key(state.editable_light(0)) != state.light_key(state.scene.point_lights[0].copy())
+
+
+def test_autosave_writes_the_committed_edits_and_clears_them_when_saved(tmp_path, monkeypatch):
+    import shutil
+
+    from lighteditor.editor.autosave import Autosave, find_recovery, recovery_path
+
+    monkeypatch.setenv("LIGHTEDITOR_CONFIG_DIR", str(tmp_path / "config"))
+    preset = tmp_path / "tutorial20.json"
+    shutil.copy(default_preset(), preset)
+    state = EditorState(Document.open(preset))
+    autosave = Autosave(interval=0.0)
+    autosave.tick(state)
+    assert not recovery_path(preset).exists()  # nothing unsaved
+    state.editable_light(0).diffuse_intensity = 1.5
+    state.touch()
+    autosave.tick(state)
+    assert not recovery_path(preset).exists()  # still being dragged: not committed yet
+    state.end_frame(interacting=False)
+    autosave.tick(state)
+    autosave._worker.join()
+    assert autosave.holds(state.committed)
+    recovered = find_recovery(preset)
+    assert recovered.scene == state.committed and recovered.preset == preset
+    assert find_recovery(tmp_path / "other.json") is None
+    state.save()
+    autosave.tick(state)
+    assert not recovery_path(preset).exists()

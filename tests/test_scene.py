@@ -37,3 +37,15 @@ def test_copies_are_deep_and_compare_by_value():
     assert scene.point_lights[0].attenuation.linear == 0.1
     assert other != scene
     assert scene.has_motion
+
+
+def test_a_light_copy_knows_every_field():
+    # PointLight.copy() lists the fields by hand (deepcopy is 30x slower at 10,000 lights): a new field
+    # must be added there too.
+    from dataclasses import fields
+
+    light = PointLight("lamp", False, (0.1, 0.2, 0.3), 0.4, 0.5, (1.0, 2.0, 3.0), motion=Motion((1.0, 0.0, 0.0)))
+    copied = light.copy()
+    assert copied == light and copied.attenuation is not light.attenuation and copied.motion is not light.motion
+    assert [f.name for f in fields(PointLight)] == ["name", "enabled", "color", "ambient_intensity",
+                                                    "diffuse_intensity", "position", "attenuation", "motion"]

@@ -30,8 +30,14 @@ BENCH_CHART = Path("bench-results") / "speed_vs_accuracy.png"
 class Measurement:
     label: str
     size: tuple[int, int]
+    view: tuple  # what was measured (see view_key): a later edit makes the result stale
     result: Accuracy | None = None
     error: str | None = None
+
+
+def view_key(state: EditorState) -> tuple:
+    """Everything a measurement depends on: the scene's revision, the view, the time, method and solo."""
+    return (state.revision, state.view_camera, state.time, state.options, state.solo)
 
 
 class AccuracyPanel(Panel):
@@ -47,6 +53,8 @@ class AccuracyPanel(Panel):
         self._chart: moderngl.Texture | None = None
         self._chart_mtime: int | None = None
         self.chart_path = BENCH_CHART
+        self.shown_text = ""
+        self.result_rect = (0.0, 0.0)
 
     def start(self, ctx: moderngl.Context, renderer: Renderer) -> None:
         self.ctx = ctx
@@ -61,7 +69,7 @@ class AccuracyPanel(Panel):
         assert self.ctx is not None and self.renderer is not None
         size = (MEASURE_WIDTH, max(1, round(MEASURE_WIDTH / max(aspect, 1e-3))))
         scene = state.view_scene().copy()
-        measurement = Measurement(state.options.label(), size)
+        measurement = Measurement(state.options.label(), size, view_key(state))
         try:
             image = self.renderer.render(scene, size, state.time, state.options)
             linear = self.renderer.render(scene, size, state.time, state.options, linear=True)
@@ -95,30 +103,50 @@ class AccuracyPanel(Panel):
         imgui.end_disabled()
         imgui.set_item_tooltip(f"Render this view at {MEASURE_WIDTH} px wide and compare it with the float64 "
                                "reference (ground pixels, 2 px from the edges)")
-        imgui.same_line()
-        self._draw_result()
+        self._draw_result(state)
         imgui.separator_text("Latest bench (lighteditor bench)")
         self._draw_chart()
 
-    def _draw_result(self) -> None:
+    def stale(self, state: EditorState) -> bool:
+        """The scene, view, time or method changed since the last measurement."""
+        return self.measurement is not None and self.measurement.view != view_key(state)
+
+    def result_text(self) -> str:
         m = self.measurement
         if m is None:
-            imgui.text_disabled("not measured yet")
+            return "not measured yet"
+        if m.error:
+            return m.error
+        if m.result is None:
+            return f"measuring {m.label} at {m.size[0]}x{m.size[1]}..."
+        r = m.result
+        return (f"{m.label} at {m.size[0]}x{m.size[1]}: worst {r.max_steps} steps, RMSE {r.rmse_steps:.3f}, "
+                f"{100 * r.within_one_step:.2f}% within 1 step, {r.non_finite} non-finite ({r.pixels} px)")
+
+    def _draw_result(self, state: EditorState) -> None:
+        m = self.measurement
+        right_edge = imgui.get_cursor_screen_pos().x + imgui.get_content_region_avail().x
+        imgui.push_text_wrap_pos(0.0)  # wrap at the window's edge: the whole result stays readable
+        self.shown_text = self.result_text()
+        if m is None:
+            imgui.text_disabled(self.shown_text)
+        elif self.stale(state) and m.result is not None:
+            self.shown_text = f"Stale (the view changed since; measure again): {self.shown_text}"
+            imgui.text_disabled(self.shown_text)
         elif m.error:
-            imgui.text_colored(imgui.ImVec4(1.0, 0.45, 0.4, 1.0), m.error)
-        elif m.result is None:
-            imgui.text(f"measuring {m.label} at {m.size[0]}x{m.size[1]}...")
+            imgui.text_colored(imgui.ImVec4(1.0, 0.45, 0.4, 1.0), self.shown_text)
         else:
-            r = m.result
-            imgui.text(f"{m.label}: worst {r.max_steps} steps, RMSE {r.rmse_steps:.3f}, "
-                       f"{100 * r.within_one_step:.2f}% within 1 step, {r.non_finite} non-finite "
-                       f"({r.pixels} px)")
+            imgui.text(self.shown_text)
+        imgui.pop_text_wrap_pos()
+        self.result_rect = (imgui.get_item_rect_max().x, right_edge)  # for tests: drawn inside the window
 
     def _draw_chart(self) -> None:
         try:
             mtime = self.chart_path.stat().st_mtime_ns
         except OSError:
+            imgui.push_text_wrap_pos(0.0)
             imgui.text_disabled(f"no chart yet: run 'lighteditor bench' to make {self.chart_path}")
+            imgui.pop_text_wrap_pos()
             return
         if mtime != self._chart_mtime:
             self._load_chart(mtime)

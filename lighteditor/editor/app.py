@@ -6,6 +6,7 @@ and shortcuts come from commands.py, the file commands from file_commands.py.
 
 from __future__ import annotations
 
+import contextlib
 import statistics
 import sys
 import time
@@ -20,8 +21,9 @@ import glfw
 from imgui_bundle.glfw_utils import glfw_window_hello_imgui
 # isort: on
 
-from lighteditor.editor import dialogs
+from lighteditor.editor import dialogs, widgets
 from lighteditor.editor.accuracy_panel import AccuracyPanel
+from lighteditor.editor.autosave import Autosave, discard, find_recovery
 from lighteditor.editor.commands import Commands
 from lighteditor.editor.document import Document
 from lighteditor.editor.file_commands import FileCommands
@@ -81,6 +83,9 @@ class EditorApp:
         self.commands = Commands(self.state, self.files, self.recent, self.runner_params, self._dialog_open,
                                  self.interop.commands())
         self.add_ons = immapp.AddOnsParams(with_implot=True)
+        self.autosave = Autosave()
+        if screenshot is None:
+            self._offer_recovery()
 
     @property
     def viewport(self) -> Viewport | None:
@@ -143,6 +148,7 @@ class EditorApp:
         glfw.set_window_close_callback(self._window, self.files.on_close)
 
     def _before_exit(self) -> None:
+        self.autosave.close()
         for panel in self.panels:
             panel.release()
         if self.renderer is not None:
@@ -185,10 +191,13 @@ class EditorApp:
             self._last_poll = now
             self.files.poll_file()
             self._poll_shaders()
+        for refusal in widgets.take_refusals():  # a field refused a typed nan or inf: say why
+            self.state.notice = Notice(refusal, error=False, warning=True)
         self._show_notice()
         self.file_dialog.draw()
         self.question.draw()
         self._update_title()
+        self.autosave.tick(self.state)
 
     def _end_frame(self) -> None:
         interacting = imgui.is_any_item_active() or imguizmo.im_guizmo.is_using() or self.viewport_panel.busy
@@ -222,12 +231,14 @@ class EditorApp:
 
     def _status_message(self) -> tuple[str | None, imgui.ImVec4]:
         red, grey = imgui.ImVec4(1.0, 0.45, 0.4, 1.0), imgui.ImVec4(0.7, 0.7, 0.7, 1.0)
+        orange = imgui.ImVec4(1.0, 0.6, 0.3, 1.0)
         if self.shader_error:
             return f"shader: {self.shader_error}", red
         if self.state.problem:
             return f"cannot save: {self.state.problem}", red
-        if self.state.notice and not self.state.notice.error:
-            return self.state.notice.text, grey
+        notice = self.state.notice
+        if notice and not notice.error:
+            return notice.text, orange if notice.warning else grey
         return None, grey
 
     def _update_title(self) -> None:
@@ -241,6 +252,40 @@ class EditorApp:
         return self._title
 
     # ------------------------------------------------------------------------------ the rest
+
+    def _offer_recovery(self) -> None:
+        """An earlier session of this preset (or an untitled one) ended without saving: offer its edits."""
+        recovery = find_recovery(self.state.document.path) or find_recovery(None)
+        if recovery is None:
+            return
+        self.autosave.armed = False  # the file stays until the user decides
+        name = recovery.preset.name if recovery.preset else "an untitled preset"
+
+        def restore() -> None:
+            if recovery.preset is None and self.state.document.path is not None:
+                self.state.replace_document(Document.new())
+            assert recovery.scene is not None
+            self.state.restore_recovered(recovery.scene)
+            self.autosave.armed = True
+
+        def drop() -> None:
+            discard(recovery)
+            self.autosave.armed = True
+
+        def set_aside() -> None:
+            with contextlib.suppress(OSError):
+                recovery.path.rename(recovery.path.with_suffix(".unreadable"))
+            self.autosave.armed = True
+
+        if recovery.scene is None:
+            self.question.ask(dialogs.RECOVERY_TITLE, f"Unsaved edits of {name} were autosaved but cannot be read "
+                              f"back ({recovery.error}). The file is {recovery.path}.",
+                              [("Discard", drop), ("Set it aside (.unreadable)", set_aside)])
+            return
+        self.question.ask(dialogs.RECOVERY_TITLE,
+                          f"{name} has unsaved edits from a session that did not end normally (autosaved "
+                          f"{recovery.saved_at}). Restore them? (Undo goes back to the file.)",
+                          [("Restore", restore), ("Discard", drop)])
 
     def _quit_now(self) -> None:
         self.runner_params.app_shall_exit = True
@@ -281,6 +326,18 @@ class EditorApp:
             print(f"lighteditor: cannot write {self.screenshot}: {error.strerror or error}", file=sys.stderr)
             return 1
         return 0
+
+
+def allow_slow_tests(runner_params: hello_imgui.RunnerParams, seconds: float = 600.0) -> None:
+    """The ImGui test engine aborts a test after 60 s of wall time; on a loaded 2-core machine under
+    Xvfb a long GUI test or bench can take longer without anything being wrong."""
+
+    def register() -> None:
+        io = imgui.test_engine.get_io(hello_imgui.get_imgui_test_engine())
+        io.config_watchdog_warning = seconds / 2
+        io.config_watchdog_kill_test = seconds
+
+    runner_params.callbacks.register_tests = register
 
 
 def run_editor(preset: Path | None, screenshot: Path | None = None, frames: int = 30) -> int:

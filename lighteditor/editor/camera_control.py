@@ -8,11 +8,13 @@ from dataclasses import replace
 import numpy as np
 
 from lighteditor.camera import view_basis
-from lighteditor.scene import Camera
+from lighteditor.scene import Camera, Ground, Scene, Vec3
 
 MAX_PITCH = math.radians(89.0)  # stay off the poles, where up is parallel to the view
 ZOOM_STEP = 0.9
 MIN_DISTANCE = 1e-3
+ZOOM_OUT_SIZES = 10.0  # zooming out stops this many scene sizes from the target (or at 0.9 of far)
+ZOOM_IN_SIZES = 1e-3
 
 
 def orbit(camera: Camera, yaw: float, pitch: float) -> Camera:
@@ -37,13 +39,56 @@ def pan(camera: Camera, dx: float, dy: float) -> Camera:
                    target=_vec(np.asarray(camera.target) + shift))
 
 
-def zoom(camera: Camera, steps: float) -> Camera:
-    """Move the eye towards the target (steps > 0) or away from it, by ZOOM_STEP per step."""
+def zoom(camera: Camera, steps: float, limits: tuple[float, float] = (MIN_DISTANCE, math.inf)) -> Camera:
+    """Move the eye towards the target (steps > 0) or away from it, by ZOOM_STEP per step, keeping its
+    distance to the target within `limits` (see zoom_limits)."""
     eye, target = np.asarray(camera.position), np.asarray(camera.target)
     offset = (eye - target) * (ZOOM_STEP ** steps)
-    if np.linalg.norm(offset) < MIN_DISTANCE:
-        offset *= MIN_DISTANCE / np.linalg.norm(offset)
+    distance = float(np.linalg.norm(offset))
+    nearest, farthest = limits
+    if distance < nearest or distance > farthest:
+        offset *= min(max(distance, nearest), farthest) / distance
     return replace(camera, position=_vec(target + offset))
+
+
+def scene_size(scene: Scene) -> float:
+    """The diagonal of the ground and the point lights at rest: the scale the view works at."""
+    ground = scene.ground
+    corners = [ground.origin, (ground.origin[0] + ground.size[0], ground.origin[1], ground.origin[2] + ground.size[1])]
+    points = np.asarray(corners + [light.position for light in scene.point_lights], dtype=np.float64)
+    return float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) or 1.0
+
+
+def zoom_limits(scene: Scene) -> tuple[float, float]:
+    """How close and how far the view may zoom: a range of the scene's size, never beyond what the far
+    plane can show, and always including the preset's own camera distance."""
+    size = scene_size(scene)
+    camera = scene.camera
+    own = math.dist(camera.position, camera.target)
+    farthest = max(min(ZOOM_OUT_SIZES * size, 0.9 * camera.far), own)
+    return max(MIN_DISTANCE, min(ZOOM_IN_SIZES * size, own)), farthest
+
+
+def seen_position(camera: Camera, ground: Ground, aspect: float) -> Vec3:
+    """Where a new light is seen: above the ground where the screen's centre column first meets it in
+    view, lifted a little towards the camera's height; else in front of the camera at the target."""
+    basis = view_basis(camera)
+    tan_half = math.tan(math.radians(camera.fov_y) / 2.0)
+    ground_y = ground.origin[1]
+    x0, z0 = ground.origin[0], ground.origin[2]
+    x1, z1 = x0 + ground.size[0], z0 + ground.size[1]
+    for ndc_y in (0.0, -0.2, -0.4, -0.6, -0.8):
+        ray = basis.forward + basis.up * (ndc_y * tan_half)
+        if ray[1] >= -1e-9:
+            continue  # level or upward: it never meets the ground
+        t = (ground_y - basis.eye[1]) / ray[1]
+        hit = basis.eye + ray * t
+        depth = t * float(np.dot(ray, basis.forward))
+        if t > 0 and depth < camera.far and x0 <= hit[0] <= x1 and z0 <= hit[2] <= z1:
+            lift = min(1.0, 0.1 * depth)  # above the ground, not so high that it leaves the view
+            return (float(hit[0]), float(ground_y + lift), float(hit[2]))
+    distance = min(max(math.dist(camera.position, camera.target), 2.0 * camera.near), 0.5 * camera.far)
+    return _vec(basis.eye + basis.forward * distance)
 
 
 def _vec(v: np.ndarray) -> tuple[float, float, float]:

@@ -81,9 +81,10 @@ class Commands:
             Command("Edit", "Add light", state.add_light, separator_before=True),
             Command("Edit", "Duplicate light", duplicate, (CTRL | Key.d,), "Ctrl+D", selected),
             Command("Edit", "Delete light", delete, (Key.delete,), "Delete", selected),
+            Command("Edit", "Deselect", state.deselect, (Key.escape,), "Esc", selected),
             *(command for command in self.extra if command.menu == "Edit"),
-            Command("View", "Play / pause", play, (Key.space,), "Space"),
-            Command("View", "Reset camera", state.reset_camera, (Key.f,), "F"),
+            Command("Viewport", "Play / pause", play, (Key.space,), "Space"),
+            Command("Viewport", "Reset camera", state.reset_camera, (Key.f,), "F"),
         ]
 
     # ------------------------------------------------------------------------------ menus
@@ -93,10 +94,9 @@ class Commands:
             if imgui.begin_menu(menu):
                 self._items(menu)
                 imgui.end_menu()
-        hello_imgui.show_view_menu(self.runner_params)
-        if imgui.begin_menu("View"):  # adds to hello_imgui's View menu
-            imgui.separator()
-            self._items("View")
+        hello_imgui.show_view_menu(self.runner_params)  # the windows, the layout
+        if imgui.begin_menu("Viewport"):
+            self._items("Viewport")
             imgui.end_menu()
         if imgui.begin_menu("Help"):
             imgui.text(CONTROLS_HELP)
@@ -138,7 +138,7 @@ CONTROLS_HELP = """Viewport
   left drag       orbit around the target
   right/middle    pan
   wheel           zoom
-  click a marker  select that light
+  click a marker  select that light (a click on nothing, or Esc, deselects)
   gizmo arrows    move the selected light
 Keys
   Ctrl+N / O / S  new, open, save;  Ctrl+Shift+S save as

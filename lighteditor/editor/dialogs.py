@@ -14,6 +14,8 @@ from imgui_bundle import imgui
 OPEN_TITLE = "Open preset"
 SAVE_TITLE = "Save preset as"
 UNSAVED_TITLE = "Unsaved changes"
+REPLACE_TITLE = "Replace file"
+RECOVERY_TITLE = "Recovered edits"
 CHANGED_TITLE = "File changed on disk"
 PROBLEM_TITLE = "Problem"
 
@@ -49,6 +51,11 @@ class _Modal:
         imgui.close_current_popup()
 
 
+def is_schema_name(name: str) -> bool:
+    """The format's JSON Schema (*.schema.json) is a .json file but no preset: the dialog leaves it out."""
+    return name.lower().endswith(".schema.json")
+
+
 class FileDialog(_Modal):
     """Pick a .json path: type it, or click through folders and files."""
 
@@ -79,8 +86,8 @@ class FileDialog(_Modal):
         imgui.set_next_item_width(-1)
         entered, self.path_text = imgui.input_text("##path", self.path_text,
                                                    imgui.InputTextFlags_.enter_returns_true)
-        self._draw_listing()
-        confirm = imgui.button(self.confirm or ("Open" if self.title == OPEN_TITLE else "Save")) or entered
+        picked = self._draw_listing()  # a double-clicked file is chosen at once
+        confirm = imgui.button(self.confirm or ("Open" if self.title == OPEN_TITLE else "Save")) or entered or picked
         imgui.same_line()
         if imgui.button("Cancel") or imgui.is_key_pressed(imgui.Key.escape):
             self._close()
@@ -95,7 +102,9 @@ class FileDialog(_Modal):
                 self._on_done(path)
         imgui.end_popup()
 
-    def _draw_listing(self) -> None:
+    def _draw_listing(self) -> bool:
+        """The folder's subfolders and presets; True when a file was double-clicked."""
+        picked = False
         height = -imgui.get_frame_height_with_spacing()
         if imgui.begin_child("listing", (0, height), imgui.ChildFlags_.borders):
             if imgui.selectable("..", False)[0]:
@@ -111,11 +120,16 @@ class FileDialog(_Modal):
                 if entry.is_dir():
                     if imgui.selectable(f"{entry.name}/", False)[0]:
                         self.folder = entry
-                elif entry.suffix.lower() in self.suffixes:
+                elif entry.suffix.lower() in self.suffixes and not is_schema_name(entry.name):
                     chosen = str(entry) == self.path_text
                     if imgui.selectable(entry.name, chosen, imgui.SelectableFlags_.allow_double_click)[0]:
                         self.path_text = str(entry)
+                    # In a popup the selectable reports its presses on release: ask the mouse instead.
+                    if imgui.is_item_hovered() and imgui.is_mouse_double_clicked(imgui.MouseButton_.left):
+                        self.path_text = str(entry)
+                        picked = True
         imgui.end_child()
+        return picked
 
 
 class Question(_Modal):

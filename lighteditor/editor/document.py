@@ -5,16 +5,20 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from lighteditor.editor.history import share_lights
 from lighteditor.presets import load_preset, save_preset
 from lighteditor.resources import default_preset
 from lighteditor.scene import Scene
 
 
 class Document:
+    """`scene` is the one being edited; `saved` the scene as the file holds it, a snapshot that shares
+    its (never changed) light objects with the edited scene until the editor copies one to change it."""
+
     def __init__(self, scene: Scene, path: Path | None) -> None:
-        self.scene = scene
+        self.saved = scene
+        self.scene = share_lights(scene)
         self.path = path
-        self._saved = scene.copy()
         self._mtime = _mtime(path)
 
     @classmethod
@@ -34,16 +38,13 @@ class Document:
     def title(self) -> str:
         return self.path.name if self.path else "untitled"
 
-    @property
-    def dirty(self) -> bool:
-        return self.scene != self._saved
-
-    def save(self, path: Path | None = None) -> None:
-        """Write atomically (raises PresetError and changes nothing on failure)."""
+    def save(self, snapshot: Scene, path: Path | None = None) -> None:
+        """Write `snapshot` (the edited scene, committed) atomically; raises PresetError and changes
+        nothing on failure."""
         target = Path(path or self.path or "untitled.json").resolve()
-        save_preset(self.scene, target)
+        save_preset(snapshot, target)
         self.path = target
-        self._saved = self.scene.copy()
+        self.saved = snapshot
         self._mtime = _mtime(target)
 
     def changed_on_disk(self) -> bool:
@@ -60,8 +61,8 @@ class Document:
         """Read the file again (raises PresetError, keeping the current scene, if it is broken now)."""
         assert self.path is not None
         scene = load_preset(self.path)
-        self.scene = scene
-        self._saved = scene.copy()
+        self.saved = scene
+        self.scene = share_lights(scene)
 
 
 def _mtime(path: Path | None) -> tuple[int, int] | None:

@@ -67,9 +67,17 @@ class FileCommands:
         return saved
 
     def save_as(self, then: Callable[[], None] | None = None) -> None:
-        def chosen(path: Path) -> None:
+        def write(path: Path) -> None:
             if self._save_now(path) and then is not None:
                 then()
+
+        def chosen(path: Path) -> None:
+            path = Path(path).resolve()
+            if path.exists() and path != self.state.document.path:  # another file: ask before replacing it
+                self.question.ask(dialogs.REPLACE_TITLE, f"{path.name} already exists in {path.parent}. Replace it?",
+                                  [("Replace", lambda: write(path)), ("Cancel", None)])
+            else:
+                write(path)
 
         start = self.state.document.path or Path.cwd() / "untitled.json"
         self.file_dialog.show(dialogs.SAVE_TITLE, start, chosen)

@@ -19,14 +19,23 @@ from lighteditor.editor.widgets import (
     direction_pad,
     direction_to_angles,
     help_marker,
+    number_input,
+    plain_slider,
     soft_slider,
     vec3_drag,
 )
-from lighteditor.falloff import STEP_8BIT, attenuation_for_range, intensity_at, light_radius
+from lighteditor.falloff import (
+    STEP_8BIT,
+    VISIBLE_SHARE,
+    attenuation_for_range,
+    intensity_at,
+    light_radius,
+    share_radius,
+)
 from lighteditor.light_table import is_lit, lit_indices
 from lighteditor.scene import Motion, PointLight, normalized
 
-RADIUS_THRESHOLD = STEP_8BIT  # the editor's radius: where the largest channel falls below 1/255
+RADIUS_THRESHOLD = STEP_8BIT  # the editor's outer ring: where the largest channel falls below 1/255
 
 
 class PanelState:
@@ -34,7 +43,15 @@ class PanelState:
 
     def __init__(self) -> None:
         self.range_text = 13.0
-        self.stashed_motion: dict[int, Motion] = {}  # a light's motion while switched off
+        # A light's motion while switched off, by the light's identity (state.light_key: not its place
+        # in the list, which changes), forgotten when another file is opened.
+        self.stashed_motion: dict[int, Motion] = {}
+        self._document: object = None
+
+    def follow(self, state: EditorState) -> None:
+        if state.document is not self._document:
+            self._document = state.document
+            self.stashed_motion.clear()
 
 
 class LightsPanel(Panel):
@@ -45,19 +62,21 @@ class LightsPanel(Panel):
         self.panel = PanelState()
 
     def draw(self, state: EditorState) -> None:
+        self.panel.follow(state)
+        # The point lights first: the selected light's fields are in view without scrolling.
+        if imgui.collapsing_header("Point lights", imgui.TreeNodeFlags_.default_open):
+            draw_light_list(state)
+            if state.selected is not None:
+                imgui.separator()
+                imgui.push_id(f"light{state.selected}")
+                draw_selected_light(state, self.panel, state.editable_light(state.selected))
+                imgui.pop_id()
         if imgui.collapsing_header("Sun (directional light)", imgui.TreeNodeFlags_.default_open):
             imgui.push_id("sun")
             draw_sun(state)
             imgui.pop_id()
         if imgui.collapsing_header("Material", imgui.TreeNodeFlags_.default_open):
             draw_material(state)
-        if imgui.collapsing_header("Point lights", imgui.TreeNodeFlags_.default_open):
-            draw_light_list(state)
-            if state.selected is not None:
-                imgui.separator()
-                imgui.push_id(f"light{state.selected}")
-                draw_selected_light(state, self.panel, state.scene.point_lights[state.selected])
-                imgui.pop_id()
 
 
 def draw_sun(state: EditorState) -> None:
@@ -66,8 +85,8 @@ def draw_sun(state: EditorState) -> None:
     c2, sun.ambient_intensity = soft_slider("Ambient", sun.ambient_intensity, 1.0)
     c3, sun.diffuse_intensity = soft_slider("Diffuse", sun.diffuse_intensity, 1.0)
     azimuth, elevation = direction_to_angles(sun.direction)
-    c4, azimuth = imgui.slider_float("Azimuth", azimuth, -180.0, 180.0, "%.1f deg")
-    c5, elevation = imgui.slider_float("Elevation", elevation, -90.0, 90.0, "%.1f deg")
+    c4, azimuth = plain_slider("Azimuth", azimuth, -180.0, 180.0, "%.1f deg")
+    c5, elevation = plain_slider("Elevation", elevation, -90.0, 90.0, "%.1f deg")
     if c4 or c5:
         sun.direction = angles_to_direction(azimuth, max(-90.0, min(90.0, elevation)))
     c6, vector = vec3_drag("Direction", sun.direction, 0.01)
@@ -117,7 +136,9 @@ def draw_light_list(state: EditorState) -> None:
 
 def _draw_light_row(state: EditorState, i: int, light: PointLight) -> None:
     imgui.push_id(f"row{i}")
-    toggled, light.enabled = imgui.checkbox("##enabled", light.enabled)
+    toggled, enabled = imgui.checkbox("##enabled", light.enabled)
+    if toggled:
+        state.editable_light(i).enabled = enabled
     imgui.set_item_tooltip("Enabled (unchecked: muted, still saved)")
     imgui.same_line()
     soloed = state.solo == i
@@ -158,28 +179,28 @@ def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight
     c3, att.exp = soft_slider("Exp", att.exp, 2.0, fmt="%.5f", logarithmic=True)
     edited |= c1 or c2 or c3
     imgui.set_next_item_width(imgui.calc_item_width() * 0.5)
-    _, panel.range_text = imgui.input_float("Range", panel.range_text, 1.0, 10.0, "%.1f")
+    _, panel.range_text = number_input("Range", panel.range_text, 1.0, 10.0)
     imgui.same_line()
     if imgui.button("Set from range") and panel.range_text > 0 and math.isfinite(panel.range_text):
         light.attenuation = attenuation_for_range(panel.range_text)
         edited = True
     help_marker("Constant, linear and exp for a light that fades out at this range "
                 "(the Ogre / LearnOpenGL table, interpolated)")
-    edited |= draw_motion(panel, light, state.selected or 0)
+    edited |= draw_motion(panel, light, state.light_key(light))
     if edited:
         state.touch()
     draw_falloff(state, light)
 
 
-def draw_motion(panel: PanelState, light: PointLight, index: int) -> bool:
+def draw_motion(panel: PanelState, light: PointLight, key: int) -> bool:
     moving = light.motion is not None
     toggled, moving = imgui.checkbox("Motion", moving)
     help_marker("position + normalize(axis) * amplitude * cos(speed * t + phase)")
     if toggled:
         if moving:
-            light.motion = panel.stashed_motion.pop(index, Motion((0.0, 0.0, 1.0), 2.0, 1.0, 0.0))
+            light.motion = panel.stashed_motion.pop(key, None) or Motion((0.0, 0.0, 1.0), 2.0, 1.0, 0.0)
         else:
-            panel.stashed_motion[index] = light.motion  # type: ignore[assignment]
+            panel.stashed_motion[key] = light.motion  # type: ignore[assignment]
             light.motion = None
     motion = light.motion
     if motion is None:
@@ -195,10 +216,13 @@ def draw_motion(panel: PanelState, light: PointLight, index: int) -> bool:
 
 def draw_falloff(state: EditorState, light: PointLight) -> None:
     radius = light_radius(light, state.scene.material, RADIUS_THRESHOLD)
+    pool = share_radius(light, state.scene.material, VISIBLE_SHARE)
     reach = "never falls below 1/255" if math.isinf(radius) else f"{radius:.3f}"
-    imgui.text(f"Effective radius: {reach}")
-    help_marker("Where the light's largest channel, max(colour) * (ambient + diffuse + specular), "
-                "divided by the attenuation, falls below 1/255 (the stable root of the quadratic).")
+    imgui.text(f"1/255 reach: {reach}   {VISIBLE_SHARE:.0%} of peak: {pool:.3f}")
+    help_marker("1/255 reach: where the light's largest channel, max(colour) * (ambient + diffuse + specular), "
+                "divided by the attenuation, falls below 1/255 (the stable root of the quadratic): beyond it "
+                "the light changes no 8-bit pixel. 10% of peak: where it falls to a tenth of its value at the "
+                "light, about where its pool of light is seen to end. The viewport's rings mark both.")
     extent = radius * 1.25 if math.isfinite(radius) and radius > 0 else 50.0
     distances = np.linspace(0.0, max(extent, 1e-3), 256)
     values = np.asarray(intensity_at(light, state.scene.material, distances), dtype=np.float64)
@@ -210,5 +234,7 @@ def draw_falloff(state: EditorState, light: PointLight) -> None:
         horizontal = implot.Spec(flags=implot.InfLinesFlags_.horizontal)
         implot.plot_inf_lines("1/255", np.array([RADIUS_THRESHOLD]), horizontal)
         if math.isfinite(radius) and radius > 0:
-            implot.plot_inf_lines("radius", np.array([radius]))
+            implot.plot_inf_lines("1/255 reach", np.array([radius]))
+        if pool > 0:
+            implot.plot_inf_lines("10% of peak", np.array([pool]))
         implot.end_plot()

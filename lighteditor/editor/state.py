@@ -2,6 +2,10 @@
 
 Panels edit `scene` in place and call `touch()`; `end_frame()` turns a finished interaction into
 one undo step. The view camera is editor state, not part of the preset, until "Save camera".
+
+A point light is changed only through `editable_light(i)`: the edited scene shares its light
+objects with the undo history (history.py) until one is copied out to be changed, so that a
+committed edit, an undo or a redo costs a list of references whatever the light count.
 """
 
 from __future__ import annotations
@@ -11,21 +15,30 @@ import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from lighteditor.editor.camera_control import seen_position, zoom, zoom_limits
+from lighteditor.editor.checks import SceneChecker
 from lighteditor.editor.document import Document
-from lighteditor.editor.history import History, Snapshot
+from lighteditor.editor.history import History, Snapshot, share_lights
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.presets import PresetError, validate_scene
+from lighteditor.light_table import lit_indices
+from lighteditor.presets import PresetError
 from lighteditor.scene import Camera, PointLight, Scene
 
 DEFAULT_PERIOD = 60.0  # animation slider length when no light moves
+# Above this many lit lights forward (every light at every pixel) takes seconds a frame on a CPU
+# rasteriser: the editor opens such a scene with a method made for many lights, and says so.
+MANY_LIGHTS = 256
+MANY_LIGHTS_METHOD = "culled"
 
 
 @dataclass
 class Notice:
-    """A message for the user: an error keeps the window's attention until dismissed."""
+    """A message for the user: an error keeps the window's attention until dismissed; the rest show in
+    the status bar (a warning in orange)."""
 
     text: str
     error: bool = True
+    warning: bool = False
 
 
 @dataclass
@@ -36,6 +49,7 @@ class EditorState:
     solo: int | None = None  # a view state: not saved, not undone
     show_radius: bool = True
     show_markers: bool = True
+    view_aspect: float = 16 / 9  # the viewport's width / height, kept up to date by the viewport
     playing: bool = False
     time: float = 0.0
     options: RenderOptions = field(default_factory=RenderOptions)
@@ -47,6 +61,11 @@ class EditorState:
     _pending: bool = False
     _problem_cache: tuple[int, str | None] = (-1, None)
     _dirty_cache: tuple[int, bool] = (-1, False)
+    _period_cache: tuple[int, float] = (-1, DEFAULT_PERIOD)
+    _private: dict[int, PointLight] = field(default_factory=dict)  # lights copied out of the history
+    _keys: dict[int, tuple[PointLight, int]] = field(default_factory=dict)  # a light's identity (light_key)
+    _checker: SceneChecker = field(default_factory=SceneChecker)
+    _next_key: int = 0
 
     def __post_init__(self) -> None:
         self._reset_for(self.document)
@@ -65,10 +84,24 @@ class EditorState:
         self.time = 0.0
         self.playing = document.scene.has_motion  # the tutorial's chase plays when it opens
         self.history.clear()
-        self._committed = self.snapshot()
+        self._committed = Snapshot(document.saved, self.selected)
+        self._private.clear()
+        self._keys.clear()
+        self._checker.known_good(document.saved.point_lights)  # loaded, so validated
         self._pending = False
         self.revision += 1
         self.settled += 1
+        self._suggest_method()
+
+    def _suggest_method(self) -> None:
+        lit = len(lit_indices(self.scene.point_lights))
+        if lit > MANY_LIGHTS and self.options.method == "forward":
+            self.options = RenderOptions.parse(MANY_LIGHTS_METHOD)
+            self.show_markers = False  # thousands of dots hide the picture (and cost a frame's time)
+            self.notice = Notice(f"{lit} lights: drawing with {MANY_LIGHTS_METHOD}, which skips lights that "
+                                 "cannot reach a pixel (forward would take seconds a frame); the Method menu "
+                                 "switches back. Markers off (the toolbar turns them on)",
+                                 error=False, warning=True)
 
     def replace_document(self, document: Document) -> None:
         self._reset_for(document)
@@ -80,14 +113,14 @@ class EditorState:
         except PresetError as error:
             self.notice = Notice(f"Cannot open {path}:\n{error}")
             return False
-        self._reset_for(document)
         self.notice = None
+        self._reset_for(document)
         return True
 
     def save(self, path: Path | None = None) -> bool:
         self.commit()
         try:
-            self.document.save(path)
+            self.document.save(self._committed.scene, path)
         except PresetError as error:
             self.notice = Notice(f"Not saved:\n{error}")
             return False
@@ -108,24 +141,46 @@ class EditorState:
 
     @property
     def dirty(self) -> bool:
-        """Unsaved changes: an edit in progress counts; otherwise the scene is compared once per commit."""
+        """Unsaved changes: an edit in progress counts; otherwise the committed scene is compared with
+        the saved one once per commit (cheap: unchanged lights are the same objects)."""
         if self._pending:
             return True
         if self._dirty_cache[0] != self.settled:
-            self._dirty_cache = (self.settled, self.document.dirty)
+            self._dirty_cache = (self.settled, self._committed.scene != self.document.saved)
         return self._dirty_cache[1]
 
     @property
+    def editing(self) -> bool:
+        """An edit is in progress (a drag, say): it is committed when the interaction ends."""
+        return self._pending
+
+    def restore_recovered(self, scene: Scene) -> None:
+        """Bring back edits an earlier session autosaved (autosave.py), as one undoable step."""
+        self.commit()
+        self.history.record(self._committed)
+        self._checker.trust(scene.point_lights)  # loaded, so validated
+        self._committed = Snapshot(scene, self.selected)
+        self.document.scene = share_lights(scene)
+        self._private.clear()
+        lights = len(scene.point_lights)
+        if self.selected is not None and self.selected >= lights:
+            self.selected = 0 if lights else None
+        self.solo = None
+        self.revision += 1
+        self.settled += 1
+
+    @property
+    def committed(self) -> Scene:
+        """The scene as of the last committed edit: never changed afterwards (autosave reads it)."""
+        return self._committed.scene
+
+    @property
     def problem(self) -> str | None:
-        """What would stop the scene from being saved, checked once per committed edit (validating a
-        64-light scene takes tens of milliseconds: not on every frame of a drag)."""
+        """What would stop the scene from being saved, checked once per committed edit and only for
+        the lights that changed (checks.py)."""
         if self._problem_cache[0] != self.settled:
-            try:
-                validate_scene(self.scene, self.document.path.parent if self.document.path else None)
-                problem = None
-            except PresetError as error:
-                problem = str(error)
-            self._problem_cache = (self.settled, problem)
+            base = self.document.path.parent if self.document.path else None
+            self._problem_cache = (self.settled, self._checker.problem(self._committed.scene, base))
         return self._problem_cache[1]
 
     # ------------------------------------------------------------------------------ edits and undo
@@ -135,8 +190,37 @@ class EditorState:
         self.revision += 1
         self._pending = True
 
+    def editable_light(self, index: int) -> PointLight:
+        """The light at `index`, ready to be changed in place: copied out of the undo history first
+        if it is still shared with it (once per light and committed edit)."""
+        lights = self.scene.point_lights
+        light = lights[index]
+        if self._private.get(id(light)) is not light:
+            original, light = light, light.copy()
+            key = self._keys.get(id(original))
+            if key is not None and key[0] is original:
+                self._keys[id(light)] = (light, key[1])  # the copy is the same light
+            lights[index] = light
+            self._private[id(light)] = light
+        return light
+
+    def is_private(self, light: PointLight) -> bool:
+        """True for a light copied out of the history since the last commit (it may change in place)."""
+        return self._private.get(id(light)) is light
+
+    def light_key(self, light: PointLight) -> int:
+        """A number that names this light while it is edited, copied and undone (not its list index)."""
+        key = self._keys.get(id(light))
+        if key is None or key[0] is not light:
+            self._next_key += 1
+            key = (light, self._next_key)
+            self._keys[id(light)] = key
+        return key[1]
+
     def snapshot(self) -> Snapshot:
-        return Snapshot(self.scene.copy(), self.selected)
+        """The scene as it is now, for the history: the lights become shared (and so unchangeable)."""
+        self._private.clear()
+        return Snapshot(share_lights(self.scene), self.selected)
 
     def end_frame(self, interacting: bool) -> None:
         """Commit the finished interaction as one undo step (one slider drag = one step)."""
@@ -152,38 +236,45 @@ class EditorState:
 
     def undo(self) -> None:
         self.commit()
-        self._restore(self.history.undo(self.snapshot()))
+        self._restore(self.history.undo(self._committed))
 
     def redo(self) -> None:
         self.commit()
-        self._restore(self.history.redo(self.snapshot()))
+        self._restore(self.history.redo(self._committed))
 
     def _restore(self, snapshot: Snapshot | None) -> None:
         if snapshot is None:
             return
-        self.document.scene = snapshot.scene.copy()
+        self.document.scene = share_lights(snapshot.scene)
+        self._private.clear()
         lights = len(self.scene.point_lights)
         self.selected = snapshot.selected if snapshot.selected is None or snapshot.selected < lights else None
         if self.solo is not None and self.solo >= lights:
             self.solo = None
-        self._committed = self.snapshot()
+        self._committed = snapshot
         self.revision += 1
         self.settled += 1
 
     # ------------------------------------------------------------------------------ point lights
 
     def add_light(self) -> None:
+        """A new light where it is seen: above the visible ground in front of the view."""
         lights = self.scene.point_lights
-        target = self.view_camera.target
-        lights.append(PointLight(name=_unique_name("light", lights),
-                                 position=(target[0], target[1] + 1.0, target[2])))
+        position = seen_position(self.view_camera, self.scene.ground, self.view_aspect)
+        light = PointLight(name=_unique_name("light", lights), position=position)
+        self._private[id(light)] = light
+        lights.append(light)
         self.selected = len(lights) - 1
         self.touch()
 
+    def deselect(self) -> None:
+        self.selected = None
+
     def duplicate_light(self, index: int) -> None:
         lights = self.scene.point_lights
-        copy_ = copy.deepcopy(lights[index])
+        copy_ = lights[index].copy()
         copy_.name = _unique_name(copy_.name, lights)
+        self._private[id(copy_)] = copy_
         lights.insert(index + 1, copy_)
         self.selected = index + 1
         self.touch()
@@ -203,6 +294,10 @@ class EditorState:
     def reset_camera(self) -> None:
         self.view_camera = copy.copy(self.scene.camera)
 
+    def zoom_view(self, steps: float) -> None:
+        """Wheel zoom, within a sane range of the scene's size (so Save camera stores a sane view too)."""
+        self.view_camera = zoom(self.view_camera, steps, zoom_limits(self.scene))
+
     def save_camera(self) -> None:
         self.scene.camera = copy.copy(self.view_camera)
         self.touch()
@@ -213,10 +308,12 @@ class EditorState:
 
     @property
     def period(self) -> float:
-        """Length of the time slider: the slowest moving light's period."""
-        speeds = [abs(light.motion.speed) for light in self.scene.point_lights
-                  if light.motion is not None and light.motion.speed != 0]
-        return 2 * math.pi / min(speeds) if speeds else DEFAULT_PERIOD
+        """Length of the time slider: the slowest moving light's period (once per scene change)."""
+        if self._period_cache[0] != self.revision:
+            speeds = [abs(light.motion.speed) for light in self.scene.point_lights
+                      if light.motion is not None and light.motion.speed != 0]
+            self._period_cache = (self.revision, 2 * math.pi / min(speeds) if speeds else DEFAULT_PERIOD)
+        return self._period_cache[1]
 
     def advance(self, seconds: float) -> None:
         if self.playing:

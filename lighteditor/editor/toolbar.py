@@ -5,6 +5,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from lighteditor.editor.state import EditorState, Notice
+from lighteditor.editor.widgets import plain_slider
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.registry import menu_entries
 
@@ -20,7 +21,7 @@ class ViewportToolbar:
             state.playing = not state.playing
         imgui.same_line()
         imgui.set_next_item_width(imgui.get_font_size() * 8)
-        _, state.time = imgui.slider_float("Time", state.time, 0.0, state.period, "%.2f s")
+        _, state.time = plain_slider("Time", state.time, 0.0, state.period, "%.2f s")
         imgui.same_line()
         self._method_menu(state)
         imgui.same_line()

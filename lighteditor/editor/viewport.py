@@ -12,20 +12,20 @@ import math
 import statistics
 import time
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import moderngl
 import numpy as np
 from imgui_bundle import imgui, imguizmo
 
 from lighteditor.camera import look_at, perspective, view_basis, view_projection
-from lighteditor.editor.camera_control import orbit, pan, zoom
+from lighteditor.editor.camera_control import orbit, pan
 from lighteditor.editor.state import EditorState
 from lighteditor.errors import RenderError
-from lighteditor.falloff import STEP_8BIT, light_radius
+from lighteditor.falloff import STEP_8BIT, VISIBLE_SHARE, light_radius, share_radius
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.light_table import LightTable, is_lit
-from lighteditor.scene import Scene
+from lighteditor.light_table import LightTable, is_lit, lit_indices
+from lighteditor.scene import PointLight, Scene
 
 gizmo = imguizmo.im_guizmo
 
@@ -50,6 +50,38 @@ class DrawKey:
     shader_generation: int
 
 
+class SceneLights:
+    """Every light of the edited scene as one LightTable (row i = light i), kept up to date row by row:
+    after an edit only the lights that changed are read again (a full read costs ~30 ms at 10,000)."""
+
+    def __init__(self) -> None:
+        self._lights: list[PointLight] = []
+        self._table: LightTable | None = None
+        self._revision = -1
+
+    def table(self, state: EditorState) -> LightTable:
+        if self._table is not None and state.revision == self._revision:
+            return self._table
+        lights = state.scene.point_lights
+        table = self._table
+        if table is None or len(lights) != len(self._lights):
+            table = LightTable.from_lights(list(range(len(lights))), lights)
+        else:
+            # A light that is not the object read last time, or that may have changed in place since.
+            changed = [i for i, (new, old) in enumerate(zip(lights, self._lights, strict=True))
+                       if new is not old or state.is_private(new)]
+            if len(changed) > len(lights) // 4:
+                table = LightTable.from_lights(list(range(len(lights))), lights)
+            elif changed:
+                rows = LightTable.from_lights(changed, [lights[i] for i in changed])
+                columns = {f.name: getattr(table, f.name).copy() for f in fields(LightTable)}
+                for name, column in columns.items():
+                    column[changed] = getattr(rows, name)
+                table = LightTable(**columns)
+        self._lights, self._table, self._revision = list(lights), table, state.revision
+        return table
+
+
 class Viewport:
     def __init__(self, ctx: moderngl.Context, renderer: Renderer) -> None:
         self.ctx = ctx
@@ -64,12 +96,13 @@ class Viewport:
         self._drawn: DrawKey | None = None
         self._ms_per_pixel: float | None = None
         self._lights: tuple[tuple[int, int | None], LightTable] | None = None
-        self._markers: tuple[int, LightTable] | None = None  # every light, lit or not, for the markers
+        self.scene_lights = SceneLights()  # every light, lit or not: the markers and the lit table
         self._drag: str | None = None  # "orbit" or "pan" while the mouse drags the picture
         self._drag_moved = 0.0
         self.image_min = imgui.ImVec2(0, 0)
         self.image_size = (0, 0)  # framebuffer pixels of the full-resolution picture
         self.fixed_size: tuple[int, int] | None = None  # render at this size whatever the window (bench)
+        self.ring_labels: list[str] = []  # what the rings drawn in the last frame say (for tests)
 
     # ------------------------------------------------------------------------------ drawing
 
@@ -86,9 +119,12 @@ class Viewport:
         return self._targets[size]
 
     def light_table(self, state: EditorState) -> LightTable:
+        """The lit lights (light_table.is_lit), from the table of all lights."""
         key = (state.revision, state.solo)
         if self._lights is None or self._lights[0] != key:
-            self._lights = (key, LightTable.from_scene(state.scene, state.solo))
+            every = self.scene_lights.table(state)
+            lit = lit_indices(state.scene.point_lights, state.solo)
+            self._lights = (key, every if len(lit) == len(every) else every.subset(np.asarray(lit, dtype=np.int64)))
         return self._lights[1]
 
     def render_if_needed(self, state: EditorState, full_size: tuple[int, int], interactive: bool) -> None:
@@ -149,6 +185,7 @@ class Viewport:
         width, height = max(1, int(avail.x)), max(1, int(avail.y))
         full = self.fixed_size or (max(1, int(width * scale.x)), max(1, int(height * scale.y)))
         self.image_size = full
+        state.view_aspect = width / height
         busy = interactive or self._drag is not None or gizmo.is_using()
         self.render_if_needed(state, full, busy or state.playing)
 
@@ -199,7 +236,7 @@ class Viewport:
                 self._pick(state, io.mouse_pos)
             self._drag = None
         if hovered and io.mouse_wheel:
-            state.view_camera = zoom(state.view_camera, io.mouse_wheel)
+            state.zoom_view(io.mouse_wheel)
 
     def _project(self, scene: Scene, size: tuple[int, int], points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Screen positions (k x 2) of world points, and which are in front of the near plane."""
@@ -217,18 +254,20 @@ class Viewport:
         lights = scene.point_lights
         if not lights:
             return np.zeros((0, 2)), np.zeros(0, dtype=bool)
-        if self._markers is None or self._markers[0] != state.revision:
-            self._markers = (state.revision, LightTable.from_lights(list(range(len(lights))), lights))
-        return self._project(scene, size, self._markers[1].positions_at(state.time))
+        return self._project(scene, size, self.scene_lights.table(state).positions_at(state.time))
 
     def _draw_overlays(self, state: EditorState, scene: Scene, size: tuple[int, int]) -> None:
         draw = imgui.get_window_draw_list()
         draw.push_clip_rect(self.image_min, imgui.ImVec2(self.image_min.x + size[0], self.image_min.y + size[1]), True)
+        self.ring_labels = []
         if state.show_radius and state.selected is not None:
             self._draw_radius(draw, state, scene, size)
         screen, visible = self._marker_positions(state, scene, size)
-        for i, light in enumerate(scene.point_lights):
-            if not visible[i] or not (state.show_markers or i == state.selected):
+        selected = [] if state.selected is None else [state.selected]  # always marked
+        shown = range(len(scene.point_lights)) if state.show_markers else selected
+        for i in shown:
+            light = scene.point_lights[i]
+            if not visible[i]:
                 continue
             centre = imgui.ImVec2(float(screen[i, 0]), float(screen[i, 1]))
             peak = max(max(light.color), 1e-6)
@@ -242,13 +281,27 @@ class Viewport:
         draw.pop_clip_rect()
 
     def _draw_radius(self, draw: imgui.ImDrawList, state: EditorState, scene: Scene, size: tuple[int, int]) -> None:
+        """Two rings on the ground around the selected light, each labelled with what it marks."""
         light = scene.point_lights[state.selected]
-        radius = light_radius(light, scene.material, STEP_8BIT)
         centre = np.asarray(light.position_at(state.time))
+        for radius, what, colour in (
+                (light_radius(light, scene.material, STEP_8BIT), "1/255 reach", (1.0, 1.0, 1.0, 0.8)),
+                (share_radius(light, scene.material, VISIBLE_SHARE), f"{VISIBLE_SHARE:.0%} of peak",
+                 (1.0, 0.85, 0.3, 0.9))):
+            label = self._draw_ring(draw, scene, size, centre, radius, imgui.get_color_u32(imgui.ImVec4(*colour)))
+            if label is not None:
+                text = f"{what} {radius:.3g}"
+                draw.add_text(imgui.ImVec2(label[0] + 4, label[1] - imgui.get_font_size()),
+                              imgui.get_color_u32(imgui.ImVec4(*colour)), text)
+                self.ring_labels.append(text)
+
+    def _draw_ring(self, draw: imgui.ImDrawList, scene: Scene, size: tuple[int, int], centre: np.ndarray,
+                   radius: float, colour: int) -> tuple[float, float] | None:
+        """The sphere of `radius` cut by the ground; where to put its label (None if not drawn)."""
         ground_y = scene.ground.origin[1]
         height = centre[1] - ground_y
         if not math.isfinite(radius) or radius <= abs(height):
-            return
+            return None
         reach = math.sqrt(radius * radius - height * height)  # the sphere's circle on the ground
         angles = np.linspace(0.0, 2 * math.pi, RADIUS_SEGMENTS + 1)
         ring = np.c_[centre[0] + reach * np.cos(angles), np.full_like(angles, ground_y),
@@ -258,21 +311,26 @@ class Viewport:
         # reach 1/255 only at ~1270 units, a ring on the horizon).
         depth = (ring - np.asarray(scene.camera.position)) @ view_basis(scene.camera).forward
         visible &= depth <= scene.camera.far
-        colour = imgui.get_color_u32(imgui.ImVec4(1.0, 1.0, 1.0, 0.8))
+        inside = visible & (screen[:, 0] >= self.image_min.x) & (screen[:, 0] <= self.image_min.x + size[0]) \
+            & (screen[:, 1] >= self.image_min.y) & (screen[:, 1] <= self.image_min.y + size[1])
         for k in range(RADIUS_SEGMENTS):
             if visible[k] and visible[k + 1]:
                 draw.add_line(imgui.ImVec2(*screen[k]), imgui.ImVec2(*screen[k + 1]), colour, 1.5)
+        if not inside.any():
+            return None
+        rightmost = int(np.argmax(np.where(inside, screen[:, 0], -np.inf)))
+        return float(screen[rightmost, 0]), float(screen[rightmost, 1])
 
     def _pick(self, state: EditorState, mouse: imgui.ImVec2) -> None:
         size = (int(imgui.get_item_rect_size().x), int(imgui.get_item_rect_size().y))
         screen, visible = self._marker_positions(state, state.view_scene(), size)
         if not len(screen):
+            state.selected = None
             return
         distance = np.hypot(screen[:, 0] - mouse.x, screen[:, 1] - mouse.y)
         distance[~visible] = np.inf
         nearest = int(np.argmin(distance))
-        if distance[nearest] <= PICK_RADIUS_PX:
-            state.selected = nearest
+        state.selected = nearest if distance[nearest] <= PICK_RADIUS_PX else None  # a click on nothing deselects
 
     def _gizmo(self, state: EditorState, scene: Scene, size: tuple[int, int]) -> bool:
         if state.selected is None:
@@ -286,6 +344,7 @@ class Viewport:
         gizmo.set_drawlist(imgui.get_window_draw_list())
         gizmo.set_rect(self.image_min.x, self.image_min.y, size[0], size[1])
         if gizmo.manipulate(view, proj, gizmo.OPERATION.translate, gizmo.MODE.world, model):
+            light = state.editable_light(state.selected)
             moved = model.values[12:15]
             light.position = tuple(float(p + (m - s)) for p, m, s in zip(light.position, moved, shown, strict=True))
             state.touch()

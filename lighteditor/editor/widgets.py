@@ -1,12 +1,88 @@
-"""Small widgets the panels share: soft-range sliders, vectors, a draggable direction pad."""
+"""Small widgets the panels share: soft-range sliders, vectors, a draggable direction pad.
+
+Every float field goes through these, for two rules. A typed `nan` or `inf` is refused: the field keeps
+its last good value and says why, under itself for a few seconds and in the status bar. And the value
+kept is the shortest decimal that round-trips the float32 the widget holds, so a typed 1.3 is saved as
+1.3, not 1.2999999523162842 (ImGui's widgets are float32).
+"""
 
 from __future__ import annotations
 
 import math
+import time
 
+import numpy as np
 from imgui_bundle import imgui
 
 Vec3 = tuple[float, float, float]
+
+NOTE_SECONDS = 6.0
+_notes: dict[int, tuple[str, float]] = {}  # widget ID -> (why it refused a value, shown until)
+_refusals: list[str] = []  # for the status bar, taken by the app each frame
+
+
+def shortest(value: float) -> float:
+    """The shortest decimal that round-trips the float32 `value` (a widget's value) as a float."""
+    return float(str(np.float32(value)))
+
+
+def take_refusals() -> list[str]:
+    """What the fields refused since the last call (the app shows the latest in the status bar)."""
+    taken = list(_refusals)
+    _refusals.clear()
+    return taken
+
+
+def _refuse(label: str, typed: object, kept: object) -> None:
+    name = label.split("##")[0] or label
+    text = f"{name}: {typed} is not a finite number; kept {kept}"
+    _notes[imgui.get_item_id()] = (text, time.monotonic() + NOTE_SECONDS)
+    _refusals.append(text)
+
+
+def _note() -> None:
+    """Under the field just drawn: why it refused the last value, while that is recent."""
+    item = imgui.get_item_id()
+    note = _notes.get(item)
+    if note is None:
+        return
+    if time.monotonic() > note[1]:
+        del _notes[item]
+        return
+    imgui.text_colored(imgui.ImVec4(1.0, 0.6, 0.3, 1.0), note[0])
+
+
+def _number_text(value: float) -> str:
+    return f"{value:.6g}"
+
+
+def _vector_text(value: Vec3) -> str:
+    return "(" + ", ".join(_number_text(c) for c in value) + ")"
+
+
+def finite_float(label: str, changed: bool, new: float, old: float) -> tuple[bool, float]:
+    """The common rule of every float field: refuse non-finite values, keep float32's shortest decimal."""
+    if not changed:
+        return False, old  # ImGui hands back a float32 copy: never let display round the scene
+    if not math.isfinite(new):
+        _refuse(label, new, _number_text(old))
+        return False, old
+    return True, shortest(new)
+
+
+def plain_slider(label: str, value: float, lo: float, hi: float, fmt: str = "%.3f") -> tuple[bool, float]:
+    changed, new = imgui.slider_float(label, value, lo, hi, fmt)
+    result = finite_float(label, changed, new, value)
+    _note()
+    return result
+
+
+def number_input(label: str, value: float, step: float, step_fast: float,
+                 fmt: str = "%.6g") -> tuple[bool, float]:
+    changed, new = imgui.input_float(label, value, step, step_fast, fmt)
+    result = finite_float(label, changed, new, value)
+    _note()
+    return result
 
 
 def soft_slider(label: str, value: float, soft_max: float, hard_min: float | None = 0.0,
@@ -15,26 +91,39 @@ def soft_slider(label: str, value: float, soft_max: float, hard_min: float | Non
     beyond the range; only `hard_min` (what the format forbids, such as negative intensities) holds."""
     flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
     changed, new = imgui.slider_float(label, value, soft_min, soft_max, fmt, flags)
-    if not changed or not math.isfinite(new):
-        return False, value  # ImGui hands back a float32 copy: never let display round the scene
-    if hard_min is not None and new < hard_min:
+    changed, new = finite_float(label, changed, new, value)
+    _note()
+    if changed and hard_min is not None and new < hard_min:
         new = hard_min
-    return True, float(new)
+    return changed, new
+
+
+def _vector(label: str, changed: bool, new: list[float], old: Vec3, floor: float | None = None) -> tuple[bool, Vec3]:
+    if not changed:
+        return False, old
+    if not all(math.isfinite(c) for c in new):
+        _refuse(label, _vector_text(tuple(new)), _vector_text(old))  # type: ignore[arg-type]
+        return False, old
+    # Only the components the user moved change: the others keep their exact (float64) values.
+    out = tuple(old[k] if np.float32(new[k]) == np.float32(old[k]) else shortest(new[k]) for k in range(3))
+    if floor is not None:
+        out = tuple(max(floor, c) for c in out)
+    return out != old, out  # type: ignore[return-value]
 
 
 def vec3_drag(label: str, value: Vec3, speed: float = 0.05, fmt: str = "%.3f") -> tuple[bool, Vec3]:
     changed, new = imgui.drag_float3(label, list(value), speed, 0.0, 0.0, fmt)
-    if changed and all(math.isfinite(c) for c in new):
-        return True, (float(new[0]), float(new[1]), float(new[2]))
-    return False, value
+    result = _vector(label, changed, new, value)
+    _note()
+    return result
 
 
 def color3(label: str, value: Vec3) -> tuple[bool, Vec3]:
     """Colour picker; channels stay >= 0 (values above 1 brighten, as the format allows)."""
     changed, new = imgui.color_edit3(label, list(value), imgui.ColorEditFlags_.float | imgui.ColorEditFlags_.hdr)
-    if changed:
-        return True, (max(0.0, float(new[0])), max(0.0, float(new[1])), max(0.0, float(new[2])))
-    return False, value
+    result = _vector(label, changed, new, value, floor=0.0)
+    _note()
+    return result
 
 
 def direction_to_angles(direction: Vec3) -> tuple[float, float]:

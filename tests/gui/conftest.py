@@ -33,9 +33,13 @@ def workdir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 @pytest.fixture
 def drive() -> Callable:
     """drive(app, test): run the editor with the test engine calling test(ctx) once it is up."""
+    from gui_steps import patient
     from imgui_bundle.immapp import testing
 
     def run(app, test: Callable) -> None:
-        testing.run(test_function=test, runner_params=app.runner_params, add_ons_params=app.add_ons)
+        patient(app.runner_params)
+        # raise_on_error (the default): an item the engine cannot find fails the test.
+        testing.run(test_function=test, runner_params=app.runner_params, add_ons_params=app.add_ons,
+                    raise_on_error=True)
 
     return run

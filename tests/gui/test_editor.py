@@ -5,11 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from gui_steps import CTRL, SHIFT, Key, edit_file, open_with_dialog, pause, run_until_the_app_quits, wait_until
 from imgui_bundle import imgui
 
 from lighteditor.editor.app import EditorApp
-
-CTRL, SHIFT, Key = imgui.Key.mod_ctrl, imgui.Key.mod_shift, imgui.Key
 
 
 def test_drag_the_orange_diffuse_add_delete_undo_redo(workdir: Path, drive):
@@ -48,19 +47,8 @@ def test_drag_the_orange_diffuse_add_delete_undo_redo(workdir: Path, drive):
     assert seen["after"] > 0.5
 
 
-def pause(ctx) -> None:
-    """Stop the animation with the viewport's Pause button; the reference stays on the Viewport."""
-    ctx.set_ref("Viewport")
-    ctx.item_click("**/Pause")
 
 
-def open_with_dialog(ctx, path: Path) -> None:
-    ctx.key_press(CTRL | Key.o)
-    ctx.yield_(2)
-    ctx.item_click("//Open preset/##path")
-    ctx.key_chars_replace(str(path))
-    ctx.item_click("//Open preset/Open")
-    ctx.yield_(2)
 
 
 def test_save_reopen_and_compare(workdir: Path, drive):
@@ -224,22 +212,8 @@ def test_range_helper_motion_toggle_and_solo(workdir: Path, drive):
     assert kept["muted"][..., 2].max() < kept["solo"][..., 2].max()
 
 
-def wait_until(ctx, condition, frames: int = 200) -> bool:
-    for _ in range(frames):
-        if condition():
-            return True
-        ctx.yield_(1)
-    return condition()
 
 
-def edit_file(path: Path, old: str, new: str) -> None:
-    import os
-
-    text = path.read_text()
-    assert old in text
-    path.write_text(text.replace(old, new, 1))
-    stat = path.stat()
-    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 2_000_000_000))  # a visibly newer file
 
 
 def test_the_open_file_reloads_when_it_changes_on_disk(workdir: Path, drive):
@@ -314,8 +288,6 @@ def test_unsaved_changes_are_never_lost_without_asking(workdir: Path, drive):
 
 
 def test_quit_after_discarding_exits(workdir: Path):
-    from imgui_bundle.immapp import testing
-
     preset = workdir / "presets" / "torches.json"
     before = preset.read_text()
     app = EditorApp(preset)
@@ -325,12 +297,10 @@ def test_quit_after_discarding_exits(workdir: Path):
         ctx.item_click("**/Add")
         ctx.key_press(CTRL | Key.q)
         ctx.yield_(2)
-        ctx.item_click("//Unsaved changes/Discard")  # the app exits: the test ends here
+        assert ctx.item_exists("//Unsaved changes/Discard")
+        ctx.item_click("//Unsaved changes/Discard")  # the editor quits here: nothing after it runs
 
-    # The app leaves before the test engine can report the test's end: that is the point.
-    testing.run(test_function=test, runner_params=app.runner_params, add_ons_params=app.add_ons,
-                raise_on_error=False)
-    assert app.runner_params.app_shall_exit
+    run_until_the_app_quits(app, test)  # fails if the editor is still running after Discard
     assert preset.read_text() == before
 
 
@@ -350,7 +320,7 @@ def test_shader_hot_reload_shows_the_error_and_keeps_drawing(workdir: Path, driv
         shader.write_text(broken)
         assert wait_until(ctx, lambda: app.shader_error is not None)
         kept["error"] = app.shader_error
-        state.scene.point_lights[0].diffuse_intensity = 2.0  # still draws, with the last good program
+        state.editable_light(0).diffuse_intensity = 2.0  # still draws, with the last good program
         state.touch()
         ctx.yield_(3)
         app.call_in_frame(lambda: kept.update(during=app.viewport.read_pixels()))
@@ -442,12 +412,19 @@ def test_status_bar_reports_frame_time_lights_and_renderer(workdir: Path, drive)
     def test(ctx):
         ctx.yield_(10)
         kept["status"] = app.status_text()
+        ctx.set_ref("Lights")
+        ctx.item_uncheck("**/row1/##enabled")
+        kept["muted"] = app.status_text()
+        ctx.item_click("**/row1/S##solo")  # solo the muted light: only it is lit
+        kept["solo"] = app.status_text()
 
     drive(app, test)
     assert (workdir / "config" / "layout.ini").is_file()  # the docked layout is kept between runs
     status = kept["status"]
     assert "frame " in status and " ms" in status and "view " in status
     assert "8 of 8 lights lit" in status and "llvmpipe" in status
+    assert "7 of 8 lights lit" in kept["muted"]
+    assert "1 of 8 lights lit" in kept["solo"]  # honours solo, as the light table and markers do
 
 
 def test_screenshot_flag_draws_frames_saves_the_window_and_exits(workdir: Path):

@@ -1,0 +1,59 @@
+"""What would stop the scene from being saved, checked one changed light at a time (no GL, no UI).
+
+Validating a whole 10,000-light scene takes seconds (the JSON Schema walks every value). Committed
+lights never change (history.py), so each light object is checked once, when it first appears in a
+committed scene, with the same validate_scene the save uses: the scene without its lights, then each
+new light in a scene of its own.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import replace
+from pathlib import Path
+
+from lighteditor.presets import PresetError, validate_scene
+from lighteditor.scene import PointLight, Scene
+
+_FIRST_LIGHT = re.compile(r"^point_lights\[0\]")
+
+
+class SceneChecker:
+    def __init__(self) -> None:
+        # id(light) -> (the light, None or the problem's field after "point_lights[i]", the problem)
+        self._checked: dict[int, tuple[PointLight, tuple[str, str] | None]] = {}
+
+    def known_good(self, lights: list[PointLight]) -> None:
+        """Lights that were just loaded from a validated preset: nothing to check again."""
+        self._checked = {id(light): (light, None) for light in lights}
+
+    def trust(self, lights: list[PointLight]) -> None:
+        """More lights known to be good (read back from a validated document)."""
+        self._checked.update((id(light), (light, None)) for light in lights)
+
+    def problem(self, scene: Scene, base_dir: Path | None) -> str | None:
+        """The first problem, as the save would report it (`point_lights[3].attenuation: ...`), or None."""
+        try:
+            validate_scene(replace(scene, point_lights=[]), base_dir)
+        except PresetError as error:
+            return str(error)
+        lights = scene.point_lights
+        for i, light in enumerate(lights):
+            entry = self._checked.get(id(light))
+            if entry is None or entry[0] is not light:
+                entry = (light, self._check(scene, light, base_dir))
+                self._checked[id(light)] = entry
+            if entry[1] is not None:
+                rest, problem = entry[1]
+                return f"point_lights[{i}]{rest}: {problem}"
+        if len(self._checked) > 2 * len(lights) + 1024:  # forget lights that left the scene and its history
+            self._checked = {id(light): self._checked[id(light)] for light in lights}
+        return None
+
+    @staticmethod
+    def _check(scene: Scene, light: PointLight, base_dir: Path | None) -> tuple[str, str] | None:
+        try:
+            validate_scene(replace(scene, point_lights=[light]), base_dir)
+        except PresetError as error:
+            return _FIRST_LIGHT.sub("", error.field), error.problem
+        return None

@@ -1,0 +1,41 @@
+"""Run by test_autosave.py in a process of its own: the editor makes edits through its GUI, waits for
+the autosave to hold them, writes what it holds to EXPECTED and keeps drawing until it is killed."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from imgui_bundle.immapp import testing
+
+from lighteditor.editor.app import EditorApp
+from lighteditor.presets import dumps_preset
+
+
+def main(preset: Path, expected: Path) -> None:
+    app = EditorApp(preset)
+    state = app.state
+
+    def test(ctx) -> None:
+        ctx.set_ref("Viewport")
+        ctx.item_click("**/Pause")
+        ctx.set_ref("Lights")
+        ctx.item_input_value("**/light0/Diffuse", 1.25)
+        ctx.item_click("**/Add")
+        ctx.item_input_value("**/light2/Name", "recovered lamp")
+        ctx.item_uncheck("**/row1/##enabled")
+        ctx.yield_(2)
+        while not app.autosave.holds(state.committed):
+            ctx.yield_(5)
+        expected.write_text(dumps_preset(state.committed, preset.parent))
+        while True:  # until SIGKILL
+            ctx.yield_(10)
+
+    from gui_steps import patient
+
+    patient(app.runner_params)
+    testing.run(test_function=test, runner_params=app.runner_params, add_ons_params=app.add_ons)
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]), Path(sys.argv[2]))
