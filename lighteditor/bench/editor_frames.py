@@ -7,6 +7,7 @@ lights, what a committed edit, an undo and a redo cost on the UI thread, and the
 
 from __future__ import annotations
 
+import math
 import statistics
 import tempfile
 import time
@@ -43,7 +44,9 @@ def edit_cost_table(count: int = MANY) -> str:
 
     with tempfile.TemporaryDirectory() as folder:
         preset = Path(folder) / f"lights{count}.json"
-        preset.write_text(dumps_preset(light_field(count)))  # valid as made; opening it checks it
+        # The bench's spread-N field: the 1024-light field's density on a ground grown to hold `count`.
+        side = 40.0 * math.sqrt(count / 1024)
+        preset.write_text(dumps_preset(light_field(count, size=(side, side))))  # valid as made; opening checks it
         started = time.perf_counter()
         app = EditorApp(preset, render_size=VIEWPORT)
         opened = time.perf_counter() - started

@@ -20,7 +20,7 @@ from imgui_bundle import imgui, imguizmo
 
 from lighteditor.camera import look_at, perspective, view_basis, view_projection
 from lighteditor.editor.camera_control import orbit, pan
-from lighteditor.editor.state import EditorState
+from lighteditor.editor.state import MANY_LIGHTS, EditorState
 from lighteditor.errors import RenderError
 from lighteditor.falloff import STEP_8BIT, VISIBLE_SHARE, light_radius, share_radius
 from lighteditor.gpu.renderer import Renderer
@@ -132,6 +132,8 @@ class Viewport:
         if interactive and self._ms_per_pixel is not None:
             predicted = self._ms_per_pixel * full_size[0] * full_size[1]
             scale = next((s for s in SCALES if predicted * s * s <= FRAME_BUDGET_MS), SCALES[-1])
+        elif self._ms_per_pixel is None and len(state.scene.point_lights) > MANY_LIGHTS:
+            scale = SCALES[-1]  # a first picture soon (its cost is unknown yet); the next frame refines it
         size = (max(1, round(full_size[0] * scale)), max(1, round(full_size[1] * scale)))
         key = DrawKey(state.revision, copy.copy(state.view_camera), size,
                       state.time if state.scene.has_motion else 0.0, state.options, state.solo,
