@@ -20,7 +20,8 @@ VIEWPORT = (1280, 720)
 PRESETS = ("tutorial20", "grid64")
 FRAMES = 60
 MANY = 10_000
-EDITS = 10  # of each kind, for the median
+EDITS = 5  # of each kind, for the median
+EDIT_VIEWPORT = (320, 180)  # the drawing after each step is not what is measured: keep it small
 
 
 def editor_table(frames: int = FRAMES) -> str:
@@ -48,7 +49,7 @@ def edit_cost_table(count: int = MANY) -> str:
         side = 40.0 * math.sqrt(count / 1024)
         preset.write_text(dumps_preset(light_field(count, size=(side, side))))  # valid as made; opening checks it
         started = time.perf_counter()
-        app = EditorApp(preset, render_size=VIEWPORT)
+        app = EditorApp(preset, render_size=EDIT_VIEWPORT)
         opened = time.perf_counter() - started
         app.runner_params.fps_idling.enable_idling = False
         app.runner_params.ini_disable = True
@@ -94,7 +95,7 @@ def edit_cost_table(count: int = MANY) -> str:
     rows += [f"| {what} | {statistics.median(ms):.1f} | {max(ms):.1f} |" for what, ms in costs.items()]
     rows += [f"| open the preset (load and check) | {1000 * opened:.0f} | |",
              f"| open to the first frame drawn | {1000 * seen['first frame']:.0f} | |",
-             f"| viewport draw, for comparison | {seen['draw']:.1f} | |"]
+             f"| viewport draw at {EDIT_VIEWPORT[0]}x{EDIT_VIEWPORT[1]}, for comparison | {seen['draw']:.1f} | |"]
     return "\n".join(rows)
 
 
