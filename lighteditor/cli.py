@@ -144,6 +144,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="only time the tutorial preset at 1920x1200: GPU against the numpy reference")
     bench.add_argument("--editor", action="store_true",
                        help="frame times of the editor at a 1280x720 viewport (needs a display, e.g. xvfb-run)")
+    bench.add_argument("--mesh", action="store_true",
+                       help="vertices against worst error: the adaptive mesh against uniform ones on three presets")
     bench.add_argument("--calibrate", action="store_true",
                        help="redo auto's calibration on this GL (cached per GL renderer in the config folder)")
     bench.add_argument("--output", action="store_true",
@@ -301,7 +303,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             raise UserError("bench --editor opens the editor's window and needs a display: try xvfb-run -a")
     try:
         return run_bench(quick=args.quick, out=args.out, tutorial_only=args.tutorial, smoke=args.smoke,
-                         calibrate=args.calibrate,
+                         calibrate=args.calibrate, mesh=args.mesh,
                          editor=args.editor)
     except BenchDependencyError as error:
         _complain(str(error))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 
 def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, editor: bool = False,
-              calibrate: bool = False) -> int:
+              calibrate: bool = False, mesh: bool = False) -> int:
     if editor:  # a window, not the headless context
         from lighteditor.bench.editor_frames import editor_table
 
@@ -17,6 +17,11 @@ def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, 
     with headless_current():
         if calibrate:
             return _calibrate()
+        if mesh:
+            from lighteditor.bench.mesh import mesh_table
+
+            print(mesh_table())
+            return 0
         return _run(quick, out, tutorial_only, smoke)
 
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import statistics
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -95,12 +94,8 @@ def features(family: str, stats: SceneStats) -> np.ndarray:
     p, n, k = stats.pixels * 1e-6, stats.lights, stats.least_work
     if family == "forward":
         return np.array([1.0, p * (n + 1), 0.0])
-    if family in ("culled16", "culled32"):
-        tile = 16 if family == "culled16" else 32
-        tiles = math.ceil(stats.size[0] / tile) * math.ceil(stats.size[1] / tile)
-        return np.array([1.0, p * (k + 1), tiles * (k + 1) * 1e-6])
-    if family == "deferred":
-        return np.array([1.0, p * (k + 1), n * 1e-3])
+    if family in ("culled16", "culled32", "deferred"):
+        return np.array([1.0, p * (k + 1), n * 1e-3])  # the shading, and the per-light CPU work (binning)
     return np.array([1.0, stats.vertices * (n + 1) * 1e-6, p])  # vertex
 
 
@@ -133,7 +128,7 @@ def _fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
 
 
 def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -> CostModel:
-    """Time each family on light fields of 16 and 256 lights at two small sizes; fit the constants."""
+    """Time each family on light fields of 4, 64 and 512 lights at two small sizes; fit the constants."""
     from lighteditor.generate import light_field
     from lighteditor.gpu.renderer import Renderer
 
@@ -141,14 +136,16 @@ def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -
     renderer = Renderer(ctx)
     rows: dict[str, list[tuple[np.ndarray, float]]] = {f: [] for f in FAMILIES}
     try:
-        for count in (16, 256):
+        for count in (4, 64, 512):
             scene = light_field(count)
             lights = LightTable.from_scene(scene)
-            for size in ((256, 144), (512, 288)):
+            for size in ((160, 90), (480, 270)):
                 target = renderer.offscreen_target(size, linear=False)
                 frame = frame_inputs(scene, lights, size, 0.0)
                 stats = scene_stats(scene, frame, 0.5)
                 for family, method, _ in candidates(1.0):
+                    if family == "vertex" and count > VERTEX_LIGHT_LIMIT:
+                        continue
                     options = RenderOptions.parse(method)
                     ms = _time(lambda o=options, s=scene, t=target, lt=lights: renderer.draw(s, t, 0.0, o, lt),
                                ctx, repetitions)

@@ -1,0 +1,154 @@
+"""The bench's judgement of auto: per scene, the fastest measured setting that met E in the same run (the
+oracle), auto's pick, its measured time and error, and the culled budget's work efficiency.
+
+Every scene of the bench (the light fields, the spread fields, grid64, the tutorial, studio and torches
+presets, seeded random scenes) is timed with each of the plan's oracle methods and with auto; a setting meets
+E where its worst error at the accuracy size is at most E. Work efficiency: pixel-light evaluations culled at
+budget B does at the timing size, against the fewest any method needs with the same bounds (at each of a few
+hundred sampled ground pixels, the lights left after skipping smallest first there alone).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lighteditor.budget import DEFAULT_BUDGET, pixel_minimum
+from lighteditor.generate import random_scene
+from lighteditor.light_table import LightTable
+from lighteditor.presets import load_preset
+from lighteditor.reference import ground_hits, render_reference
+from lighteditor.resources import presets_dir
+from lighteditor.scene import Scene
+
+PRESETS = ("tutorial20", "studio", "torches")
+EFFICIENCY_SAMPLES = 300
+BIG = 2000  # lights: beyond this forward and deferred are not timed (an order of magnitude slower than culled)
+BIG_ACCURACY_SIZE = (160, 90)  # the reference costs a pass per light: smaller where there are many
+
+
+@dataclass(slots=True)
+class OracleRow:
+    scene: str
+    lights: int
+    oracle: str
+    oracle_ms: float
+    oracle_max: int
+    auto_pick: str
+    auto_ms: float
+    auto_max: int
+    auto_predicted_ms: float
+    efficiency: float | None  # culled at the default budget: evaluations done / the least needed
+    done_per_pixel: float | None
+    least_per_pixel: float | None
+
+    @property
+    def ratio(self) -> float:
+        return self.auto_ms / self.oracle_ms
+
+
+def oracle_scenes(plan) -> list[tuple[str, Scene]]:  # noqa: ANN001 - a BenchPlan
+    from lighteditor.bench.methods import bench_scenes, spread_field
+
+    scenes = bench_scenes(plan)
+    scenes += [(f"spread-{n}", spread_field(n)) for n in plan.scaling_counts]
+    scenes += [(name, load_preset(presets_dir() / f"{name}.json")) for name in plan.oracle_presets]
+    for seed in range(plan.random_scenes):
+        scenes.append((f"random-{seed}", random_scene(np.random.default_rng(1000 + seed), textured=True,
+                                                      max_lights=64)))
+    return scenes
+
+
+def efficiency(renderer, plan, scene: Scene, lights: LightTable) -> tuple[float, float, float]:  # noqa: ANN001
+    """(done / least, done per ground pixel, least per ground pixel) for culled at the default budget."""
+    from lighteditor.gpu.culled import bound_inputs, frame_budget
+    from lighteditor.gpu.frame import frame_inputs
+
+    size = plan.timing_size
+    frame = frame_inputs(scene, lights, size, 0.0)
+    bins = frame_budget(scene, frame, DEFAULT_BUDGET, 16).bins
+    hits = ground_hits(scene, size)
+    if not len(hits.points):
+        return 1.0, 0.0, 0.0
+    done = bins.lights_per_pixel(size)[hits.mask]
+    pick = np.linspace(0, len(hits.points) - 1, min(EFFICIENCY_SAMPLES, len(hits.points))).astype(int)
+    least = pixel_minimum(bound_inputs(scene, frame), hits.points[pick] - frame.origin, DEFAULT_BUDGET)
+    done_mean, least_mean = float(done.mean()), float(least.mean())
+    return (done_mean / least_mean if least_mean > 0 else float("inf") if done_mean else 1.0), done_mean, least_mean
+
+
+def measure_oracle(renderer, plan, flip, results, bar) -> None:  # noqa: ANN001 - the bench's objects
+    from dataclasses import replace
+
+    from lighteditor.bench.methods import Row, accuracy_case, time_case
+
+    auto_label = f"auto:max_error={plan.max_error:g}"
+    renderer.method("auto").model()  # calibrate first (or load the cache), not inside a timing
+    for name, scene in oracle_scenes(plan):
+        lights = LightTable.from_scene(scene)
+        big = len(lights) > BIG
+        accuracy_plan = replace(plan, accuracy_size=BIG_ACCURACY_SIZE) if big else plan
+        reference = render_reference(scene, accuracy_plan.accuracy_size)
+        measured: list[Row] = []
+        for method in plan.oracle_methods:
+            if big and method.partition(":")[0] in ("forward", "deferred"):
+                continue
+            bar.set_postfix_str(f"oracle: {method} on {name}")
+            row = next((r for r in results.rows if r.method == method and r.scene == name
+                        and r.max_steps is not None), None)
+            if row is None:
+                row = time_case(renderer, plan, method, name, scene, lights)
+                accuracy_case(renderer, accuracy_plan, row, scene, lights, reference, flip)
+                results.rows.append(row)
+            measured.append(row)
+        bar.set_postfix_str(f"oracle: auto on {name}")
+        auto = time_case(renderer, plan, auto_label, name, scene, lights)
+        choice = renderer.method("auto").last_choice
+        picked = Row(choice.method, name, len(lights), auto.size, auto.median_ms, auto.cpu_ms, auto.reps)
+        accuracy_case(renderer, accuracy_plan, picked, scene, lights, reference, flip)
+        auto.rmse_steps, auto.max_steps, auto.within_one = picked.rmse_steps, picked.max_steps, picked.within_one
+        auto.mean_flip, auto.non_finite, auto.accuracy_size = picked.mean_flip, picked.non_finite, picked.accuracy_size
+        auto.method = "auto"  # one series in the chart: auto's picks, marked on the Pareto front
+        results.rows.append(auto)
+        met = [r for r in [*measured, picked] if r.max_steps is not None and r.max_steps <= plan.max_error]
+        best = min(met, key=lambda r: r.median_ms) if met else picked
+        eff, done, least = efficiency(renderer, plan, scene, lights)
+        results.oracle.append(OracleRow(name, len(lights), best.method, best.median_ms, best.max_steps or 0,
+                                        choice.method, auto.median_ms, auto.max_steps or 0, choice.predicted_ms,
+                                        eff, done, least))
+        bar.update()
+
+
+def oracle_table(rows: list[OracleRow], max_error: float) -> list[str]:
+    lines = [f"| scene | lights | oracle (fastest that met E = {max_error:g}) | ms | max | auto's pick | ms | max "
+             "| auto / oracle | predicted ms | culled budget: evaluations per pixel (least) | efficiency |",
+             "|---|---:|---|---:|---:|---|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        work = "-" if r.done_per_pixel is None else f"{r.done_per_pixel:.1f} ({r.least_per_pixel:.1f})"
+        eff = "-" if r.efficiency is None else f"{r.efficiency:.2f}"
+        lines.append(f"| {r.scene} | {r.lights} | {r.oracle} | {r.oracle_ms:.1f} | {r.oracle_max} | {r.auto_pick} "
+                     f"| {r.auto_ms:.1f} | {r.auto_max} | {r.ratio:.2f} | {r.auto_predicted_ms:.1f} | {work} | {eff} |")
+    return lines
+
+
+def oracle_targets(results) -> list[tuple[str, str, bool]]:  # noqa: ANN001 - Results
+    rows = results.oracle
+    if not rows:
+        return []
+    plan = results.plan
+    worst = max(rows, key=lambda r: r.auto_max)
+    slowest = max(rows, key=lambda r: r.ratio)
+    out = [(f"auto never exceeds E = {plan.max_error:g} (max error, every bench scene)",
+            f"{worst.auto_max} steps (worst: {worst.scene})", worst.auto_max <= plan.max_error),
+           ("auto within 1.25x of the oracle's frame time on every bench scene",
+            f"{slowest.ratio:.2f}x at worst ({slowest.scene}: {slowest.auto_pick} {slowest.auto_ms:.0f} ms "
+            f"vs {slowest.oracle} {slowest.oracle_ms:.0f} ms)", slowest.ratio <= 1.25)]
+    # Where a pixel needs less than one light the ratio measures the tile's granularity, not the budget's work.
+    effs = [r for r in rows if r.efficiency is not None and (r.least_per_pixel or 0.0) >= 1.0]
+    if effs:
+        worst_eff = max(effs, key=lambda r: r.efficiency)
+        out.append(("culled budget work efficiency within 2x (evaluations done / least needed, scenes where a "
+                    "pixel needs at least one light)", f"{worst_eff.efficiency:.2f}x at worst ({worst_eff.scene})",
+                    worst_eff.efficiency <= 2.0))
+    return out
