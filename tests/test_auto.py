@@ -94,6 +94,12 @@ def test_the_choice_is_remade_in_the_background_when_lights_are_added(renderer, 
     try:
         few = light_field(4)
         renderer.render(few, SIZE, 0.0, RenderOptions.parse("auto"))
+        assert method.last_choice is None  # the first pick is worked out in the background; forward draws
+        for _ in range(200):
+            renderer.render(few, SIZE, 0.0, RenderOptions.parse("auto"))
+            if method.last_choice is not None:
+                break
+            time.sleep(0.05)
         assert method.last_choice.method == "forward"  # few lights: forward is cheapest by this model
         many = light_field(1024)
         renderer.render(many, SIZE, 0.0, RenderOptions.parse("auto"))

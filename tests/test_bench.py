@@ -31,11 +31,17 @@ def test_smoke_bench_writes_csv_markdown_and_chart(tmp_path: Path, capsys):
     with (out / "results.csv").open() as handle:
         rows = list(csv.DictReader(handle))
     assert tuple(rows[0]) == CSV_COLUMNS
-    timed_only = [r for r in rows if r["scene"].startswith("spread-")]
-    rows = [r for r in rows if not r["scene"].startswith("spread-")]
+    timed_only = [r for r in rows if r["rmse_steps"] == ""]
+    auto_rows = [r for r in rows if r["method"] == "auto"]
+    oracle_rows = [r for r in rows if r["method"] != "auto" and not r["scene"].startswith("field-")]
+    rows = [r for r in rows if r["scene"].startswith("field-") and r["method"] != "auto"]
     assert len(rows) == len(SMOKE.methods) * len(SMOKE.counts)
     assert {r["method"] for r in rows} == set(SMOKE.methods)
-    assert [(r["method"], r["lights"], r["rmse_steps"]) for r in timed_only] == [("culled", "64", "")]
+    assert [(r["method"], r["scene"]) for r in timed_only] == [("culled", "spread-64")]
+    # auto on every scene of the oracle: the fields, the spread field, the preset, the random scene
+    assert {r["scene"] for r in auto_rows} == {"field-2", "field-16", "spread-64", "tutorial20", "random-0"}
+    assert all(int(r["max_steps"]) <= SMOKE.max_error for r in auto_rows)
+    assert {r["method"] for r in oracle_rows if r["rmse_steps"]} == set(SMOKE.oracle_methods)
     for row in rows:
         assert float(row["median_ms"]) > 0 and float(row["cpu_ms"]) > 0
         assert int(row["reps"]) == SMOKE.repetitions
@@ -51,9 +57,10 @@ def test_smoke_bench_writes_csv_markdown_and_chart(tmp_path: Path, capsys):
     with headless_current() as ctx:
         measured_on = renderer_name(ctx)
     assert f"\n- GL: {measured_on}\n" in markdown and "on " + measured_on in printed.out
-    for heading in ("## Targets", "## Every case", "## Light upload, CPU per frame"):
+    for heading in ("## Targets", "## Every case", "## Light upload, CPU per frame", "## auto against the oracle"):
         assert heading in markdown
     assert markdown.count("\n| deferred:normals=u8,position=depth |") == len(SMOKE.counts)
+    assert "auto never exceeds E = 1" in markdown and "| tutorial20 | 2 |" in markdown
 
     with Image.open(out / "speed_vs_accuracy.png") as image:
         assert image.format == "PNG"

@@ -138,6 +138,7 @@ class EditorApp:
 
         self.ctx = moderngl.create_context(require=330)
         self.renderer = Renderer(self.ctx, self.shader_dir)
+        self.renderer.method("auto").background = True  # a changed scene is re-chosen without a stall
         for panel in self.panels:
             panel.start(self.ctx, self.renderer)
         self._shader_state = self.renderer.gpu.shaders.files_state()
@@ -224,10 +225,17 @@ class EditorApp:
             parts.append(f"view {self.viewport.median_draw_ms:.1f} ms")
         lights = self.state.scene.point_lights
         parts.append(f"{len(lit_indices(lights, self.state.solo))} of {len(lights)} lights lit")
-        parts.append(self.state.options.label())
+        parts.append(self.state.options.label() + self._auto_pick())
         if self.ctx is not None:
             parts.append(renderer_name(self.ctx))
         return "  |  ".join(parts)
+
+    def _auto_pick(self) -> str:
+        """' -> culled' where auto draws: what it picked (the reason is in `lighteditor render -v`)."""
+        if self.state.options.method != "auto" or self.renderer is None:
+            return ""
+        choice = self.renderer.method("auto").last_choice
+        return f" -> {choice.method}" if choice is not None else " (choosing)"
 
     def _status_message(self) -> tuple[str | None, imgui.ImVec4]:
         red, grey = imgui.ImVec4(1.0, 0.45, 0.4, 1.0), imgui.ImVec4(0.7, 0.7, 0.7, 1.0)

@@ -104,6 +104,7 @@ class CostModel:
     renderer: str
     constants: dict[str, list[float]]
     seconds: float = 0.0  # what the calibration took
+    calibrated: bool = True  # False: FALLBACK's constants, not this GL's
 
     def predict(self, family: str, stats: SceneStats, moving: bool = False) -> float:
         ms = float(np.dot(self.constants[family], features(family, stats)))
@@ -170,6 +171,12 @@ def _time(draw, ctx: moderngl.Context, repetitions: int) -> float:  # noqa: ANN0
         ctx.finish()
         times.append(1000.0 * (time.perf_counter() - t0))
     return statistics.median(times)
+
+
+# One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's 2-core machine: what the editor uses
+# on a GL it has not calibrated (calibrating takes seconds of rendering and would stall the window).
+FALLBACK = {"forward": [12.3, 62.29, 0.0], "culled16": [13.09, 205.2, 123.6], "culled32": [17.37, 177.7, 254.2],
+            "deferred": [29.86, 996.5, 383.8], "vertex": [1.404, 0.01697, 217.1]}
 
 
 def calibration_path() -> Path:
@@ -259,6 +266,8 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel)
     margin = f"; next {others[0]:.1f} ms" if others else ""
     reason = (f"{best.error}; predicted {best.predicted_ms:.1f} ms{margin} ({stats.lights} lights, "
               f"{stats.pixels / 1e3:.0f}k ground pixels, about {stats.least_work:.0f} lights a pixel must evaluate)")
+    if not model.calibrated:
+        reason += "; default constants: `lighteditor bench --calibrate` measures this GL"
     return Choice(best.method, max_error, best.predicted_ms, reason, tuple(considered))
 
 
@@ -297,17 +306,20 @@ class AutoMethod(Method):
 
             name = renderer_name(self.gpu.ctx)
             self._model = load_model(name)
-            if self._model is None:
+            if self._model is None and self.background:  # the editor: never stall the window to calibrate
+                self._model = CostModel(name, {k: list(v) for k, v in FALLBACK.items()}, calibrated=False)
+            elif self._model is None:
                 self._model = calibrate(self.gpu.ctx, name)
                 save_model(self._model)
         return self._model
 
-    def choice(self, scene: Scene, frame: FrameInputs, max_error: float) -> Choice:
+    def choice(self, scene: Scene, frame: FrameInputs, max_error: float) -> Choice | None:
+        """The pick for this frame; in the background mode None until the first one is ready."""
         key = choice_key(scene, frame, max_error)
         if key == self._key and self.last_choice is not None:
             return self.last_choice
         model = self.model()
-        if not self.background or self.last_choice is None:
+        if not self.background:
             self.last_choice, self._key = choose(scene, frame, max_error, model), key
             return self.last_choice
         if self._pending is not None and self._pending[1].done():
@@ -326,7 +338,8 @@ class AutoMethod(Method):
         choice = self.choice(scene, frame, options.max_error)
         target.use()  # a first calibration drew elsewhere
         target.viewport = (0, 0, *frame.size)
-        picked = replace(RenderOptions.parse(choice.method), camera_relative=options.camera_relative)
+        method = "forward" if choice is None else choice.method  # exact, while the first pick is worked out
+        picked = replace(RenderOptions.parse(method), camera_relative=options.camera_relative)
         self.methods(picked.method).draw(scene, frame, target, picked)
         if picked.method == "vertex":
             mesh = self.methods("vertex").last_mesh

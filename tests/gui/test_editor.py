@@ -543,8 +543,16 @@ def test_switching_the_method_live(workdir: Path, drive):
         ctx.item_click("//Problem/OK")
         assert state.options.label() == "vertex:cells=2"
         ctx.yield_(2)
+        ctx.item_click("Method")
+        ctx.item_click("//##Combo_00/auto")
+        for _ in range(100):  # auto chooses in the background; the status bar names its pick when it has one
+            ctx.yield_(1)
+            if " -> " in app.status_text():
+                break
+        kept["status"] = app.status_text()
 
     drive(app, test)
+    assert "auto -> " in kept["status"], kept["status"]
     difference = np.abs(kept["culled"].astype(int) - kept["forward"].astype(int))
-    assert difference.max() <= 1  # culled at 1/512 holds one step on grid64
+    assert difference.max() <= 1  # culled within its budget of half a step holds one step on grid64
     assert np.abs(kept["vertex"].astype(int) - kept["forward"].astype(int)).max() > 10  # 2x2 cells cannot
