@@ -10,8 +10,8 @@ level) and triangulated without cracks: a leaf next to finer leaves is a fan aro
 shared edge midpoints, the others are two triangles.
 
 Where the light changes faster than MAX_DEPTH allows (a highlight narrower than 1/2^MAX_DEPTH of the ground)
-or the mesh would pass MAX_LEAVES, refinement stops there: `met` is False and `worst_steps` says how far off
-the samples of the finest cells still are.
+or the mesh would pass MAX_LEAVES (then only the worst cells are split), refinement stops there: `met` is
+False and `worst_steps` says how far off the samples of the cells left unsplit still are.
 """
 
 from __future__ import annotations
@@ -125,11 +125,15 @@ def build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: f
         error = _cell_errors(lighting, cells, step)
         too_far = error > limit
         split = too_far | _feature_split(scene, lights, time, cells, level)
-        if level == max_depth or count + len(cells) + 3 * int(split.sum()) > max_leaves:
+        room = (max_leaves - count - len(cells)) // 3  # each split adds three leaves
+        if level == max_depth or room <= 0:
             leaves.append((level, cells))
             worst = max(worst, float(error.max(initial=0.0)))
             met = met and not too_far.any()
             break
+        if split.sum() > room:  # at the cap: split the worst cells only, the others stay as they are
+            split &= error >= np.sort(error[split])[-room]
+            met = met and not (too_far & ~split).any()
         keep = cells[~split]
         leaves.append((level, keep))
         count += len(keep)
