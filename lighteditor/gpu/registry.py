@@ -204,7 +204,7 @@ register(MethodSpec(
     (whole("cells", 1, 1, 4096, "the ground in cells x cells quads (1 = the tutorial's quad)"), UPLOAD,
      real("max_error", 0.0, 0.0, 255.0, "> 0: an adaptive mesh, refined until the lighting between its vertices "
           "is within this many 8-bit steps (up to a depth cap); cells is then ignored", open=False)), marker="s",
-    menu=("vertex", "vertex:cells=16", "vertex:cells=128", "vertex:max_error=1"),
+    menu=("vertex", "vertex:cells=16", "vertex:cells=128"),
     summary="lighting per vertex (Gouraud) on a tessellated ground: fastest, a preview",
 ))
 register(MethodSpec(
@@ -226,6 +226,6 @@ register(MethodSpec(
     (real("max_error", 1.0, 0.0, 255.0, "the largest error accepted, in 8-bit steps against the float64 "
           "reference; auto picks the cheapest method and setting known to stay within it", open=False),),
     marker="*",
-    menu=("auto", "auto:max_error=2"),
+    menu=("auto",),
     summary="the cheapest registered method and setting whose error is known to stay within max_error",
 ))
