@@ -53,6 +53,7 @@ class Results:
     renderer: str
     rows: list[Row] = field(default_factory=list)
     uploads: list[UploadRow] = field(default_factory=list)
+    oracle: list = field(default_factory=list)  # lighteditor.bench.oracle.OracleRow per scene
     seconds: float = 0.0
 
     def find(self, method: str, scene: str) -> Row | None:
@@ -81,7 +82,9 @@ def measure_plan(plan: BenchPlan, flip: Callable) -> Results:
     scaling = [(f"spread-{n}", spread_field(n)) for n in plan.scaling_counts]
     cases = [(m, name, scene, True) for name, scene in scenes for m in plan.methods]
     cases += [(m, name, scene, False) for name, scene in scaling for m in plan.scaling_methods]
-    steps = len(cases) + len(UPLOADS) * len(plan.upload_counts)
+    from lighteditor.bench.oracle import measure_oracle, oracle_scenes
+
+    steps = len(cases) + len(UPLOADS) * len(plan.upload_counts) + len(oracle_scenes(plan))
     with tqdm(total=steps, desc="bench", unit="case", file=sys.stderr, dynamic_ncols=True) as bar:
         references: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         for method, name, scene, accurate in cases:
@@ -96,6 +99,7 @@ def measure_plan(plan: BenchPlan, flip: Callable) -> Results:
             bar.update()
         for row in measure_uploads(renderer, plan, bar):
             results.uploads.append(row)
+        measure_oracle(renderer, plan, flip, results, bar)
     results.seconds = time.perf_counter() - started
     return results
 

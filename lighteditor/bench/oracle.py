@@ -49,7 +49,7 @@ class OracleRow:
 
 
 def oracle_scenes(plan) -> list[tuple[str, Scene]]:  # noqa: ANN001 - a BenchPlan
-    from lighteditor.bench.methods import bench_scenes, spread_field
+    from lighteditor.bench.plan import bench_scenes, spread_field
 
     scenes = bench_scenes(plan)
     scenes += [(f"spread-{n}", spread_field(n)) for n in plan.scaling_counts]
@@ -81,7 +81,7 @@ def efficiency(renderer, plan, scene: Scene, lights: LightTable) -> tuple[float,
 def measure_oracle(renderer, plan, flip, results, bar) -> None:  # noqa: ANN001 - the bench's objects
     from dataclasses import replace
 
-    from lighteditor.bench.methods import Row, accuracy_case, time_case
+    from lighteditor.bench.measure import Row, accuracy_case, time_case
 
     auto_label = f"auto:max_error={plan.max_error:g}"
     renderer.method("auto").model()  # calibrate first (or load the cache), not inside a timing

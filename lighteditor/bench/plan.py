@@ -30,23 +30,37 @@ class BenchPlan:
     repetitions: int = 5
     upload_counts: tuple[int, ...] = (2, 64, 1024)
     upload_repetitions: int = 30
+    # auto against the oracle (lighteditor.bench.oracle): on every scene above, the spread fields, these presets
+    # and seeded random scenes, each of these methods and auto:max_error=max_error are timed and measured.
+    oracle_methods: tuple[str, ...] = ("forward", "culled", "culled:tile=32", "vertex:cells=64",
+                                       "culled:eps=0.002")
+    oracle_presets: tuple[str, ...] = ("tutorial20", "studio", "torches")
+    random_scenes: int = 3
+    max_error: float = 1.0
 
 
 FULL = BenchPlan(
     "full",
     methods=("forward", "forward:upload=uniforms", "forward:upload=arrays", "forward:upload=texture",
              "vertex", "vertex:cells=8", "vertex:cells=64", "vertex:cells=256",
-             "culled", "culled:tile=8", "culled:tile=32", "culled:eps=0.01", "culled:eps=0.05",
-             "deferred", "deferred:position=depth", "deferred:normals=f16,position=f16",
-             "deferred:normals=u8,position=depth", "deferred:normals=u8,position=f16"),
+             "culled", "culled:tile=8", "culled:tile=32", "culled:budget=2", "culled:eps=0.001953125",
+             "culled:eps=0.01", "culled:eps=0.05",
+             # the G-buffer formats at the old eps (under a budget the volumes reach far and cost minutes a
+             # frame at 1024 lights on llvmpipe): their own precision, comparable with earlier runs
+             "deferred", "deferred:eps=0.001953125", "deferred:position=depth,eps=0.001953125",
+             "deferred:normals=f16,position=f16,eps=0.001953125", "deferred:normals=u8,position=depth,eps=0.001953125",
+             "deferred:normals=u8,position=f16,eps=0.001953125"),
     scaling_counts=(4096, 10000),
 )
 QUICK = BenchPlan(
     "quick",
-    methods=("forward", "vertex:cells=16", "culled", "culled:eps=0.02", "deferred",
-             "deferred:normals=u8,position=f16"),
+    # deferred under a budget draws volumes that reach far: minutes a frame at 1024 lights on llvmpipe
+    methods=("forward", "vertex:cells=16", "culled", "culled:eps=0.02", "culled:eps=0.001953125",
+             "deferred:normals=u8,position=f16,eps=0.001953125"),
     warmup=1,
     upload_repetitions=10,
+    oracle_methods=("forward", "culled", "culled:tile=32", "vertex:cells=64"),
+    random_scenes=2,
 )
 SMOKE = BenchPlan(  # `lighteditor bench --smoke`, for the tests: a few seconds
     "smoke",
@@ -60,6 +74,9 @@ SMOKE = BenchPlan(  # `lighteditor bench --smoke`, for the tests: a few seconds
     repetitions=1,
     upload_counts=(2, 64),
     upload_repetitions=2,
+    oracle_methods=("forward", "culled"),
+    oracle_presets=("tutorial20",),
+    random_scenes=1,
 )
 PLANS = {plan.name: plan for plan in (FULL, QUICK, SMOKE)}
 

@@ -76,6 +76,13 @@ def markdown(results: Results) -> str:
                      f"| {_fmt(r.rmse_steps, 3)} | {_fmt(r.max_steps)} | {_fmt(r.within_one, 4)} "
                      f"| {_fmt(r.mean_flip, 4)} | {_fmt(r.non_finite)} |")
     lines += ["", "## Light upload, CPU per frame", "", *upload_table(results), ""]
+    if results.oracle:
+        from lighteditor.bench.oracle import oracle_table
+
+        lines += ["## auto against the oracle", "",
+                  "The oracle is the fastest setting measured on the scene in this run whose worst error met E; "
+                  "auto's pick is made at the timing size, its error measured at the accuracy size.", "",
+                  *oracle_table(results.oracle, results.plan.max_error), ""]
     return "\n".join(lines)
 
 
@@ -105,13 +112,24 @@ def targets_table(results: Results) -> list[str]:
         rows.append(("forward: worst error <= 1 step (every upload, every scene)", f"{worst} steps", worst <= 1))
     grid = results.find("culled", "grid64")
     if grid is not None and grid.max_steps is not None:
-        rows.append((f"culled at eps = 1/{round(1 / CULL_THRESHOLD)}: worst error <= 1 step on grid64",
-                     f"{grid.max_steps} steps", grid.max_steps <= 1))
+        rows.append(("culled (budget 0.5): worst error <= 1 step on grid64", f"{grid.max_steps} steps",
+                     grid.max_steps <= 1))
+    fields = [r for r in results.rows if r.method == "culled" and r.max_steps is not None
+              and r.scene.startswith(("field-", "spread-"))]
+    if fields:
+        worst_field = max(fields, key=lambda r: r.max_steps or 0)
+        largest = max(r.lights for r in fields)
+        rows.append((f"culled:budget=0.5 worst <= 1 step on every field up to {largest} lights",
+                     f"{worst_field.max_steps} steps (worst: {worst_field.scene})", (worst_field.max_steps or 0) <= 1))
+    eps = results.find(f"culled:eps={CULL_THRESHOLD}", f"field-{max(results.plan.counts, default=0)}")
+    if eps is not None and eps.max_steps is not None:
+        rows.append((f"for comparison: culled at eps = 1/{round(1 / CULL_THRESHOLD)} on {eps.scene} (bounds each "
+                     "skipped light, not their sum)", f"{eps.max_steps} steps", True))
     biggest = max(results.plan.counts, default=0)
     fwd, cul = results.find("forward", f"field-{biggest}"), results.find("culled", f"field-{biggest}")
     if fwd is not None and cul is not None:
         ratio = fwd.median_ms / cul.median_ms
-        rows.append((f"culled >= 10x faster than forward, {biggest} small lights at {fwd.size}",
+        rows.append((f"culled (budget 0.5) >= 10x faster than forward, {biggest} small lights at {fwd.size}",
                      f"{ratio:.1f}x ({fwd.median_ms:.0f} vs {cul.median_ms:.0f} ms)", ratio >= 10))
     for prefix, what in (("field-", "on field-N's 40 x 40 ground"), ("spread-", "at field-1024's density")):
         series = results.series(prefix)
@@ -121,6 +139,9 @@ def targets_table(results: Results) -> list[str]:
             text = ", ".join(f"{n}: {ms:.0f}" for n, ms in series)
             rows.append((f"culled ms grows far slower than the light count, {what} (ms ratio / light ratio)",
                          f"{growth:.3f} ({text} ms)", growth < 0.25))
+    from lighteditor.bench.oracle import oracle_targets
+
+    rows += oracle_targets(results)
     block = next((u for u in results.uploads if u.storage == "block" and u.requested == 1024), None)
     method1 = next((u for u in results.uploads if u.storage == "uniforms" and u.requested == 1024), None)
     if block is not None and method1 is not None:
@@ -134,5 +155,10 @@ def targets_table(results: Results) -> list[str]:
 
 
 def summary_text(results: Results) -> str:
-    return "\n".join([f"lighteditor bench ({results.plan.name}) on {results.renderer}", "",
-                      *targets_table(results), "", "Light upload, CPU per frame:", "", *upload_table(results)])
+    from lighteditor.bench.oracle import oracle_table
+
+    lines = [f"lighteditor bench ({results.plan.name}) on {results.renderer}", "", *targets_table(results), "",
+             "Light upload, CPU per frame:", "", *upload_table(results)]
+    if results.oracle:
+        lines += ["", "auto against the oracle:", "", *oracle_table(results.oracle, results.plan.max_error)]
+    return "\n".join(lines)
