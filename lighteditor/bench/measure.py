@@ -99,7 +99,7 @@ def measure_plan(plan: BenchPlan, flip: Callable) -> Results:
             bar.update()
         for row in measure_uploads(renderer, plan, bar):
             results.uploads.append(row)
-        measure_oracle(renderer, plan, flip, results, bar)
+        measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case)
     results.seconds = time.perf_counter() - started
     return results
 

@@ -78,10 +78,9 @@ def efficiency(renderer, plan, scene: Scene, lights: LightTable) -> tuple[float,
     return (done_mean / least_mean if least_mean > 0 else float("inf") if done_mean else 1.0), done_mean, least_mean
 
 
-def measure_oracle(renderer, plan, flip, results, bar) -> None:  # noqa: ANN001 - the bench's objects
+def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case) -> None:  # noqa: ANN001
+    """bench.measure's objects and its two case functions (passed in: measure calls this, no import cycle)."""
     from dataclasses import replace
-
-    from lighteditor.bench.measure import Row, accuracy_case, time_case
 
     auto_label = f"auto:max_error={plan.max_error:g}"
     renderer.method("auto").model()  # calibrate first (or load the cache), not inside a timing
@@ -90,7 +89,7 @@ def measure_oracle(renderer, plan, flip, results, bar) -> None:  # noqa: ANN001 
         big = len(lights) > BIG
         accuracy_plan = replace(plan, accuracy_size=BIG_ACCURACY_SIZE) if big else plan
         reference = render_reference(scene, accuracy_plan.accuracy_size)
-        measured: list[Row] = []
+        measured = []
         for method in plan.oracle_methods:
             if big and method.partition(":")[0] in ("forward", "deferred"):
                 continue
@@ -105,7 +104,7 @@ def measure_oracle(renderer, plan, flip, results, bar) -> None:  # noqa: ANN001 
         bar.set_postfix_str(f"oracle: auto on {name}")
         auto = time_case(renderer, plan, auto_label, name, scene, lights)
         choice = renderer.method("auto").last_choice
-        picked = Row(choice.method, name, len(lights), auto.size, auto.median_ms, auto.cpu_ms, auto.reps)
+        picked = replace(auto, method=choice.method)
         accuracy_case(renderer, accuracy_plan, picked, scene, lights, reference, flip)
         auto.rmse_steps, auto.max_steps, auto.within_one = picked.rmse_steps, picked.max_steps, picked.within_one
         auto.mean_flip, auto.non_finite, auto.accuracy_size = picked.mean_flip, picked.non_finite, picked.accuracy_size
