@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -24,6 +25,18 @@ EXIT_USAGE = 2
 EXIT_FAILURE = 1
 MAX_SIZE = 16384  # a side: GL_MAX_RENDERBUFFER_SIZE on llvmpipe and most GPUs
 MAX_PIXELS = 8192 * 8192  # about 1 GB while rendering (target, read-back, PNG encoding): a poster, not a bomb
+
+
+EXIT_TERMINATED = 128 + signal.SIGTERM  # 143, as a shell reports a process ended by SIGTERM
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM: stops the run the way Ctrl+C does (temporaries removed, only complete files kept)."""
+
+
+def _on_sigterm(_signum: int, _frame: object) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second SIGTERM must not interrupt the cleanup
+    raise Terminated
 
 
 class UserError(Exception):
@@ -159,6 +172,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
+    signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         args = parser.parse_args(argv)
         if args.command is None:
@@ -171,6 +185,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (PresetError, RenderError) as error:
         _complain(str(error))
         return EXIT_FAILURE
+    except Terminated:
+        _complain("terminated")
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         _complain("interrupted")
         return 130

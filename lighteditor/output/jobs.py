@@ -268,6 +268,7 @@ def run_processes(jobs: list[RenderJob], workers: int) -> Iterator[JobResult]:
 
 
 _stop: Any = None  # in a --jobs worker process: the parent's event that asks every job to stop
+_terminated = False  # in a --jobs worker process: it got SIGTERM itself, so its job stops too
 
 
 def _start_worker(stop: Any) -> None:
@@ -275,8 +276,15 @@ def _start_worker(stop: Any) -> None:
     # (a worker waiting for its next job would otherwise die with a traceback).
     global _stop
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # SIGTERM (kill, systemd, a scheduler) would end the worker mid-file: abort the job between two frames instead.
+    signal.signal(signal.SIGTERM, _on_sigterm)
     _stop = stop
 
 
+def _on_sigterm(_signum: int, _frame: object) -> None:
+    global _terminated
+    _terminated = True  # only a flag: setting the shared Event here could deadlock on its lock
+
+
 def _stopping() -> bool:
-    return _stop is not None and _stop.is_set()
+    return _terminated or (_stop is not None and _stop.is_set())

@@ -1,0 +1,81 @@
+"""SIGTERM (kill, systemd, a CI timeout) stops a render the way Ctrl+C does: no temporaries, only whole files."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+from PIL import Image
+
+from lighteditor.resources import default_preset, presets_dir
+
+TUTORIAL = default_preset()
+
+
+def terminate(args: list[str], ready: Callable[[], bool], group: bool) -> subprocess.CompletedProcess:
+    """Run lighteditor, wait until `ready()`, send SIGTERM (to its process group if `group`), wait for it."""
+    process = subprocess.Popen([sys.executable, "-m", "lighteditor.cli", *args], start_new_session=True,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not ready() and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.05)
+    if group:
+        os.killpg(process.pid, signal.SIGTERM)
+    else:
+        process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=60)
+    return subprocess.CompletedProcess(args, process.returncode, "", stderr)
+
+
+def assert_only_complete_pngs(folder: Path, size: tuple[int, int]) -> list[Path]:
+    assert [p.name for p in folder.iterdir() if p.name.endswith(".tmp")] == []
+    frames = sorted(folder.glob("*.png"))
+    for path in frames:
+        with Image.open(path) as image:
+            image.load()  # a truncated PNG raises here
+            assert image.size == size
+    return frames
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+def test_sigterm_leaves_only_complete_frames_and_no_temporaries(tmp_path: Path):
+    result = terminate(["render", str(TUTORIAL), "-o", str(tmp_path / "chase.png"), "--frames", "2000",
+                        "--size", "640x400"], lambda: len(list(tmp_path.glob("chase_*.png"))) >= 5, group=False)
+    assert result.returncode == 143, result.stderr
+    assert result.stderr.strip().splitlines()[-1] == "lighteditor: terminated"
+    frames = assert_only_complete_pngs(tmp_path, (640, 400))
+    assert 5 <= len(frames) < 2000
+    assert [p.name for p in frames] == [f"chase_{i:04d}.png" for i in range(len(frames))]
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+def test_sigterm_to_every_job_leaves_only_complete_frames(tmp_path: Path):
+    presets = [str(TUTORIAL), str(presets_dir() / "tutorial20-elevated.json")]
+    result = terminate(["render", *presets, "--out-dir", str(tmp_path), "--frames", "400", "--size", "320x200",
+                        "--jobs", "2"], lambda: len(list(tmp_path.glob("*.png"))) >= 10, group=True)
+    assert result.returncode == 143, result.stderr
+    assert "Traceback" not in result.stderr
+    assert 10 <= len(assert_only_complete_pngs(tmp_path, (320, 200))) < 800
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+def test_sigterm_during_a_video_leaves_no_file(tmp_path: Path):
+    pytest.importorskip("av", reason="the video extra (scripts/setup test installs it)")
+    started = time.monotonic()
+
+    def well_into_the_clip() -> bool:
+        return bool(list(tmp_path.glob(".long.mp4.*.tmp"))) and time.monotonic() - started > 1.0
+
+    result = terminate(["render", str(TUTORIAL), "-o", str(tmp_path / "long.mp4"), "--size", "320x200",
+                        "--frames", "5000"], well_into_the_clip, group=False)
+    assert result.returncode == 143, result.stderr
+    assert list(tmp_path.iterdir()) == []
