@@ -24,6 +24,7 @@ from lighteditor.scene import CHECKER
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
 MAX_SIZE = 16384  # a side: GL_MAX_RENDERBUFFER_SIZE on llvmpipe and most GPUs
+MAX_FRAMES = 1_000_000  # about 4.6 hours at 60 fps: more is a typo (--duration 1e9), not a clip
 MAX_PIXELS = 8192 * 8192  # about 1 GB while rendering (target, read-back, PNG encoding): a poster, not a bomb
 
 
@@ -207,6 +208,11 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise UserError(f"--fps must be > 0, got {args.fps}")
     if args.duration is not None and args.duration <= 0:
         raise UserError(f"--duration must be > 0 seconds, got {args.duration}")
+    if args.frames is not None and args.frames > MAX_FRAMES:
+        raise UserError(f"--frames must be at most {MAX_FRAMES:,}, got {args.frames:,}")
+    if args.duration is not None and args.duration * args.fps > MAX_FRAMES:
+        raise UserError(f"--duration {args.duration:g} s at {args.fps:g} fps is {args.duration * args.fps:,.0f} "
+                        f"frames; at most {MAX_FRAMES:,}")
     settings = RenderSettings(args.size, args.method, args.time, args.fps, args.frames, args.duration, args.loop,
                               args.verbose)
     pairs, single = _render_pairs(args)
