@@ -225,7 +225,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     for line in failures:
         _complain(line)
     if failures and not single:
-        _complain(f"{len(failures)} of {report.presets} presets failed; the others were written")
+        rest = "nothing was written" if len(failures) == report.presets else "the others were written"
+        _complain(f"{len(failures)} of {report.presets} presets failed; {rest}")
     return EXIT_FAILURE if failures else 0
 
 
@@ -262,6 +263,10 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
     clashes = duplicate_names(presets)
     if clashes:
         raise UserError(clashes[0])
+    missing = [preset for preset in presets if not preset.exists()]
+    if len(missing) == len(presets):  # nothing could be rendered: say so, and make no empty --out-dir
+        more = f" (and {len(missing) - 1} more)" if len(missing) > 1 else ""
+        raise UserError(f"{missing[0]}: no such file{more}")
     try:
         args.out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as error:

@@ -19,3 +19,21 @@ def test_absurd_clip_lengths_are_refused(length, words, tmp_path: Path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and words in err[0], err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_missing_preset_is_named_and_no_empty_folder_is_made(tmp_path: Path, capsys):
+    missing = tmp_path / "nonexist"
+    out = tmp_path / "o8"
+    assert main(["render", str(missing), "--out-dir", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"lighteditor: {missing}: no such file"]
+    assert not out.exists()
+
+
+@pytest.mark.gl
+def test_when_every_preset_fails_it_does_not_say_the_others_were_written(tmp_path: Path, capsys):
+    broken = tmp_path / "broken.json"
+    broken.write_text("{")
+    assert main(["render", str(broken), "--out-dir", str(tmp_path / "out"), "--size", "16x10"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == "lighteditor: 1 of 1 presets failed; nothing was written"
