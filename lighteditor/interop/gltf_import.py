@@ -199,6 +199,7 @@ def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path) -> ImportResult:
     pieces: dict[str, Any] = {"camera": None, "ground": None, "sun": None}
     lights = []
     for node in nodes:
+        _node_gltf_light(document, node, name)  # the glTF's own light data must hold up, whatever the extras say
         entry = _entry(node.data)
         kind = _own_kind(entry)
         if kind == "light":
@@ -263,6 +264,19 @@ def _gltf_light(definition: dict[str, Any], where: str) -> GltfLight:
                      None if light_range is None else float(light_range))
 
 
+def _node_gltf_light(document: dict[str, Any], node: _Node, name: str) -> tuple[str, GltfLight, str] | None:
+    """The node's KHR_lights_punctual light checked: (type, light, where), or None for a node without one."""
+    found = _node_light(document, node, name)
+    if found is None:
+        return None
+    definition, where = found
+    kind = definition.get("type")
+    converted = _gltf_light(definition, where)
+    if kind not in ("directional", "point", "spot"):
+        raise GltfError(f"{where}.type", f"{kind!r} is not directional, point or spot")
+    return kind, converted, where
+
+
 def _import_foreign(document: dict[str, Any], nodes: list[_Node], path: Path,
                     ground_like: Scene | None) -> ImportResult:
     name = path.name
@@ -275,11 +289,11 @@ def _import_foreign(document: dict[str, Any], nodes: list[_Node], path: Path,
     camera: Camera | None = None
     for node in nodes:
         found = _node_light(document, node, name)
-        if found is not None:
-            definition, where = found
-            kind = definition.get("type")
+        checked = _node_gltf_light(document, node, name)
+        if found is not None and checked is not None:
+            definition = found[0]
+            kind, converted, where = checked
             label = definition.get("name") or node.data.get("name") or f"light {len(lights)}"
-            converted = _gltf_light(definition, where)
             if kind == "directional":
                 if sun is None:
                     sun = sun_from_gltf(converted, _axis(node, (0.0, 0.0, -1.0), where))
@@ -289,8 +303,6 @@ def _import_foreign(document: dict[str, Any], nodes: list[_Node], path: Path,
                 if kind == "spot":
                     warnings.append(f"{name}: spot light {label!r} imported as a point light (its cone is dropped)")
                 lights.append(point_from_gltf(converted, str(label), _position(node)))
-            else:
-                raise GltfError(f"{where}.type", f"{kind!r} is not directional, point or spot")
         if camera is None and "camera" in node.data:
             camera = _camera(document, node, name, warnings)
     if not lights and sun is None:

@@ -6,6 +6,7 @@ import base64
 import json
 import math
 import struct
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -337,3 +338,32 @@ def test_export_refuses_a_bad_name_and_keeps_the_old_file(tmp_path: Path):
     assert out.read_bytes() == b"previous"
     with pytest.raises(GltfError, match="cannot write"):
         export_gltf(load_preset(presets_dir() / "tutorial20.json"), tmp_path / "missing" / "scene.glb")
+
+
+def _own_export_with(change: Callable[[dict, dict, dict], object]) -> tuple[dict, bytes]:
+    document, binary = gltf_document(load_preset(presets_dir() / "tutorial20.json"))
+    node = document["nodes"][3]  # the first point light
+    change(document, node, document["extensions"]["KHR_lights_punctual"]["lights"][
+        node["extensions"]["KHR_lights_punctual"]["light"]])
+    return document, binary
+
+
+OWN_BROKEN = {
+    "index": (lambda doc, node, light: node["extensions"]["KHR_lights_punctual"].update(light=99),
+              "nodes[3].extensions.KHR_lights_punctual.light: 99 is not one of"),
+    "color": (lambda doc, node, light: light.update(color=[1, "x", 0]), ".color: must be a list of 3 numbers"),
+    "type": (lambda doc, node, light: light.update(type="area"), ".type: 'area' is not directional"),
+    "intensity": (lambda doc, node, light: light.update(intensity=-5), ".intensity: must be a number >= 0"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(OWN_BROKEN))
+def test_our_own_export_with_broken_gltf_lights_is_refused_despite_its_extras(name: str, tmp_path: Path):
+    from lighteditor.interop.container import pack_glb
+
+    change, words = OWN_BROKEN[name]
+    out = tmp_path / "broken.glb"
+    out.write_bytes(pack_glb(*_own_export_with(change)))
+    with pytest.raises(GltfError) as caught:
+        import_gltf(out)
+    assert words in str(caught.value) and "\n" not in str(caught.value)
