@@ -13,6 +13,7 @@ from typing import Any
 
 from lighteditor.atomic import write_atomically
 from lighteditor.presets import PresetError, load_preset, save_preset
+from lighteditor.scene import Scene
 
 CODE_TARGETS = ("cpp", "glsl")
 GLTF_SUFFIXES = (".gltf", ".glb")
@@ -56,12 +57,22 @@ def _write(path: Path, data: bytes) -> None:
         raise PresetError(str(path), f"cannot write: {error.strerror or error}") from None
 
 
+def _load(path: Path) -> Scene:
+    """load_preset, its error naming the file as `lighteditor validate` does."""
+    try:
+        return load_preset(path)
+    except PresetError as error:
+        if str(error).startswith(str(path)):
+            raise
+        raise PresetError(str(path), str(error)) from None
+
+
 def cmd_export(args: argparse.Namespace) -> int:
     from lighteditor.interop.code_export import cpp_code, glsl_code
     from lighteditor.interop.conversion import REFERENCE_DISTANCE
     from lighteditor.interop.gltf_export import export_gltf
 
-    scene = load_preset(args.preset)
+    scene = _load(args.preset)
     if args.to is not None:
         if args.match_at is not None:
             raise PresetError("--match-at", "applies to glTF only, not to --to code")
@@ -82,7 +93,7 @@ def cmd_import(args: argparse.Namespace) -> int:
 
     if args.output.suffix.lower() != ".json":
         raise PresetError("--output", f"the preset must be a .json file, got {str(args.output)!r}")
-    ground_like = load_preset(args.ground_like) if args.ground_like is not None else None
+    ground_like = _load(args.ground_like) if args.ground_like is not None else None
     result = import_gltf(args.scene, ground_like)
     for warning in result.warnings:
         _warn(warning)

@@ -32,6 +32,7 @@ from lighteditor.scene import CHECKER, Camera, DirectionalLight, Ground, Materia
 FAR_PER_NEAR = 1000.0
 GROUND_MARGIN = 5.0
 MOVED_TOLERANCE = 1e-6
+FLOAT32_MAX = float(np.finfo(np.float32).max)  # what a preset (and the GPU) can hold
 
 
 @dataclass(slots=True)
@@ -253,9 +254,13 @@ def _gltf_light(definition: dict[str, Any], where: str) -> GltfLight:
     color = _numbers(definition.get("color", [1.0, 1.0, 1.0]), 3, f"{where}.color")
     if (color < 0).any():
         raise GltfError(f"{where}.color", "must not be negative")
+    if not (color <= FLOAT32_MAX).all():  # said here, where the user can find it, not of the converted preset
+        raise GltfError(f"{where}.color", f"must be <= {FLOAT32_MAX:g} (the largest float32)")
     intensity = definition.get("intensity", 1.0)
     if not isinstance(intensity, (int, float)) or isinstance(intensity, bool) or intensity < 0:
         raise GltfError(f"{where}.intensity", f"must be a number >= 0, got {intensity!r}")
+    if not intensity <= FLOAT32_MAX:
+        raise GltfError(f"{where}.intensity", f"must be <= {FLOAT32_MAX:g} (the largest float32), got {intensity!r}")
     light_range = definition.get("range")
     if light_range is not None and (not isinstance(light_range, (int, float)) or isinstance(light_range, bool)
                                     or not light_range > 0):
@@ -303,6 +308,9 @@ def _import_foreign(document: dict[str, Any], nodes: list[_Node], path: Path,
                 if kind == "spot":
                     warnings.append(f"{name}: spot light {label!r} imported as a point light (its cone is dropped)")
                 lights.append(point_from_gltf(converted, str(label), _position(node)))
+                if not lights[-1].diffuse_intensity <= FLOAT32_MAX:
+                    raise GltfError(f"{where}.intensity", f"{converted.intensity:g} is too large for lighteditor "
+                                    f"(its diffuse intensity would pass {FLOAT32_MAX:g})")
         if camera is None and "camera" in node.data:
             camera = _camera(document, node, name, warnings)
     if not lights and sun is None:

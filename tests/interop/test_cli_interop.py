@@ -88,3 +88,34 @@ def test_figures_print_both_models_and_draw_the_plot(tmp_path: Path, capsys):
     table = capsys.readouterr().out
     assert "| tutorial20 | orange (+1 alike) | 1.428 | 1265 | 0.4545 | 0.4545 | 0.3333 | 0.01818 | 0.1667 |" in table
     assert (tmp_path / "falloff.png").stat().st_size > 10_000
+
+
+def test_a_bad_preset_is_named_by_its_file(tmp_path: Path, capsys):
+    from lighteditor.cli import main
+
+    notgltf = tmp_path / "notgltf.gltf"
+    notgltf.write_text('{"version": 1}')
+    glb = tmp_path / "x.glb"
+    assert main(["export", str(TUTORIAL), "-o", str(glb)]) == 0
+    for argv in (["export", str(notgltf), "-o", str(tmp_path / "old.glb")],
+                 ["import", str(glb), "-o", str(tmp_path / "x.json"), "--ground-like", str(notgltf)]):
+        capsys.readouterr()
+        assert main(argv) == 1
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"lighteditor: {notgltf}: preset: missing required key"), err
+
+
+def test_a_huge_foreign_intensity_names_the_gltf_light(tmp_path: Path, capsys):
+    import json
+
+    from lighteditor.cli import main
+
+    scene = tmp_path / "huge.gltf"
+    scene.write_text(json.dumps({
+        "asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}],
+        "nodes": [{"extensions": {"KHR_lights_punctual": {"light": 0}}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 1e300}]}}}))
+    assert main(["import", str(scene), "-o", str(tmp_path / "huge.json")]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "huge.gltf: extensions.KHR_lights_punctual.lights[0].intensity: must be <=" in err[0], err
+    assert not (tmp_path / "huge.json").exists()
