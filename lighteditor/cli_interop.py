@@ -76,6 +76,9 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.to is not None:
         if args.match_at is not None:
             raise PresetError("--match-at", "applies to glTF only, not to --to code")
+        if args.output is not None and args.output.suffix.lower() in GLTF_SUFFIXES:
+            raise PresetError("--output", f"--to {args.to} writes code, not glTF: {str(args.output)!r} needs "
+                                          "another suffix (or drop --to)")
         code = cpp_code(scene) if args.to == "cpp" else glsl_code(scene)
         if args.output is None:
             sys.stdout.write(code)

@@ -2,6 +2,7 @@
 
 - lighteditor's own files: the preset entries in `extras.lighteditor` give back an equal scene, exactly. A
   light node moved since (its translation at t = 0 no longer where the extras put it) keeps the node's place.
+  `ground_like` still replaces their ground and material (asked for, it wins over the extras).
 - any other file: the scene's nodes are walked from its roots with their transforms (matrix or TRS, nested
   parents, scale) applied. Point lights become point lights (conversion.point_from_gltf), spot lights too with
   a warning (the cone is dropped); the first directional light is the sun (conversion.sun_from_gltf; a later
@@ -56,7 +57,11 @@ def import_gltf(path: str | Path, ground_like: Scene | None = None) -> ImportRes
     gltf = read_gltf(path)
     nodes = _walk_scene(gltf.document, path.name)
     if _own_extras(gltf.document) is not None:
-        return _import_own(gltf, nodes, path)
+        result = _import_own(gltf, nodes, path)
+        if ground_like is not None:  # asked for on the command line: it wins over the file's own ground
+            result.scene.ground, result.scene.material = ground_like.ground, ground_like.material
+            result.texture_png = None
+        return result
     return _import_foreign(gltf.document, nodes, path, ground_like)
 
 

@@ -119,3 +119,28 @@ def test_a_huge_foreign_intensity_names_the_gltf_light(tmp_path: Path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "huge.gltf: extensions.KHR_lights_punctual.lights[0].intensity: must be <=" in err[0], err
     assert not (tmp_path / "huge.json").exists()
+
+
+def test_code_is_not_written_into_a_gltf_file(tmp_path: Path, capsys):
+    from lighteditor.cli import main
+
+    for target in ("cpp", "glsl"):
+        out = tmp_path / f"x.{'glb' if target == 'cpp' else 'gltf'}"
+        assert main(["export", str(TUTORIAL), "--to", target, "-o", str(out)]) == 1
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("lighteditor: --output: --to ") and "not glTF" in err[0], err
+        assert not out.exists()
+
+
+def test_ground_like_wins_over_our_own_files_ground(tmp_path: Path):
+    from lighteditor.cli import main
+    from lighteditor.presets import load_preset
+
+    glb, out = tmp_path / "tutorial20.glb", tmp_path / "back.json"
+    assert main(["export", str(TUTORIAL), "-o", str(glb)]) == 0
+    studio = load_preset(presets_dir() / "studio.json")
+    assert main(["import", str(glb), "-o", str(out), "--ground-like", str(presets_dir() / "studio.json")]) == 0
+    back = load_preset(out)
+    assert back.ground == studio.ground and back.material == studio.material
+    assert back.ground != load_preset(TUTORIAL).ground
+    assert back.point_lights == load_preset(TUTORIAL).point_lights
