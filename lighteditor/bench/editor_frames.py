@@ -1,36 +1,125 @@
-"""Frame times of the editor itself at a 1280 x 720 viewport (needs a display: run under xvfb-run).
+"""Frame times of the editor itself at a 1280 x 720 viewport, against the floor (needs a display: xvfb-run).
 
-For each preset: the animation playing, a full-size redraw every frame (paused, time scrubbed), a
-slider being dragged, and idle frames (nothing changes, so nothing is redrawn). Then, at 10,000
-lights, what a committed edit, an undo and a redo cost on the UI thread, and the time to the first frame.
+The floor is an empty hello_imgui window of the editor's size, measured in the same run: what any frame
+costs here before the editor draws anything (on llvmpipe: clearing, one window background, the swap).
+For each preset: the animation playing, a full-size redraw every frame (paused, time scrubbed), a slider
+being dragged, and idle frames (nothing changes, so nothing is redrawn); each as wall-clock and CPU time
+per frame (the process's CPU, llvmpipe's threads included: steadier than wall time on a loaded machine),
+and both as ratios to the floor. Then the idle editor with hello_imgui's idling on: its CPU use. Last, at
+10,000 lights, what a committed edit, an undo and a redo cost on the UI thread, and the time to the first frame.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
 import tempfile
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 from lighteditor.resources import presets_dir
 
 VIEWPORT = (1280, 720)
+WINDOW = (1280, 800)
 PRESETS = ("tutorial20", "grid64")
 FRAMES = 60
 MANY = 10_000
 EDITS = 5  # of each kind, for the median
 EDIT_VIEWPORT = (320, 180)  # the drawing after each step is not what is measured: keep it small
+IDLE_SECONDS = 3.0  # how long the idling editor is watched
+TARGETS = {("tutorial20", "slider dragged"): 1.7, ("tutorial20", "idle"): 1.4}  # frame / floor, at most
+
+
+@dataclass(frozen=True, slots=True)
+class FrameCost:
+    wall_ms: float  # median wall-clock time from one frame's start to the next
+    cpu_ms: float  # median CPU time of the process over the same intervals
+
+
+class FrameClock:
+    """Stamps taken at the start of every frame; medians of the intervals between them."""
+
+    def __init__(self) -> None:
+        self.stamps: list[tuple[float, float]] = []
+
+    def tick(self) -> None:
+        self.stamps.append((time.perf_counter(), time.process_time()))
+
+    def clear(self) -> None:
+        self.stamps.clear()
+
+    def cost(self) -> FrameCost:
+        pairs = list(itertools.pairwise(self.stamps))
+        return FrameCost(1000.0 * statistics.median(b[0] - a[0] for a, b in pairs),
+                         1000.0 * statistics.median(b[1] - a[1] for a, b in pairs))
+
+
+def _timed(function: Callable[[], None], clock: FrameClock) -> Callable[[], None]:
+    def frame() -> None:
+        clock.tick()
+        function()
+
+    return frame
+
+
+def floor_cost(frames: int = FRAMES) -> FrameCost:
+    """An empty hello_imgui window of the editor's size (its default full-window background), idling off."""
+    from imgui_bundle import hello_imgui
+    from imgui_bundle.immapp import testing
+
+    from lighteditor.editor.app import allow_slow_tests
+
+    params = hello_imgui.RunnerParams()
+    params.app_window_params.window_geometry.size = WINDOW
+    params.fps_idling.enable_idling = False
+    params.ini_disable = True
+    clock = FrameClock()
+    params.callbacks.show_gui = clock.tick
+
+    def test(ctx) -> None:  # noqa: ANN001 - the test engine's context
+        ctx.yield_(10)
+        clock.clear()
+        ctx.yield_(frames)
+
+    allow_slow_tests(params)
+    testing.run(test_function=test, runner_params=params)
+    return clock.cost()
 
 
 def editor_table(frames: int = FRAMES) -> str:
-    rows = ["| preset | what | frame ms (median) | viewport draw ms (median) | drawn at |",
-            "|---|---|---:|---:|---|"]
+    before = floor_cost(frames)
+    measured: list[tuple[str, str, FrameCost, float | None, str]] = []
     for name in PRESETS:
-        rows += _measure(presets_dir() / f"{name}.json", frames)
-    return (f"editor at a {VIEWPORT[0]}x{VIEWPORT[1]} viewport\n\n" + "\n".join(rows) + "\n\n"
-            + edit_cost_table())
+        measured += _measure(presets_dir() / f"{name}.json", frames)
+    after = floor_cost(frames)
+    # Two samples of the floor, one at each end of the run: the load of a shared machine drifts.
+    floor = FrameCost((before.wall_ms + after.wall_ms) / 2, (before.cpu_ms + after.cpu_ms) / 2)
+    share, idle_fps = idle_cpu(presets_dir() / "tutorial20.json")
+
+    rows = [f"editor at a {VIEWPORT[0]}x{VIEWPORT[1]} viewport in a {WINDOW[0]}x{WINDOW[1]} window",
+            "",
+            f"floor (an empty hello_imgui window of {WINDOW[0]}x{WINDOW[1]}): {floor.wall_ms:.1f} ms a frame, "
+            f"{floor.cpu_ms:.1f} ms CPU (before the editor {before.wall_ms:.1f} / {before.cpu_ms:.1f}, "
+            f"after {after.wall_ms:.1f} / {after.cpu_ms:.1f})",
+            "",
+            "| preset | what | frame ms (median) | x floor | CPU ms per frame | x floor CPU "
+            "| viewport draw ms (median) | drawn at |",
+            "|---|---|---:|---:|---:|---:|---:|---|"]
+    for preset, what, cost, draw, sizes in measured:
+        rows.append(f"| {preset} | {what} | {cost.wall_ms:.1f} | {cost.wall_ms / floor.wall_ms:.2f} | "
+                    f"{cost.cpu_ms:.1f} | {cost.cpu_ms / floor.cpu_ms:.2f} | "
+                    f"{'-' if draw is None else f'{draw:.1f}'} | {sizes} |")
+    rows += ["", f"idle editor, hello_imgui idling on (tutorial20, paused): {100 * share:.1f}% of one core, "
+             f"{idle_fps:.1f} frames/s", "", "| target | frame x floor | CPU x floor | met |", "|---|---:|---:|---|"]
+    for (preset, what), limit in TARGETS.items():
+        cost = next(c for p, w, c, _, _ in measured if (p, w) == (preset, what))
+        wall, cpu = cost.wall_ms / floor.wall_ms, cost.cpu_ms / floor.cpu_ms
+        rows.append(f"| {preset}, {what}: <= {limit}x the floor | {wall:.2f} | {cpu:.2f} | "
+                    f"{'yes' if wall <= limit else 'no'} |")
+    return "\n".join(rows) + "\n\n" + edit_cost_table()
 
 
 def edit_cost_table(count: int = MANY) -> str:
@@ -99,7 +188,7 @@ def edit_cost_table(count: int = MANY) -> str:
     return "\n".join(rows)
 
 
-def _measure(preset: Path, frames: int) -> list[str]:
+def _measure(preset: Path, frames: int) -> list[tuple[str, str, FrameCost, float | None, str]]:
     from imgui_bundle.immapp import testing
 
     from lighteditor.editor.app import EditorApp, allow_slow_tests
@@ -107,17 +196,17 @@ def _measure(preset: Path, frames: int) -> list[str]:
     app = EditorApp(preset, render_size=VIEWPORT)
     app.runner_params.fps_idling.enable_idling = False  # measure frames, not the idle throttle
     app.runner_params.ini_disable = True
-    rows: list[str] = []
+    clock = FrameClock()
+    app.runner_params.callbacks.show_gui = _timed(app.runner_params.callbacks.show_gui, clock)
+    rows: list[tuple[str, str, FrameCost, float | None, str]] = []
 
     def sample(what: str, run: Callable[[], None]) -> None:
-        app.frame_ms.clear()
+        clock.clear()
         app.viewport.draw_ms.clear()
         app.viewport.drawn_sizes.clear()
         run()
-        draw = app.viewport.median_draw_ms
         sizes = ", ".join(f"{w}x{h}" for w, h in sorted(set(app.viewport.drawn_sizes))) or "not redrawn"
-        rows.append(f"| {preset.stem} | {what} | {statistics.median(app.frame_ms):.1f} | "
-                    f"{'-' if draw is None else f'{draw:.1f}'} | {sizes} |")
+        rows.append((preset.stem, what, clock.cost(), app.viewport.median_draw_ms, sizes))
 
     def test(ctx) -> None:  # noqa: ANN001 - the test engine's context
         ctx.yield_(20)  # the layout settles, the shaders compile
@@ -146,3 +235,43 @@ def _measure(preset: Path, frames: int) -> list[str]:
     allow_slow_tests(app.runner_params)
     testing.run(test_function=test, runner_params=app.runner_params, add_ons_params=app.add_ons)
     return rows
+
+
+def idle_cpu(preset: Path, seconds: float = IDLE_SECONDS) -> tuple[float, float]:
+    """(CPU time / wall time, frames per second) of the paused editor once hello_imgui says it idles.
+
+    Run without the test engine: a running test keeps hello_imgui from idling.
+    """
+    from imgui_bundle import hello_imgui
+
+    from lighteditor.editor.app import EditorApp
+
+    app = EditorApp(preset, render_size=VIEWPORT)
+    app.state.playing = False
+    params = app.runner_params
+    params.ini_disable = True
+    params.fps_idling.time_active_after_last_event = 0.5  # start idling soon after the window opens
+    started = time.perf_counter()
+    window: list[tuple[float, float]] = []
+    frames = [0]
+    show_gui = params.callbacks.show_gui
+
+    def frame() -> None:
+        show_gui()
+        now = time.perf_counter()
+        if not window and hello_imgui.get_runner_params().fps_idling.is_idling:
+            window.append((now, time.process_time()))
+        elif window:
+            frames[0] += 1
+            if now - window[0][0] >= seconds:
+                window.append((now, time.process_time()))
+                params.app_shall_exit = True
+        if now - started > 10 * seconds + 10:  # never idled: give up rather than hang
+            params.app_shall_exit = True
+
+    params.callbacks.show_gui = frame
+    app.run()
+    if len(window) < 2:
+        return float("nan"), float("nan")
+    (t0, c0), (t1, c1) = window
+    return (c1 - c0) / (t1 - t0), frames[0] / (t1 - t0)

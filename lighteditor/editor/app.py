@@ -21,7 +21,7 @@ import glfw
 from imgui_bundle.glfw_utils import glfw_window_hello_imgui
 # isort: on
 
-from lighteditor.editor import dialogs, widgets
+from lighteditor.editor import backdrop, dialogs, widgets
 from lighteditor.editor.accuracy_panel import AccuracyPanel
 from lighteditor.editor.autosave import Autosave, discard, find_recovery
 from lighteditor.editor.commands import Commands
@@ -43,6 +43,7 @@ from lighteditor.presets import PresetError
 
 WINDOW_SIZE = (1280, 800)
 POLL_SECONDS = 0.5  # how often the open file and the shaders are checked for changes
+IDLE_FPS = 1.0 / POLL_SECONDS  # frames per second while nothing happens: enough to notice a changed file
 SCREENSHOT_DT = 1.0 / 60.0
 
 
@@ -111,6 +112,8 @@ class EditorApp:
         params.callbacks.before_imgui_render = self._end_frame
         params.callbacks.before_exit = self._before_exit
         params.docking_params = self._layout()
+        params.fps_idling.fps_idle = IDLE_FPS
+        backdrop.configure(params)
         if self.screenshot is not None:
             params.ini_disable = True  # the default layout, whatever this user arranged
             params.fps_idling.enable_idling = False
@@ -127,11 +130,15 @@ class EditorApp:
         windows = []
         for panel in self.panels:
             window = hello_imgui.DockableWindow(panel.title, panel.dock_space,
-                                                lambda panel=panel: panel.draw(self.state))
+                                                lambda panel=panel: self._draw_panel(panel))
             window.imgui_window_flags = panel.window_flags
             windows.append(window)
         docking.dockable_windows = windows
         return docking
+
+    def _draw_panel(self, panel: Panel) -> None:
+        backdrop.background_only_when_floating(panel.title)
+        panel.draw(self.state)
 
     def _post_init(self) -> None:
         import moderngl
@@ -144,6 +151,7 @@ class EditorApp:
         self._shader_state = self.renderer.gpu.shaders.files_state()
         # Drags inside windows orbit, pan and move gizmos; windows move by their title bar only.
         imgui.get_io().config_windows_move_from_title_bar_only = True
+        backdrop.clear_to_window_colour(self.runner_params)
         self._window = glfw_window_hello_imgui()
         glfw.set_drop_callback(self._window, self.files.on_drop)
         glfw.set_window_close_callback(self._window, self.files.on_close)
@@ -201,6 +209,8 @@ class EditorApp:
         self.autosave.tick(self.state)
 
     def _end_frame(self) -> None:
+        if self.viewport is not None:
+            self.viewport.backdrop.draw()  # the picture under ImGui's overlays
         interacting = imgui.is_any_item_active() or imguizmo.im_guizmo.is_using() or self.viewport_panel.busy
         self.state.end_frame(interacting)
         self.frames += 1

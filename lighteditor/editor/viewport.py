@@ -19,6 +19,7 @@ import numpy as np
 from imgui_bundle import imgui, imguizmo
 
 from lighteditor.camera import look_at, perspective, view_basis, view_projection
+from lighteditor.editor.backdrop import Backdrop
 from lighteditor.editor.camera_control import orbit, pan
 from lighteditor.editor.state import MANY_LIGHTS, EditorState
 from lighteditor.errors import RenderError
@@ -85,6 +86,7 @@ class SceneLights:
 class Viewport:
     def __init__(self, ctx: moderngl.Context, renderer: Renderer) -> None:
         self.ctx = ctx
+        self.backdrop = Backdrop()  # the picture goes under ImGui by a blit, not as an ImGui image
         self.renderer = renderer
         self.shader_generation = 0
         self.error: str | None = None
@@ -93,6 +95,7 @@ class Viewport:
         self.frames_drawn = 0
         self._targets: dict[tuple[int, int], tuple[moderngl.Texture, moderngl.Framebuffer]] = {}
         self._shown: moderngl.Texture | None = None
+        self._shown_fbo: moderngl.Framebuffer | None = None
         self._drawn: DrawKey | None = None
         self._ms_per_pixel: float | None = None
         self._lights: tuple[tuple[int, int | None], LightTable] | None = None
@@ -158,7 +161,7 @@ class Viewport:
         # Smoothed, so that one slow frame does not flip the resolution back and forth.
         self._ms_per_pixel = cost if self._ms_per_pixel is None else 0.7 * self._ms_per_pixel + 0.3 * cost
         self.error = None
-        self._shown = texture
+        self._shown, self._shown_fbo = texture, fbo
         self._drawn = key
         self.frames_drawn += 1
 
@@ -192,8 +195,8 @@ class Viewport:
         self.render_if_needed(state, full, busy or state.playing)
 
         self.image_min = imgui.get_cursor_screen_pos()
-        if self._shown is not None:
-            imgui.image(imgui.ImTextureRef(self._shown.glo), (width, height), (0, 1), (1, 0))
+        if self._shown_fbo is not None:
+            self.backdrop.show(self._shown_fbo, self.image_min, (width, height))
         else:
             imgui.dummy((width, height))
         imgui.set_cursor_screen_pos(self.image_min)
