@@ -9,6 +9,7 @@ shines straight down the normal, and the attenuation is floored (falloff.ATTENUA
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,14 +35,25 @@ class GroundHits:
 def ground_hits(scene: Scene, size: tuple[int, int]) -> GroundHits:
     """Pixels whose centre sees the ground's front face between the near and far planes."""
     width, height = size
+    return ground_hits_at(scene, size, np.arange(width)[None, :], np.arange(height)[:, None])
+
+
+def pixel_rays(scene: Scene, size: tuple[int, int], columns: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """World directions through the centres of pixels (columns, rows broadcast; row 0 at the top), with unit
+    length along the view direction, so that the ray parameter is the view depth."""
+    width, height = size
+    basis = view_basis(scene.camera)
+    tan_half = math.tan(math.radians(scene.camera.fov_y) / 2.0)
+    ndc_x = (2.0 * (np.asarray(columns) + 0.5) / width - 1.0) * tan_half * width / height
+    ndc_y = (1.0 - 2.0 * (np.asarray(rows) + 0.5) / height) * tan_half
+    return (basis.forward + ndc_x[..., None] * basis.right + ndc_y[..., None] * basis.up)
+
+
+def ground_hits_at(scene: Scene, size: tuple[int, int], columns: np.ndarray, rows: np.ndarray) -> GroundHits:
+    """ground_hits for the pixels (columns, rows broadcast): the mask has their broadcast shape."""
     cam, ground = scene.camera, scene.ground
     basis = view_basis(cam)
-    tan_half = math.tan(math.radians(cam.fov_y) / 2.0)
-    ndc_x = (2.0 * (np.arange(width) + 0.5) / width - 1.0) * tan_half * width / height
-    ndc_y = (1.0 - 2.0 * (np.arange(height) + 0.5) / height) * tan_half
-    # Ray directions with unit length along `forward`, so the ray parameter is the view depth.
-    dirs = (basis.forward[None, None, :] + ndc_x[None, :, None] * basis.right[None, None, :]
-            + ndc_y[:, None, None] * basis.up[None, None, :])
+    dirs = pixel_rays(scene, size, columns, rows)
     plane_y = ground.origin[1]
     height_above = basis.eye[1] - plane_y
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -89,6 +101,16 @@ def _light(color: np.ndarray, ambient: float, diffuse: float, to_surface: np.nda
 def total_light(scene: Scene, points: np.ndarray, time: float,
                 lights: LightTable | None = None) -> np.ndarray:
     """Sun plus every lit point light at world points (k x 3): k x 3 in linear units, unclamped."""
+    parts = light_parts(scene, points, time, lights)
+    total = next(parts)
+    for part in parts:
+        total += part
+    return total
+
+
+def light_parts(scene: Scene, points: np.ndarray, time: float,
+                lights: LightTable | None = None) -> Iterator[np.ndarray]:
+    """The sun's light at world points (k x 3), then each lit point light's, in the table's order."""
     material, sun = scene.material, scene.sun
     eye = np.asarray(scene.camera.position, dtype=np.float64)
     to_eye = eye - points
@@ -98,8 +120,7 @@ def total_light(scene: Scene, points: np.ndarray, time: float,
     ks, power = material.specular_intensity, material.specular_power
 
     sun_dir = np.broadcast_to(np.asarray(normalized(sun.direction)), points.shape)
-    total = _light(np.asarray(sun.color), sun.ambient_intensity, sun.diffuse_intensity, sun_dir,
-                   to_eye, ks, power)
+    yield _light(np.asarray(sun.color), sun.ambient_intensity, sun.diffuse_intensity, sun_dir, to_eye, ks, power)
     table = LightTable.from_scene(scene) if lights is None else lights
     positions = table.positions_at(time)
     for i in range(len(table)):
@@ -111,8 +132,7 @@ def total_light(scene: Scene, points: np.ndarray, time: float,
         contribution = _light(table.color[i], table.ambient_intensity[i], table.diffuse_intensity[i],
                               to_surface, to_eye, ks, power)
         divisor = attenuation_factor(table.constant[i], table.linear[i], table.exp[i], distance)
-        total += contribution / divisor[:, None]
-    return total
+        yield contribution / divisor[:, None]
 
 
 def render_reference(scene: Scene, size: tuple[int, int], time: float = 0.0,

@@ -1,0 +1,37 @@
+"""How many point lights each pixel evaluates under a method, from the data that method draws with.
+
+No GL calls: the culled method's tile lists (culled.frame_bins) and the deferred method's light volumes
+(DeferredMethod.light_instances) are computed for the frame as the methods compute them, then counted by
+lighteditor.inspection. Forward and vertex evaluate every lit light wherever there is ground.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lighteditor.gpu.culled import frame_bins
+from lighteditor.gpu.deferred import VOLUME_INDICES, VOLUME_VERTICES
+from lighteditor.gpu.frame import frame_inputs
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.gpu.renderer import Renderer
+from lighteditor.inspection import lights_everywhere, volume_coverage
+from lighteditor.light_table import LightTable
+from lighteditor.reference import ground_hits
+from lighteditor.scene import Scene
+
+
+def lights_per_pixel(renderer: Renderer, scene: Scene, lights: LightTable, size: tuple[int, int],
+                     time: float, options: RenderOptions) -> np.ndarray:
+    """H x W int32, top row first: the point lights evaluated at each ground pixel (0 off the ground)."""
+    if options.method == "culled":
+        frame = frame_inputs(scene, lights, size, time, options.camera_relative)
+        counts = frame_bins(scene, frame, options.eps, options.tile).lights_per_pixel(size)
+        return np.where(ground_hits(scene, size).mask, counts, 0).astype(np.int32)
+    if options.method == "deferred":
+        frame = frame_inputs(scene, lights, size, time, options.camera_relative)
+        volumes, full_screen, _, _ = renderer.method("deferred").light_instances(scene, frame, options.eps)
+        centres = volumes["sphere"][:, :3].astype(np.float64) + frame.origin
+        covered = volume_coverage(scene, size, centres, volumes["sphere"][:, 3].astype(np.float64),
+                                  VOLUME_VERTICES, VOLUME_INDICES)
+        return covered + lights_everywhere(scene, size, full_screen)
+    return lights_everywhere(scene, size, len(lights))
