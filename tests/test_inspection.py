@@ -56,6 +56,19 @@ def test_lights_per_pixel_is_what_the_method_evaluates(renderer, method):
         assert len(np.unique(counted[ground])) > 3
 
 
+def test_culled_under_a_budget_counts_the_tile_lists_it_drew_with(renderer):
+    # Under an error budget the lights' reach depends on all of them: count against the method's own record.
+    scene = glowing("grid64", 64)
+    options = RenderOptions.parse("culled")
+    table = LightTable.from_scene(scene)
+    counted = lights_per_pixel(renderer, scene, table, SIZE, 0.5, options)
+    renderer.render(scene, SIZE, 0.5, options, lights=table)
+    drawn = renderer.method("culled").last_bins.lights_per_pixel(SIZE)
+    ground = counted > 0
+    assert ground.mean() > 0.2 and (counted[ground] == drawn[ground]).all()
+    assert counted.max() < len(table)
+
+
 def test_error_map_finds_the_worst_pixel(renderer):
     scene = load_preset(presets_dir() / "tutorial20-elevated.json")
     picture = renderer.render(scene, SIZE, 2.0)

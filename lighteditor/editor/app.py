@@ -27,6 +27,7 @@ from lighteditor.editor.autosave import Autosave, discard, find_recovery
 from lighteditor.editor.commands import Commands
 from lighteditor.editor.document import Document
 from lighteditor.editor.file_commands import FileCommands
+from lighteditor.editor.inspect_views import inspect_commands
 from lighteditor.editor.interop_commands import InteropCommands
 from lighteditor.editor.lights_panel import LightsPanel
 from lighteditor.editor.panel import LOWER_SIDE_SPACE, MAIN_SPACE, SIDE_SPACE, Panel
@@ -82,7 +83,7 @@ class EditorApp:
         self.runner_params = self._runner_params()
         self.interop = InteropCommands(self.state, self.file_dialog)
         self.commands = Commands(self.state, self.files, self.recent, self.runner_params, self._dialog_open,
-                                 self.interop.commands())
+                                 [*self.interop.commands(), *inspect_commands(self.viewport_panel.inspect, self.state)])
         self.add_ons = immapp.AddOnsParams(with_implot=True)
         self.autosave = Autosave()
         if screenshot is None:
@@ -236,6 +237,8 @@ class EditorApp:
         lights = self.state.scene.point_lights
         parts.append(f"{len(lit_indices(lights, self.state.solo))} of {len(lights)} lights lit")
         parts.append(self.state.options.label() + self._auto_pick())
+        if self.viewport_panel.inspect.status():
+            parts.append(self.viewport_panel.inspect.status())  # the view's RMSE and worst difference
         if self.ctx is not None:
             parts.append(renderer_name(self.ctx))
         return "  |  ".join(parts)

@@ -32,6 +32,8 @@ class Command:
     shortcut: str = ""  # as shown in the menu
     enabled: Callable[[], bool] = _always
     separator_before: bool = False
+    checked: Callable[[], bool] | None = None  # a toggle: its menu entry shows a check mark when on
+    submenu: Callable[[], None] | None = None  # draws a submenu instead of acting
 
     @property
     def bare(self) -> bool:
@@ -110,7 +112,13 @@ class Commands:
                 imgui.separator()
             if menu == "File" and command.label == "Save":
                 self._recent_menu()
-            if imgui.menu_item(command.label, command.shortcut, False, command.enabled())[0]:
+            if command.submenu is not None:
+                if imgui.begin_menu(command.label, command.enabled()):
+                    command.submenu()
+                    imgui.end_menu()
+                continue
+            checked = command.checked() if command.checked is not None else False
+            if imgui.menu_item(command.label, command.shortcut, checked, command.enabled())[0]:
                 command.action()
 
     def _recent_menu(self) -> None:

@@ -11,6 +11,7 @@ import math
 import numpy as np
 from imgui_bundle import imgui, implot
 
+from lighteditor.editor.colour_widgets import ColourEntry
 from lighteditor.editor.panel import SIDE_SPACE, Panel
 from lighteditor.editor.state import EditorState
 from lighteditor.editor.widgets import (
@@ -47,6 +48,7 @@ class PanelState:
         # in the list, which changes), forgotten when another file is opened.
         self.stashed_motion: dict[int, Motion] = {}
         self._document: object = None
+        self.colour_entry = ColourEntry()  # kelvin, hex and intensity beside each colour picker
 
     def follow(self, state: EditorState) -> None:
         if state.document is not self._document:
@@ -73,15 +75,17 @@ class LightsPanel(Panel):
                 imgui.pop_id()
         if imgui.collapsing_header("Sun (directional light)", imgui.TreeNodeFlags_.default_open):
             imgui.push_id("sun")
-            draw_sun(state)
+            draw_sun(state, self.panel)
             imgui.pop_id()
         if imgui.collapsing_header("Material", imgui.TreeNodeFlags_.default_open):
             draw_material(state)
 
 
-def draw_sun(state: EditorState) -> None:
+def draw_sun(state: EditorState, panel: PanelState) -> None:
     sun = state.scene.sun
     changed, sun.color = color3("Colour", sun.color)
+    c_entry, sun.color = panel.colour_entry.draw("sun", sun.color)
+    changed |= c_entry
     c2, sun.ambient_intensity = soft_slider("Ambient", sun.ambient_intensity, 1.0)
     c3, sun.diffuse_intensity = soft_slider("Diffuse", sun.diffuse_intensity, 1.0)
     azimuth, elevation = direction_to_angles(sun.direction)
@@ -167,6 +171,8 @@ def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight
     if changed:
         light.name = name
     c_colour, light.color = color3("Colour", light.color)
+    c_entry, light.color = panel.colour_entry.draw(f"light {state.selected}", light.color)
+    c_colour |= c_entry
     c_amb, light.ambient_intensity = soft_slider("Ambient", light.ambient_intensity, 1.0)
     c_dif, light.diffuse_intensity = soft_slider("Diffuse", light.diffuse_intensity, 2.0)
     c_pos, light.position = vec3_drag("Position", light.position)

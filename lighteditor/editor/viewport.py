@@ -21,6 +21,7 @@ from imgui_bundle import imgui, imguizmo
 from lighteditor.camera import look_at, perspective, view_basis, view_projection
 from lighteditor.editor.backdrop import Backdrop
 from lighteditor.editor.camera_control import orbit, pan
+from lighteditor.editor.inspect_views import InspectViews
 from lighteditor.editor.state import MANY_LIGHTS, EditorState
 from lighteditor.errors import RenderError
 from lighteditor.falloff import STEP_8BIT, VISIBLE_SHARE, light_radius, share_radius
@@ -87,6 +88,7 @@ class Viewport:
     def __init__(self, ctx: moderngl.Context, renderer: Renderer) -> None:
         self.ctx = ctx
         self.backdrop = Backdrop()  # the picture goes under ImGui by a blit, not as an ImGui image
+        self.inspect: InspectViews | None = None  # the inspect views and compare, shown in place of the picture
         self.renderer = renderer
         self.shader_generation = 0
         self.error: str | None = None
@@ -195,8 +197,9 @@ class Viewport:
         self.render_if_needed(state, full, busy or state.playing)
 
         self.image_min = imgui.get_cursor_screen_pos()
-        if self._shown_fbo is not None:
-            self.backdrop.show(self._shown_fbo, self.image_min, (width, height))
+        shown = self.inspect.framebuffer(state, full) if self.inspect is not None else None
+        if shown is not None or self._shown_fbo is not None:
+            self.backdrop.show(shown or self._shown_fbo, self.image_min, (width, height))
         else:
             imgui.dummy((width, height))
         imgui.set_cursor_screen_pos(self.image_min)
@@ -204,12 +207,15 @@ class Viewport:
             # ImGuizmo only grabs the mouse when no item is hovered: leave the canvas out meanwhile.
             imgui.dummy((width, height))
         else:
+            imgui.set_next_item_allow_overlap()  # the compare's wipe line is dragged over it
             imgui.invisible_button("canvas", (width, height),
                                    imgui.ButtonFlags_.mouse_button_left | imgui.ButtonFlags_.mouse_button_right
                                    | imgui.ButtonFlags_.mouse_button_middle)
             self._mouse(state)
         scene = state.view_scene()
         self._draw_overlays(state, scene, (width, height))
+        if self.inspect is not None:
+            self.inspect.draw_overlays(state, self.image_min, (width, height), full)
         moving = self._gizmo(state, scene, (width, height))
         if self.error:
             imgui.set_cursor_screen_pos(imgui.ImVec2(self.image_min.x + 8, self.image_min.y + 8))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import moderngl
 from imgui_bundle import imgui
 
+from lighteditor.editor.inspect_views import InspectViews
 from lighteditor.editor.panel import MAIN_SPACE, Panel
 from lighteditor.editor.state import EditorState
 from lighteditor.editor.toolbar import ViewportToolbar
@@ -22,10 +23,16 @@ class ViewportPanel(Panel):
         self.viewport: Viewport | None = None
         self.render_size = render_size
         self.busy = False  # the mouse or the gizmo is dragging something in the picture
+        self.inspect = InspectViews()  # the View menu's inspect views and compare
 
     def start(self, ctx: moderngl.Context, renderer: Renderer) -> None:
         self.viewport = Viewport(ctx, renderer)
         self.viewport.fixed_size = self.render_size
+        self.inspect.start(ctx, renderer)
+        self.viewport.inspect = self.inspect
+
+    def release(self) -> None:
+        self.inspect.release()
 
     def draw(self, state: EditorState) -> None:
         self.toolbar.draw(state)

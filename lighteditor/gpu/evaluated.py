@@ -25,11 +25,11 @@ def lights_per_pixel(renderer: Renderer, scene: Scene, lights: LightTable, size:
     """H x W int32, top row first: the point lights evaluated at each ground pixel (0 off the ground)."""
     if options.method == "culled":
         frame = frame_inputs(scene, lights, size, time, options.camera_relative)
-        counts = frame_bins(scene, frame, options.eps, options.tile).lights_per_pixel(size)
+        counts = frame_bins(scene, frame, options).lights_per_pixel(size)
         return np.where(ground_hits(scene, size).mask, counts, 0).astype(np.int32)
     if options.method == "deferred":
         frame = frame_inputs(scene, lights, size, time, options.camera_relative)
-        volumes, full_screen, _, _ = renderer.method("deferred").light_instances(scene, frame, options.eps)
+        volumes, full_screen, _, _ = renderer.method("deferred").light_instances(scene, frame, options)
         centres = volumes["sphere"][:, :3].astype(np.float64) + frame.origin
         covered = volume_coverage(scene, size, centres, volumes["sphere"][:, 3].astype(np.float64),
                                   VOLUME_VERTICES, VOLUME_INDICES)

@@ -1,0 +1,494 @@
+"""The viewport's inspect views and A/B compare: pictures computed from the real data, shown in place of the
+rendered picture (by the same blit), with a colour bar, a marked pixel and a status line.
+
+GPU renders run here on the UI thread (GL lives there); the float64 reference and the counting run in one
+worker thread, so the editor keeps answering; the last finished image stays up meanwhile. Nothing here
+edits the scene: one light's view and compare renders use copies, so the undo history never sees them.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import itertools
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import glfw
+import moderngl
+import numpy as np
+from imgui_bundle import imgui
+
+from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
+from lighteditor.editor.state import EditorState, Notice
+from lighteditor.gpu.evaluated import lights_per_pixel
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.gpu.renderer import Renderer
+from lighteditor.inspection import Probe, difference_stats, error_map, heat_colours, probe
+from lighteditor.light_table import LightTable
+from lighteditor.presets import PresetError, load_preset
+from lighteditor.reference import render_reference, to_8bit
+from lighteditor.scene import Scene
+
+VIEWS = ("picture", "lights per pixel", "one light", "error", "compare")
+AGAINST = ("snapshot A", "preset file", "forward", "reference")
+SHOWS = ("wipe", "side by side", "difference")
+REFERENCE_WIDTH = 320  # the float64 reference is numpy: a reduced size keeps it to a second or two
+WIPE_GRAB_PX = 6.0
+BAR_SIZE = (160.0, 10.0)
+FORWARD = RenderOptions()
+
+
+@dataclass
+class InspectState:
+    """View state only: never saved, never undone."""
+
+    view: str = "picture"
+    against: str = "snapshot A"
+    show: str = "wipe"
+    wipe: float = 0.5  # the wipe line's place, 0 (left edge) to 1: A left of it, B right of it
+    probe: bool = False
+    snapshot: Scene | None = None  # A, when against is "snapshot A" or "preset file"
+    snapshot_name: str = ""
+    preset_text: str = ""
+
+
+@dataclass
+class ViewImage:
+    """One computed view: the pixels to show and what the overlays say about them."""
+
+    key: tuple
+    pixels: np.ndarray  # H x W x 3 uint8, top row first
+    legend: str | None = None  # the colour bar's title (None: no bar)
+    top: float = 0.0  # the colour bar's top value
+    marker: tuple[int, int] | None = None  # (column, row) in pixels' coordinates: the maximum or worst pixel
+    summary: str = ""  # for the status bar
+    parts: tuple[np.ndarray, np.ndarray] | None = None  # compare: A and B, for a new wipe without a re-render
+    wipe: float | None = None  # compare: where the wipe was when these pixels were composed
+    serial: int = field(default_factory=itertools.count().__next__)  # a new image, a new number
+
+
+@dataclass
+class _Worker:
+    thread: threading.Thread | None = None
+    pending: tuple[tuple, Callable[[], ViewImage]] | None = None  # the newest job waiting for the thread
+    done: list[ViewImage] = field(default_factory=list)
+
+
+class InspectViews:
+    def __init__(self) -> None:
+        self.ctx: moderngl.Context | None = None
+        self.renderer: Renderer | None = None
+        self.state = InspectState()
+        self.shown: ViewImage | None = None
+        self.probed: tuple[tuple, Probe | None] | None = None
+        self._wanted: tuple | None = None
+        self._worker = _Worker()
+        self._lock = threading.Lock()
+        self._texture: moderngl.Texture | None = None
+        self._fbo: moderngl.Framebuffer | None = None
+        self._uploaded: int | None = None
+        self._probe_job: tuple | None = None
+
+    def start(self, ctx: moderngl.Context, renderer: Renderer) -> None:
+        self.ctx, self.renderer = ctx, renderer
+
+    # ------------------------------------------------------------------------------ choosing and computing
+
+    @property
+    def active(self) -> bool:
+        return self.state.view != "picture"
+
+    def take_snapshot(self, state: EditorState) -> None:
+        """A := the lighting as it is now (a copy: later edits are B)."""
+        self.state.snapshot = state.scene.copy()
+        self.state.snapshot_name = f"snapshot at revision {state.revision}"
+        self.state.against = "snapshot A"
+        self.state.view = "compare"
+
+    def load_a(self, path: Path) -> str | None:
+        """A := a preset file's lighting; the error as one line, or None."""
+        try:
+            self.state.snapshot = load_preset(path)
+        except PresetError as error:
+            return f"{path}: {error}"
+        self.state.snapshot_name = Path(path).name
+        self.state.against = "preset file"
+        self.state.view = "compare"
+        return None
+
+    def busy(self) -> bool:
+        return self._worker.thread is not None and self._worker.thread.is_alive()
+
+    def framebuffer(self, state: EditorState, size: tuple[int, int]) -> moderngl.Framebuffer | None:
+        """The framebuffer to show in place of the picture at `size`, or None for the picture itself."""
+        if not self.active or self.ctx is None:
+            return None
+        key = self._key(state, size)
+        if key != self._wanted:
+            self._wanted = key
+            self._start(state, size, key)
+        self._collect()
+        self._rewipe()
+        if self.shown is None:
+            return None
+        if self._uploaded != self.shown.serial:  # a new image, or a new wipe
+            self._upload(self.shown.pixels)
+            self._uploaded = self.shown.serial
+        return self._fbo
+
+    def _key(self, state: EditorState, size: tuple[int, int]) -> tuple:
+        s = self.state
+        scene_key = (state.revision, copy.copy(state.view_camera), state.time if state.scene.has_motion else 0.0,
+                     state.options, state.solo, size)
+        if s.view == "one light":
+            return (s.view, scene_key, state.selected)
+        if s.view == "compare":
+            return (s.view, scene_key, s.against, s.show, id(s.snapshot))
+        return (s.view, scene_key)
+
+    def _start(self, state: EditorState, size: tuple[int, int], key: tuple) -> None:
+        """Do the GPU part now; queue the rest for the worker."""
+        assert self.ctx is not None and self.renderer is not None
+        scene = state.view_scene().copy()
+        table = LightTable.from_scene(scene, state.solo)
+        options, time = state.options, state.time
+        view = self.state.view
+        try:
+            if view == "lights per pixel":
+                if options.method == "deferred":
+                    self.renderer.method("deferred")  # made here: its GL objects belong to this thread
+                self._queue(key, lambda: _lights_view(key, self.renderer, scene, table, size, time, options))
+            elif view == "one light":
+                self._finish(_one_light(key, self.renderer, scene, state.selected, size, time, options))
+            elif view == "error":
+                small = _reduced(size)
+                picture = self.renderer.render(scene, small, time, options, lights=table)
+                self._queue(key, lambda: _error_view(key, scene, picture, small, time))
+            elif view == "compare":
+                self._compare(key, scene, table, size, time, options)
+        finally:
+            self.ctx.screen.use()  # hand the window's framebuffer back to ImGui
+
+    def _compare(self, key: tuple, scene: Scene, table: LightTable, size: tuple[int, int], time: float,
+                 options: RenderOptions) -> None:
+        assert self.renderer is not None
+        s = self.state
+        side = s.show == "side by side"
+        if s.against == "reference":
+            size = _reduced(size)
+        render_size = (max(1, size[0] // 2), size[1]) if side else size
+        b = self.renderer.render(scene, render_size, time, options, lights=table)
+        if s.against == "reference":
+            self._queue(key, lambda: _composed(key, to_8bit(render_reference(scene, render_size, time)[0]), b, s))
+            return
+        if s.against == "forward":
+            a = self.renderer.render(scene, render_size, time, FORWARD, lights=table)
+        elif s.snapshot is not None:
+            a_scene = dataclasses.replace(s.snapshot, camera=scene.camera)  # one shared camera
+            a = self.renderer.render(a_scene, render_size, time, options)
+        else:
+            a = b
+        self._finish(_composed(key, a, b, s))
+
+    def _rewipe(self) -> None:
+        """The wipe moved: compose again from the kept halves (no render)."""
+        shown = self.shown
+        if shown is None or shown.parts is None or self.state.show != "wipe" or shown.wipe == self.state.wipe:
+            return
+        self.shown = _composed(shown.key, shown.parts[0], shown.parts[1], self.state)
+
+    def _queue(self, key: tuple, job: Callable[[], ViewImage]) -> None:
+        with self._lock:
+            self._worker.pending = (key, job)
+        self._run_pending()
+
+    def _run_pending(self) -> None:
+        if self.busy():
+            return
+        with self._lock:
+            pending, self._worker.pending = self._worker.pending, None
+        if pending is None:
+            return
+
+        def work() -> None:
+            try:
+                image = pending[1]()
+            except Exception as error:  # a view that cannot be computed says why instead of stopping the editor
+                image = ViewImage(pending[0], np.zeros((1, 1, 3), np.uint8), summary=f"cannot compute: {error}")
+            with self._lock:
+                self._worker.done.append(image)
+            glfw.post_empty_event()  # wake the idling frame loop to show it
+
+        self._worker.thread = threading.Thread(target=work, daemon=True)
+        self._worker.thread.start()
+
+    def _collect(self) -> None:
+        with self._lock:
+            done, self._worker.done = self._worker.done, []
+        for image in done:
+            self._finish(image)
+        self._run_pending()
+
+    def _finish(self, image: ViewImage) -> None:
+        self.shown = image
+
+    def wait(self) -> None:
+        """Block until the worker has nothing left (tests)."""
+        while True:
+            thread = self._worker.thread
+            if thread is not None:
+                thread.join()
+            self._collect()
+            if not self.busy() and self._worker.pending is None:
+                return
+
+    def _upload(self, pixels: np.ndarray) -> None:
+        assert self.ctx is not None
+        height, width = pixels.shape[:2]
+        if self._texture is None or self._texture.size != (width, height):
+            self.release()
+            self._texture = self.ctx.texture((width, height), 3, alignment=1)
+            self._fbo = self.ctx.framebuffer(color_attachments=[self._texture])
+        self._texture.write(np.ascontiguousarray(pixels[::-1]).tobytes())  # GL's first row is the bottom one
+
+    def release(self) -> None:
+        if self._fbo is not None:
+            self._fbo.release()
+            self._fbo = None
+        if self._texture is not None:
+            self._texture.release()
+            self._texture = None
+        self._uploaded = None
+
+    # ------------------------------------------------------------------------------ probe
+
+    def probe_at(self, state: EditorState, size: tuple[int, int], pixel: tuple[int, int]) -> Probe | None:
+        """The float64 reference at `pixel` of the picture, computed in the worker; None until it is known."""
+        scene = state.view_scene()
+        key = ("probe", state.revision, copy.copy(state.view_camera), state.time, state.solo, size, pixel)
+        if self.probed is not None and self.probed[0] == key:
+            return self.probed[1]
+        if self._probe_job != key and not self.busy():
+            self._probe_job = key
+            copied, table, time = scene.copy(), LightTable.from_scene(scene, state.solo), state.time
+
+            def work() -> None:
+                found = probe(copied, size, pixel, time, table)
+                self.probed = (key, found)
+                glfw.post_empty_event()
+
+            self._worker.thread = threading.Thread(target=work, daemon=True)
+            self._worker.thread.start()
+        return self.probed[1] if self.probed is not None else None
+
+    # ------------------------------------------------------------------------------ overlays
+
+    def status(self) -> str:
+        if not self.active or self.shown is None:
+            return ""
+        return self.shown.summary
+
+    def draw_overlays(self, state: EditorState, image_min: imgui.ImVec2, size: tuple[float, float],
+                      full_size: tuple[int, int]) -> None:
+        """Colour bar, marked pixel, wipe line (draggable) and the probe's tooltip, over the shown image."""
+        draw = imgui.get_window_draw_list()
+        shown = self.shown if self.active else None
+        if shown is not None:
+            height, width = shown.pixels.shape[:2]
+            if shown.marker is not None:
+                x = image_min.x + (shown.marker[0] + 0.5) / width * size[0]
+                y = image_min.y + (shown.marker[1] + 0.5) / height * size[1]
+                draw.add_circle(imgui.ImVec2(x, y), 7.0, 0xFFFFFFFF, 20, 2.0)
+                draw.add_circle(imgui.ImVec2(x, y), 9.0, 0xFF000000, 20, 1.5)
+            if shown.legend is not None:
+                _colour_bar(draw, image_min, size, shown.legend, shown.top)
+            if self.state.view == "compare":
+                self._compare_overlay(draw, image_min, size)
+        if self.state.probe:
+            self._probe_tooltip(state, image_min, size, full_size)
+
+    def _compare_overlay(self, draw: imgui.ImDrawList, image_min: imgui.ImVec2, size: tuple[float, float]) -> None:
+        s = self.state
+        label_a = {"snapshot A": "A: snapshot", "preset file": f"A: {s.snapshot_name}", "forward": "A: forward",
+                   "reference": "A: float64 reference"}[s.against]
+        white = 0xFFFFFFFF
+        if s.show == "wipe":
+            x = image_min.x + s.wipe * size[0]
+            draw.add_line(imgui.ImVec2(x, image_min.y), imgui.ImVec2(x, image_min.y + size[1]), white, 2.0)
+            imgui.set_cursor_screen_pos(imgui.ImVec2(x - WIPE_GRAB_PX, image_min.y))
+            imgui.invisible_button("wipe line", (2 * WIPE_GRAB_PX, size[1]))
+            if imgui.is_item_hovered() or imgui.is_item_active():
+                imgui.set_mouse_cursor(imgui.MouseCursor_.resize_ew)
+            if imgui.is_item_active():
+                mouse = imgui.get_io().mouse_pos.x
+                s.wipe = min(1.0, max(0.0, (mouse - image_min.x) / max(size[0], 1.0)))
+            imgui.set_item_tooltip("Drag: A on the left, B (the current lighting) on the right")
+        elif s.show == "side by side":
+            x = image_min.x + size[0] / 2
+            draw.add_line(imgui.ImVec2(x, image_min.y), imgui.ImVec2(x, image_min.y + size[1]), white, 2.0)
+        text_y = image_min.y + size[1] - imgui.get_text_line_height() - 24
+        draw.add_text(imgui.ImVec2(image_min.x + 8, text_y), white, label_a)
+        b_text = "B: current" if s.show != "difference" else "|A - B|"
+        draw.add_text(imgui.ImVec2(image_min.x + size[0] - imgui.calc_text_size(b_text).x - 8, image_min.y + 8),
+                      white, b_text)
+
+    def _probe_tooltip(self, state: EditorState, image_min: imgui.ImVec2, size: tuple[float, float],
+                       full_size: tuple[int, int]) -> None:
+        mouse = imgui.get_io().mouse_pos
+        inside = image_min.x <= mouse.x < image_min.x + size[0] and image_min.y <= mouse.y < image_min.y + size[1]
+        if not inside or not imgui.is_window_hovered():
+            return
+        pixel = (int((mouse.x - image_min.x) / size[0] * full_size[0]),
+                 int((mouse.y - image_min.y) / size[1] * full_size[1]))
+        found = self.probe_at(state, full_size, pixel)
+        imgui.begin_tooltip()
+        imgui.text(f"pixel {pixel[0]}, {pixel[1]} (float64 reference)")
+        if found is None:
+            imgui.text_disabled("no ground here" if self.probed is not None and not self.busy() else "computing...")
+        else:
+            r, g, b = found.final
+            imgui.text(f"final {r:.4f} {g:.4f} {b:.4f}  = {found.final_8bit} of 255")
+            sr, sg, sb = found.sun
+            imgui.text(f"sun   {sr:.4f} {sg:.4f} {sb:.4f}  ({100 * found.sun_share:.1f}%)")
+            for light in found.lights:
+                swatch = imgui.ImVec4(*(min(c, 1.0) for c in light.color), 1.0)
+                imgui.color_button(f"##probe{light.index}", swatch, imgui.ColorEditFlags_.no_tooltip,
+                                   (imgui.get_text_line_height(), imgui.get_text_line_height()))
+                imgui.same_line()
+                imgui.text(f"{light.name}: {100 * light.share:.1f}%")
+        imgui.end_tooltip()
+
+    # ------------------------------------------------------------------------------ the View menu's settings
+
+    def draw_settings(self, state: EditorState) -> str | None:
+        """The compare settings (inside a menu); the error of a preset that cannot be A, or None."""
+        s = self.state
+        for against in AGAINST:
+            if imgui.menu_item(f"Compare against {against}", "", s.against == against)[0]:
+                s.against = against
+                s.view = "compare"
+        for show in SHOWS:
+            if imgui.menu_item(f"Show {show}", "W" if show == "wipe" else "", s.show == show)[0]:
+                s.show = show
+        imgui.set_next_item_width(imgui.get_font_size() * 14)
+        entered, s.preset_text = imgui.input_text("A from preset", s.preset_text,
+                                                  imgui.InputTextFlags_.enter_returns_true)
+        imgui.set_item_tooltip("A preset file's path; Enter loads it as A (its lights, the current camera)")
+        if entered:
+            return self.load_a(Path(s.preset_text))
+        return None
+
+
+def _reduced(size: tuple[int, int]) -> tuple[int, int]:
+    width = min(size[0], REFERENCE_WIDTH)
+    return width, max(1, round(size[1] * width / max(size[0], 1)))
+
+
+def _lights_view(key: tuple, renderer: Renderer, scene: Scene, table: LightTable, size: tuple[int, int],
+                 time: float, options: RenderOptions) -> ViewImage:
+    counts = lights_per_pixel(renderer, scene, table, size, time, options)
+    top = int(counts.max(initial=0))
+    row, column = np.unravel_index(int(np.argmax(counts)), counts.shape)
+    return ViewImage(key, heat_colours(counts, max(top, 1)), "lights per pixel", top, (int(column), int(row)),
+                     f"{options.label()}: up to {top} of {len(table)} lights per pixel")
+
+
+def _one_light(key: tuple, renderer: Renderer, scene: Scene, selected: int | None, size: tuple[int, int],
+               time: float, options: RenderOptions) -> ViewImage:
+    alone = dataclasses.replace(scene, sun=dataclasses.replace(scene.sun, color=(0.0, 0.0, 0.0)))
+    if selected is None:
+        lights = LightTable.from_lights([], [])
+        name = "no light selected"
+    else:
+        light = scene.point_lights[selected]
+        lights = LightTable.from_lights([selected], [light])  # muted or not soloed: shown all the same
+        name = light.name
+    pixels = renderer.render(alone, size, time, options, lights=lights)
+    return ViewImage(key, pixels, summary=f"only {name} (no sun)")
+
+
+def _error_view(key: tuple, scene: Scene, picture: np.ndarray, size: tuple[int, int], time: float) -> ViewImage:
+    reference, mask = render_reference(scene, size, time)
+    found = error_map(picture, reference, mask)
+    top = max(found.worst, 1)
+    return ViewImage(key, heat_colours(found.steps, top), "error, 8-bit steps", top, found.worst_pixel,
+                     f"against the reference at {size[0]}x{size[1]}: worst {found.worst} steps, "
+                     f"RMSE {found.rmse:.3f}")
+
+
+def _composed(key: tuple, a: np.ndarray, b: np.ndarray, s: InspectState) -> ViewImage:
+    rmse, worst = difference_stats(a, b)
+    summary = f"A/B: RMSE {rmse:.3f} steps, worst {worst} steps"
+    if s.show == "side by side":
+        return ViewImage(key, np.concatenate([a, b], axis=1), summary=summary, parts=(a, b))
+    if s.show == "difference":
+        steps = np.abs(a.astype(np.int32) - b.astype(np.int32)).max(axis=2)
+        row, column = np.unravel_index(int(np.argmax(steps)), steps.shape)
+        return ViewImage(key, heat_colours(steps, max(worst, 1)), "|A - B|, 8-bit steps", max(worst, 1),
+                         (int(column), int(row)) if worst else None, summary, parts=(a, b))
+    split = round(s.wipe * a.shape[1])
+    pixels = np.concatenate([a[:, :split], b[:, split:]], axis=1)
+    return ViewImage(key, pixels, summary=summary, parts=(a, b), wipe=s.wipe)
+
+
+def _colour_bar(draw: imgui.ImDrawList, image_min: imgui.ImVec2, size: tuple[float, float], legend: str,
+                top: float) -> None:
+    width, height = BAR_SIZE
+    x0 = image_min.x + size[0] - width - 12
+    y0 = image_min.y + size[1] - height - 12
+    steps = heat_colours(np.linspace(0.0, 1.0, 6), 1.0)
+    draw.add_rect_filled(imgui.ImVec2(x0 - 6, y0 - 2 * imgui.get_text_line_height() - 6),
+                         imgui.ImVec2(x0 + width + 6, y0 + height + 4), 0xB0000000)
+    for k in range(5):
+        left, right = (imgui.get_color_u32(imgui.ImVec4(*(steps[j] / 255.0), 1.0)) for j in (k, k + 1))
+        draw.add_rect_filled_multi_color(imgui.ImVec2(x0 + width * k / 5, y0),
+                                         imgui.ImVec2(x0 + width * (k + 1) / 5, y0 + height),
+                                         left, right, right, left)
+    text_y = y0 - imgui.get_text_line_height() - 2
+    white = 0xFFFFFFFF
+    draw.add_text(imgui.ImVec2(x0, text_y - imgui.get_text_line_height()), white, legend)
+    draw.add_text(imgui.ImVec2(x0, text_y), white, "0")
+    top_text = f"{top:g}"
+    draw.add_text(imgui.ImVec2(x0 + width - imgui.calc_text_size(top_text).x, text_y), white, top_text)
+
+
+def inspect_commands(views: InspectViews, state: EditorState) -> list[Command]:
+    """The View menu's entries for the inspect views, with their keys."""
+    s = views.state
+
+    def choose(view: str) -> Callable[[], None]:
+        def action() -> None:
+            if view == "compare" and s.against == "snapshot A" and s.snapshot is None:
+                views.take_snapshot(state)  # nothing to compare with yet: A is the lighting as it is now
+                return
+            s.view = "picture" if s.view == view and view != "picture" else view
+
+        return action
+
+    def flip_probe() -> None:
+        s.probe = not s.probe
+
+    def next_show() -> None:
+        s.show = SHOWS[(SHOWS.index(s.show) + 1) % len(SHOWS)]
+        s.view = "compare"
+
+    keys = (Key._1, Key._2, Key._3, Key._4, Key._5)
+    commands = [Command("View", f"{view.capitalize()}", choose(view), (key,), key_name,
+                        checked=lambda view=view: s.view == view, separator_before=view == "picture")
+                for view, key, key_name in zip(VIEWS, keys, "12345", strict=True)]
+    commands += [
+        Command("View", "Pixel probe", flip_probe, (Key.p,), "P", checked=lambda: s.probe),
+        Command("View", "Snapshot A", lambda: views.take_snapshot(state), (CTRL | SHIFT | Key.a,), "Ctrl+Shift+A"),
+        Command("View", "Next compare display", next_show, (Key.w,), "W"),
+        Command("View", "Compare settings", lambda: None, submenu=lambda: _settings(views, state)),
+    ]
+    return commands
+
+
+def _settings(views: InspectViews, state: EditorState) -> None:
+    problem = views.draw_settings(state)
+    if problem is not None:
+        state.notice = Notice(f"Cannot compare with that preset:\n{problem}")

@@ -1,0 +1,241 @@
+"""The inspect views, compare, the probe and the colour entry, driven through the real editor."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+from imgui_bundle import imgui
+
+from lighteditor.colour import kelvin_to_rgb, with_intensity
+from lighteditor.editor.app import EditorApp
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.inspection import error_map, heat_colours, lights_everywhere
+from lighteditor.reference import render_reference
+from lighteditor.scene import Scene
+
+Key = imgui.Key
+CTRL, SHIFT = Key.mod_ctrl, Key.mod_shift
+
+
+def pause(ctx) -> None:
+    ctx.set_ref("Viewport")
+    ctx.item_click("**/Pause")
+    ctx.mouse_teleport_to_pos((4, 796))  # the test engine's cursor off the picture
+
+
+def wait_for_view(ctx, app, frames: int = 600) -> bool:
+    views = app.viewport_panel.inspect
+    for _ in range(frames):
+        if views.shown is not None and views.shown.key == views._wanted and not views.busy():
+            return True
+        ctx.yield_(1)
+    return False
+
+
+def window_region(app, shot: Path) -> np.ndarray:
+    from PIL import Image
+
+    x, y = int(app.viewport.image_min.x), int(app.viewport.image_min.y)
+    w, h = app.viewport.image_size
+    with Image.open(shot) as image:
+        return np.asarray(image.convert("RGB"))[y:y + h, x:x + w]
+
+
+def test_lights_per_pixel_view_shows_the_methods_counts(workdir: Path, drive):
+    from imgui_bundle.immapp import testing
+
+    app = EditorApp(workdir / "presets" / "grid64.json")
+    state, views = app.state, app.viewport_panel.inspect
+    shot = workdir / "window.png"
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        state.options = RenderOptions.parse("forward")
+        state.show_markers = state.show_radius = False
+        state.selected = None
+        ctx.key_press(Key._2)
+        assert views.state.view == "lights per pixel" and wait_for_view(ctx, app)
+        kept["forward"] = views.shown
+        state.options = RenderOptions.parse("culled:eps=0.02")
+        ctx.yield_(1)
+        assert wait_for_view(ctx, app)
+        ctx.yield_(2)
+        testing.capture(ctx, str(shot))
+        kept["culled"] = views.shown
+        kept["scene"] = state.view_scene().copy()
+        kept["size"] = app.viewport.image_size
+        kept["status"] = app.status_text()
+
+    drive(app, test)
+    forward, culled, size = kept["forward"], kept["culled"], kept["size"]
+    expected = lights_everywhere(kept["scene"], size, 64)
+    assert (forward.pixels == heat_colours(expected, 64)).all() and forward.top == 64
+    assert 0 < culled.top < 64 and "up to" in kept["status"]
+    # The window shows the view's pixels (the colour bar and the marked pixel aside).
+    window = window_region(app, workdir / "window.png")
+    same = (np.abs(window.astype(int) - culled.pixels.astype(int)).max(axis=2) <= 1).mean()
+    assert same > 0.97
+
+
+def test_one_light_view_leaves_the_scene_and_history_alone(workdir: Path, drive):
+    from lighteditor.gpu.headless import headless
+    from lighteditor.light_table import LightTable
+
+    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
+    state, views = app.state, app.viewport_panel.inspect
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        state.time = 2.0
+        state.selected = 1
+        revision, undoable = state.revision, state.history.can_undo
+        ctx.key_press(Key._3)
+        assert wait_for_view(ctx, app)
+        kept["pixels"] = views.shown.pixels
+        kept["scene"] = state.view_scene().copy()
+        kept["size"] = app.viewport.image_size
+        assert state.revision == revision and state.history.can_undo == undoable and not state.dirty
+        ctx.key_press(Key._3)  # again: back to the picture
+        assert views.state.view == "picture"
+
+    drive(app, test)
+    scene: Scene = kept["scene"]
+    alone = dataclasses.replace(scene, sun=dataclasses.replace(scene.sun, color=(0.0, 0.0, 0.0)))
+    light = scene.point_lights[1]
+    table = LightTable.from_lights([1], [light])
+    with headless() as renderer:
+        expected = renderer.render(alone, kept["size"], 2.0, lights=table)
+    assert np.abs(kept["pixels"].astype(int) - expected.astype(int)).max() <= 1
+    assert kept["pixels"][..., 2].max() > 50 and kept["pixels"][..., 0].max() < 10  # the blue light only
+
+
+def test_error_view_marks_the_worst_pixel(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "grid64.json")
+    state, views = app.state, app.viewport_panel.inspect
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        state.options = RenderOptions.parse("culled:eps=0.05")  # a method that is wrong somewhere
+        frames = app.frames
+        ctx.key_press(Key._4)
+        assert wait_for_view(ctx, app)
+        assert app.frames > frames + 2  # the reference ran in the background
+        kept["shown"] = views.shown
+        kept["scene"] = state.view_scene().copy()
+        kept["time"] = state.time
+
+    drive(app, test)
+    shown = kept["shown"]
+    size = (shown.pixels.shape[1], shown.pixels.shape[0])
+    import lighteditor
+
+    picture = lighteditor.render(kept["scene"], size, time=kept["time"], method="culled:eps=0.05")
+    reference, mask = render_reference(kept["scene"], size, kept["time"])
+    expected = error_map(picture, reference, mask)
+    assert expected.worst > 1 and shown.top == expected.worst and shown.marker == expected.worst_pixel
+    assert (shown.pixels == heat_colours(expected.steps, expected.worst)).all()
+    assert f"worst {expected.worst} steps" in shown.summary
+
+
+def test_compare_snapshot_wipe_side_by_side_and_difference(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
+    state, views = app.state, app.viewport_panel.inspect
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        state.time = 2.0
+        ctx.key_press(CTRL | SHIFT | Key.a)  # A: the lighting now
+        assert views.state.view == "compare" and wait_for_view(ctx, app)
+        assert "worst 0 steps" in app.status_text()
+        ctx.set_ref("Lights")
+        ctx.item_click("**/orange")
+        ctx.item_drag_with_delta("**/light0/Diffuse", (80, 0))  # B: brighter orange
+        assert wait_for_view(ctx, app)
+        a, b = views.shown.parts
+        kept["a"], kept["b"] = a, b
+        kept["status"] = app.status_text()
+        views.state.wipe = 0.0
+        ctx.yield_(2)
+        kept["all_b"] = views.shown.pixels.copy()
+        views.state.wipe = 1.0
+        ctx.yield_(2)
+        kept["all_a"] = views.shown.pixels.copy()
+        ctx.key_press(Key.w)  # side by side
+        assert views.state.show == "side by side" and wait_for_view(ctx, app)
+        kept["side"] = views.shown.pixels.copy()
+        ctx.key_press(Key.w)  # difference
+        assert wait_for_view(ctx, app)
+        kept["difference"] = views.shown
+        ctx.key_press(CTRL | Key.z)
+        assert state.scene.point_lights[0].diffuse_intensity == views.state.snapshot.point_lights[0].diffuse_intensity
+
+    drive(app, test)
+    a, b = kept["a"], kept["b"]
+    assert (kept["all_b"] == b).all() and (kept["all_a"] == a).all()
+    worst = int(np.abs(a.astype(int) - b.astype(int)).max())
+    assert worst > 5 and f"worst {worst} steps" in kept["status"]
+    assert kept["side"].shape[1] == 2 * (a.shape[1] // 2)
+    difference = kept["difference"]
+    assert difference.legend.startswith("|A - B|") and difference.top == worst
+
+
+def test_probe_tooltip_is_the_reference_at_that_pixel(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "grid64.json")
+    state, views = app.state, app.viewport_panel.inspect
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        ctx.key_press(Key.p)
+        assert views.state.probe
+        x0, y0 = app.viewport.image_min.x, app.viewport.image_min.y
+        w, h = app.viewport.image_size
+        ctx.mouse_move_to_pos((x0 + w * 0.5, y0 + h * 0.7))
+        for _ in range(300):
+            if views.probed is not None and views.probed[1] is not None:
+                break
+            ctx.yield_(1)
+        kept["probe"] = views.probed[1]
+        kept["scene"] = state.view_scene().copy()
+        kept["time"] = state.time
+        kept["size"] = (w, h)
+
+    drive(app, test)
+    found = kept["probe"]
+    assert found is not None
+    reference, _ = render_reference(kept["scene"], kept["size"], kept["time"])
+    column, row = found.pixel
+    assert found.final == pytest.approx(reference[row, column], abs=1e-12)
+    assert len(found.lights) == 5 and found.lights[0].share >= found.lights[-1].share > 0
+
+
+def test_kelvin_hex_and_intensity_entry(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        ctx.set_ref("Lights")
+        ctx.item_input_value("**/colour entry sun/##kelvin", 2700.0)
+        kept["warm"] = state.scene.sun.color
+        ctx.item_input_value("**/colour entry sun/##hex", "#336699")
+        ctx.key_press(Key.enter)
+        kept["hex"] = state.scene.sun.color
+        ctx.item_input_value("**/colour entry sun/Kelvin, hex, x", 0.2)
+        kept["scaled"] = state.scene.sun.color
+        ctx.key_press(CTRL | Key.z)
+        kept["undone"] = state.scene.sun.color
+
+    drive(app, test)
+    assert kept["warm"] == pytest.approx(kelvin_to_rgb(2700.0))  # the sun's colour had intensity 1
+    assert kept["hex"] == pytest.approx((0x33 / 255, 0x66 / 255, 0x99 / 255))
+    assert kept["scaled"] == pytest.approx(with_intensity(kept["hex"], 0.2))
+    assert kept["undone"] == pytest.approx(kept["hex"])
