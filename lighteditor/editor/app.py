@@ -24,7 +24,7 @@ from imgui_bundle.glfw_utils import glfw_window_hello_imgui
 from lighteditor.editor import backdrop, dialogs, widgets
 from lighteditor.editor.accuracy_panel import AccuracyPanel
 from lighteditor.editor.autosave import Autosave, discard, find_recovery
-from lighteditor.editor.commands import Commands
+from lighteditor.editor.commands import CTRL, Command, Commands
 from lighteditor.editor.document import Document
 from lighteditor.editor.file_commands import FileCommands
 from lighteditor.editor.inspect_views import inspect_commands
@@ -82,8 +82,12 @@ class EditorApp:
         self._frame_calls: list[Callable[[], None]] = []
         self.runner_params = self._runner_params()
         self.interop = InteropCommands(self.state, self.file_dialog)
+        select_all = Command("Edit", "Select all lights",
+                             lambda: self.lights_panel.panel.selection.select_all(self.state), (CTRL | imgui.Key.a,),
+                             "Ctrl+A")
         self.commands = Commands(self.state, self.files, self.recent, self.runner_params, self._dialog_open,
-                                 [*self.interop.commands(), *inspect_commands(self.viewport_panel.inspect, self.state)])
+                                 [*self.interop.commands(), select_all,
+                                  *inspect_commands(self.viewport_panel.inspect, self.state)])
         self.add_ons = immapp.AddOnsParams(with_implot=True)
         self.autosave = Autosave()
         if screenshot is None:

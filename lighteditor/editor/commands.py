@@ -16,6 +16,7 @@ from lighteditor.editor.settings import RecentFiles
 from lighteditor.editor.state import EditorState
 
 Key = imgui.Key
+HELLO_IMGUI_VIEW_MENU = "View##kdsflmkdflm"  # hello_imgui's own label for its View menu (docking_details.cpp)
 CTRL, SHIFT = Key.mod_ctrl, Key.mod_shift
 
 
@@ -87,6 +88,7 @@ class Commands:
             *(command for command in self.extra if command.menu == "Edit"),
             Command("Viewport", "Play / pause", play, (Key.space,), "Space"),
             Command("Viewport", "Reset camera", state.reset_camera, (Key.f,), "F"),
+            *(command for command in self.extra if command.menu == "View"),
         ]
 
     # ------------------------------------------------------------------------------ menus
@@ -97,12 +99,32 @@ class Commands:
                 self._items(menu)
                 imgui.end_menu()
         hello_imgui.show_view_menu(self.runner_params)  # the windows, the layout
+        if imgui.begin_menu(HELLO_IMGUI_VIEW_MENU):  # the same ID: adds the inspect views to hello_imgui's View menu
+            imgui.separator_text("Inspect")
+            self._items("View")
+            imgui.end_menu()
         if imgui.begin_menu("Viewport"):
             self._items("Viewport")
             imgui.end_menu()
         if imgui.begin_menu("Help"):
+            if imgui.begin_menu("Keys"):
+                self.draw_keys()
+                imgui.end_menu()
+            imgui.separator()
             imgui.text(CONTROLS_HELP)
             imgui.end_menu()
+
+    def draw_keys(self) -> None:
+        """Every key binding, from the table the shortcuts are handled from (so the list cannot drift)."""
+        if imgui.begin_table("keys", 2, imgui.TableFlags_.row_bg | imgui.TableFlags_.sizing_fixed_fit):
+            for command in self.table:
+                if command.shortcut:
+                    imgui.table_next_row()
+                    imgui.table_next_column()
+                    imgui.text(command.shortcut)
+                    imgui.table_next_column()
+                    imgui.text(f"{command.menu} > {command.label}")
+            imgui.end_table()
 
     def _items(self, menu: str) -> None:
         for command in self.table:

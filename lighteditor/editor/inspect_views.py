@@ -23,6 +23,7 @@ from imgui_bundle import imgui
 
 from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
 from lighteditor.editor.state import EditorState, Notice
+from lighteditor.errors import RenderError
 from lighteditor.gpu.evaluated import lights_per_pixel
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
@@ -169,6 +170,8 @@ class InspectViews:
                 self._queue(key, lambda: _error_view(key, scene, picture, small, time))
             elif view == "compare":
                 self._compare(key, scene, table, size, time, options)
+        except RenderError as error:  # a method that cannot draw this scene says why, in the status bar
+            self._finish(ViewImage(key, np.zeros((1, 1, 3), np.uint8), summary=f"cannot show {view}: {error}"))
         finally:
             self.ctx.screen.use()  # hand the window's framebuffer back to ImGui
 
@@ -234,16 +237,6 @@ class InspectViews:
 
     def _finish(self, image: ViewImage) -> None:
         self.shown = image
-
-    def wait(self) -> None:
-        """Block until the worker has nothing left (tests)."""
-        while True:
-            thread = self._worker.thread
-            if thread is not None:
-                thread.join()
-            self._collect()
-            if not self.busy() and self._worker.pending is None:
-                return
 
     def _upload(self, pixels: np.ndarray) -> None:
         assert self.ctx is not None

@@ -6,12 +6,14 @@ into one undo step.
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
 from imgui_bundle import imgui, implot
 
 from lighteditor.editor.colour_widgets import ColourEntry
+from lighteditor.editor.multi_select import Selection, spread_edit
 from lighteditor.editor.panel import SIDE_SPACE, Panel
 from lighteditor.editor.state import EditorState
 from lighteditor.editor.widgets import (
@@ -49,6 +51,7 @@ class PanelState:
         self.stashed_motion: dict[int, Motion] = {}
         self._document: object = None
         self.colour_entry = ColourEntry()  # kelvin, hex and intensity beside each colour picker
+        self.selection = Selection()  # more lights selected besides state.selected; the list's filter
 
     def follow(self, state: EditorState) -> None:
         if state.document is not self._document:
@@ -67,7 +70,7 @@ class LightsPanel(Panel):
         self.panel.follow(state)
         # The point lights first: the selected light's fields are in view without scrolling.
         if imgui.collapsing_header("Point lights", imgui.TreeNodeFlags_.default_open):
-            draw_light_list(state)
+            draw_light_list(state, self.panel)
             if state.selected is not None:
                 imgui.separator()
                 imgui.push_id(f"light{state.selected}")
@@ -84,16 +87,23 @@ class LightsPanel(Panel):
 def draw_sun(state: EditorState, panel: PanelState) -> None:
     sun = state.scene.sun
     changed, sun.color = color3("Colour", sun.color)
+    imgui.set_item_tooltip("C, the sun's colour: ambient = C * Ka, diffuse = C * Kd * dot(N, -L), "
+                           "specular = C * Ks * dot(V, R)^p")
     c_entry, sun.color = panel.colour_entry.draw("sun", sun.color)
     changed |= c_entry
     c2, sun.ambient_intensity = soft_slider("Ambient", sun.ambient_intensity, 1.0)
+    imgui.set_item_tooltip("Ka: ambient = C * Ka, added at every pixel whatever the direction")
     c3, sun.diffuse_intensity = soft_slider("Diffuse", sun.diffuse_intensity, 1.0)
+    imgui.set_item_tooltip("Kd: diffuse = C * Kd * dot(N, -L) where the ground faces the sun")
     azimuth, elevation = direction_to_angles(sun.direction)
     c4, azimuth = plain_slider("Azimuth", azimuth, -180.0, 180.0, "%.1f deg")
+    imgui.set_item_tooltip("L, the sun's direction, turned about the vertical (diffuse uses dot(N, -L))")
     c5, elevation = plain_slider("Elevation", elevation, -90.0, 90.0, "%.1f deg")
+    imgui.set_item_tooltip("L's angle above the horizon: -90 shines straight down (dot(N, -L) = 1)")
     if c4 or c5:
         sun.direction = angles_to_direction(azimuth, max(-90.0, min(90.0, elevation)))
     c6, vector = vec3_drag("Direction", sun.direction, 0.01)
+    imgui.set_item_tooltip("L as a vector, from the sun towards the scene; normalised on use as the tutorial does")
     if c6 and any(vector):
         sun.direction = normalized(vector)  # kept normalised, as the tutorial does on the CPU
     help_marker("From the sun towards the scene. Elevation -90 shines straight down.")
@@ -107,14 +117,18 @@ def draw_sun(state: EditorState, panel: PanelState) -> None:
 def draw_material(state: EditorState) -> None:
     material = state.scene.material
     c1, material.specular_intensity = soft_slider("Specular intensity", material.specular_intensity, 2.0)
+    imgui.set_item_tooltip("Ks: specular = C * Ks * dot(V, R)^p for the sun and every point light")
     c2, material.specular_power = soft_slider("Specular power", material.specular_power, 256.0,
                                               fmt="%.1f", logarithmic=True)
+    imgui.set_item_tooltip("p, the Phong exponent of dot(V, R)^p: higher is a smaller, sharper highlight")
     if c1 or c2:
         state.touch()
 
 
-def draw_light_list(state: EditorState) -> None:
+def draw_light_list(state: EditorState, panel: PanelState) -> None:
     lights = state.scene.point_lights
+    selection = panel.selection
+    selection.keep_valid(state)
     if imgui.button("Add"):
         state.add_light()
     imgui.same_line()
@@ -127,18 +141,20 @@ def draw_light_list(state: EditorState) -> None:
     imgui.end_disabled()
     imgui.same_line()
     imgui.text_disabled(f"{len(lit_indices(lights, state.solo))} of {len(lights)} lit")
+    selection.draw_filter(state)
+    shown = selection.shown(state)
 
     height = min(len(lights), 8) * imgui.get_frame_height_with_spacing() + imgui.get_style().window_padding.y
     if imgui.begin_child("light list", (0, max(height, imgui.get_frame_height())), imgui.ChildFlags_.borders):
         clipper = imgui.ListClipper()  # only the visible rows: a scene may hold thousands of lights
-        clipper.begin(len(lights))
+        clipper.begin(len(shown))
         while clipper.step():
-            for i in range(clipper.display_start, clipper.display_end):
-                _draw_light_row(state, i, lights[i])
+            for row in range(clipper.display_start, clipper.display_end):
+                _draw_light_row(state, shown[row], lights[shown[row]], selection, shown)
     imgui.end_child()
 
 
-def _draw_light_row(state: EditorState, i: int, light: PointLight) -> None:
+def _draw_light_row(state: EditorState, i: int, light: PointLight, selection: Selection, shown: list[int]) -> None:
     imgui.push_id(f"row{i}")
     toggled, enabled = imgui.checkbox("##enabled", light.enabled)
     if toggled:
@@ -157,8 +173,9 @@ def _draw_light_row(state: EditorState, i: int, light: PointLight) -> None:
     lit = is_lit(light, i, state.solo)
     if not lit:  # muted, or another light is soloed
         imgui.push_style_color(imgui.Col_.text, imgui.get_style_color_vec4(imgui.Col_.text_disabled))
-    if imgui.selectable(light.name or f"(light {i})", state.selected == i)[0]:
-        state.selected = i
+    if imgui.selectable(light.name or f"(light {i})", state.selected == i or i in selection.others)[0]:
+        io = imgui.get_io()
+        selection.click(state, i, io.key_ctrl, io.key_shift, shown)
     if not lit:
         imgui.pop_style_color()
     if toggled:
@@ -167,25 +184,35 @@ def _draw_light_row(state: EditorState, i: int, light: PointLight) -> None:
 
 
 def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight) -> None:
+    before = copy.deepcopy(light)  # what an edit changed is spread to the other selected lights
     changed, name = imgui.input_text("Name", light.name)
+    imgui.set_item_tooltip("The light's name in the list and the preset (groups use it without its trailing numbers)")
     if changed:
         light.name = name
     c_colour, light.color = color3("Colour", light.color)
+    imgui.set_item_tooltip("C, the light's colour: (ambient + diffuse + specular) / attenuation, each times C")
     c_entry, light.color = panel.colour_entry.draw(f"light {state.selected}", light.color)
     c_colour |= c_entry
     c_amb, light.ambient_intensity = soft_slider("Ambient", light.ambient_intensity, 1.0)
+    imgui.set_item_tooltip("Ka: C * Ka, then divided by the attenuation")
     c_dif, light.diffuse_intensity = soft_slider("Diffuse", light.diffuse_intensity, 2.0)
+    imgui.set_item_tooltip("Kd: C * Kd * dot(N, -L), L = normalize(P - position), divided by the attenuation")
     c_pos, light.position = vec3_drag("Position", light.position)
+    imgui.set_item_tooltip("The light's origin: L = normalize(P - position), d = |P - position|")
     help_marker("Position at rest; drag the gizmo in the viewport too.")
     edited = changed or c_colour or c_amb or c_dif or c_pos
     imgui.separator_text("Attenuation: constant + linear*d + exp*d^2")
     att = light.attenuation
     c1, att.constant = soft_slider("Constant", att.constant, 2.0, fmt="%.4f")
+    imgui.set_item_tooltip("Kc in the divisor Kc + Kl*d + Ke*d^2 (1: full strength at the light; must be > 0)")
     c2, att.linear = soft_slider("Linear", att.linear, 1.0, fmt="%.4f")
+    imgui.set_item_tooltip("Kl in the divisor Kc + Kl*d + Ke*d^2: fading in proportion to the distance")
     c3, att.exp = soft_slider("Exp", att.exp, 2.0, fmt="%.5f", logarithmic=True)
+    imgui.set_item_tooltip("Ke in the divisor Kc + Kl*d + Ke*d^2: the physical 1/d^2 falloff")
     edited |= c1 or c2 or c3
     imgui.set_next_item_width(imgui.calc_item_width() * 0.5)
     _, panel.range_text = number_input("Range", panel.range_text, 1.0, 10.0)
+    imgui.set_item_tooltip("A reach in world units for 'Set from range' (the Ogre / LearnOpenGL table)")
     imgui.same_line()
     if imgui.button("Set from range") and panel.range_text > 0 and math.isfinite(panel.range_text):
         light.attenuation = attenuation_for_range(panel.range_text)
@@ -194,6 +221,7 @@ def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight
                 "(the Ogre / LearnOpenGL table, interpolated)")
     edited |= draw_motion(panel, light, state.light_key(light))
     if edited:
+        spread_edit(before, light, panel.selection.others_of(state))
         state.touch()
     draw_falloff(state, light)
 
@@ -212,11 +240,15 @@ def draw_motion(panel: PanelState, light: PointLight, key: int) -> bool:
     if motion is None:
         return toggled
     c1, axis = vec3_drag("Axis", motion.axis, 0.01)
+    imgui.set_item_tooltip("axis in position(t) = position + normalize(axis) * amplitude * cos(speed * t + phase)")
     if c1 and any(axis):
         motion.axis = axis
     c2, motion.amplitude = soft_slider("Amplitude", motion.amplitude, 20.0, hard_min=None)
+    imgui.set_item_tooltip("amplitude (world units) in position + normalize(axis) * amplitude * cos(speed * t + phase)")
     c3, motion.speed = soft_slider("Speed", motion.speed, 5.0, hard_min=None, soft_min=-5.0, fmt="%.3f rad/s")
+    imgui.set_item_tooltip("speed (radians per second) in cos(speed * t + phase)")
     c4, motion.phase = soft_slider("Phase", motion.phase, math.pi, hard_min=None, soft_min=-math.pi, fmt="%.4f rad")
+    imgui.set_item_tooltip("phase (radians) in cos(speed * t + phase)")
     return toggled or c1 or c2 or c3 or c4
 
 

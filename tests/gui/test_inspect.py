@@ -239,3 +239,93 @@ def test_kelvin_hex_and_intensity_entry(workdir: Path, drive):
     assert kept["hex"] == pytest.approx((0x33 / 255, 0x66 / 255, 0x99 / 255))
     assert kept["scaled"] == pytest.approx(with_intensity(kept["hex"], 0.2))
     assert kept["undone"] == pytest.approx(kept["hex"])
+
+
+def test_multi_select_edits_all_relatively_in_one_undo_step(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "grid64.json")
+    state = app.state
+    selection = app.lights_panel.panel.selection
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        lights = state.scene.point_lights
+        ctx.set_ref("Lights")
+        ctx.item_click("**/grid 0-0")
+        ctx.key_down(CTRL)
+        ctx.item_click("**/grid 0-2")
+        ctx.key_up(CTRL)
+        ctx.key_down(SHIFT)
+        ctx.item_click("**/grid 0-1")  # 0-0 .. 0-1 as the list shows them
+        ctx.key_up(SHIFT)
+        kept["selected"] = selection.indices(state)
+        before = [light.diffuse_intensity for light in lights]
+        ctx.item_drag_with_delta("**/light1/Diffuse", (60, 0))
+        after = [light.diffuse_intensity for light in lights]
+        kept["factors"] = [a / b for a, b in zip(after, before, strict=True)]
+        ctx.key_press(CTRL | Key.z)  # one step for all three
+        kept["undone"] = [light.diffuse_intensity for light in state.scene.point_lights] == before
+        ctx.item_input_value("**/##filter", "grid 7")
+        ctx.key_press(CTRL | Key.a)
+        kept["filtered"] = selection.indices(state)
+        kept["names"] = [lights[i].name for i in kept["filtered"]]
+
+    drive(app, test)
+    assert kept["selected"] == [0, 1, 2]
+    factors = kept["factors"]
+    assert factors[0] > 1.05 and factors[0] == pytest.approx(factors[1]) == pytest.approx(factors[2])
+    assert all(f == 1.0 for f in factors[3:])
+    assert kept["undone"]
+    assert len(kept["filtered"]) == 8 and all(name.startswith("grid 7") for name in kept["names"])
+
+
+@pytest.mark.slow
+def test_ten_thousand_lights_select_all_and_edit(workdir: Path, drive):
+    from lighteditor.presets import load_preset, save_preset
+    from lighteditor.scene import PointLight
+
+    scene = load_preset(workdir / "presets" / "grid64.json")
+    scene.point_lights = [PointLight(f"spot {i}", position=(i % 100 * 0.1, 0.5, i // 100 * 0.2),
+                                     diffuse_intensity=0.01 * (1 + i % 7)) for i in range(10_000)]
+    path = workdir / "many.json"
+    save_preset(scene, path)
+    app = EditorApp(path)
+    state = app.state
+    state.options = RenderOptions.parse("culled")  # forward would shade 10,000 lights at every pixel
+    state.show_markers = False
+    kept = {}
+
+    def test(ctx):
+        ctx.mouse_teleport_to_pos((4, 796))  # nothing moves: no Pause to press
+        ctx.set_ref("Lights")
+        ctx.key_press(CTRL | Key.a)
+        kept["count"] = len(app.lights_panel.panel.selection.indices(state))
+        before = [light.diffuse_intensity for light in state.scene.point_lights]
+        frames = app.frames
+        ctx.item_drag_with_delta(f"**/light{state.selected}/Diffuse", (40, 0))
+        kept["frames"] = app.frames - frames
+        after = [light.diffuse_intensity for light in state.scene.point_lights]
+        kept["ratios"] = {round(a / b, 9) for a, b in zip(after, before, strict=True)}
+
+    drive(app, test)
+    assert kept["count"] == 10_000
+    assert len(kept["ratios"]) == 1 and next(iter(kept["ratios"])) > 1.0
+    assert kept["frames"] > 2
+
+
+def test_every_key_is_in_its_menu_entry_and_in_help_keys(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    table = app.commands.table
+    kept = {}
+
+    def test(ctx):
+        ctx.menu_click("//##MainMenuBar/Help/Keys")
+        ctx.yield_(2)
+        kept["opened"] = True
+
+    drive(app, test)
+    assert kept["opened"]
+    for command in table:
+        assert bool(command.chords) == bool(command.shortcut), command.label  # a key is shown where it works
+    labels = {command.label for command in table if command.shortcut}
+    assert {"Lights per pixel", "Compare", "Pixel probe", "Snapshot A", "Select all lights", "Undo"} <= labels

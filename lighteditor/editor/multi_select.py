@@ -1,0 +1,154 @@
+"""Several lights at once: a selection around the editor's one `selected` light, edits spread over it, and the
+light list's filter box and name-prefix groups.
+
+An edit made in the selected light's fields is spread to the other selected lights in the same frame, so the
+app's end-of-interaction commit records all of it as one undo step. Intensities change relatively (each light
+keeps its own, times the same factor); a position moves by the same offset; other fields take the new value.
+The name is never spread.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+from dataclasses import fields
+
+from imgui_bundle import imgui
+
+from lighteditor.editor.state import EditorState
+from lighteditor.scene import PointLight
+
+RELATIVE = ("ambient_intensity", "diffuse_intensity")
+_PREFIX = re.compile(r"^(.*?)[\s\d._:#-]*$")
+
+
+def name_prefix(name: str) -> str:
+    """The group a light's name belongs to: the name without its trailing numbers ('grid 0-1' -> 'grid')."""
+    match = _PREFIX.match(name.strip())
+    return (match.group(1) if match else name).strip() or name.strip()
+
+
+def spread_edit(before: PointLight, after: PointLight, others: list[PointLight]) -> None:
+    """Apply to `others` the change that turned `before` into `after` (one light's fields)."""
+    for f in fields(PointLight):
+        old, new = getattr(before, f.name), getattr(after, f.name)
+        if old == new or f.name == "name":
+            continue
+        for light in others:
+            if f.name in RELATIVE:
+                setattr(light, f.name, getattr(light, f.name) * new / old if old > 0 else new)
+            elif f.name == "position":
+                light.position = tuple(p + n - o for p, n, o in zip(light.position, new, old, strict=True))
+            elif f.name in ("attenuation", "motion") and old is not None and new is not None \
+                    and getattr(light, f.name) is not None:
+                part = getattr(light, f.name)
+                for sub in fields(new):
+                    if getattr(old, sub.name) != getattr(new, sub.name):
+                        setattr(part, sub.name, copy.deepcopy(getattr(new, sub.name)))
+            else:
+                setattr(light, f.name, copy.deepcopy(new))
+
+
+def matching(names: list[str], text: str, group: str) -> list[int]:
+    """Indices of the names in `group` (any when empty) that contain `text` (case-insensitive)."""
+    text = text.strip().lower()
+    return [i for i, name in enumerate(names)
+            if (not group or name_prefix(name) == group) and (not text or text in name.lower())]
+
+
+class Selection:
+    """The other selected lights (besides state.selected), the list's filter and group, and their caches."""
+
+    def __init__(self) -> None:
+        self.others: set[int] = set()
+        self.filter = ""
+        self.group = ""
+        self._count = -1
+        self._shown: tuple[tuple, list[int]] | None = None
+        self._groups: tuple[int, list[tuple[str, int]]] | None = None
+
+    def indices(self, state: EditorState) -> list[int]:
+        """Every selected light, in the scene's order."""
+        chosen = set(self.others)
+        if state.selected is not None:
+            chosen.add(state.selected)
+        return sorted(chosen)
+
+    def others_of(self, state: EditorState) -> list[PointLight]:
+        """The other selected lights, ready to be changed (copied out of the undo history as needed)."""
+        count = len(state.scene.point_lights)
+        return [state.editable_light(i) for i in sorted(self.others) if i != state.selected and i < count]
+
+    def keep_valid(self, state: EditorState) -> None:
+        """Lights were added or deleted: indices moved, so the selection is the selected light alone."""
+        count = len(state.scene.point_lights)
+        if count != self._count:
+            self._count = count
+            self.others.clear()
+
+    def click(self, state: EditorState, index: int, ctrl: bool, shift: bool, shown: list[int]) -> None:
+        if shift and state.selected is not None and state.selected in shown and index in shown:
+            a, b = sorted((shown.index(state.selected), shown.index(index)))
+            self.others |= set(shown[a:b + 1])
+        elif ctrl:
+            if index == state.selected:
+                state.selected = min(self.others) if self.others else None
+                self.others.discard(state.selected)
+                return
+            if index in self.others:
+                self.others.discard(index)
+                return
+            if state.selected is not None:
+                self.others.add(state.selected)
+        else:
+            self.others.clear()
+        state.selected = index
+        self.others.discard(index)
+
+    def select_all(self, state: EditorState) -> None:
+        """Every light the list shows (all of them, or the filtered group)."""
+        shown = self.shown(state)
+        if shown:
+            state.selected = state.selected if state.selected in shown else shown[0]
+            self.others = set(shown) - {state.selected}
+
+    def shown(self, state: EditorState) -> list[int]:
+        key = (state.revision, self.filter, self.group, len(state.scene.point_lights))
+        if self._shown is None or self._shown[0] != key:
+            names = [light.name for light in state.scene.point_lights]
+            self._shown = (key, matching(names, self.filter, self.group))
+        return self._shown[1]
+
+    def groups(self, state: EditorState) -> list[tuple[str, int]]:
+        if self._groups is None or self._groups[0] != state.revision:
+            counts: dict[str, int] = {}
+            for light in state.scene.point_lights:
+                prefix = name_prefix(light.name)
+                counts[prefix] = counts.get(prefix, 0) + 1
+            self._groups = (state.revision, sorted(counts.items()))
+        return self._groups[1]
+
+    def draw_filter(self, state: EditorState) -> None:
+        """The filter box and the group menu above the list."""
+        imgui.set_next_item_width(imgui.calc_item_width() * 0.5)
+        _, self.filter = imgui.input_text_with_hint("##filter", "filter by name", self.filter)
+        imgui.set_item_tooltip("Show only the lights whose name contains this")
+        imgui.same_line()
+        imgui.set_next_item_width(imgui.calc_item_width() * 0.5)
+        label = self.group or "all groups"
+        if imgui.begin_combo("Group", label):
+            if imgui.selectable("all groups", not self.group)[0]:
+                self.group = ""
+            for prefix, count in self.groups(state):
+                if imgui.selectable(f"{prefix} ({count})", prefix == self.group)[0]:
+                    self.group = prefix
+            imgui.end_combo()
+        imgui.set_item_tooltip("Lights grouped by the name without its trailing numbers ('grid 0-1' is in 'grid')")
+        imgui.same_line()
+        if imgui.small_button("Select shown"):
+            self.select_all(state)
+        imgui.set_item_tooltip("Select every light the list shows (Ctrl+A); edits then apply to all of them")
+        selected = len(self.indices(state))
+        if selected > 1:
+            imgui.same_line()
+            imgui.text_disabled(f"{selected} selected")
