@@ -50,6 +50,7 @@ class DrawKey:
     options: object
     solo: int | None
     shader_generation: int
+    auto_pick: str | None = None  # with the auto method: its pick, made in the background (a new one redraws)
 
 
 class SceneLights:
@@ -140,9 +141,10 @@ class Viewport:
         elif self._ms_per_pixel is None and len(state.scene.point_lights) > MANY_LIGHTS:
             scale = SCALES[-1]  # a first picture soon (its cost is unknown yet); the next frame refines it
         size = (max(1, round(full_size[0] * scale)), max(1, round(full_size[1] * scale)))
+        pick = self.renderer.method("auto").poll() if state.options.method == "auto" else None
         key = DrawKey(state.revision, copy.copy(state.view_camera), size,
                       state.time if state.scene.has_motion else 0.0, state.options, state.solo,
-                      self.shader_generation)
+                      self.shader_generation, pick)
         if key == self._drawn:
             return
         texture, fbo = self.target(size)

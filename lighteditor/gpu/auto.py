@@ -333,6 +333,15 @@ class AutoMethod(Method):
             self._pending = (key, self._executor.submit(choose, scene.copy(), frame, max_error, model))
         return self.last_choice  # the previous pick until the new one is ready
 
+    def poll(self) -> str | None:
+        """Take a background choice that has finished; the current pick (None while the first is worked out).
+        The editor calls it every frame and redraws when the answer changes."""
+        if self._pending is not None and self._pending[1].done():
+            pending_key, future = self._pending
+            self._pending = None
+            self.last_choice, self._key = future.result(), pending_key
+        return None if self.last_choice is None else self.last_choice.method
+
     def draw(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
              options: RenderOptions) -> None:
         choice = self.choice(scene, frame, options.max_error)
