@@ -69,6 +69,18 @@ def test_culled_under_a_budget_counts_the_tile_lists_it_drew_with(renderer):
     assert counted.max() < len(table)
 
 
+def test_auto_counts_as_the_method_it_picked(renderer):
+    from lighteditor.gpu.auto import Choice
+
+    scene = glowing("grid64", 24)
+    table = LightTable.from_scene(scene)
+    renderer.method("auto").last_choice = Choice("culled:eps=0.05", 1.0, 0.0, "as if auto had picked it")
+    counted = lights_per_pixel(renderer, scene, table, SIZE, 0.5, RenderOptions.parse("auto"))
+    expected = lights_per_pixel(renderer, scene, table, SIZE, 0.5, RenderOptions.parse("culled:eps=0.05"))
+    assert (counted == expected).all()
+    assert counted.max() < len(table)  # not forward's count: the pick really skips lights
+
+
 def test_error_map_finds_the_worst_pixel(renderer):
     scene = load_preset(presets_dir() / "tutorial20-elevated.json")
     picture = renderer.render(scene, SIZE, 2.0)

@@ -2,10 +2,13 @@
 
 No GL calls: the culled method's tile lists (culled.frame_bins) and the deferred method's light volumes
 (DeferredMethod.light_instances) are computed for the frame as the methods compute them, then counted by
-lighteditor.inspection. Forward and vertex evaluate every lit light wherever there is ground.
+lighteditor.inspection. Forward and vertex evaluate every lit light wherever there is ground; auto counts
+as the method it picked.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
@@ -23,6 +26,10 @@ from lighteditor.scene import Scene
 def lights_per_pixel(renderer: Renderer, scene: Scene, lights: LightTable, size: tuple[int, int],
                      time: float, options: RenderOptions) -> np.ndarray:
     """H x W int32, top row first: the point lights evaluated at each ground pixel (0 off the ground)."""
+    if options.method == "auto":  # count what auto drew with: its last pick (forward until it has one)
+        choice = renderer.method("auto").last_choice
+        picked = RenderOptions.parse("forward" if choice is None else choice.method)
+        options = replace(picked, camera_relative=options.camera_relative)
     if options.method == "culled":
         frame = frame_inputs(scene, lights, size, time, options.camera_relative)
         counts = frame_bins(scene, frame, options).lights_per_pixel(size)
