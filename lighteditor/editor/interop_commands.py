@@ -75,7 +75,7 @@ class InteropCommands:
     def import_file(self, path: Path) -> None:
         """Lights, sun and camera from a glTF file (the ground and material stay, unless it is lighteditor's)."""
         try:
-            result = import_gltf(path, ground_like=self.state.scene)
+            result = import_gltf(path, fallback_ground=self.state.scene)
         except PresetError as error:
             self.state.notice = Notice(f"Cannot import {Path(path).name}:\n{error}")
             return

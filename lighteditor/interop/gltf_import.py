@@ -52,7 +52,10 @@ class _Node:
     data: dict[str, Any]
 
 
-def import_gltf(path: str | Path, ground_like: Scene | None = None) -> ImportResult:
+def import_gltf(path: str | Path, ground_like: Scene | None = None,
+                fallback_ground: Scene | None = None) -> ImportResult:
+    """`ground_like` gives the ground and material to every file; `fallback_ground` only to files without our
+    extras (the editor keeps the open scene's ground for a foreign file, and our own file's ground otherwise)."""
     path = Path(path)
     gltf = read_gltf(path)
     nodes = _walk_scene(gltf.document, path.name)
@@ -62,7 +65,7 @@ def import_gltf(path: str | Path, ground_like: Scene | None = None) -> ImportRes
             result.scene.ground, result.scene.material = ground_like.ground, ground_like.material
             result.texture_png = None
         return result
-    return _import_foreign(gltf.document, nodes, path, ground_like)
+    return _import_foreign(gltf.document, nodes, path, ground_like or fallback_ground)
 
 
 # ------------------------------------------------------------------------------------ the node tree
