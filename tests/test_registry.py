@@ -47,6 +47,14 @@ def test_the_editors_menu_and_the_charts_shapes_come_from_the_registry():
     ("culled:eps", "needs a value"),
     ("deferred:position=f64", "position must be one of f16, f32, depth"),
     ("forward:camera_relative=maybe", "is not true or false"),
+    # Alternatives given together were silently resolved one way; now each is refused, naming both.
+    ("culled:budget=0.5,eps=0.1", "culled: budget and eps are alternatives: give one"),
+    ("culled:eps=0.1,tile=8,budget=2", "culled: budget and eps are alternatives: give one"),
+    ("deferred:budget=1,eps=0.01", "deferred: budget and eps are alternatives: give one"),
+    ("vertex:max_error=1,cells=8", "vertex: max_error and cells are alternatives: give one"),
+    ("vertex:cells=1,max_error=2", "vertex: max_error and cells are alternatives: give one"),
+    ("vertex:max_error=0", "max_error must be a number > 0, got 0 (leave max_error out for the uniform cells mesh)"),
+    ("vertex:max_error=-1", "max_error must be a number > 0"),
 ])
 def test_bad_method_strings_are_refused_in_one_line(text, message, capsys):
     with pytest.raises(ValueError) as raised:
@@ -69,6 +77,22 @@ def test_settings_read_as_attributes_and_are_checked_from_python():
         RenderOptions.of("culled", tile=0)
     with pytest.raises(ValueError, match="eps must be"):
         RenderOptions.of("culled", eps="small")
+
+
+def test_alternatives_are_refused_from_python_too_and_each_alone_is_fine():
+    with pytest.raises(ValueError, match="culled: budget and eps are alternatives"):
+        RenderOptions.of("culled", budget=0.5, eps=0.1)
+    with pytest.raises(ValueError, match="deferred: budget and eps are alternatives"):
+        RenderOptions.parse("deferred:eps=0.01").with_settings(budget=1.0)
+    with pytest.raises(ValueError, match="max_error must be a number > 0"):
+        RenderOptions.of("vertex", max_error=0)
+    with pytest.raises(ValueError, match="vertex: max_error and cells"):
+        RenderOptions.parse("vertex:cells=16").with_settings(max_error=1.0)
+    assert RenderOptions.parse("culled:eps=0.01").with_settings(eps=0.02, tile=8).label() == "culled:eps=0.02,tile=8"
+    assert RenderOptions.of("vertex", max_error=0.5).label() == "vertex:max_error=0.5"
+    assert RenderOptions.parse("vertex").max_error == 0.0  # left out: the uniform mesh of `cells`
+    for text in ("culled:budget=2", "culled:eps=0.01", "deferred:budget=0", "vertex:cells=16", "vertex:max_error=1"):
+        assert RenderOptions.parse(text).label() == text
 
 
 class HandOnMethod(Method):

@@ -32,7 +32,9 @@ class RenderOptions:
         for name in given:
             if spec.setting(name) in COMMON_SETTINGS:
                 raise ValueError(f"{name} is an option of its own, not a setting of {self.method}")
-        values = tuple((s.name, s.check(given.get(s.name, s.default))) for s in spec.settings)
+        # given=False: a normalised RenderOptions holds every default, `unset` ones too (parse and of check
+        # what the caller gave explicitly).
+        values = tuple((s.name, s.check(given.get(s.name, s.default), given=False)) for s in spec.settings)
         object.__setattr__(self, "settings", values)
         object.__setattr__(self, "camera_relative", COMMON_SETTINGS[0].check(self.camera_relative))
 
@@ -51,6 +53,7 @@ class RenderOptions:
 
     @classmethod
     def of(cls, method: str, camera_relative: bool = True, **settings: Any) -> RenderOptions:
+        _check_given(method_spec(method), settings, set(settings))
         return cls(method, tuple(settings.items()), camera_relative)
 
     @classmethod
@@ -58,7 +61,8 @@ class RenderOptions:
         """`method[:key=value,...]`, for example `vertex:cells=16` or `culled:eps=0.01,tile=32`.
 
         ValueError with one line naming the problem: an unknown method or setting (with the closest
-        name), a value of the wrong type or out of range, a setting given twice."""
+        name), a value of the wrong type or out of range, a setting given twice, two alternatives given
+        together (culled's budget and eps)."""
         method, _, settings = text.strip().partition(":")
         spec = method_spec(method.strip())
         values: dict[str, Any] = {}
@@ -71,6 +75,7 @@ class RenderOptions:
             if key in values:
                 raise ValueError(f"{text.strip()!r}: {key} is given twice")
             values[key] = setting.parse(raw)
+        spec.check_given(values)
         relative = values.pop("camera_relative", True)
         return cls(spec.name, tuple(values.items()), relative)
 
@@ -88,5 +93,17 @@ class RenderOptions:
         return RenderOptions(method, (), self.camera_relative)
 
     def with_settings(self, **settings: Any) -> RenderOptions:
-        """The same method with some settings changed (checked as parse checks them)."""
+        """The same method with some settings changed (checked as parse checks them: a setting whose
+        alternative is set here already is refused)."""
+        spec = self.spec
+        already = {k for (k, v), s in zip(self.settings, spec.settings, strict=True) if v != s.default}
+        _check_given(spec, settings, already | set(settings))
         return replace(self, settings=(*((k, v) for k, v in self.settings if k not in settings), *settings.items()))
+
+
+def _check_given(spec: MethodSpec, settings: dict[str, Any], chosen: set[str]) -> None:
+    """What a caller gives explicitly is checked strictly (an `unset` setting's default is refused), and the
+    settings chosen may not hold both of a pair of alternatives."""
+    for name, value in settings.items():
+        spec.setting(name).check(value)
+    spec.check_given(chosen)

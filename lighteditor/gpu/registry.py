@@ -37,6 +37,7 @@ class Setting:
     low: float | None = None
     high: float | None = None
     open: bool = False
+    unset: str = ""  # what leaving it out means, where the default is outside the range: giving it is refused
 
     def parse(self, text: str) -> object:
         """The value of `name=text`; ValueError with a one-line reason."""
@@ -56,8 +57,15 @@ class Setting:
             raise ValueError(f"{self.name}={text!r} is not {self.describe()}") from None
         return self.check(value)
 
-    def check(self, value: object) -> object:
-        """The value, normalised to the setting's kind, or ValueError naming the setting and its range."""
+    def check(self, value: object, given: bool = True) -> object:
+        """The value, normalised to the setting's kind, or ValueError naming the setting and its range.
+
+        given=False accepts an `unset` setting's default (a normalised RenderOptions holds it)."""
+        if self.unset and value == self.default and not isinstance(value, bool):
+            if not given:
+                return self.kind(value)
+            raise ValueError(f"{self.name} must be {self.describe()}, got {self.format(value)} (leave {self.name} "
+                             f"out for {self.unset})")
         if self.kind is bool:
             if not isinstance(value, bool):
                 raise ValueError(f"{self.name} must be true or false, got {value!r}")
@@ -107,8 +115,8 @@ def whole(name: str, default: int, low: int, high: int | None, help: str) -> Set
 
 
 def real(name: str, default: float, low: float | None, high: float | None, help: str,
-         open: bool = True) -> Setting:
-    return Setting(name, float, default, help, low=low, high=high, open=open)
+         open: bool = True, unset: str = "") -> Setting:
+    return Setting(name, float, default, help, low=low, high=high, open=open, unset=unset)
 
 
 def flag(name: str, default: bool, help: str) -> Setting:
@@ -122,7 +130,9 @@ def _number(value: float) -> str:
 @dataclass(frozen=True, slots=True)
 class MethodSpec:
     """A method: `name` in method strings, the Method subclass as `module:Class`, its settings (in label order),
-    the bench chart's marker (a matplotlib marker) and the strings the editor's Method menu offers."""
+    the bench chart's marker (a matplotlib marker) and the strings the editor's Method menu offers.
+    alternatives: pairs of settings that choose between two ways of doing one thing (culled's budget or
+    eps): a method string that gives both is refused."""
 
     name: str
     loader: str | type[Method]  # "module:Class", imported on first use (or the class itself)
@@ -130,6 +140,14 @@ class MethodSpec:
     marker: str
     menu: tuple[str, ...]
     summary: str
+    alternatives: tuple[tuple[str, str, str], ...] = ()  # (setting, setting, what choosing the first does)
+
+    def check_given(self, names: Iterable[str]) -> None:
+        """ValueError in one line where the settings given explicitly include both of a pair of alternatives."""
+        given = set(names)
+        for first, second, why in self.alternatives:
+            if first in given and second in given:
+                raise ValueError(f"{self.name}: {first} and {second} are alternatives: give one ({why})")
 
     def load(self) -> type[Method]:
         if not isinstance(self.loader, str):
@@ -161,6 +179,9 @@ def register(spec: MethodSpec) -> MethodSpec:
     names = [s.name for s in (*spec.settings, *COMMON_SETTINGS)]
     if len(set(names)) != len(names):
         raise ValueError(f"method {spec.name!r} names a setting twice: {names}")
+    for first, second, _ in spec.alternatives:
+        if first not in names or second not in names:
+            raise ValueError(f"method {spec.name!r}: alternatives {first}/{second} are not both its settings")
     REGISTRY[spec.name] = spec
     return spec
 
@@ -193,6 +214,7 @@ BUDGET = real("budget", DEFAULT_BUDGET, 0.0, 255.0,
 EPS = real("eps", 0.0, 0.0, 1.0, f"> 0: a light's reach ends where it adds less than eps to a channel "
            f"(1/{round(1 / CULL_THRESHOLD)} was the default; bounds each skipped light, not their sum); "
            "0: use the budget", open=False)
+BUDGET_OR_EPS = ("budget", "eps", "budget bounds the sum of what a pixel skips, eps each skipped light")
 
 register(MethodSpec(
     "forward", "lighteditor.gpu.forward:ForwardMethod", (UPLOAD,), marker="o",
@@ -202,16 +224,19 @@ register(MethodSpec(
 register(MethodSpec(
     "vertex", "lighteditor.gpu.vertex:VertexMethod",
     (whole("cells", 1, 1, 4096, "the ground in cells x cells quads (1 = the tutorial's quad)"), UPLOAD,
-     real("max_error", 0.0, 0.0, 255.0, "> 0: an adaptive mesh, refined until the lighting between its vertices "
-          "is within this many 8-bit steps (up to a depth cap); cells is then ignored", open=False)), marker="s",
+     real("max_error", 0.0, 0.0, None, "an adaptive mesh instead of cells, refined until the lighting between "
+          "its vertices is within this many 8-bit steps (up to a depth cap)", unset="the uniform cells mesh")),
+    marker="s",
     menu=("vertex", "vertex:cells=16", "vertex:cells=128"),
     summary="lighting per vertex (Gouraud) on a tessellated ground: fastest, a preview",
+    alternatives=(("max_error", "cells", "max_error builds its own mesh; cells is a uniform one"),),
 ))
 register(MethodSpec(
     "culled", "lighteditor.gpu.culled:CulledMethod",
     (BUDGET, EPS, whole("tile", 16, 1, 256, "screen tile edge in pixels")), marker="^",
     menu=("culled", "culled:eps=0.02"),
     summary="per pixel, only the lights its screen tile cannot skip within the error budget (or at eps)",
+    alternatives=(BUDGET_OR_EPS,),
 ))
 register(MethodSpec(
     "deferred", "lighteditor.gpu.deferred:DeferredMethod",
@@ -220,6 +245,7 @@ register(MethodSpec(
      BUDGET, EPS), marker="D",
     menu=("deferred", "deferred:normals=u8,position=f16", "deferred:position=depth"),
     summary="a G-buffer, then one light volume per point light (OGLDev's deferred shading)",
+    alternatives=(BUDGET_OR_EPS,),
 ))
 register(MethodSpec(
     "auto", "lighteditor.gpu.auto:AutoMethod",

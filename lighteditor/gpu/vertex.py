@@ -5,7 +5,8 @@ interpolated light by the texture. Cheap, and wrong wherever the light varies fa
 a light close above a coarse ground loses its highlight (tests/test_stability.py measures it).
 With `max_error=E` the mesh is lighteditor.adaptive_mesh's quadtree, refined until the lighting between
 its vertices is within E steps of the CPU's (or a depth cap is reached: see `last_mesh.met`), rebuilt when
-the lights, the camera, the material or the time change.
+the lights, the camera, the material or the time change. max_error and cells are alternatives (the registry
+refuses both together, and max_error=0); a normalised RenderOptions holds max_error = 0 for "not given".
 """
 
 from __future__ import annotations

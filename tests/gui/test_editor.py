@@ -542,6 +542,12 @@ def test_switching_the_method_live(workdir: Path, drive):
         assert ctx.item_exists("//Problem/OK") and "method must be one of" in app.question.text
         ctx.item_click("//Problem/OK")
         assert state.options.label() == "vertex:cells=2"
+        ctx.item_click("Method")
+        ctx.item_input_value("//##Combo_00/##custom", "culled:budget=0.5,eps=0.1")  # alternatives: refused
+        ctx.yield_(3)
+        assert ctx.item_exists("//Problem/OK") and "budget and eps are alternatives" in app.question.text
+        ctx.item_click("//Problem/OK")
+        assert state.options.label() == "vertex:cells=2"
         ctx.yield_(2)
         ctx.item_click("Method")
         ctx.item_click("//##Combo_00/auto")
