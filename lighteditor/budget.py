@@ -1,17 +1,22 @@
-"""Error budgets: which lights each screen tile may skip so that the sum of what it skips stays within B.
+"""Error budgets: which lights each screen tile may leave out so that the error of what it leaves out stays within B.
 
-For a (light, tile) pair, `pair_bounds` is an upper bound of the light's largest channel at every ground point
-the tile can show (texture at most 1, lighteditor.falloff.contribution_bound): the attenuation at the light's
-nearest distance to the tile's footprint box, the diffuse factor at most h / d_min, and s^p at most
-cos(gamma)^p, where gamma is the smallest angle the view directions and the mirror directions over the box can
-make (each set lies in a cone of half-angle asin(box radius / distance) around its centre's direction).
-`budget_bins` then skips, per tile, lights smallest bound first while their sum stays within B / 255, so the
-light a pixel misses, summed over all lights it skips, is at most B / 255 in every channel: the image is then
-within B steps of the exact sum before the 8-bit rounding, whatever the light count.
+For a (light, tile) pair, `pair_interval` bounds the light's contribution at every ground point the tile can
+show, before its colour and the texture (at most 1): above by the attenuation at the light's nearest distance to
+the tile's footprint box, the diffuse factor at most h / d_min and s^p at most cos(gamma)^p, where gamma is the
+smallest angle the view directions and the mirror directions over the box can make (each set lies in a cone of
+half-angle asin(box radius / distance) around its centre's direction); below by the same at the farthest
+distance, h / d_max and the largest angle. `pair_bounds` is the upper bound times the largest channel.
 
-Skipping is done in two levels, so that ten thousand lights cost little: coarse tiles (COARSE times the tile)
-spend up to COARSE_SHARE of the budget on the lights that are faint over all of them, then each tile spends
-what is left over the coarse tile's survivors. Coordinates are the frame's (camera-relative by default).
+`budget_bins` then leaves out, per tile, lights cheapest first while the sum of what they cost stays within
+B / 255. Skipped (approximate=False: deferred), a light costs its upper bound; approximated (culled), it is added
+as a per-tile constant at the middle of its range and costs half the range's width times its largest channel.
+Either way the light a pixel gets wrong, summed over every light its tile leaves out, is at most B / 255 in
+every channel: the image is within B steps of the exact sum before the 8-bit rounding, whatever the light count.
+A far light varies little over a tile, so approximating leaves out far more lights than skipping can.
+
+This is done coarse to fine (LEVELS), so that ten thousand lights cost little: big tiles leave out, within a
+share of the budget, the lights that matter little over all of them; each smaller tile sees only what its parent
+kept, with what its ancestors spent already taken from its budget. Coordinates are the frame's.
 """
 
 from __future__ import annotations
@@ -25,10 +30,13 @@ from lighteditor.falloff import STEP_8BIT, contribution_bound
 from lighteditor.light_table import LightTable
 
 DEFAULT_BUDGET = 0.5  # steps: with the 8-bit rounding, within one step of the exact image
-COARSE = 8  # a coarse tile is COARSE x COARSE tiles
-COARSE_SHARE = 0.25  # of the budget, spendable at the coarse level
+# (tile scale, share of the budget spendable down to that level), coarse to fine: a tile of scale k is k x k
+# tiles; each level sees only what its parent kept, so ten thousand lights cost little.
+LEVELS = ((16, 0.15), (4, 0.3), (2, 0.5), (1, 1.0))
 SLACK = 1e-9  # added to every bound of s: float rounding stays on the safe side
 SAFETY = 1.0 - 1e-9  # the budget as compared: cumulative sums are rounded too
+LOW_SAFETY = 1.0 - 1e-9  # lower bounds are rounded down by as much
+CHUNK = 1 << 15  # pairs bounded at a time
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,6 +125,15 @@ def _cone(radius: np.ndarray, distance: np.ndarray) -> np.ndarray:
 
 def pair_bounds(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, light_of: np.ndarray) -> np.ndarray:
     """Upper bound of light light_of[k]'s largest channel over box box_of[k]: see the module docstring."""
+    return inputs.max_channel[light_of] * pair_interval(inputs, boxes, box_of, light_of, with_low=False)[1]
+
+
+def pair_interval(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, light_of: np.ndarray,
+                  with_low: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high): bounds of light light_of[k]'s (Ka + Kd * diffuse factor + Ks * s^p) / attenuation over box
+    box_of[k], before its colour and the texture. The attenuation and the diffuse factor h / d are monotonic in
+    the distance, so the box's nearest and farthest points bound them; s^p is bounded by the cones below.
+    with_low=False leaves low at 0 (cheaper: the skip-only bound needs only high)."""
     position = inputs.positions[light_of]
     box = boxes.box[box_of]
     h = position[:, 1] - inputs.plane_y
@@ -125,28 +142,39 @@ def pair_bounds(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, light_of:
     nearest = np.sqrt(dx * dx + dz * dz + h * h)
     on_light = nearest == 0.0  # the light on the surface: it shines straight down the normal
     with np.errstate(divide="ignore", invalid="ignore"):
-        diffuse_factor = np.where(on_light, 1.0, np.clip(h / nearest, 0.0, 1.0))
+        diffuse_high = np.where(on_light, 1.0, np.clip(h / nearest, 0.0, 1.0))
     if inputs.specular_intensity > 0.0:
-        specular = _specular_bound(inputs, boxes, box_of, position, h)
+        specular_low, specular_high = _specular_bound(inputs, boxes, box_of, position, h, with_low)
     else:
-        specular = np.zeros(len(light_of))
+        specular_low = specular_high = np.zeros(len(light_of))
     lit = (h >= 0.0) | on_light  # below the plane only the ambient term reaches the ground
     lights = inputs.lights
-    return contribution_bound(inputs.max_channel[light_of], lights.ambient_intensity[light_of],
-                              lights.diffuse_intensity[light_of], inputs.specular_intensity,
-                              lights.constant[light_of], lights.linear[light_of], lights.exp[light_of],
-                              nearest, np.where(lit, diffuse_factor, 0.0), np.where(lit, specular, 0.0))
+    constant, linear, exp = lights.constant[light_of], lights.linear[light_of], lights.exp[light_of]
+    ambient, diffuse = lights.ambient_intensity[light_of], lights.diffuse_intensity[light_of]
+    high = contribution_bound(1.0, ambient, diffuse, inputs.specular_intensity, constant, linear, exp, nearest,
+                              np.where(lit, diffuse_high, 0.0), np.where(lit, specular_high, 0.0))
+    if not with_low:
+        return np.zeros(len(light_of)), high
+    farthest = pair_reach(inputs, box, light_of)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        diffuse_low = np.where(h > 0.0, np.clip(h / farthest, 0.0, 1.0), 0.0)
+    # The same formula at the far side with its factors at their least (no highlight where h <= 0: N.L <= 0).
+    low = contribution_bound(1.0, ambient, diffuse, inputs.specular_intensity, constant, linear, exp, farthest,
+                             diffuse_low, np.where(h > 0.0, specular_low, 0.0))
+    return np.minimum(low * LOW_SAFETY, high), high
 
 
 def _specular_bound(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, position: np.ndarray,
-                    h: np.ndarray) -> np.ndarray:
-    """Largest s^p over each box: s = dot(V, R), V towards the eye, R = the mirror image's ray through the point.
+                    h: np.ndarray, with_low: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(Least, largest) s^p over each box: s = dot(V, R), V towards the eye, R = the mirror image's ray through the
+    point.
 
     Every point P of a box lies within `radius` of its centre c, so the direction from a point X to P is within
     beta = asin(radius / |c - X|) of the direction to c (a right angle where X is that close). With theta the
     angle between V and R at the centre, every angle between a V and an R is at least theta - beta_eye -
     beta_light: s <= 1 where that is <= 0, else cos(theta - beta), and no highlight where it reaches 90 degrees.
-    Worked with sines and cosines (no inverse trigonometry: this runs on millions of pairs).
+    Likewise every angle is at most theta + beta: s >= cos(theta + beta) while that is below 90 degrees, else the
+    least is 0. Worked with sines and cosines (no inverse trigonometry: this runs on millions of pairs).
     """
     centre = boxes.centre[box_of]
     # From the light's mirror image below the plane to the centre: R at the centre.
@@ -165,7 +193,15 @@ def _specular_bound(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, posit
     within = cos_theta >= cos_beta  # theta <= beta: the cones overlap, s may reach 1
     s = np.where(within, 1.0, np.minimum(cos_theta * cos_beta + sin_theta * sin_beta + SLACK, 1.0))
     with np.errstate(over="ignore", under="ignore"):
-        return np.where(s > 0.0, np.power(np.maximum(s, 0.0), inputs.specular_power), 0.0)
+        high = np.where(s > 0.0, np.power(np.maximum(s, 0.0), inputs.specular_power), 0.0)
+        if not with_low:
+            return np.zeros(len(s)), high
+        # theta + beta in [0, 90) degrees exactly where its cosine is > 0 and its sine >= 0
+        cos_sum = cos_theta * cos_beta - sin_theta * sin_beta - SLACK
+        sin_sum = sin_theta * cos_beta + cos_theta * sin_beta
+        least = np.where((cos_sum > 0.0) & (sin_sum >= 0.0), cos_sum, 0.0)
+        low = np.where(least > 0.0, np.power(least, inputs.specular_power), 0.0)
+    return low, high
 
 
 def pair_reach(inputs: BoundInputs, boxes: np.ndarray, light_of: np.ndarray) -> np.ndarray:
@@ -203,58 +239,102 @@ def skip_smallest(group: np.ndarray, bound: np.ndarray, allowance: np.ndarray) -
 
 @dataclass(frozen=True, slots=True)
 class BudgetBins:
-    """The tiles' light lists under a budget, with what was skipped and how far each light must reach."""
+    """The tiles' light lists under a budget, with what was left out and how far each light must reach."""
 
     bins: TileBins
-    skipped_bound: np.ndarray  # rows x columns: the sum of the skipped lights' bounds, per tile (linear units)
+    skipped_bound: np.ndarray  # rows x columns: per tile, the bound of the error of what it leaves out (linear)
     reach: np.ndarray  # per light: farthest distance to a tile that keeps it (0 where none does)
+    # rows x columns x 4 (float32), with approximate=True: per tile, the RGB (and the colourless sum, as alpha)
+    # of the lights it does not evaluate, each at the middle of its range over the tile; None when skipping
+    far_light: np.ndarray | None = None
+
+
+class _Level:
+    """One level's pairs: the error each would cost if left out, and, approximating, what it would add."""
+
+    def __init__(self, inputs: BoundInputs, boxes: Boxes, group: np.ndarray, light_of: np.ndarray,
+                 approximate: bool) -> None:
+        low, high = np.empty(len(group)), np.empty(len(group))
+        for start in range(0, len(group), CHUNK):  # in pieces that stay in the cache: about twice as fast
+            part = slice(start, start + CHUNK)
+            low[part], high[part] = pair_interval(inputs, boxes, group[part], light_of[part], with_low=approximate)
+        channel = inputs.max_channel[light_of]
+        # Left out entirely, a light is off by up to high; added at the middle of [low, high], by half the width.
+        self.cost = channel * ((high - low) * 0.5 if approximate else high)
+        self.middle = (low + high) * 0.5 if approximate else None
+        self.group, self.light_of = group, light_of
+
+    def leave_out(self, allowance: np.ndarray, lights: LightTable,
+                  groups: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """(kept mask, error spent per group, far light per group: groups x 4 or None)."""
+        left_out, spent = skip_smallest(self.group, self.cost, allowance)
+        if self.middle is None:
+            return ~left_out, spent, None
+        g, m = self.group[left_out], self.middle[left_out]
+        colour = lights.color[self.light_of[left_out]]
+        far = np.stack([np.bincount(g, weights=m * colour[:, c], minlength=groups) for c in range(3)]
+                       + [np.bincount(g, weights=m, minlength=groups)], axis=1)
+        return ~left_out, spent, far
 
 
 def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
                 ground_size: tuple[float, float], size: tuple[int, int], tile: int, budget_steps: float,
-                with_reach: bool = False) -> BudgetBins:
-    """Per tile of `tile` pixels, the lights to evaluate so that those skipped add at most budget_steps / 255.
+                with_reach: bool = False, approximate: bool = False) -> BudgetBins:
+    """Per tile of `tile` pixels, the lights to evaluate so that what is left out costs at most budget_steps / 255.
 
-    with_reach: also how far each light must reach (deferred's volumes); otherwise `reach` is empty.
+    approximate=False skips the lights left out; approximate=True adds each at the middle of its range over the
+    tile instead (far_light), which costs half its width there: far lights vary little over a tile, so many
+    more of them can be left out. with_reach: also how far each light must reach (deferred's volumes).
     """
     budget = budget_steps * STEP_8BIT
     n = len(inputs.positions)
     columns, rows = tiles_for(size, tile)
-    fine = ground_footprints(view_projection, ground_origin, ground_size, size, tile)
-    coarse = ground_footprints(view_projection, ground_origin, ground_size, size, tile * COARSE)
-    coarse_columns = coarse.box.shape[1]
-
-    # Coarse level: every light against every coarse tile that shows ground.
-    coarse_tiles = np.flatnonzero(coarse.sees_ground.ravel())
-    coarse_boxes = Boxes.of(coarse.box.reshape(-1, 4)[coarse_tiles], inputs)
-    light_of = np.tile(np.arange(n), len(coarse_tiles))
-    group = np.repeat(np.arange(len(coarse_tiles)), n)
-    bound = pair_bounds(inputs, coarse_boxes, group, light_of)
-    skipped, coarse_spent = skip_smallest(group, bound, np.full(len(coarse_tiles), budget * COARSE_SHARE))
-    survivor_light, survivor_group = light_of[~skipped], group[~skipped]  # grouped, as made
-
-    # Fine level: each coarse tile's survivors against its tiles that show ground.
-    fine_y, fine_x = np.nonzero(fine.sees_ground)
-    fine_tiles = fine_y * columns + fine_x
-    parent = np.searchsorted(coarse_tiles, (fine_y // COARSE) * coarse_columns + fine_x // COARSE)
-    per_parent = np.bincount(survivor_group, minlength=len(coarse_tiles))
-    first = np.cumsum(per_parent) - per_parent
-    pairs_per_tile = per_parent[parent]
-    tile_of = np.repeat(np.arange(len(fine_tiles)), pairs_per_tile)
-    offset = np.arange(len(tile_of)) - np.repeat(np.cumsum(pairs_per_tile) - pairs_per_tile, pairs_per_tile)
-    light_of = survivor_light[first[parent[tile_of]] + offset]
-    fine_boxes = Boxes.of(fine.box.reshape(-1, 4)[fine_tiles], inputs)
-    bound = pair_bounds(inputs, fine_boxes, tile_of, light_of)
-    inherited = coarse_spent[parent]
-    skipped, spent = skip_smallest(tile_of, bound, budget - inherited)
-    light_of, tile_of = light_of[~skipped], tile_of[~skipped]
+    # Level by level, coarse to fine: each tile takes its parent's survivors (all lights at the top) and may
+    # spend up to its level's share of the budget, less what its ancestors spent.
+    parent_tiles, parent_columns, parent_scale = None, 1, 1
+    light_of = np.arange(n)
+    group = np.zeros(n, dtype=np.int64)
+    spent = np.zeros(1)
+    far = np.zeros((1, 4)) if approximate else None
+    for scale, share in LEVELS:
+        prints = ground_footprints(view_projection, ground_origin, ground_size, size, tile * scale)
+        level_columns = prints.box.shape[1]
+        ys, xs = np.nonzero(prints.sees_ground)
+        tiles = ys * level_columns + xs
+        if parent_tiles is None:
+            parent = np.zeros(len(tiles), dtype=np.int64)
+        else:
+            up = parent_scale // scale
+            parent = np.searchsorted(parent_tiles, (ys // up) * parent_columns + xs // up)
+        per_parent = np.bincount(group, minlength=len(spent))
+        first = np.cumsum(per_parent) - per_parent
+        pairs = per_parent[parent]
+        tile_of = np.repeat(np.arange(len(tiles)), pairs)
+        offset = np.arange(len(tile_of)) - np.repeat(np.cumsum(pairs) - pairs, pairs)
+        boxes = Boxes.of(prints.box.reshape(-1, 4)[tiles], inputs)
+        level = _Level(inputs, boxes, tile_of, light_of[first[parent[tile_of]] + offset], approximate)
+        inherited = spent[parent]
+        kept, level_spent, level_far = level.leave_out(np.maximum(budget * share - inherited, 0.0), inputs.lights,
+                                                       len(tiles))
+        light_of, group = level.light_of[kept], level.group[kept]  # grouped by tile, as made
+        spent = inherited + level_spent
+        if far is not None:
+            far = far[parent] + level_far
+        parent_tiles, parent_columns, parent_scale = tiles, level_columns, scale
+    fine_tiles, tile_of, fine_boxes = parent_tiles, group, boxes
 
     reach = np.zeros(0)
     if with_reach:
         reach = _max_per(light_of, pair_reach(inputs, fine_boxes.box[tile_of], light_of), n)
     skipped_bound = np.zeros((rows, columns))
-    skipped_bound.ravel()[fine_tiles] = inherited + spent
-    return BudgetBins(_tile_bins(tile, rows, columns, fine_tiles[tile_of], light_of, n), skipped_bound, reach)
+    skipped_bound.ravel()[fine_tiles] = spent
+    far_light = None
+    if far is not None:
+        far_light = np.zeros((rows * columns, 4), dtype=np.float32)
+        far_light[fine_tiles] = far
+        far_light = far_light.reshape(rows, columns, 4)
+    return BudgetBins(_tile_bins(tile, rows, columns, fine_tiles[tile_of], light_of, n), skipped_bound, reach,
+                      far_light)
 
 
 def _max_per(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:

@@ -1,7 +1,7 @@
 #version 330 core
 // The tutorial's fragment shader. The renderer inserts #defines after the #version line (and restores
 // the line numbers): MAX_POINT_LIGHTS, ATTENUATION_FLOOR, one POINT_LIGHTS_IN_* storage and, for the
-// culled method, TILED_LIGHTS. Other methods include this file with LIGHTING_LIBRARY defined.
+// culled method, TILED_LIGHTS (and TILE_FAR_LIGHTS under a budget). Other methods include this file with LIGHTING_LIBRARY defined.
 
 #ifndef LIGHTING_LIBRARY
 in vec2 TexCoord0;
@@ -164,6 +164,10 @@ int TileLightIndex(int k)
 {
     return texelFetch(gTileLightIndices, ivec2(k % INDEX_ROW, k / INDEX_ROW), 0).x;
 }
+#ifdef TILE_FAR_LIGHTS
+// Under a budget, the lights a tile leaves out, summed at the middle of each one's range over the tile.
+uniform sampler2D gTileFarLights;
+#endif
 #endif
 
 void main()
@@ -175,7 +179,11 @@ void main()
     for (int k = 0 ; k < gNumGlobalLights ; k++) {
         TotalLight += CalcPointLight(TileLightIndex(k), Normal);
     }
-    ivec2 Range = texelFetch(gTileLightRanges, ivec2(gl_FragCoord.xy) / TILE_SIZE, 0).xy;
+    ivec2 Tile = ivec2(gl_FragCoord.xy) / TILE_SIZE;
+    ivec2 Range = texelFetch(gTileLightRanges, Tile, 0).xy;
+#ifdef TILE_FAR_LIGHTS
+    TotalLight += texelFetch(gTileFarLights, Tile, 0);
+#endif
     for (int k = Range.x ; k < Range.x + Range.y ; k++) {
         TotalLight += CalcPointLight(TileLightIndex(k), Normal);
     }

@@ -13,7 +13,7 @@ import pytest
 
 from lighteditor.accuracy import compare, interior
 from lighteditor.bench.plan import spread_field
-from lighteditor.budget import BoundInputs, Boxes, budget_bins, pair_bounds, pixel_minimum
+from lighteditor.budget import BoundInputs, Boxes, budget_bins, pair_bounds, pair_interval, pixel_minimum
 from lighteditor.falloff import STEP_8BIT
 from lighteditor.generate import light_field, random_scene
 from lighteditor.gpu.culled import bound_inputs, frame_budget
@@ -41,7 +41,7 @@ def _one_light_scene(rng: np.random.Generator, eye: tuple[float, float, float], 
 def test_the_bound_is_never_below_the_light_at_any_point_of_its_box(power):
     """Many random lights, eyes and boxes; 400 points per box (corners and edges included)."""
     rng = np.random.default_rng(8)
-    tightest = np.inf
+    tightest = widest = np.inf
     for _ in range(60):
         eye = tuple(rng.uniform([-6, 0.3, -6], [6, 8, 6]).tolist())
         scene = _one_light_scene(rng, eye, power)
@@ -51,15 +51,23 @@ def test_the_bound_is_never_below_the_light_at_any_point_of_its_box(power):
         for _ in range(5):
             low = rng.uniform(-4, 3, 2)
             box = np.array([low[0], low[1], *(low + rng.uniform(0.01, 2.0, 2))])
-            bound = pair_bounds(inputs, Boxes.of(box[None, :], inputs), np.array([0]), np.array([0]))[0]
+            boxes = Boxes.of(box[None, :], inputs)
+            bound = pair_bounds(inputs, boxes, np.array([0]), np.array([0]))[0]
+            low, high = (v[0] for v in pair_interval(inputs, boxes, np.array([0]), np.array([0])))
             u = np.linspace(0.0, 1.0, 20)
             gx, gz = np.meshgrid(box[0] + u * (box[2] - box[0]), box[1] + u * (box[3] - box[1]))
             points = np.stack([gx.ravel(), np.zeros(gx.size), gz.ravel()], axis=1)
-            light = total_light(scene, points, 0.0).max()
+            per_point = total_light(scene, points, 0.0)
+            light = per_point.max()
             assert light <= bound * (1 + 1e-9) + 1e-15, (light, bound)
+            # Without its colour the light lies in [low, high] at every point (approximate=True's range).
+            colourless = per_point.max(axis=1) / max(scene.point_lights[0].color)
+            assert colourless.max() <= high * (1 + 1e-9) + 1e-15 and colourless.min() >= low * (1 - 1e-9) - 1e-15
             if light > 1e-6:
                 tightest = min(tightest, bound / light)
+                widest = min(widest, colourless.min() / max(low, 1e-300))
     assert tightest < 1.5  # the bound is not vacuous: somewhere it is close to the light
+    assert widest < 1.5  # nor is the lower one
 
 
 def test_a_point_box_bounds_the_light_exactly():
@@ -110,10 +118,12 @@ def test_the_budget_holds_at_every_pixel_of_the_light_fields(renderer, count):
         result = compare(image, reference, mask, linear)
         assert result.non_finite == 0
         assert result.max_steps <= 1, (method, result)
-        # What was skipped, in float: never negative, never more than the budget (plus float32 rounding).
+        # What was left out, in float: never more than the budget either way (plus float32 rounding); skipped
+        # (deferred), never negative.
         cut = (forward - linear)[inside]
-        assert cut.min() >= -2e-5, method
-        assert cut.max() <= options.budget * STEP_8BIT + 2e-5, (method, cut.max() / STEP_8BIT)
+        assert np.abs(cut).max() <= options.budget * STEP_8BIT + 2e-5, (method, np.abs(cut).max() / STEP_8BIT)
+        if options.method == "deferred":
+            assert cut.min() >= -2e-5, method
 
 
 @pytest.mark.gl
@@ -158,6 +168,20 @@ def test_the_budget_holds_on_the_spread_fields(renderer, count):
         result = compare(image, reference, mask)
         assert result.pixels > 300
         assert result.max_steps <= 1, (method, result)
+
+
+@pytest.mark.parametrize("count", [128, 1024])
+def test_approximating_far_lights_leaves_out_more_than_skipping_within_the_same_budget(count):
+    scene = light_field(count)
+    size = (640, 360)
+    frame = _frame(scene, size)
+    skipped = frame_budget(scene, frame, 0.5, 16)
+    approximated = frame_budget(scene, frame, 0.5, 16, approximate=True)
+    assert approximated.skipped_bound.max() <= 0.5 * STEP_8BIT
+    assert approximated.far_light is not None and approximated.far_light.shape == (*skipped.skipped_bound.shape, 4)
+    assert approximated.far_light[..., :3].max() > 0.5 * STEP_8BIT  # what it adds is more than its error
+    done = approximated.bins.lights_per_pixel(size).sum()
+    assert done < 0.7 * skipped.bins.lights_per_pixel(size).sum()
 
 
 def test_budget_bins_with_no_lights_and_with_the_ground_out_of_view():

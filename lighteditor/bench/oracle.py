@@ -67,7 +67,7 @@ def efficiency(renderer, plan, scene: Scene, lights: LightTable) -> tuple[float,
 
     size = plan.timing_size
     frame = frame_inputs(scene, lights, size, 0.0)
-    bins = frame_budget(scene, frame, DEFAULT_BUDGET, 16).bins
+    bins = frame_budget(scene, frame, DEFAULT_BUDGET, 16, approximate=True).bins
     hits = ground_hits(scene, size)
     if not len(hits.points):
         return 1.0, 0.0, 0.0

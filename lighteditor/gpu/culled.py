@@ -26,13 +26,16 @@ from lighteditor.scene import Scene
 INDEX_ROW = 4096  # light indices per row of the index texture
 RANGES_UNIT = 2
 INDICES_UNIT = 3
+FAR_LIGHTS_UNIT = 4
 
 
-def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions) -> TileBins:
-    """The frame's lights binned into tiles of options.tile pixels: within options.budget, or at eps if set."""
+def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions) -> tuple[TileBins, np.ndarray | None]:
+    """The frame's lights binned into tiles of options.tile pixels, and the far light per tile (None at eps):
+    within options.budget, or at eps if set."""
     if options.eps > 0.0:
-        return eps_bins(scene, frame, options.eps, options.tile)
-    return frame_budget(scene, frame, options.budget, options.tile).bins
+        return eps_bins(scene, frame, options.eps, options.tile), None
+    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True)
+    return budget.bins, budget.far_light
 
 
 def eps_bins(scene: Scene, frame: FrameInputs, eps: float, tile: int) -> TileBins:
@@ -48,28 +51,32 @@ def bound_inputs(scene: Scene, frame: FrameInputs) -> BoundInputs:
                        scene.material.specular_power, frame.eye, float(frame.ground_world[1, 3]))
 
 
-def frame_budget(scene: Scene, frame: FrameInputs, budget: float, tile: int, with_reach: bool = False) -> BudgetBins:
-    """The frame's lights per tile so that those a pixel skips add at most `budget` steps (lighteditor.budget)."""
+def frame_budget(scene: Scene, frame: FrameInputs, budget: float, tile: int, with_reach: bool = False,
+                 approximate: bool = False) -> BudgetBins:
+    """The frame's lights per tile so that what a pixel leaves out is off by at most `budget` steps: skipped,
+    or with approximate, added at the middle of its range over the tile (lighteditor.budget)."""
     return budget_bins(bound_inputs(scene, frame), frame.view_projection, frame.ground_world[:3, 3],
-                       scene.ground.size, frame.size, tile, budget, with_reach)
+                       scene.ground.size, frame.size, tile, budget, with_reach, approximate)
 
 
-class IntegerTexture:
-    """A 32-bit integer texture that is rewritten every frame and grows (never shrinks) as needed."""
+class DataTexture:
+    """A 32-bit integer or float texture read with texelFetch, rewritten every frame, remade when its size changes."""
 
-    def __init__(self, ctx: moderngl.Context, components: int) -> None:
+    def __init__(self, ctx: moderngl.Context, components: int, dtype: str = "i4") -> None:
         self.ctx = ctx
         self.components = components
+        self.dtype = dtype
         self.texture: moderngl.Texture | None = None
 
     def write(self, data: np.ndarray, unit: int) -> None:
-        """data: rows x columns x components (or rows x columns) int32."""
+        """data: rows x columns x components (or rows x columns), of this texture's type."""
         rows, columns = data.shape[:2]
         if self.texture is None or self.texture.size != (columns, rows):
             self.release()
-            self.texture = self.ctx.texture((columns, rows), self.components, dtype="i4")
+            self.texture = self.ctx.texture((columns, rows), self.components, dtype=self.dtype)
             self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)  # integer textures cannot filter
-        self.texture.write(np.ascontiguousarray(data, dtype=np.int32).tobytes())
+        kind = np.int32 if self.dtype == "i4" else np.float32
+        self.texture.write(np.ascontiguousarray(data, dtype=kind).tobytes())
         self.texture.use(unit)
 
     def release(self) -> None:
@@ -85,13 +92,14 @@ class CulledMethod(Method):
     def __init__(self, gpu: GpuResources, methods: MethodLookup) -> None:
         super().__init__(gpu, methods)
         self.lights = LightTexture(gpu.ctx)
-        self.ranges = IntegerTexture(gpu.ctx, 2)
-        self.indices = IntegerTexture(gpu.ctx, 1)
+        self.ranges = DataTexture(gpu.ctx, 2)
+        self.indices = DataTexture(gpu.ctx, 1)
+        self.far_lights = DataTexture(gpu.ctx, 4, "f4")
         self.last_bins: TileBins | None = None  # what the last frame evaluated, for tests and the editor
 
     def draw(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
              options: RenderOptions) -> None:
-        bins = frame_bins(scene, frame, options)
+        bins, far_lights = frame_bins(scene, frame, options)
         self.last_bins = bins
         kept = np.flatnonzero(bins.kept)
         # Only the lights that reach a tile go to the GPU, renumbered in the scene's order.
@@ -103,15 +111,20 @@ class CulledMethod(Method):
 
         defines = (COMMON_DEFINES + self.lights.defines(len(kept))
                    + (("TILED_LIGHTS", "1"), ("TILE_SIZE", str(options.tile)), ("INDEX_ROW", str(INDEX_ROW))))
+        if far_lights is not None:
+            defines += (("TILE_FAR_LIGHTS", "1"),)
+            self.far_lights.write(far_lights, FAR_LIGHTS_UNIT)
         program = self.gpu.program(self.vertex_shader, self.fragment_shader, defines)
         self.lights.upload(program, frame.lights.subset(kept), frame.light_positions[kept])
         set_value(program, "gTileLightRanges", RANGES_UNIT)
         set_value(program, "gTileLightIndices", INDICES_UNIT)
         set_value(program, "gNumGlobalLights", bins.global_count)
+        if far_lights is not None:
+            set_value(program, "gTileFarLights", FAR_LIGHTS_UNIT)
         draw_ground(self.gpu, program, scene, frame, target)
 
     def release(self) -> None:
-        for texture in (self.lights, self.ranges, self.indices):
+        for texture in (self.lights, self.ranges, self.indices, self.far_lights):
             texture.release()
 
 

@@ -32,7 +32,7 @@ def lights_per_pixel(renderer: Renderer, scene: Scene, lights: LightTable, size:
         options = replace(picked, camera_relative=options.camera_relative)
     if options.method == "culled":
         frame = frame_inputs(scene, lights, size, time, options.camera_relative)
-        counts = frame_bins(scene, frame, options).lights_per_pixel(size)
+        counts = frame_bins(scene, frame, options)[0].lights_per_pixel(size)
         return np.where(ground_hits(scene, size).mask, counts, 0).astype(np.int32)
     if options.method == "deferred":
         frame = frame_inputs(scene, lights, size, time, options.camera_relative)
