@@ -69,7 +69,8 @@ def ground_hits_at(scene: Scene, size: tuple[int, int], columns: np.ndarray, row
 
 
 def sample_linear(image: np.ndarray, uv: np.ndarray) -> np.ndarray:
-    """GL_LINEAR with clamp-to-edge and no mipmaps, in float64: k x 3 in 0..1."""
+    """GL_LINEAR with clamp-to-edge and no mipmaps, in float64: k x 3 in 0..1 (the shaders' TextureLinear in
+    shaders/texture_linear.glsl is the same formula in float32, not the driver's 8-bit filtering)."""
     texels = image.astype(np.float64) / 255.0
     h, w = texels.shape[:2]
     x = uv[:, 0] * w - 0.5

@@ -15,10 +15,12 @@ layout (location = 1) out vec4 NormalOut;
 layout (location = 2) out vec4 WorldPosOut;
 #endif
 
+#include "texture_linear.glsl"
+
 void main()
 {
-    // texture2D is not part of core GLSL 330: texture is.
-    AlbedoOut = vec4(texture(gSampler, TexCoord0.xy).rgb, 1.0);
+    // The tutorial's texture2D, filtered in float: the driver's 8-bit filtering is up to a step off (texture_linear.glsl).
+    AlbedoOut = vec4(TextureLinear(gSampler, TexCoord0.xy).rgb, 1.0);
     vec3 Normal = normalize(Normal0);
 #ifdef NORMALS_UNORM
     // An unsigned 8-bit target holds k/255 only: map -1..1 to 1..255 as SNORM8 does, so that 0 (and the

@@ -153,6 +153,8 @@ vec4 CalcPointLight(int Index, vec3 Normal)
 }
 
 #ifndef LIGHTING_LIBRARY
+#include "texture_linear.glsl"
+
 #ifdef TILED_LIGHTS
 // Culled method: per screen tile, (first, count) into a list of light indices, INDEX_ROW per row.
 uniform isampler2D gTileLightRanges;
@@ -193,7 +195,7 @@ void main()
     }
 #endif
 
-    // texture2D is not part of core GLSL 330: texture is.
-    FragColor = texture(gSampler, TexCoord0.xy) * TotalLight;
+    // The tutorial's texture2D, filtered in float: the driver's 8-bit filtering is up to a step off (texture_linear.glsl).
+    FragColor = TextureLinear(gSampler, TexCoord0.xy) * TotalLight;
 }
 #endif

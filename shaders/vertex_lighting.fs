@@ -8,7 +8,10 @@ uniform sampler2D gSampler;
 
 out vec4 FragColor;
 
+#include "texture_linear.glsl"
+
 void main()
 {
-    FragColor = texture(gSampler, TexCoord0.xy) * Light0;
+    // texture(), filtered in float: the driver's 8-bit filtering is up to a step off (texture_linear.glsl).
+    FragColor = TextureLinear(gSampler, TexCoord0.xy) * Light0;
 }

@@ -1,5 +1,6 @@
 """The GPU's forward method held to the float64 reference: within one 8-bit step (the README's claim), textured
-or not, and with a camera whose up is not orthogonal to its view, aimed off the ground's centre."""
+or not, and with a camera whose up is not orthogonal to its view, aimed off the ground's centre; with lighting
+that sums past 1, where the driver's 8-bit texture filtering used to show (shaders/texture_linear.glsl)."""
 
 from __future__ import annotations
 
@@ -7,10 +8,12 @@ import numpy as np
 import pytest
 
 from lighteditor.accuracy import compare
-from lighteditor.generate import random_scene
+from lighteditor.bench.plan import FULL
+from lighteditor.generate import light_field, random_scene
+from lighteditor.images import write_png
 from lighteditor.presets import load_preset
 from lighteditor.reference import render_reference
-from lighteditor.resources import default_preset
+from lighteditor.resources import default_preset, presets_dir
 from lighteditor.scene import (
     CHECKER,
     Attenuation,
@@ -74,6 +77,60 @@ def test_random_scenes_match_reference(renderer, textured):
         assert result.max_steps <= 1, (scene, result)
     assert compared >= RANDOM_SCENES * 0.9  # the generator keeps the ground in view
     print(f"textured={textured}: {compared} scenes, worst {worst} steps, lowest within-1 {lowest_fraction:.4f}")
+
+
+# The bench's random-N is random_scene(default_rng(1000 + N), textured=True, max_lights=64), measured at its
+# accuracy size. Up to 64 lights sum past 1, so a texture sample off by under one step shows as two or three:
+# with the driver's GL_LINEAR, seeds 1000, 1015, 1017, 1019, 1024 and 1025 of these were 2 to 3 steps off.
+BENCH_SEEDS = range(1000, 1030)
+
+
+@pytest.mark.parametrize("textured", [True, False])
+def test_bench_random_scenes_match_reference(renderer, textured):
+    size = FULL.accuracy_size
+    worst = 0
+    for seed in BENCH_SEEDS:
+        scene = random_scene(np.random.default_rng(seed), textured=textured, max_lights=64)
+        result = measure(renderer, scene, size)
+        assert result.non_finite == 0
+        assert result.max_steps <= 1, (seed, result)
+        worst = max(worst, result.max_steps)
+    print(f"textured={textured}: seeds {BENCH_SEEDS.start}..{BENCH_SEEDS.stop - 1}, worst {worst} steps")
+
+
+@pytest.mark.parametrize("name", ["field-2", "field-16", "field-128", "tutorial20", "studio", "torches", "grid64"])
+def test_bench_scenes_match_reference(renderer, name):
+    scene = light_field(int(name[6:])) if name.startswith("field-") else load_preset(presets_dir() / f"{name}.json")
+    result = measure(renderer, scene, FULL.accuracy_size)
+    assert result.pixels > 1000 and result.non_finite == 0
+    assert result.max_steps <= 1, result
+
+
+def bright_checker_scene(texture: str) -> Scene:
+    """Light summing to exactly 3 everywhere (the sun's 1 and four ambient-only lights' 0.5 each) over a black
+    and white checker of single texels, magnified about 20 pixels a texel, every edge of the ground in view
+    (clamp to edge): where the filtered texture is below 1/3 the output is 3 times it, so a filter weight
+    1/256 off is 3 steps."""
+    camera = Camera((1.6, 2.0, -0.6), (2.0, 0.0, 1.2), (0.0, 1.0, 0.0), 60.0, 0.5, 20.0)
+    ambient_only = [PointLight(f"lamp {i}", True, (1.0, 1.0, 1.0), 0.5, 0.0, (0.5 + i, 1.0, 2.0),
+                               Attenuation(1.0, 0.0, 0.0)) for i in range(4)]
+    return Scene("bright checker", camera, Ground((0.0, 0.0, 0.0), (4.0, 3.0), texture), Material(0.0, 0.0),
+                 DirectionalLight((1.0, 1.0, 1.0), 0.5, 0.5, (0.0, -1.0, 0.0)), ambient_only)
+
+
+@pytest.mark.parametrize("method", ["forward", "vertex", "deferred"])
+def test_bright_light_over_a_magnified_checker_matches_reference(renderer, tmp_path, method):
+    cells = (np.arange(5)[:, None] + np.arange(7)[None, :]) % 2  # 7 x 5 texels: not square, not a power of 2
+    texture = tmp_path / "checker.png"
+    write_png(texture, np.repeat((255 * cells).astype(np.uint8)[..., None], 3, axis=2))
+    scene = bright_checker_scene(str(texture))
+    size = (240, 160)
+    reference, mask = render_reference(scene, size)
+    between = (reference[mask] > 0.02) & (reference[mask] < 0.98)  # neither black nor clipped: the filter shows
+    assert between.all(axis=1).mean() > 0.1, "the view must show the texel transitions"
+    result = measure(renderer, scene, size, method=method)
+    assert result.pixels > 0.3 * size[0] * size[1] and result.non_finite == 0
+    assert result.max_steps <= 1, (method, result)  # llvmpipe's GL_LINEAR: 4 steps off in all three
 
 
 def asymmetric_scene(lights: list[PointLight] | None = None) -> Scene:

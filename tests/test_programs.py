@@ -31,7 +31,7 @@ def test_defines_go_after_the_version_line():
 
 def test_an_error_names_the_file_and_its_line(renderer, shader_copy: Path):
     source = (shader_copy / "lighting.fs").read_text().splitlines()
-    line = next(i for i, text in enumerate(source, start=1) if "FragColor = texture(" in text)
+    line = next(i for i, text in enumerate(source, start=1) if "FragColor = TextureLinear(" in text)
     source[line - 1] = source[line - 1].replace("TotalLight;", "TotalLight + undefined_thing;")
     (shader_copy / "lighting.fs").write_text("\n".join(source) + "\n")
     with pytest.raises(ShaderError) as caught:

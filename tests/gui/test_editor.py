@@ -315,8 +315,8 @@ def test_shader_hot_reload_shows_the_error_and_keeps_drawing(workdir: Path, driv
         pause(ctx)
         ctx.yield_(3)
         app.call_in_frame(lambda: kept.update(before=app.viewport.read_pixels()))
-        broken = good.replace("FragColor = texture(gSampler, TexCoord0.xy) * TotalLight;",
-                              "FragColor = texture(gSampler, TexCoord0.xy) * TotalLight\\n;oops")
+        broken = good.replace("FragColor = TextureLinear(gSampler, TexCoord0.xy) * TotalLight;",
+                              "FragColor = TextureLinear(gSampler, TexCoord0.xy) * TotalLight\\n;oops")
         shader.write_text(broken)
         assert wait_until(ctx, lambda: app.shader_error is not None)
         kept["error"] = app.shader_error
