@@ -25,9 +25,10 @@ SIZE = (96, 54)
 
 
 def _model(name: str = "test GL", forward: float = 1.0, culled: float = 1.0) -> auto.CostModel:
-    constants = {f: [1.0, 1.0, 0.0] for f in auto.FAMILIES}
-    constants["forward"] = [0.0, forward, 0.0]
-    constants["culled16"] = [0.0, culled, 0.0]
+    """ms per million evaluations for forward and culled (whose binning, measured, comes on top); the others dear."""
+    constants = {f: [1.0, 1.0, 1e3] for f in auto.FAMILIES}
+    constants["forward"] = [0.0, 0.0, forward]
+    constants["culled16"] = [0.0, 0.0, culled]
     constants["vertex"] = [1e6, 0.0, 0.0]  # never the cheapest here
     return auto.CostModel(name, constants)
 
@@ -48,9 +49,9 @@ def test_the_candidates_follow_the_guarantees():
 def test_auto_picks_the_cheapest_by_the_model_and_says_why():
     scene = light_field(128)
     frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
-    cheap_culled = auto.choose(scene, frame, 1.0, _model(forward=10.0, culled=1.0))
+    cheap_culled = auto.choose(scene, frame, 1.0, _model(forward=1e4, culled=1.0))
     assert cheap_culled.method == "culled"
-    assert "skips at most 0.5 steps" in cheap_culled.explain() and "forward" in cheap_culled.explain()
+    assert "off by at most 0.5 steps" in cheap_culled.explain() and "forward" in cheap_culled.explain()
     cheap_forward = auto.choose(scene, frame, 1.0, _model(forward=0.001, culled=1.0))
     assert cheap_forward.method == "forward"
     assert cheap_forward.predicted_ms < min(c.predicted_ms for c in cheap_forward.considered
@@ -60,8 +61,8 @@ def test_auto_picks_the_cheapest_by_the_model_and_says_why():
 def test_the_model_is_cached_per_gl_renderer(config):
     auto.save_model(_model("GL one", forward=2.0))
     auto.save_model(_model("GL two", forward=3.0))
-    assert auto.load_model("GL one").constants["forward"] == [0.0, 2.0, 0.0]
-    assert auto.load_model("GL two").constants["forward"] == [0.0, 3.0, 0.0]
+    assert auto.load_model("GL one").constants["forward"] == [0.0, 0.0, 2.0]
+    assert auto.load_model("GL two").constants["forward"] == [0.0, 0.0, 3.0]
     assert auto.load_model("GL three") is None
     (config / auto.CALIBRATION_FILE).write_text("{not json")
     assert auto.load_model("GL one") is None  # a damaged cache is recalibrated, never a crash
@@ -87,7 +88,7 @@ def test_auto_stays_within_its_error_on_fields_and_random_scenes(renderer, confi
 
 @pytest.mark.gl
 def test_the_choice_is_remade_in_the_background_when_lights_are_added(renderer, config, gl_context):
-    auto.save_model(_model(renderer_name(gl_context), forward=0.2, culled=1.0))
+    auto.save_model(_model(renderer_name(gl_context), forward=100.0, culled=1.0))
     method = renderer.method("auto")
     method.forget()
     method.background = True
@@ -135,7 +136,6 @@ def test_calibration_fits_non_negative_constants_and_is_cached(renderer, gl_cont
     model = auto.calibrate(gl_context, renderer_name(gl_context), repetitions=1)
     assert set(model.constants) == set(auto.FAMILIES)
     assert all(c >= 0 for values in model.constants.values() for c in values)
-    assert model.predict("forward", auto.SceneStats(1e6, 1024, 50.0, (1280, 720))) > \
-        model.predict("forward", auto.SceneStats(1e6, 2, 2.0, (1280, 720)))
+    assert model.predict("forward", auto.Workload(1e6, 1025e6)) > model.predict("forward", auto.Workload(1e6, 3e6))
     auto.save_model(model)
     assert json.loads((config / auto.CALIBRATION_FILE).read_text())["renderers"][model.renderer]

@@ -1,17 +1,18 @@
 """`auto:max_error=E`: the cheapest registered method and setting whose error is known to stay within E steps.
 
 Error, from the guarantees: forward is exact (within 1 step: float32 and the 8-bit rounding); culled and
-deferred with budget = E - 1/2 skip at most that much, so with the rounding they are within E; vertex with
+deferred with budget = E - 1/2 leave out at most that much, so with the rounding they are within E; vertex with
 max_error = E - 1/2 is checked (its mesh reports whether every cell met it at its samples; a mesh that did
 not is dropped). Below E = 1 nothing is guaranteed, and auto draws forward and says so.
 
-Cost, from a model per candidate: ms = a + b * x1 + c * x2 with features of the scene, the view and the size
-(ground pixels P, lights N, the per-pixel least work K under the budget at sampled ground points, tiles,
-mesh vertices). The constants come from a short calibration on this GL (calibrate(), a few renders of light
-fields at small sizes), cached per GL renderer string in the config folder; `lighteditor bench --calibrate`
-redoes it. The choice is remade when what it depends on changes (size, camera, material, light count or
-their intensities and falloff; not when lights only move), in the background when `background` is set (the
-editor keeps drawing the previous pick meanwhile).
+Cost, per candidate: the per-frame CPU work it must do, measured outright for this scene, view and size
+(culled's binning is run once at the output size: it also gives the pixel-light evaluations exactly), plus the
+GPU's share from a model ms = a + b * ground pixels + c * evaluations (millions). The constants come from a
+short calibration on this GL (calibrate(): renders of light fields at small sizes, less their measured CPU
+work), cached per GL renderer string in the config folder; `lighteditor bench --calibrate` redoes it. The
+choice is remade when what it depends on changes (size, camera, material, light count or their intensities
+and falloff; not when lights only move), in the background when `background` is set (the editor keeps drawing
+the previous pick meanwhile).
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import numpy as np
 from lighteditor.atomic import write_atomically
 from lighteditor.budget import pixel_minimum
 from lighteditor.config import config_dir
-from lighteditor.gpu.culled import bound_inputs
+from lighteditor.gpu.culled import bound_inputs, frame_budget
 from lighteditor.gpu.frame import FrameInputs, frame_inputs
 from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
@@ -40,7 +41,7 @@ from lighteditor.reference import ground_hits
 from lighteditor.scene import Scene
 
 CALIBRATION_FILE = "auto-calibration.json"
-CALIBRATION_VERSION = 1
+CALIBRATION_VERSION = 2  # 2: the GPU's share only, against ground pixels and evaluations
 FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex")
 SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
 SAMPLE_POINTS = 96
@@ -54,49 +55,69 @@ def candidates(max_error: float) -> list[tuple[str, str, str]]:
         return [("forward", "forward", "exact up to float32 and the 8-bit rounding (no method guarantees less "
                  "than 1 step)")]
     budget = round(max_error - ROUNDING, 6)
-    guarantee = f"skips at most {budget:g} steps at any pixel, + the 8-bit rounding"
+    approximated = (f"what it leaves out (far lights at the middle of their range) is off by at most {budget:g} "
+                    "steps at any pixel, + the 8-bit rounding")
+    skipped = f"what it skips adds at most {budget:g} steps at any pixel, + the 8-bit rounding"
     return [
         ("forward", "forward", "exact: within 1 step (float32 and the 8-bit rounding)"),
-        ("culled16", RenderOptions.of("culled", budget=budget).label(), guarantee),
-        ("culled32", RenderOptions.of("culled", budget=budget, tile=32).label(), guarantee),
-        ("deferred", RenderOptions.of("deferred", budget=budget).label(), guarantee),
+        ("culled16", RenderOptions.of("culled", budget=budget).label(), approximated),
+        ("culled32", RenderOptions.of("culled", budget=budget, tile=32).label(), approximated),
+        ("deferred", RenderOptions.of("deferred", budget=budget).label(), skipped),
         ("vertex", RenderOptions.of("vertex", max_error=budget).label(),
          f"mesh checked to {budget:g} steps at every cell's samples, + the 8-bit rounding"),
     ]
 
 
 @dataclass(frozen=True, slots=True)
-class SceneStats:
-    """What the cost model reads of a scene, a view and a size."""
+class Workload:
+    """What one candidate's frame costs at this scene, view and size."""
 
     pixels: float  # ground pixels at the output size
-    lights: int
-    least_work: float  # mean over sampled ground points of the fewest lights the budget lets a pixel evaluate
-    size: tuple[int, int]
-    vertices: int = 0  # the adaptive mesh's, where built
-    mesh_ms: float = 0.0  # what building it cost (paid every frame while lights move)
-    mesh_met: bool = False
+    evaluations: float  # light evaluations a frame does: per ground pixel (per vertex for vertex), sun included
+    cpu_ms: float = 0.0  # CPU work a frame does before drawing, measured (culled's binning; a moving mesh's build)
+    note: str = ""  # what auto says of it
 
 
-def scene_stats(scene: Scene, frame: FrameInputs, budget: float) -> SceneStats:
-    hits = ground_hits(scene, SAMPLE_SIZE)
-    pixels = hits.mask.mean() * frame.size[0] * frame.size[1]
-    n = len(frame.lights)
-    least = 0.0
-    if n and len(hits.points):
-        pick = np.linspace(0, len(hits.points) - 1, min(SAMPLE_POINTS, len(hits.points))).astype(int)
-        least = float(pixel_minimum(bound_inputs(scene, frame), hits.points[pick] - frame.origin, budget).mean())
-    return SceneStats(float(pixels), n, least, frame.size)
+@dataclass(frozen=True, slots=True)
+class SceneSample:
+    """The ground's coverage at the output size and sampled ground points (frame coordinates, pixel positions)."""
+
+    pixels: float
+    points: np.ndarray  # k x 3
+    columns: np.ndarray  # k: the output pixel each point stands for
+    rows: np.ndarray  # k, top row first
+
+    @classmethod
+    def of(cls, scene: Scene, frame: FrameInputs) -> SceneSample:
+        hits = ground_hits(scene, SAMPLE_SIZE)
+        pixels = float(hits.mask.mean() * frame.size[0] * frame.size[1])
+        ys, xs = np.nonzero(hits.mask)
+        pick = np.linspace(0, len(ys) - 1, min(SAMPLE_POINTS, len(ys))).astype(int) if len(ys) else ys
+        scale_x, scale_y = frame.size[0] / SAMPLE_SIZE[0], frame.size[1] / SAMPLE_SIZE[1]
+        columns = np.minimum(((xs[pick] + 0.5) * scale_x).astype(int), frame.size[0] - 1)
+        rows = np.minimum(((ys[pick] + 0.5) * scale_y).astype(int), frame.size[1] - 1)
+        return cls(pixels, hits.points[pick] - frame.origin, columns, rows)
 
 
-def features(family: str, stats: SceneStats) -> np.ndarray:
-    """The model's inputs per family (a constant first), in millions so that the constants read as ms."""
-    p, n, k = stats.pixels * 1e-6, stats.lights, stats.least_work
-    if family == "forward":
-        return np.array([1.0, p * (n + 1), 0.0])
-    if family in ("culled16", "culled32", "deferred"):
-        return np.array([1.0, p * (k + 1), n * 1e-3])  # the shading, and the per-light CPU work (binning)
-    return np.array([1.0, stats.vertices * (n + 1) * 1e-6, p])  # vertex
+def culled_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float,
+                    tile: int) -> Workload:
+    """Bins the frame as culled would (timed: it is paid every frame) and counts what its pixels evaluate."""
+    t0 = time.perf_counter()
+    bins = frame_budget(scene, frame, budget, tile, approximate=True).bins
+    cpu_ms = 1000.0 * (time.perf_counter() - t0)
+    per_pixel = bins.lights_per_pixel(frame.size)[sample.rows, sample.columns] if len(sample.rows) else np.zeros(1)
+    mean = float(per_pixel.mean())
+    return Workload(sample.pixels, sample.pixels * (mean + 1.0), cpu_ms,
+                    f"about {mean:.0f} lights a ground pixel, binning {cpu_ms:.0f} ms")
+
+
+def forward_workload(sample: SceneSample, lights: int) -> Workload:
+    return Workload(sample.pixels, sample.pixels * (lights + 1.0), 0.0, f"{lights} lights at every ground pixel")
+
+
+def features(workload: Workload) -> np.ndarray:
+    """The model's inputs (a constant first), in millions so that the constants read as ms per million."""
+    return np.array([1.0, workload.pixels * 1e-6, workload.evaluations * 1e-6])
 
 
 @dataclass(slots=True)
@@ -106,17 +127,17 @@ class CostModel:
     seconds: float = 0.0  # what the calibration took
     calibrated: bool = True  # False: FALLBACK's constants, not this GL's
 
-    def predict(self, family: str, stats: SceneStats, moving: bool = False) -> float:
-        ms = float(np.dot(self.constants[family], features(family, stats)))
-        if family == "vertex" and moving:
-            ms += stats.mesh_ms  # rebuilt every frame while the lights move
-        return max(ms, 0.01)
+    def predict(self, family: str, workload: Workload) -> float:
+        """The frame's time: the measured CPU work plus the GPU's share from this family's constants."""
+        return max(workload.cpu_ms + float(np.dot(self.constants[family], features(workload))), 0.01)
 
 
 def _fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
-    """Least squares with every constant >= 0: a negative one is dropped and the rest refitted."""
-    x = np.array([r[0] for r in rows])
-    y = np.array([r[1] for r in rows])
+    """Least squares of the relative error (a choice compares ratios), every constant >= 0: a negative one is
+    dropped and the rest refitted."""
+    x = np.array([r[0] for r in rows], dtype=float)
+    y = np.array([max(r[1], 0.05) for r in rows])
+    x, y = x / y[:, None], np.ones(len(y))
     active = np.ones(x.shape[1], dtype=bool) & (np.abs(x).max(axis=0) > 0)
     coefficients = np.zeros(x.shape[1])
     while active.any():
@@ -128,8 +149,15 @@ def _fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
     return coefficients.tolist()
 
 
+# (light count, size) of the calibration's light fields: the ground's pixels and the lights vary apart, at sizes
+# big enough that the per-pixel work outweighs the frame's fixed cost.
+CALIBRATION_CASES = ((1, (320, 180)), (1, (640, 360)), (8, (320, 180)), (8, (640, 360)), (32, (320, 180)),
+                     (32, (640, 360)), (128, (320, 180)), (128, (640, 360)), (512, (320, 180)))
+
+
 def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -> CostModel:
-    """Time each family on light fields of 4, 64 and 512 lights at two small sizes; fit the constants."""
+    """Time each family on the CALIBRATION_CASES' light fields; fit the GPU's share (each frame's time less the
+    CPU work it measured) to the workloads that choose() computes the same way."""
     from lighteditor.generate import light_field
     from lighteditor.gpu.renderer import Renderer
 
@@ -137,28 +165,46 @@ def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -
     renderer = Renderer(ctx)
     rows: dict[str, list[tuple[np.ndarray, float]]] = {f: [] for f in FAMILIES}
     try:
-        for count in (4, 64, 512):
+        for count, size in CALIBRATION_CASES:
             scene = light_field(count)
             lights = LightTable.from_scene(scene)
-            for size in ((160, 90), (480, 270)):
-                target = renderer.offscreen_target(size, linear=False)
-                frame = frame_inputs(scene, lights, size, 0.0)
-                stats = scene_stats(scene, frame, 0.5)
-                for family, method, _ in candidates(1.0):
-                    if family == "vertex" and count > VERTEX_LIGHT_LIMIT:
-                        continue
-                    options = RenderOptions.parse(method)
-                    ms = _time(lambda o=options, s=scene, t=target, lt=lights: renderer.draw(s, t, 0.0, o, lt),
-                               ctx, repetitions)
-                    if family == "vertex":
-                        mesh = renderer.method("vertex").last_mesh
-                        stats_v = replace(stats, vertices=mesh.vertex_count)
-                        rows[family].append((features(family, stats_v), ms))
-                    else:
-                        rows[family].append((features(family, stats), ms))
+            target = renderer.offscreen_target(size, linear=False)
+            frame = frame_inputs(scene, lights, size, 0.0)
+            for family, method, _ in candidates(1.0):
+                if family == "vertex" and count > VERTEX_LIGHT_LIMIT:
+                    continue
+                options = RenderOptions.parse(method)
+                ms = _time(lambda o=options, s=scene, t=target, lt=lights: renderer.draw(s, t, 0.0, o, lt),
+                           ctx, repetitions)
+                mesh = renderer.method("vertex").last_mesh if family == "vertex" else None
+                work = workloads(scene, frame, 0.5, family, mesh)
+                rows[family].append((features(work), ms - work.cpu_ms))
     finally:
         renderer.release()
     return CostModel(renderer_name, {f: _fit(rows[f]) for f in FAMILIES}, time.perf_counter() - started)
+
+
+def workloads(scene: Scene, frame: FrameInputs, budget: float, family: str, mesh=None) -> Workload:  # noqa: ANN001
+    """One family's workload, for the calibration (choose() shares the binning between culled and deferred)."""
+    sample = SceneSample.of(scene, frame)
+    n = len(frame.lights)
+    if family == "forward":
+        return forward_workload(sample, n)
+    if family == "vertex":
+        return Workload(sample.pixels, mesh.vertex_count * (n + 1.0))
+    work = culled_workload(scene, frame, sample, budget, 32 if family == "culled32" else 16)
+    return deferred_workload(scene, frame, sample, budget, work) if family == "deferred" else work
+
+
+def deferred_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float,
+                      culled: Workload) -> Workload:
+    """Deferred skips what it leaves out (its budget has no far-light term): each pixel evaluates at least the
+    fewest lights skipping allows there (sampled); its binning is culled's at 16 pixels, less the far lights."""
+    least = 0.0
+    if len(frame.lights) and len(sample.points):
+        least = float(pixel_minimum(bound_inputs(scene, frame), sample.points, budget).mean())
+    return Workload(sample.pixels, sample.pixels * (least + 1.0), culled.cpu_ms,
+                    f"at least {least:.0f} lights a ground pixel")
 
 
 def _time(draw, ctx: moderngl.Context, repetitions: int) -> float:  # noqa: ANN001 - a no-argument callable
@@ -238,34 +284,43 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel)
         family, method, why = options[0]
         return Choice(method, max_error, 0.0, why, (Candidate(method, None, why),))
     budget = max_error - ROUNDING
-    stats = scene_stats(scene, frame, budget)
+    sample = SceneSample.of(scene, frame)
+    n = len(frame.lights)
     considered = []
+    culled16: Workload | None = None
     for family, method, why in options:
         if family == "vertex":
-            if not 0 < stats.lights <= VERTEX_LIGHT_LIMIT:
-                considered.append(Candidate(method, None, f"left out: {stats.lights} lights (the CPU builds its "
-                                                          f"mesh; at most {VERTEX_LIGHT_LIMIT})"))
+            if not 0 < n <= VERTEX_LIGHT_LIMIT:
+                considered.append(Candidate(method, None, f"left out: {n} lights (the CPU builds its mesh; at most "
+                                                          f"{VERTEX_LIGHT_LIMIT})"))
                 continue
             from lighteditor.adaptive_mesh import build_mesh
             from lighteditor.gpu.vertex import frozen_lights
 
             t0 = time.perf_counter()
             mesh = build_mesh(scene, frozen_lights(frame), 0.0, budget)
-            stats_v = replace(stats, vertices=mesh.vertex_count, mesh_ms=1000 * (time.perf_counter() - t0),
-                              mesh_met=mesh.met)
+            mesh_ms = 1000 * (time.perf_counter() - t0)
             if not mesh.met:
                 considered.append(Candidate(method, None, f"left out: its mesh cannot meet {budget:g} steps "
                                                           f"(worst sample {mesh.worst_steps:.1f} at the depth cap)"))
                 continue
-            cost = model.predict(family, stats_v, moving=scene.has_motion)
+            # Rebuilt every frame while the lights move.
+            work = Workload(sample.pixels, mesh.vertex_count * (n + 1.0), mesh_ms if scene.has_motion else 0.0,
+                            f"{mesh.vertex_count} vertices")
+        elif family == "forward":
+            work = forward_workload(sample, n)
+        elif family == "deferred":
+            work = deferred_workload(scene, frame, sample, budget, culled16 or
+                                     culled_workload(scene, frame, sample, budget, 16))
         else:
-            cost = model.predict(family, stats)
-        considered.append(Candidate(method, cost, why))
+            work = culled_workload(scene, frame, sample, budget, 32 if family == "culled32" else 16)
+            culled16 = work if family == "culled16" else culled16
+        considered.append(Candidate(method, model.predict(family, work), f"{why}; {work.note}"))
     best = min((c for c in considered if c.predicted_ms is not None), key=lambda c: c.predicted_ms)
     others = sorted(c.predicted_ms for c in considered if c.predicted_ms is not None and c is not best)
     margin = f"; next {others[0]:.1f} ms" if others else ""
-    reason = (f"{best.error}; predicted {best.predicted_ms:.1f} ms{margin} ({stats.lights} lights, "
-              f"{stats.pixels / 1e3:.0f}k ground pixels, about {stats.least_work:.0f} lights a pixel must evaluate)")
+    reason = (f"{best.error}; predicted {best.predicted_ms:.1f} ms{margin} ({n} lights, "
+              f"{sample.pixels / 1e3:.0f}k ground pixels)")
     if not model.calibrated:
         reason += "; default constants: `lighteditor bench --calibrate` measures this GL"
     return Choice(best.method, max_error, best.predicted_ms, reason, tuple(considered))
