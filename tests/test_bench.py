@@ -17,6 +17,7 @@ from lighteditor.bench.measure import measure_uploads
 from lighteditor.bench.plan import FULL, QUICK, SMOKE, UPLOADS, BenchPlan
 from lighteditor.bench.report import CSV_COLUMNS
 from lighteditor.cli import main
+from lighteditor.gpu.auto import candidates
 from lighteditor.gpu.context import headless_current, renderer_name
 
 
@@ -34,14 +35,17 @@ def test_smoke_bench_writes_csv_markdown_and_chart(tmp_path: Path, capsys):
     timed_only = [r for r in rows if r["rmse_steps"] == ""]
     auto_rows = [r for r in rows if r["method"] == "auto"]
     oracle_rows = [r for r in rows if r["method"] != "auto" and not r["scene"].startswith("field-")]
-    rows = [r for r in rows if r["scene"].startswith("field-") and r["method"] != "auto"]
+    rows = [r for r in rows if r["scene"].startswith("field-") and r["method"] in SMOKE.methods]
     assert len(rows) == len(SMOKE.methods) * len(SMOKE.counts)
     assert {r["method"] for r in rows} == set(SMOKE.methods)
     assert [(r["method"], r["scene"]) for r in timed_only] == [("culled", "spread-64")]
     # auto on every scene of the oracle: the fields, the spread field, the preset, the random scene
     assert {r["scene"] for r in auto_rows} == {"field-2", "field-16", "spread-64", "tutorial20", "random-0"}
     assert all(int(r["max_steps"]) <= SMOKE.max_error for r in auto_rows)
-    assert {r["method"] for r in oracle_rows if r["rmse_steps"]} == set(SMOKE.oracle_methods)
+    # the plan's oracle methods and what auto weighs (vertex:max_error only where few lights make it cheap)
+    weighed = {m for _, m, _ in candidates(SMOKE.max_error)}
+    measured = {r["method"] for r in oracle_rows if r["rmse_steps"]}
+    assert set(SMOKE.oracle_methods) | weighed == measured
     for row in rows:
         assert float(row["median_ms"]) > 0 and float(row["cpu_ms"]) > 0
         assert int(row["reps"]) == SMOKE.repetitions

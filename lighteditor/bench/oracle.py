@@ -10,6 +10,8 @@ hundred sampled ground pixels, the lights left after skipping smallest first the
 
 from __future__ import annotations
 
+import statistics
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +28,9 @@ PRESETS = ("tutorial20", "studio", "torches")
 EFFICIENCY_SAMPLES = 300
 BIG = 2000  # lights: beyond this forward and deferred are not timed (an order of magnitude slower than culled)
 BIG_ACCURACY_SIZE = (160, 90)  # the reference costs a pass per light: smaller where there are many
+DEFERRED_BUDGET_LIMIT = 128  # lights: beyond this deferred under a budget is not timed
+QUICK_ROUND_S = 0.5  # a round of frames quicker than this: QUICK_ROUNDS of them (the medians steady)
+QUICK_ROUNDS = 15
 
 
 @dataclass(slots=True)
@@ -78,6 +83,60 @@ def efficiency(renderer, plan, scene: Scene, lights: LightTable) -> tuple[float,
     return (done_mean / least_mean if least_mean > 0 else float("inf") if done_mean else 1.0), done_mean, least_mean
 
 
+def oracle_methods(plan, lights: int) -> list[str]:  # noqa: ANN001 - a BenchPlan
+    """The plan's oracle methods and every candidate auto weighs, less what costs far too much at this count."""
+    from lighteditor.gpu.auto import VERTEX_LIGHT_LIMIT, candidates
+
+    methods = list(dict.fromkeys([*plan.oracle_methods, *(m for _, m, _ in candidates(plan.max_error))]))
+    out = []
+    for method in methods:
+        family = method.partition(":")[0]
+        if lights > BIG and family in ("forward", "deferred"):
+            continue
+        if lights > DEFERRED_BUDGET_LIMIT and family == "deferred" and "eps=" not in method:
+            continue  # under a budget its volumes reach far: minutes a frame on llvmpipe
+        if "max_error=" in method and not 0 < lights <= VERTEX_LIGHT_LIMIT:
+            continue  # the CPU builds its mesh: seconds a frame
+        out.append(method)
+    return out
+
+
+def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  # noqa: ANN001
+                  lights: LightTable) -> list:
+    """Each method's median frame time, the methods taking turns frame by frame (so that the machine's load
+    drifts alike over all of them); more rounds where a round is quick. Frames advance time as time_case's do."""
+    from lighteditor.bench.measure import Row
+    from lighteditor.gpu.options import RenderOptions
+
+    options = [RenderOptions.parse(m) for m in methods]
+    target = renderer.offscreen_target(plan.timing_size, linear=False)
+    frames = [0] * len(methods)
+    times: list[list[float]] = [[] for _ in methods]
+
+    def frame(i: int) -> float:
+        frames[i] += 1
+        t0 = time.perf_counter()
+        renderer.draw(scene, target, frames[i] / 60.0, options[i], lights)
+        renderer.ctx.finish()
+        return 1000.0 * (time.perf_counter() - t0)
+
+    for i in range(len(methods)):
+        for _ in range(plan.warmup):
+            frame(i)
+    rounds = plan.repetitions
+    done = 0
+    while done < rounds:
+        started = time.perf_counter()
+        for i in range(len(methods)):
+            times[i].append(frame(i))
+        done += 1
+        if done == 1 and time.perf_counter() - started < QUICK_ROUND_S:
+            rounds = max(rounds, QUICK_ROUNDS)
+    width, height = plan.timing_size
+    return [Row(o.label(), name, len(lights), f"{width}x{height}", statistics.median(t), 0.0, len(t))
+            for o, t in zip(options, times, strict=True)]
+
+
 def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case) -> None:  # noqa: ANN001
     """bench.measure's objects and its two case functions (passed in: measure calls this, no import cycle)."""
     from dataclasses import replace
@@ -89,20 +148,13 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case)
         big = len(lights) > BIG
         accuracy_plan = replace(plan, accuracy_size=BIG_ACCURACY_SIZE) if big else plan
         reference = render_reference(scene, accuracy_plan.accuracy_size)
-        measured = []
-        for method in plan.oracle_methods:
-            if big and method.partition(":")[0] in ("forward", "deferred"):
-                continue
-            bar.set_postfix_str(f"oracle: {method} on {name}")
-            row = next((r for r in results.rows if r.method == method and r.scene == name
-                        and r.max_steps is not None), None)
-            if row is None:
-                row = time_case(renderer, plan, method, name, scene, lights)
-                accuracy_case(renderer, accuracy_plan, row, scene, lights, reference, flip)
+        methods = oracle_methods(plan, len(lights))
+        bar.set_postfix_str(f"oracle: {len(methods)} methods and auto on {name}")
+        *measured, auto = time_together(renderer, plan, [*methods, auto_label], name, scene, lights)
+        for row in measured:
+            accuracy_case(renderer, accuracy_plan, row, scene, lights, reference, flip)
+            if results.find(row.method, name) is None:  # the main table keeps its own timing of a case
                 results.rows.append(row)
-            measured.append(row)
-        bar.set_postfix_str(f"oracle: auto on {name}")
-        auto = time_case(renderer, plan, auto_label, name, scene, lights)
         choice = renderer.method("auto").last_choice
         picked = replace(auto, method=choice.method)
         accuracy_case(renderer, accuracy_plan, picked, scene, lights, reference, flip)
@@ -110,7 +162,7 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case)
         auto.mean_flip, auto.non_finite, auto.accuracy_size = picked.mean_flip, picked.non_finite, picked.accuracy_size
         auto.method = "auto"  # one series in the chart: auto's picks, marked on the Pareto front
         results.rows.append(auto)
-        met = [r for r in [*measured, picked] if r.max_steps is not None and r.max_steps <= plan.max_error]
+        met = [r for r in measured if r.max_steps is not None and r.max_steps <= plan.max_error]
         best = min(met, key=lambda r: r.median_ms) if met else picked
         eff, done, least = efficiency(renderer, plan, scene, lights)
         results.oracle.append(OracleRow(name, len(lights), best.method, best.median_ms, best.max_steps or 0,
