@@ -1,17 +1,47 @@
 """The ground's mesh for the vertex method, as fine as the lighting needs (numpy, no GL).
 
-A quadtree over the ground: a cell is split where the float64 lighting (lighteditor.reference.total_light,
-the texture left out: it is applied per pixel) at its centre, edge midpoints and quarter points differs by
-more than E steps from what the drawn triangles interpolate from its corners (at the edge midpoints that is
-the bilinear interpolation; inside, the two triangles of lighteditor.gpu.resources.ground_mesh_data). A cell
-holding a light's foot or its mirror highlight is split while it is larger than the light's height, so that a
-pool of light between the samples is not missed. The tree is then balanced (neighbours differ by at most one
-level) and triangulated without cracks: a leaf next to finer leaves is a fan around its centre through their
-shared edge midpoints, the others are two triangles.
+A quadtree over the ground, refined until every triangle that is drawn passes its check, then balanced
+(neighbours differ by at most one level) and triangulated without cracks: a leaf next to finer leaves is a
+fan around its centre through their shared edge midpoints, the others are two triangles (a, c, b), (b, c, d)
+as lighteditor.gpu.resources.ground_mesh_data. The lighting compared is the float64 one
+(lighteditor.reference.total_light) without the texture, which the GPU applies per pixel.
+
+What is checked, exactly. The check runs on the triangles as drawn (fans included: the tree is balanced and
+triangulated before each check, and a leaf whose triangles fail is split and the whole is checked again).
+For each triangle it evaluates the light at its order-LATTICE barycentric lattice (10 points at LATTICE = 3,
+at their exact positions) and takes
+
+    bound = max |light - interpolated| at the lattice points
+            + SAFETY * M * (longest edge / LATTICE)^2 / 8,
+
+where M is the largest second difference of the light along the lattice's three directions (two
+perpendicular ones and the one between them, in every triangle drawn here), per unit length squared, and
+SAFETY = 1 + sqrt 5: a Hessian whose quadratic form is at most M along those three directions has a spectral
+norm of at most SAFETY * M, and linear interpolation on a triangle is off by at most (spectral norm) *
+R^2 / 2, R its circumradius, so the second term bounds the interpolation error between lattice
+points. A triangle passes when bound <= E steps in every channel. So, for a light that is quadratic at the
+scale of the lattice (a third of a cell), the bound holds: the interpolated light is within E steps of the
+exact light at every point of the ground, and the drawn pixel, texture(uv) * interpolated light, within E
+steps of texture(uv) * light (the texture is at most 1; the 8-bit clamp only shrinks differences): within
+E + 1/2 of the float64 reference after the 8-bit rounding, plus what forward itself is off there (the
+texture's filtering, the same in both). A smooth light is nearly quadratic at that scale, and what its
+curvature changes between lattice points is the bound's only gap.
+It is not a proof for every light: a feature narrower than a third of a cell, where the curvature jumps
+between lattice points, can hide between them. The narrow pools of light are those of lights close above
+the ground, so a cell holding a light's foot or its mirror highlight is split while it is larger than the
+light's height. The tests check the drawn triangles against a denser lattice, and every interior pixel
+against the reference, on the shipped presets and random scenes.
+
+The guarantee is on the ground's interior (lighteditor.accuracy.interior, 2 pixels in from its silhouette, as
+every accuracy figure here): along the ground's outline a pixel whose centre lies within the rasteriser's
+sub-pixel snapping of the edge may be covered by one mesh and not by another (forward's two triangles against
+the adaptive mesh's many border vertices); that pixel is then ground in one picture and background in the
+other, whatever the lighting.
 
 Where the light changes faster than MAX_DEPTH allows (a highlight narrower than 1/2^MAX_DEPTH of the ground)
-or the mesh would pass MAX_LEAVES (then only the worst cells are split), refinement stops there: `met` is
-False and `worst_steps` says how far off the samples of the cells left unsplit still are.
+or the mesh would pass MAX_LEAVES (then only the worst leaves are split), refinement stops: the mesh is still
+drawn as fine as it got, `met` is False and `worst_steps` says how far off its worst triangle's bound is
+(auto then does not use it).
 """
 
 from __future__ import annotations
@@ -28,9 +58,10 @@ from lighteditor.scene import Scene
 MAX_DEPTH = 9  # at most 512 x 512 cells
 MAX_LEAVES = 16_384
 MIN_DEPTH = 2  # the first test is on 4 x 4 cells, so a light's pool is not missed from the corners alone
-# Sample points inside a unit cell (u along x, v along z): centre, edge midpoints, quarter points.
-SAMPLES = np.array([(0.5, 0.5), (0.5, 0.0), (0.0, 0.5), (1.0, 0.5), (0.5, 1.0),
-                    (0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)])
+LATTICE = 3  # each drawn triangle is checked at its order-3 barycentric lattice (10 points)
+# A Hessian whose quadratic form is at most m along two perpendicular directions and the one between them (the
+# lattice's) has a spectral norm of at most (1 + sqrt 5) m: the bound then holds for any quadratic light.
+SAFETY = 1.0 + 5.0 ** 0.5
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,49 +70,152 @@ class AdaptiveMesh:
     indices: np.ndarray  # int32 triangles, counter-clockwise seen from +y
     leaves: int
     depth: int  # the finest level used
-    worst_steps: float  # largest sample error of the leaves that were tested, in 8-bit steps
-    met: bool  # every tested leaf is within max_error at its samples
+    worst_steps: float  # the largest bound of any drawn triangle (module docstring), in 8-bit steps
+    met: bool  # every drawn triangle's bound is within max_error
 
     @property
     def vertex_count(self) -> int:
         return len(self.vertices)
 
 
-def _interpolated(corners: np.ndarray) -> np.ndarray:
-    """What the triangles (a, c, b), (b, c, d) of a cell interpolate at SAMPLES; corners: m x 4 x 3 (a b c d)."""
-    a, b, c, d = (corners[:, i] for i in range(4))
-    u, v = SAMPLES[:, 0][None, :, None], SAMPLES[:, 1][None, :, None]
-    first = a[:, None] + u * (b - a)[:, None] + v * (c - a)[:, None]
-    second = d[:, None] + (1 - u) * (c - d)[:, None] + (1 - v) * (b - d)[:, None]
-    return np.where((u + v <= 1.0), first, second)
+def _lattice() -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, np.ndarray]]]:
+    """The lattice's points as (j, k) (weights (n - j - k, j, k) of a, b, c) and, per direction, the triples
+    of point indices (before, at, after) whose second difference is taken."""
+    n = LATTICE
+    points = [(j, k) for j in range(n + 1) for k in range(n + 1 - j)]
+    index = {p: i for i, p in enumerate(points)}
+    triples = []
+    for dj, dk in ((1, 0), (0, 1), (-1, 1)):  # along b - a, c - a, c - b
+        found = [(index[(j - dj, k - dk)], index[(j, k)], index[(j + dj, k + dk)]) for j, k in points
+                 if (j - dj, k - dk) in index and (j + dj, k + dk) in index]
+        triples.append(tuple(np.array(t) for t in zip(*found, strict=True)))
+    return np.array(points), triples
+
+
+LATTICE_POINTS, SECOND_DIFFERENCES = _lattice()
+CORNERS = [int(np.nonzero((corner == LATTICE_POINTS).all(axis=1))[0][0]) for corner in ((0, 0), (LATTICE, 0),
+                                                                                        (0, LATTICE))]
 
 
 class _Lighting:
-    """The float64 lighting at grid points of the finest level, each point evaluated once (a dense cache)."""
+    """The float64 lighting at points of a grid of `resolution` steps per side, each evaluated once (a sparse
+    cache: sorted keys and their values)."""
 
-    def __init__(self, scene: Scene, lights: LightTable, time: float, grid: int) -> None:
-        self.scene, self.lights, self.time, self.grid = scene, lights, time, grid
-        self.values = np.zeros((grid + 1, grid + 1, 3))
-        self.known = np.zeros((grid + 1, grid + 1), dtype=bool)
+    def __init__(self, scene: Scene, lights: LightTable, time: float, resolution: int) -> None:
+        self.scene, self.lights, self.time, self.resolution = scene, lights, time, resolution
+        self.keys = np.zeros(0, dtype=np.int64)
+        self.values = np.zeros((0, 3))
 
     def at(self, gx: np.ndarray, gz: np.ndarray) -> np.ndarray:
         """Light (not textured) at grid points given as integer arrays of any shape: shape + (3,)."""
-        missing = ~self.known[gx, gz]
+        keys = (gx * (self.resolution + 1) + gz).ravel()
+        where = self._find(keys)
+        missing = where < 0
         if missing.any():
-            keys = np.unique(gx[missing] * (self.grid + 1) + gz[missing])
-            mx, mz = keys // (self.grid + 1), keys % (self.grid + 1)
+            new = np.unique(keys[missing])
+            mx, mz = new // (self.resolution + 1), new % (self.resolution + 1)
             x0, y0, z0 = self.scene.ground.origin
             w, d = self.scene.ground.size
-            points = np.stack([x0 + mx / self.grid * w, np.full(len(keys), y0), z0 + mz / self.grid * d], axis=1)
-            self.values[mx, mz] = total_light(self.scene, points, self.time, self.lights)
-            self.known[mx, mz] = True
-        return self.values[gx, gz]
+            points = np.stack([x0 + mx / self.resolution * w, np.full(len(new), y0),
+                               z0 + mz / self.resolution * d], axis=1)
+            values = total_light(self.scene, points, self.time, self.lights)
+            keys_all = np.concatenate([self.keys, new])
+            order = np.argsort(keys_all, kind="stable")
+            self.keys, self.values = keys_all[order], np.concatenate([self.values, values])[order]
+            where = self._find(keys)
+        return self.values[where].reshape(*np.shape(gx), 3)
+
+    def _find(self, keys: np.ndarray) -> np.ndarray:
+        at = np.minimum(np.searchsorted(self.keys, keys), max(len(self.keys) - 1, 0))
+        if not len(self.keys):
+            return np.full(len(keys), -1)
+        return np.where(self.keys[at] == keys, at, -1)
 
 
-def _feature_split(scene: Scene, lights: LightTable, time: float, cells: np.ndarray, level: int) -> np.ndarray:
-    """Cells (m x 2, at `level`) holding a light's foot or mirror highlight and larger than the light's height."""
-    if not len(lights) or not len(cells):
-        return np.zeros(len(cells), dtype=bool)
+def build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: float,
+               max_depth: int = MAX_DEPTH, max_leaves: int = MAX_LEAVES) -> AdaptiveMesh:
+    grid = 1 << max_depth
+    lighting = _Lighting(scene, lights, time, grid * LATTICE)
+    limit = max_error_steps * STEP_8BIT
+    levels = np.full((grid, grid), min(MIN_DEPTH, max_depth), dtype=np.int8)
+    checked = _Checked()
+    capped = False
+    while True:
+        levels = _balance(levels, max_depth)
+        leaves = _leaves(levels, max_depth)
+        triangles, owner = _leaf_triangles(leaves, grid)
+        bound = checked.bounds(leaves, triangles, owner, lighting)
+        too_far = bound > limit
+        split = (too_far | _feature_split(scene, lights, time, leaves, grid)) & (leaves[:, 0] < max_depth)
+        room = (max_leaves - len(leaves)) // 3  # each split adds (at least) three leaves
+        if capped or room <= 0:
+            break
+        if split.sum() > room:  # at the cap: split the worst leaves only, check the result once more, stop
+            split &= bound >= np.sort(bound[split])[-room]
+            capped = True
+        if not split.any():
+            break
+        for level, i, j, _ in leaves[split].tolist():
+            step = grid >> level
+            levels[i * step:(i + 1) * step, j * step:(j + 1) * step] = level + 1
+    vertices, indices = _mesh_data(triangles, grid, scene.ground.size)
+    return AdaptiveMesh(vertices, indices, len(leaves), int(leaves[:, 0].max(initial=0)),
+                        float(bound.max(initial=0.0)) / STEP_8BIT, not too_far.any())
+
+
+class _Checked:
+    """Each leaf's bound, computed once per leaf and fan pattern (a leaf is re-checked only when it or the
+    triangles its neighbours impose on it change)."""
+
+    def __init__(self) -> None:
+        self.keys = np.zeros(0, dtype=np.int64)
+        self.bounds_known = np.zeros(0)
+
+    def bounds(self, leaves: np.ndarray, triangles: np.ndarray, owner: np.ndarray,
+               lighting: _Lighting) -> np.ndarray:
+        keys = ((leaves[:, 0].astype(np.int64) * 1024 + leaves[:, 1]) * 1024 + leaves[:, 2]) * 16 + leaves[:, 3]
+        at = np.minimum(np.searchsorted(self.keys, keys), max(len(self.keys) - 1, 0))
+        known = (self.keys[at] == keys) if len(self.keys) else np.zeros(len(keys), dtype=bool)
+        bound = np.where(known, self.bounds_known[at] if len(self.keys) else 0.0, 0.0)
+        todo = ~known[owner]
+        if todo.any():
+            per_triangle = _triangle_bounds(lighting, triangles[todo])
+            fresh = np.zeros(len(leaves))
+            np.maximum.at(fresh, owner[todo], per_triangle)
+            bound = np.where(known, bound, fresh)
+            keys_all = np.concatenate([self.keys, keys[~known]])
+            order = np.argsort(keys_all, kind="stable")
+            self.keys, self.bounds_known = keys_all[order], np.concatenate([self.bounds_known, bound[~known]])[order]
+        return bound
+
+
+def _triangle_bounds(lighting: _Lighting, triangles: np.ndarray) -> np.ndarray:
+    """Per triangle (t x 3 x 2 vertex coordinates in finest cells), the bound of the module docstring."""
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    n = LATTICE
+    j, k = LATTICE_POINTS[:, 0], LATTICE_POINTS[:, 1]
+    # Lattice points in 1/LATTICE of a finest cell: exact integers, so the cache finds shared ones.
+    points = ((n - j - k)[None, :, None] * a[:, None] + j[None, :, None] * b[:, None]
+              + k[None, :, None] * c[:, None])
+    light = lighting.at(points[..., 0], points[..., 1])  # t x p x 3
+    corners = light[:, CORNERS]  # the lattice points at a, b, c
+    w = np.stack([n - j - k, j, k], axis=1) / n
+    interpolated = np.einsum("pv,tvc->tpc", w, corners)
+    sampled = np.abs(light - interpolated).max(axis=(1, 2))
+    curvature = np.zeros(len(triangles))
+    edges = (b - a, c - a, c - b)
+    for (before, at, after), edge in zip(SECOND_DIFFERENCES, edges, strict=True):
+        second = np.abs(light[:, before] - 2 * light[:, at] + light[:, after]).max(axis=(1, 2))
+        step_squared = (edge.astype(np.float64) ** 2).sum(axis=1) / n ** 2
+        curvature = np.maximum(curvature, second / step_squared)
+    longest = np.max([(e.astype(np.float64) ** 2).sum(axis=1) for e in edges], axis=0)
+    return sampled + SAFETY * curvature * longest / n ** 2 / 8
+
+
+def _feature_split(scene: Scene, lights: LightTable, time: float, leaves: np.ndarray, grid: int) -> np.ndarray:
+    """Leaves holding a light's foot or mirror highlight and larger than the light's height."""
+    if not len(lights) or not len(leaves):
+        return np.zeros(len(leaves), dtype=bool)
     x0, y0, z0 = scene.ground.origin
     w, d = scene.ground.size
     positions = lights.positions_at(time)
@@ -92,81 +226,19 @@ def _feature_split(scene: Scene, lights: LightTable, time: float, cells: np.ndar
         # Where the ray from the eye to the light's mirror image meets the plane: the highlight's centre.
         t = (eye[1] - y0) / (eye[1] - y0 + np.maximum(height, 0.0))
         points.append(eye[[0, 2]] + t[:, None] * (positions[:, [0, 2]] - eye[[0, 2]]))
-    n = 1 << level
-    size = max(w, d) / n
-    split = np.zeros(len(cells), dtype=bool)
-    lookup = {(int(i), int(j)): k for k, (i, j) in enumerate(cells)}
+    split = np.zeros(len(leaves), dtype=bool)
     for foot in points:
-        near = (height > 0.0) & (size > height)
-        i = np.floor((foot[:, 0] - x0) / w * n).astype(np.int64)
-        j = np.floor((foot[:, 1] - z0) / d * n).astype(np.int64)
-        for a, b in zip(i[near].tolist(), j[near].tolist(), strict=True):
-            k = lookup.get((a, b))
-            if k is not None:
-                split[k] = True
+        gx = np.floor((foot[:, 0] - x0) / w * grid).astype(np.int64)
+        gz = np.floor((foot[:, 1] - z0) / d * grid).astype(np.int64)
+        inside = (height > 0.0) & (gx >= 0) & (gx < grid) & (gz >= 0) & (gz < grid)
+        for level in np.unique(leaves[:, 0]).tolist():
+            step = grid >> level
+            near = inside & (max(w, d) * step / grid > height)
+            mine = leaves[:, 0] == level
+            holds = np.isin((leaves[mine, 1].astype(np.int64) << 20) | leaves[mine, 2],
+                            ((gx[near] // step) << 20) | (gz[near] // step))
+            split[np.nonzero(mine)[0][holds]] = True
     return split
-
-
-def build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: float,
-               max_depth: int = MAX_DEPTH, max_leaves: int = MAX_LEAVES) -> AdaptiveMesh:
-    grid = 1 << max_depth
-    lighting = _Lighting(scene, lights, time, grid)
-    limit = max_error_steps * STEP_8BIT
-    leaves: list[tuple[int, np.ndarray]] = []  # (level, m x 2 cell indices)
-    cells = np.stack(np.meshgrid(np.arange(1 << MIN_DEPTH), np.arange(1 << MIN_DEPTH), indexing="ij"),
-                     axis=-1).reshape(-1, 2)
-    level = min(MIN_DEPTH, max_depth)
-    cells = cells[(cells < (1 << level)).all(axis=1)]
-    worst = 0.0
-    met = True
-    count = 0
-    while True:
-        step = grid >> level
-        error = _cell_errors(lighting, cells, step)
-        too_far = error > limit
-        split = too_far | _feature_split(scene, lights, time, cells, level)
-        room = (max_leaves - count - len(cells)) // 3  # each split adds three leaves
-        if level == max_depth or room <= 0:
-            leaves.append((level, cells))
-            worst = max(worst, float(error.max(initial=0.0)))
-            met = met and not too_far.any()
-            break
-        if split.sum() > room:  # at the cap: split the worst cells only, the others stay as they are
-            split &= error >= np.sort(error[split])[-room]
-            met = met and not (too_far & ~split).any()
-        keep = cells[~split]
-        leaves.append((level, keep))
-        count += len(keep)
-        worst = max(worst, float(error[~split].max(initial=0.0)))
-        cells = (cells[split][:, None, :] * 2 + np.array([(0, 0), (1, 0), (0, 1), (1, 1)])[None]).reshape(-1, 2)
-        level += 1
-        if not len(cells):
-            break
-    levels = _balance(_level_map(leaves, max_depth), max_depth)
-    vertices, indices, leaf_count = _triangulate(levels, max_depth, scene.ground.size)
-    return AdaptiveMesh(vertices, indices, leaf_count, int(levels.max(initial=0)), worst / STEP_8BIT, met)
-
-
-def _cell_errors(lighting: _Lighting, cells: np.ndarray, step: int) -> np.ndarray:
-    """Per cell, the largest channel difference between the lighting and the triangles at the samples."""
-    gx0, gz0 = cells[:, 0] * step, cells[:, 1] * step
-    corners = lighting.at(np.stack([gx0, gx0 + step, gx0, gx0 + step], axis=1),
-                          np.stack([gz0, gz0, gz0 + step, gz0 + step], axis=1))  # a b c d
-    sx = gx0[:, None] + (SAMPLES[None, :, 0] * step).astype(np.int64)
-    sz = gz0[:, None] + (SAMPLES[None, :, 1] * step).astype(np.int64)
-    exact = lighting.at(sx, sz)
-    return np.abs(exact - _interpolated(corners)).max(axis=(1, 2))
-
-
-def _level_map(leaves: list[tuple[int, np.ndarray]], max_depth: int) -> np.ndarray:
-    """The level of the leaf over each finest cell (grid x grid int8; index [x, z])."""
-    grid = 1 << max_depth
-    levels = np.zeros((grid, grid), dtype=np.int8)
-    for level, cells in leaves:
-        step = grid >> level
-        for i, j in cells.tolist():
-            levels[i * step:(i + 1) * step, j * step:(j + 1) * step] = level
-    return levels
 
 
 def _balance(levels: np.ndarray, max_depth: int) -> np.ndarray:
@@ -190,52 +262,58 @@ def _balance(levels: np.ndarray, max_depth: int) -> np.ndarray:
             return levels
 
 
-def _triangulate(levels: np.ndarray, max_depth: int,
-                 size: tuple[float, float]) -> tuple[np.ndarray, np.ndarray, int]:
+def _leaves(levels: np.ndarray, max_depth: int) -> np.ndarray:
+    """The leaves as rows (level, i, j, fan pattern): bit e set where edge e (x0, z1, x1, z0 sides) meets
+    finer leaves, so the leaf is a fan through that edge's midpoint."""
     grid = 1 << max_depth
-    triangles = []
-    leaf_count = 0
+    rows = []
     for level in range(max_depth + 1):
         step = grid >> level
         # Leaves are aligned blocks: the block is a leaf of this level where its first finest cell says so.
         i, j = np.nonzero(levels[::step, ::step] == level)
         if not len(i):
             continue
-        leaf_count += len(i)
         x0, z0, x1, z1 = i * step, j * step, (i + 1) * step, (j + 1) * step
-        half = step // 2
-        a, b, c, d = (x0, z0), (x1, z0), (x0, z1), (x1, z1)
 
         def finer(x: np.ndarray, z: np.ndarray, level: int = level) -> np.ndarray:
             inside = (x >= 0) & (x < grid) & (z >= 0) & (z < grid)
             return inside & (levels[np.clip(x, 0, grid - 1), np.clip(z, 0, grid - 1)] > level)
 
-        # Midpoints of edges whose neighbour is finer; with step 1 there is no finer neighbour.
-        if step > 1:
-            mids = [((x0, z0 + half), finer(x0 - 1, z0)), ((x0 + half, z1), finer(x0, z1)),
-                    ((x1, z0 + half), finer(x1, z0)), ((x0 + half, z0), finer(x0, z0 - 1))]
-        else:
-            mids = []
-        fan = np.zeros(len(i), dtype=bool)
-        for _, present in mids:
-            fan |= present
-        plain = ~fan
-        # Two triangles (a, c, b), (b, c, d), as ground_mesh_data.
-        for p, q, r in ((a, c, b), (b, c, d)):
-            triangles.append(np.stack([_key(*p, grid)[plain], _key(*q, grid)[plain], _key(*r, grid)[plain]], 1))
-        if fan.any():
-            centre = _key(x0 + half, z0 + half, grid)
-            # The boundary clockwise in (x, z), as (a, c, b) runs: a -> c -> d -> b, with the edges' midpoints.
-            for (p, q), (mid, present) in zip(((a, c), (c, d), (d, b), (b, a)), (mids[0], mids[1], mids[2],
-                                                                                   mids[3]), strict=True):
-                pk, qk, mk = _key(*p, grid), _key(*q, grid), _key(*mid, grid)
-                one = fan & ~present
-                two = fan & present
-                triangles.append(np.stack([centre[one], pk[one], qk[one]], 1))
-                triangles.append(np.stack([centre[two], pk[two], mk[two]], 1))
-                triangles.append(np.stack([centre[two], mk[two], qk[two]], 1))
-    all_triangles = np.concatenate(triangles) if triangles else np.zeros((0, 3), dtype=np.int64)
-    unique, inverse = np.unique(all_triangles.ravel(), return_inverse=True)
+        pattern = np.zeros(len(i), dtype=np.int64)
+        if step > 1:  # with step 1 there is no finer neighbour
+            for bit, present in enumerate((finer(x0 - 1, z0), finer(x0, z1), finer(x1, z0), finer(x0, z0 - 1))):
+                pattern |= present.astype(np.int64) << bit
+        rows.append(np.stack([np.full(len(i), level), i, j, pattern], axis=1))
+    return np.concatenate(rows).astype(np.int64) if rows else np.zeros((0, 4), dtype=np.int64)
+
+
+def _leaf_triangles(leaves: np.ndarray, grid: int) -> tuple[np.ndarray, np.ndarray]:
+    """The drawn triangles (t x 3 x 2 vertex coordinates in finest cells, wound as ground_mesh_data) and the
+    leaf each belongs to."""
+    step = grid >> leaves[:, 0]
+    x0, z0 = leaves[:, 1] * step, leaves[:, 2] * step
+    x1, z1, half = x0 + step, z0 + step, step // 2
+    pattern = leaves[:, 3]
+    a, b, c, d = (x0, z0), (x1, z0), (x0, z1), (x1, z1)
+    centre = (x0 + half, z0 + half)
+    mids = ((x0, z0 + half), (x0 + half, z1), (x1, z0 + half), (x0 + half, z0))
+    plain = pattern == 0
+    pieces: list[tuple[tuple, tuple, tuple, np.ndarray]] = [(a, c, b, plain), (b, c, d, plain)]
+    # A fan: the boundary clockwise in (x, z), as (a, c, b) runs: a -> c -> d -> b, with the edges' midpoints.
+    for bit, ((p, q), mid) in enumerate(zip(((a, c), (c, d), (d, b), (b, a)), mids, strict=True)):
+        present = (pattern >> bit) & 1 == 1
+        one, two = ~plain & ~present, ~plain & present
+        pieces += [(centre, p, q, one), (centre, p, mid, two), (centre, mid, q, two)]
+    triangles, owner = [], []
+    for p, q, r, where in pieces:
+        triangles.append(np.stack([np.stack(v, axis=1)[where] for v in (p, q, r)], axis=1))
+        owner.append(np.nonzero(where)[0])
+    return np.concatenate(triangles), np.concatenate(owner)
+
+
+def _mesh_data(triangles: np.ndarray, grid: int, size: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    keys = triangles[..., 0].astype(np.int64) * (grid + 1) + triangles[..., 1]
+    unique, inverse = np.unique(keys.ravel(), return_inverse=True)
     gx, gz = unique // (grid + 1), unique % (grid + 1)
     vertices = np.zeros((len(unique), 8), dtype=np.float32)
     vertices[:, 0] = gx / grid * size[0]
@@ -243,8 +321,4 @@ def _triangulate(levels: np.ndarray, max_depth: int,
     vertices[:, 3] = gx / grid
     vertices[:, 4] = gz / grid
     vertices[:, 6] = 1.0
-    return vertices, inverse.astype(np.int32), leaf_count
-
-
-def _key(x: np.ndarray, z: np.ndarray, grid: int) -> np.ndarray:
-    return np.asarray(x, dtype=np.int64) * (grid + 1) + np.asarray(z, dtype=np.int64)
+    return vertices, inverse.astype(np.int32)

@@ -3,23 +3,55 @@ it cannot meet E."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from lighteditor.accuracy import compare
-from lighteditor.adaptive_mesh import MAX_DEPTH, build_mesh
+from lighteditor.accuracy import compare, interior
+from lighteditor.adaptive_mesh import MAX_DEPTH, MAX_LEAVES, AdaptiveMesh, build_mesh
+from lighteditor.generate import random_scene
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.light_table import LightTable
 from lighteditor.presets import load_preset
-from lighteditor.reference import render_reference
+from lighteditor.reference import render_reference, total_light
 from lighteditor.resources import presets_dir
-from lighteditor.scene import Attenuation, Material, PointLight
+from lighteditor.scene import Attenuation, Material, PointLight, Scene
 
 SIZE = (160, 100)
 
 
 def _preset(name: str):
+    if name.startswith("random"):  # random-N: lighteditor.generate's scene of seed N
+        return random_scene(np.random.default_rng(int(name.split("-")[1])), textured=True)
     return load_preset(presets_dir() / f"{name}.json")
+
+
+def _frozen(scene: Scene, time: float) -> LightTable:
+    """The lights at rest where they are at `time`, as the vertex method hands them to build_mesh."""
+    lights = LightTable.from_scene(scene)
+    return replace(lights, position=lights.positions_at(time), motion_amplitude=np.zeros(len(lights)))
+
+
+def _dense_error(scene: Scene, lights: LightTable, mesh: AdaptiveMesh, order: int = 8) -> float:
+    """Steps between the exact light and the drawn triangles' interpolation, at an order-`order` barycentric
+    lattice of every triangle (denser than the mesh's own check, which must not know these points)."""
+    x0, y0, z0 = scene.ground.origin
+    xz = mesh.vertices[:, [0, 2]].astype(np.float64)
+    corners = xz[mesh.indices.reshape(-1, 3)]  # t x 3 x 2
+
+    def light(points: np.ndarray) -> np.ndarray:
+        world = np.stack([x0 + points[..., 0], np.full(len(points), y0), z0 + points[..., 1]], axis=1)
+        return total_light(scene, world, 0.0, lights)
+
+    at_vertices = light(xz)[mesh.indices.reshape(-1, 3)]  # t x 3 x 3
+    worst = 0.0
+    for j in range(order + 1):
+        for k in range(order + 1 - j):
+            weights = np.array([order - j - k, j, k]) / order
+            exact = light(np.einsum("v,tvc->tc", weights, corners))
+            worst = max(worst, float(np.abs(exact - np.einsum("v,tvc->tc", weights, at_vertices)).max()))
+    return worst * 255
 
 
 @pytest.mark.parametrize("name", ["tutorial20", "studio", "grid64"])
@@ -88,3 +120,74 @@ def test_a_highlight_narrower_than_the_finest_cell_is_reported_not_met():
     assert not mesh.met
     assert mesh.depth == 6 and mesh.worst_steps > 1.0
     assert MAX_DEPTH >= 6
+
+
+# random-2 at E = 1 and random-4 at E = 4 were over E between the old check's samples (it checked the cells as two
+# triangles, not the fans drawn next to finer cells, and at the finest levels at positions rounded to the grid).
+@pytest.mark.parametrize("error", [1.0, 4.0])
+@pytest.mark.parametrize("name", ["tutorial20", "studio", "random-1", "random-2", "random-3", "random-4", "random-5"])
+def test_a_mesh_that_says_met_is_within_E_between_its_samples_too(name, error):
+    scene = _preset(name)
+    lights = _frozen(scene, 1.3)
+    mesh = build_mesh(scene, lights, 0.0, error)
+    assert mesh.met  # these are smooth enough: a mesh that reports otherwise is dishonest the other way
+    assert mesh.worst_steps <= error
+    assert _dense_error(scene, lights, mesh) <= error
+
+
+def _per_pixel_guarantee(renderer, scene: Scene, size: tuple[int, int], time: float, error: float):
+    """(the mesh, the pixels of the ground's interior over E + 1/2 + what forward itself is off there).
+
+    Forward's own error (the texture's filtering, float32) is in both: vertex draws texture(uv) * the
+    interpolated light where forward draws texture(uv) * the light."""
+    reference, mask = render_reference(scene, size, time)
+    exact = np.clip(reference, 0.0, 1.0) * 255
+    forward = renderer.render(scene, size, time, RenderOptions.parse("forward"), linear=True)
+    own = np.abs(np.clip(forward, 0.0, 1.0) * 255 - exact)
+    vertex = renderer.render(scene, size, time, RenderOptions.parse(f"vertex:max_error={error:g}"))
+    over = (np.abs(vertex - exact) > error + 0.5 + own + 0.02).any(axis=2) & interior(mask)
+    return renderer.method("vertex").last_mesh, int(over.sum())
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize(("name", "size", "time", "error"), [
+    ("tutorial20", (320, 200), 0.0, 0.5),  # the report: 25 steps off forward at rows 107-116 (the silhouette)
+    ("tutorial20-elevated", SIZE, 1.3, 1.0),
+    ("studio", SIZE, 1.3, 0.5),
+    ("studio", SIZE, 4.0, 2.0),
+    ("torches", SIZE, 1.3, 1.0),
+    ("random-2", SIZE, 1.3, 1.0),
+    ("random-4", SIZE, 1.3, 4.0),
+    ("random-6", SIZE, 0.0, 0.5),
+    ("random-8", SIZE, 2.0, 2.0),
+    pytest.param("grid64", SIZE, 1.3, 8.0, marks=pytest.mark.slow),
+])
+def test_vertex_max_error_is_within_E_and_a_half_of_the_reference_at_every_interior_pixel(
+        renderer, name, size, time, error):
+    mesh, over = _per_pixel_guarantee(renderer, _preset(name), size, time, error)
+    assert mesh.met and over == 0
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+def test_where_the_mesh_cannot_meet_E_it_says_so_and_still_draws_its_finest(renderer):
+    """grid64's 64 pools of light under lights 0.15 to 0.65 up need more than MAX_LEAVES leaves at E = 2."""
+    scene = _preset("grid64")
+    mesh, _ = _per_pixel_guarantee(renderer, scene, SIZE, 1.3, 2.0)
+    assert not mesh.met and mesh.worst_steps > 2.0
+    assert mesh.leaves >= MAX_LEAVES - 3 and mesh.depth >= 8  # it went as fine as the leaf cap let it
+
+
+@pytest.mark.gl
+def test_the_reported_difference_from_forward_is_at_the_ground_silhouette_only(renderer):
+    """Along the ground's outline a pixel is covered or not by how the rasteriser snaps the border vertices, which
+    differ between forward's two triangles and the adaptive mesh's many: ground in one picture, sky in the other.
+    Inside, the two differ by at most E + 1 steps (E for the light, 1 for the two roundings)."""
+    scene = _preset("tutorial20")
+    size = (320, 200)
+    forward = renderer.render(scene, size, 0.0, RenderOptions.parse("forward")).astype(int)
+    vertex = renderer.render(scene, size, 0.0, RenderOptions.parse("vertex:max_error=0.5")).astype(int)
+    _, mask = render_reference(scene, size, 0.0)
+    apart = np.abs(vertex - forward).max(axis=2)
+    assert apart.max() > 2  # the report's pixels are still there ...
+    assert apart[interior(mask)].max() <= 1  # ... and only there

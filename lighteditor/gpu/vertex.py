@@ -3,10 +3,11 @@
 The same functions of lighting.fs run in the vertex shader; the fragment shader multiplies the
 interpolated light by the texture. Cheap, and wrong wherever the light varies faster than the mesh:
 a light close above a coarse ground loses its highlight (tests/test_stability.py measures it).
-With `max_error=E` the mesh is lighteditor.adaptive_mesh's quadtree, refined until the lighting between
-its vertices is within E steps of the CPU's (or a depth cap is reached: see `last_mesh.met`), rebuilt when
-the lights, the camera, the material or the time change. max_error and cells are alternatives (the registry
-refuses both together, and max_error=0); a normalised RenderOptions holds max_error = 0 for "not given".
+With `max_error=E` the mesh is lighteditor.adaptive_mesh's quadtree, refined until every drawn triangle's
+check (its docstring says exactly what it guarantees) is within E steps of the CPU's lighting (or a cap is
+reached: see `last_mesh.met`), rebuilt when the lights, the camera, the material or the time change.
+max_error and cells are alternatives (the registry refuses both together, and max_error=0); a normalised
+RenderOptions holds max_error = 0 for "not given".
 """
 
 from __future__ import annotations
