@@ -23,8 +23,8 @@ points. A triangle passes when bound <= E steps in every channel. So, for a ligh
 scale of the lattice (a third of a cell), the bound holds: the interpolated light is within E steps of the
 exact light at every point of the ground, and the drawn pixel, texture(uv) * interpolated light, within E
 steps of texture(uv) * light (the texture is at most 1; the 8-bit clamp only shrinks differences): within
-E + 1/2 of the float64 reference after the 8-bit rounding, plus what forward itself is off there (the
-texture's filtering, the same in both). A smooth light is nearly quadratic at that scale, and what its
+E + 1/2 of the float64 reference after the 8-bit rounding (and float32's thousandths of a step: the texture
+is filtered the same way, in float, in forward and here). A smooth light is nearly quadratic at that scale, and what its
 curvature changes between lattice points is the bound's only gap.
 It is not a proof for every light: a feature narrower than a third of a cell, where the curvature jumps
 between lattice points, can hide between them. The narrow pools of light are those of lights close above

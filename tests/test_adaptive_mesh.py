@@ -136,16 +136,13 @@ def test_a_mesh_that_says_met_is_within_E_between_its_samples_too(name, error):
 
 
 def _per_pixel_guarantee(renderer, scene: Scene, size: tuple[int, int], time: float, error: float):
-    """(the mesh, the pixels of the ground's interior over E + 1/2 + what forward itself is off there).
+    """(the mesh, the pixels of the ground's interior more than E + 1/2 steps from the float64 reference).
 
-    Forward's own error (the texture's filtering, float32) is in both: vertex draws texture(uv) * the
-    interpolated light where forward draws texture(uv) * the light."""
+    0.02 steps are float32's: the texture is filtered the same way, in float, by forward and vertex."""
     reference, mask = render_reference(scene, size, time)
     exact = np.clip(reference, 0.0, 1.0) * 255
-    forward = renderer.render(scene, size, time, RenderOptions.parse("forward"), linear=True)
-    own = np.abs(np.clip(forward, 0.0, 1.0) * 255 - exact)
     vertex = renderer.render(scene, size, time, RenderOptions.parse(f"vertex:max_error={error:g}"))
-    over = (np.abs(vertex - exact) > error + 0.5 + own + 0.02).any(axis=2) & interior(mask)
+    over = (np.abs(vertex - exact) > error + 0.5 + 0.02).any(axis=2) & interior(mask)
     return renderer.method("vertex").last_mesh, int(over.sum())
 
 
