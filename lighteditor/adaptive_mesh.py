@@ -6,8 +6,9 @@ fan around its centre through their shared edge midpoints, the others are two tr
 as lighteditor.gpu.resources.ground_mesh_data. The lighting compared is the float64 one
 (lighteditor.reference.total_light) without the texture, which the GPU applies per pixel.
 
-What is checked, exactly. The check runs on the triangles as drawn (fans included: the tree is balanced and
-triangulated before each check, and a leaf whose triangles fail is split and the whole is checked again).
+What is checked, exactly. The check runs on the triangles as drawn (a first tree is grown top-down with
+every cell checked as two triangles; then the tree is balanced and triangulated, fans included, every drawn
+triangle is checked, a leaf whose triangles fail is split, and the whole is balanced and checked again).
 For each triangle it evaluates the light at its order-LATTICE barycentric lattice (10 points at LATTICE = 3,
 at their exact positions) and takes
 
@@ -137,10 +138,10 @@ def build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: f
     grid = 1 << max_depth
     lighting = _Lighting(scene, lights, time, grid * LATTICE)
     limit = max_error_steps * STEP_8BIT
-    levels = np.full((grid, grid), min(MIN_DEPTH, max_depth), dtype=np.int8)
     checked = _Checked()
+    levels = _refine_plain(scene, lights, time, limit, max_depth, max_leaves, checked, lighting)
     capped = False
-    while True:
+    while True:  # check what is drawn (fans, leaves split by balancing), split what fails, again
         levels = _balance(levels, max_depth)
         leaves = _leaves(levels, max_depth)
         triangles, owner = _leaf_triangles(leaves, grid)
@@ -161,6 +162,35 @@ def build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: f
     vertices, indices = _mesh_data(triangles, grid, scene.ground.size)
     return AdaptiveMesh(vertices, indices, len(leaves), int(leaves[:, 0].max(initial=0)),
                         float(bound.max(initial=0.0)) / STEP_8BIT, not too_far.any())
+
+
+def _refine_plain(scene: Scene, lights: LightTable, time: float, limit: float, max_depth: int, max_leaves: int,
+                  checked: _Checked, lighting: _Lighting) -> np.ndarray:
+    """A first tree, top-down, with every cell checked as the two triangles most leaves are drawn as (cheap:
+    no balancing per level). Its level map (grid x grid, index [x, z])."""
+    grid = 1 << max_depth
+    level = min(MIN_DEPTH, max_depth)
+    levels = np.full((grid, grid), level, dtype=np.int8)
+    n = 1 << level
+    cells = np.stack([np.full(n * n, level), *np.divmod(np.arange(n * n), n), np.zeros(n * n, dtype=np.int64)],
+                     axis=1).astype(np.int64)
+    count = len(cells)
+    while len(cells) and level < max_depth:
+        triangles, owner = _leaf_triangles(cells, grid)
+        split = (checked.bounds(cells, triangles, owner, lighting) > limit) | _feature_split(
+            scene, lights, time, cells, grid)
+        if count + 3 * int(split.sum()) > max_leaves:  # the checking loop splits the worst ones at the cap
+            break
+        count += 3 * int(split.sum())
+        level += 1
+        parents = cells[split]
+        cells = np.concatenate([np.stack([np.full(len(parents), level), 2 * parents[:, 1] + di,
+                                          2 * parents[:, 2] + dj, np.zeros(len(parents), dtype=np.int64)], axis=1)
+                                for di in (0, 1) for dj in (0, 1)])
+        step = grid >> level
+        for _, i, j, _ in cells.tolist():
+            levels[i * step:(i + 1) * step, j * step:(j + 1) * step] = level
+    return levels
 
 
 class _Checked:
