@@ -39,8 +39,10 @@ sub-pixel snapping of the edge may be covered by one mesh and not by another (fo
 the adaptive mesh's many border vertices); that pixel is then ground in one picture and background in the
 other, whatever the lighting.
 
-Where the light changes faster than MAX_DEPTH allows (a highlight narrower than 1/2^MAX_DEPTH of the ground)
-or the mesh would pass MAX_LEAVES (then only the worst leaves are split), refinement stops: the mesh is still
+Where the depth alone stops it short of E with few leaves (a few small pools on a large ground), the mesh is
+built once more with DEEPER more levels (the finer grid costs time everywhere, so only then). Where the light
+changes faster than even that allows (a highlight narrower than 1/2^(MAX_DEPTH + DEEPER) of the ground) or the
+mesh would pass MAX_LEAVES (then only the worst leaves are split), refinement stops: the mesh is still
 drawn as fine as it got, `met` is False and `worst_steps` says how far off its worst triangle's bound is
 (auto then does not use it).
 """
@@ -57,6 +59,7 @@ from lighteditor.reference import total_light
 from lighteditor.scene import Scene
 
 MAX_DEPTH = 9  # at most 512 x 512 cells
+DEEPER = 2  # levels more, once, where the depth alone stopped the mesh short of E
 MAX_LEAVES = 16_384
 MIN_DEPTH = 2  # the first test is on 4 x 4 cells, so a light's pool is not missed from the corners alone
 LATTICE = 3  # each drawn triangle is checked at its order-3 barycentric lattice (10 points)
@@ -135,6 +138,19 @@ class _Lighting:
 
 def build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: float,
                max_depth: int = MAX_DEPTH, max_leaves: int = MAX_LEAVES) -> AdaptiveMesh:
+    """The mesh for max_error_steps; where the depth, not the leaf count, stopped it short of E (a few small
+    pools of light on a large ground), once more DEEPER levels deeper (the finer grid costs time everywhere,
+    so only then)."""
+    mesh = _build_mesh(scene, lights, time, max_error_steps, max_depth, max_leaves)
+    if not mesh.met and mesh.depth >= max_depth and mesh.leaves < max_leaves // 2:
+        deeper = _build_mesh(scene, lights, time, max_error_steps, max_depth + DEEPER, max_leaves)
+        if deeper.worst_steps < mesh.worst_steps:
+            return deeper
+    return mesh
+
+
+def _build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: float,
+                max_depth: int, max_leaves: int) -> AdaptiveMesh:
     grid = 1 << max_depth
     lighting = _Lighting(scene, lights, time, grid * LATTICE)
     limit = max_error_steps * STEP_8BIT

@@ -188,3 +188,18 @@ def test_the_reported_difference_from_forward_is_at_the_ground_silhouette_only(r
     apart = np.abs(vertex - forward).max(axis=2)
     assert apart.max() > 2  # the report's pixels are still there ...
     assert apart[interior(mask)].max() <= 1  # ... and only there
+
+
+def test_a_few_small_pools_on_a_large_ground_go_deeper_rather_than_give_up():
+    """The bench's 2-light field: pools a fraction of a unit wide on a 40 x 40 ground stop at MAX_DEPTH short of
+    E; with few leaves the mesh is built again DEEPER levels deeper, and meets E there."""
+    from lighteditor.adaptive_mesh import DEEPER, _build_mesh
+    from lighteditor.generate import light_field
+
+    scene = light_field(2)
+    lights = LightTable.from_scene(scene)
+    shallow = _build_mesh(scene, lights, 0.0, 0.5, MAX_DEPTH, MAX_LEAVES)
+    assert not shallow.met and shallow.depth == MAX_DEPTH and shallow.leaves < MAX_LEAVES // 2
+    mesh = build_mesh(scene, lights, 0.0, 0.5)
+    assert mesh.met and mesh.worst_steps <= 0.5
+    assert MAX_DEPTH < mesh.depth <= MAX_DEPTH + DEEPER
