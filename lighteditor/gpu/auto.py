@@ -2,7 +2,7 @@
 
 Error, from the guarantees: forward is exact (within 1 step: float32 and the 8-bit rounding); culled and
 deferred with budget = E - 1/2 leave out at most that much, so with the rounding they are within E; vertex with
-max_error = E - 1/2 is checked (its mesh reports whether every cell met it at its samples; a mesh that did
+max_error = E - 1/2 is checked (its mesh reports whether every drawn triangle met it; a mesh that did
 not is dropped). Below E = 1 nothing is guaranteed, and auto draws forward and says so.
 
 Cost, per candidate: the per-frame CPU work it must do, measured outright for this scene, view and size
@@ -64,7 +64,8 @@ def candidates(max_error: float) -> list[tuple[str, str, str]]:
         ("culled32", RenderOptions.of("culled", budget=budget, tile=32).label(), approximated),
         ("deferred", RenderOptions.of("deferred", budget=budget).label(), skipped),
         ("vertex", RenderOptions.of("vertex", max_error=budget).label(),
-         f"mesh checked to {budget:g} steps at every cell's samples, + the 8-bit rounding"),
+         f"mesh checked to {budget:g} steps on every drawn triangle (lattice and curvature bound), + the "
+         "8-bit rounding"),
     ]
 
 
@@ -301,8 +302,9 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel)
             mesh = build_mesh(scene, frozen_lights(frame), 0.0, budget)
             mesh_ms = 1000 * (time.perf_counter() - t0)
             if not mesh.met:
-                considered.append(Candidate(method, None, f"left out: its mesh cannot meet {budget:g} steps "
-                                                          f"(worst sample {mesh.worst_steps:.1f} at the depth cap)"))
+                considered.append(Candidate(method, None, f"left out: its mesh cannot meet {budget:g} steps (its "
+                                                          f"worst triangle's bound is {mesh.worst_steps:.1f} at "
+                                                          "its cap)"))
                 continue
             # Rebuilt every frame while the lights move.
             work = Workload(sample.pixels, mesh.vertex_count * (n + 1.0), mesh_ms if scene.has_motion else 0.0,
