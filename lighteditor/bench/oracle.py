@@ -2,10 +2,12 @@
 oracle), auto's pick, its measured time and error, and the culled budget's work efficiency.
 
 Every scene of the bench (the light fields, the spread fields, grid64, the tutorial, studio and torches
-presets, seeded random scenes) is timed with each of the plan's oracle methods and with auto; a setting meets
-E where its worst error at the accuracy size is at most E. Work efficiency: pixel-light evaluations culled at
-budget B does at the timing size, against the fewest any method needs with the same bounds (at each of a few
-hundred sampled ground pixels, the lights left after skipping smallest first there alone).
+presets, seeded random scenes) is timed with each of the plan's oracle methods, every candidate auto weighs, and
+auto; a setting meets E where its worst error is at most E, measured at the timing size for scenes of up to
+FULL_SIZE_LIGHTS lights (at the accuracy size beyond: the reference costs a pass per light). Work efficiency:
+pixel-light evaluations culled at budget B does at the timing size, against the fewest a method that skips
+must do with the same bounds (at each of a few hundred sampled ground pixels, the lights left after skipping
+smallest first there alone): below 1 where culled's approximation of far lights does better than any skipping.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ PRESETS = ("tutorial20", "studio", "torches")
 EFFICIENCY_SAMPLES = 300
 BIG = 2000  # lights: beyond this forward and deferred are not timed (an order of magnitude slower than culled)
 BIG_ACCURACY_SIZE = (160, 90)  # the reference costs a pass per light: smaller where there are many
+FULL_SIZE_LIGHTS = 64  # up to this many lights the oracle measures errors at the timing size
 DEFERRED_BUDGET_LIMIT = 128  # lights: beyond this deferred under a budget is not timed
 QUICK_ROUND_S = 0.5  # a round of frames quicker than this: QUICK_ROUNDS of them (the medians steady)
 QUICK_ROUNDS = 15
@@ -146,7 +149,11 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case)
     for name, scene in oracle_scenes(plan):
         lights = LightTable.from_scene(scene)
         big = len(lights) > BIG
-        accuracy_plan = replace(plan, accuracy_size=BIG_ACCURACY_SIZE) if big else plan
+        # Judged at the size it is timed at where the reference is affordable: a coarse mesh's worst error
+        # can fall between the pixels of a smaller image.
+        accuracy_size = (BIG_ACCURACY_SIZE if big else plan.timing_size if len(lights) <= FULL_SIZE_LIGHTS
+                         else plan.accuracy_size)
+        accuracy_plan = replace(plan, accuracy_size=accuracy_size)
         reference = render_reference(scene, accuracy_plan.accuracy_size)
         methods = oracle_methods(plan, len(lights))
         bar.set_postfix_str(f"oracle: {len(methods)} methods and auto on {name}")
