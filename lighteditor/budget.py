@@ -193,15 +193,30 @@ def _specular_bound(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, posit
     within = cos_theta >= cos_beta  # theta <= beta: the cones overlap, s may reach 1
     s = np.where(within, 1.0, np.minimum(cos_theta * cos_beta + sin_theta * sin_beta + SLACK, 1.0))
     with np.errstate(over="ignore", under="ignore"):
-        high = np.where(s > 0.0, np.power(np.maximum(s, 0.0), inputs.specular_power), 0.0)
+        high = np.where(s > 0.0, _power(np.maximum(s, 0.0), inputs.specular_power), 0.0)
         if not with_low:
             return np.zeros(len(s)), high
         # theta + beta in [0, 90) degrees exactly where its cosine is > 0 and its sine >= 0
         cos_sum = cos_theta * cos_beta - sin_theta * sin_beta - SLACK
         sin_sum = sin_theta * cos_beta + cos_theta * sin_beta
         least = np.where((cos_sum > 0.0) & (sin_sum >= 0.0), cos_sum, 0.0)
-        low = np.where(least > 0.0, np.power(least, inputs.specular_power), 0.0)
+        low = np.where(least > 0.0, _power(least, inputs.specular_power), 0.0)
     return low, high
+
+
+def _power(base: np.ndarray, exponent: float) -> np.ndarray:
+    """base ** exponent for bases in [0, 1]; by squaring where the exponent is a small whole number (the usual
+    specular powers: several times faster than np.power on millions of pairs, and exact to a few ulps)."""
+    if exponent == int(exponent) and 1 <= exponent <= 256:
+        result, square, k = None, base, int(exponent)
+        while k:
+            if k & 1:
+                result = square if result is None else result * square
+            k >>= 1
+            if k:
+                square = square * square
+        return result
+    return np.power(base, exponent)
 
 
 def pair_reach(inputs: BoundInputs, boxes: np.ndarray, light_of: np.ndarray) -> np.ndarray:
