@@ -39,13 +39,17 @@ __all__ = [
 
 
 def render(scene: Scene, size: tuple[int, int] = (1920, 1200), time: float = 0.0,
-           method: str = "forward") -> numpy.ndarray:
-    """The scene as an 8-bit target stores it: uint8 H x W x 3, top row first, on a headless context."""
+           method: str | None = None) -> numpy.ndarray:
+    """The scene as an 8-bit target stores it: uint8 H x W x 3, top row first, on a headless context.
+
+    method: None is auto:max_error=1 (lighteditor.gpu.options.DEFAULT_METHOD), the cheapest method within a step
+    of the exact image; "forward" for the exact baseline (what render_linear draws by default).
+    """
     from lighteditor.gpu.headless import headless
-    from lighteditor.gpu.options import RenderOptions
+    from lighteditor.gpu.options import DEFAULT_METHOD, RenderOptions
 
     with headless() as renderer:
-        return renderer.render(scene, size, time, RenderOptions.parse(method))
+        return renderer.render(scene, size, time, RenderOptions.parse(method or DEFAULT_METHOD))
 
 
 def render_linear(scene: Scene, size: tuple[int, int] = (1920, 1200), time: float = 0.0,

@@ -93,6 +93,8 @@ def _method(text: str) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from lighteditor.gpu.options import DEFAULT_METHOD
+
     parser = _Parser(prog="lighteditor", description="Tune, save and render the lights of OGLDev tutorial 20.")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
@@ -119,9 +121,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="write exactly one period of the scene's motion, so the clip loops without a jump")
     render.add_argument("--fps", type=_finite_float, default=60.0, metavar="F",
                         help="frames per second of the animation (default 60)")
-    render.add_argument("--method", type=_method, default="forward",
-                        help="rendering method and settings, e.g. auto:max_error=1, forward, vertex:cells=32, "
-                             "culled:budget=0.5")
+    render.add_argument("--method", type=_method, default=DEFAULT_METHOD,
+                        help=f"rendering method and settings (default {DEFAULT_METHOD}: the cheapest within a "
+                             "step), e.g. forward (exact), vertex:cells=32, culled:budget=0.5")
     render.add_argument("-v", "--verbose", action="store_true",
                         help="with --method auto: say what it picked and why")
     render.add_argument("--jobs", type=_positive_int, default=1, metavar="N",

@@ -38,7 +38,8 @@ def test_smoke_bench_writes_csv_markdown_and_chart(tmp_path: Path, capsys):
     rows = [r for r in rows if r["scene"].startswith("field-") and r["method"] in SMOKE.methods]
     assert len(rows) == len(SMOKE.methods) * len(SMOKE.counts)
     assert {r["method"] for r in rows} == set(SMOKE.methods)
-    assert [(r["method"], r["scene"]) for r in timed_only] == [("culled", "spread-64")]
+    assert timed_only == []  # the spread field's culled row is timed by the main table, measured by the oracle
+    assert any(r["method"] == "culled" and r["scene"] == "spread-64" and r["max_steps"] != "" for r in oracle_rows)
     # auto on every scene of the oracle: the fields, the spread field, the preset, the random scene
     assert {r["scene"] for r in auto_rows} == {"field-2", "field-16", "spread-64", "tutorial20", "random-0"}
     assert all(int(r["max_steps"]) <= SMOKE.max_error for r in auto_rows)

@@ -152,3 +152,17 @@ def test_autosave_writes_the_committed_edits_and_clears_them_when_saved(tmp_path
     state.save()
     autosave.tick(state)
     assert not recovery_path(preset).exists()
+
+
+def test_a_many_light_preset_drawn_with_forward_switches_to_culled():
+    from lighteditor.editor.document import Document
+    from lighteditor.editor.state import EditorState
+    from lighteditor.generate import light_field
+    from lighteditor.gpu.options import RenderOptions
+
+    state = EditorState(Document(light_field(400), None))
+    state.options = RenderOptions.parse("forward")
+    state._suggest_method()
+    assert state.options.method == "culled"
+    assert state.notice is not None and "400 lights: drawing with culled" in state.notice.text
+

@@ -29,7 +29,6 @@ from lighteditor.scene import Scene
 PRESETS = ("tutorial20", "studio", "torches")
 EFFICIENCY_SAMPLES = 300
 BIG = 2000  # lights: beyond this forward and deferred are not timed (an order of magnitude slower than culled)
-BIG_ACCURACY_SIZE = (160, 90)  # the reference costs a pass per light: smaller where there are many
 FULL_SIZE_LIGHTS = 64  # up to this many lights the oracle measures errors at the timing size
 DEFERRED_BUDGET_LIMIT = 128  # lights: beyond this deferred under a budget is not timed
 QUICK_ROUND_S = 0.5  # a round of frames quicker than this: QUICK_ROUNDS of them (the medians steady)
@@ -47,6 +46,8 @@ class OracleRow:
     auto_ms: float
     auto_max: int
     auto_predicted_ms: float
+    guaranteed: str  # the fastest measured of the settings auto weighs (those with a guarantee) that met E
+    guaranteed_ms: float
     efficiency: float | None  # culled at the default budget: evaluations done / the least needed
     done_per_pixel: float | None
     least_per_pixel: float | None
@@ -54,6 +55,10 @@ class OracleRow:
     @property
     def ratio(self) -> float:
         return self.auto_ms / self.oracle_ms
+
+    @property
+    def guaranteed_ratio(self) -> float:
+        return self.auto_ms / self.guaranteed_ms
 
 
 def oracle_scenes(plan) -> list[tuple[str, Scene]]:  # noqa: ANN001 - a BenchPlan
@@ -144,15 +149,17 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case)
     """bench.measure's objects and its two case functions (passed in: measure calls this, no import cycle)."""
     from dataclasses import replace
 
+    from lighteditor.gpu.auto import candidates
+
     auto_label = f"auto:max_error={plan.max_error:g}"
+    renderer.method("auto").calibrate_if_missing = True
     renderer.method("auto").model()  # calibrate first (or load the cache), not inside a timing
     for name, scene in oracle_scenes(plan):
         lights = LightTable.from_scene(scene)
-        big = len(lights) > BIG
-        # Judged at the size it is timed at where the reference is affordable: a coarse mesh's worst error
-        # can fall between the pixels of a smaller image.
-        accuracy_size = (BIG_ACCURACY_SIZE if big else plan.timing_size if len(lights) <= FULL_SIZE_LIGHTS
-                         else plan.accuracy_size)
+        # Judged at the size it is timed at where the reference is affordable (a coarse mesh's worst error
+        # can fall between the pixels of a smaller image), else at the accuracy size (at 160x90 eps = 0.002 passed
+        # as 1 step on the 4096-light field, 2 steps at 320x180).
+        accuracy_size = plan.timing_size if len(lights) <= FULL_SIZE_LIGHTS else plan.accuracy_size
         accuracy_plan = replace(plan, accuracy_size=accuracy_size)
         reference = render_reference(scene, accuracy_plan.accuracy_size)
         methods = oracle_methods(plan, len(lights))
@@ -160,8 +167,13 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case)
         *measured, auto = time_together(renderer, plan, [*methods, auto_label], name, scene, lights)
         for row in measured:
             accuracy_case(renderer, accuracy_plan, row, scene, lights, reference, flip)
-            if results.find(row.method, name) is None:  # the main table keeps its own timing of a case
+            known = results.find(row.method, name)
+            if known is None:
                 results.rows.append(row)
+            elif known.max_steps is None:  # timed only there (the spread fields): its accuracy is this one's
+                for attribute in ("accuracy_size", "rmse_steps", "max_steps", "within_one", "mean_flip",
+                                  "non_finite"):
+                    setattr(known, attribute, getattr(row, attribute))
         choice = renderer.method("auto").last_choice
         picked = replace(auto, method=choice.method)
         accuracy_case(renderer, accuracy_plan, picked, scene, lights, reference, flip)
@@ -171,22 +183,26 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case)
         results.rows.append(auto)
         met = [r for r in measured if r.max_steps is not None and r.max_steps <= plan.max_error]
         best = min(met, key=lambda r: r.median_ms) if met else picked
+        weighed = {m for _, m, _ in candidates(plan.max_error)}
+        sure = min((r for r in met if r.method in weighed), key=lambda r: r.median_ms, default=picked)
         eff, done, least = efficiency(renderer, plan, scene, lights)
         results.oracle.append(OracleRow(name, len(lights), best.method, best.median_ms, best.max_steps or 0,
                                         choice.method, auto.median_ms, auto.max_steps or 0, choice.predicted_ms,
-                                        eff, done, least))
+                                        sure.method, sure.median_ms, eff, done, least))
         bar.update()
 
 
 def oracle_table(rows: list[OracleRow], max_error: float) -> list[str]:
     lines = [f"| scene | lights | oracle (fastest that met E = {max_error:g}) | ms | max | auto's pick | ms | max "
-             "| auto / oracle | predicted ms | culled budget: evaluations per pixel (least) | efficiency |",
-             "|---|---:|---|---:|---:|---|---:|---:|---:|---:|---:|---:|"]
+             "| auto / oracle | predicted ms | fastest guaranteed that met E | ms | auto / it "
+             "| culled budget: evaluations per pixel (skip-only least) | efficiency |",
+             "|---|---:|---|---:|---:|---|---:|---:|---:|---:|---|---:|---:|---:|---:|"]
     for r in rows:
         work = "-" if r.done_per_pixel is None else f"{r.done_per_pixel:.1f} ({r.least_per_pixel:.1f})"
         eff = "-" if r.efficiency is None else f"{r.efficiency:.2f}"
         lines.append(f"| {r.scene} | {r.lights} | {r.oracle} | {r.oracle_ms:.1f} | {r.oracle_max} | {r.auto_pick} "
-                     f"| {r.auto_ms:.1f} | {r.auto_max} | {r.ratio:.2f} | {r.auto_predicted_ms:.1f} | {work} | {eff} |")
+                     f"| {r.auto_ms:.1f} | {r.auto_max} | {r.ratio:.2f} | {r.auto_predicted_ms:.1f} "
+                     f"| {r.guaranteed} | {r.guaranteed_ms:.1f} | {r.guaranteed_ratio:.2f} | {work} | {eff} |")
     return lines
 
 
@@ -202,6 +218,11 @@ def oracle_targets(results) -> list[tuple[str, str, bool]]:  # noqa: ANN001 - Re
            ("auto within 1.25x of the oracle's frame time on every bench scene",
             f"{slowest.ratio:.2f}x at worst ({slowest.scene}: {slowest.auto_pick} {slowest.auto_ms:.0f} ms "
             f"vs {slowest.oracle} {slowest.oracle_ms:.0f} ms)", slowest.ratio <= 1.25)]
+    sure = max(rows, key=lambda r: r.guaranteed_ratio)
+    out.append(("for comparison: auto within 1.25x of the fastest setting with a guarantee (those auto weighs) "
+                "that met E", f"{sure.guaranteed_ratio:.2f}x at worst ({sure.scene}: {sure.auto_pick} "
+                f"{sure.auto_ms:.0f} ms vs {sure.guaranteed} {sure.guaranteed_ms:.0f} ms)",
+                sure.guaranteed_ratio <= 1.25))
     # Where a pixel needs less than one light the ratio measures the tile's granularity, not the budget's work.
     effs = [r for r in rows if r.efficiency is not None and (r.least_per_pixel or 0.0) >= 1.0]
     if effs:

@@ -19,7 +19,7 @@ from lighteditor.editor.camera_control import seen_position, zoom, zoom_limits
 from lighteditor.editor.checks import SceneChecker
 from lighteditor.editor.document import Document
 from lighteditor.editor.history import History, Snapshot, share_lights
-from lighteditor.gpu.options import RenderOptions
+from lighteditor.gpu.options import DEFAULT_METHOD, RenderOptions
 from lighteditor.light_table import lit_indices
 from lighteditor.presets import PresetError
 from lighteditor.scene import Camera, PointLight, Scene
@@ -52,7 +52,7 @@ class EditorState:
     view_aspect: float = 16 / 9  # the viewport's width / height, kept up to date by the viewport
     playing: bool = False
     time: float = 0.0
-    options: RenderOptions = field(default_factory=RenderOptions)
+    options: RenderOptions = field(default_factory=lambda: RenderOptions.parse(DEFAULT_METHOD))
     revision: int = 0  # bumped by every change of the scene
     settled: int = 0  # bumped when an edit is committed (or the scene is replaced): the slow checks key on it
     notice: Notice | None = None
@@ -95,13 +95,17 @@ class EditorState:
 
     def _suggest_method(self) -> None:
         lit = len(lit_indices(self.scene.point_lights))
-        if lit > MANY_LIGHTS and self.options.method == "forward":
+        if lit <= MANY_LIGHTS:
+            return
+        self.show_markers = False  # thousands of dots hide the picture (and cost a frame's time)
+        if self.options.method == "forward":
             self.options = RenderOptions.parse(MANY_LIGHTS_METHOD)
-            self.show_markers = False  # thousands of dots hide the picture (and cost a frame's time)
             self.notice = Notice(f"{lit} lights: drawing with {MANY_LIGHTS_METHOD}, which skips lights that "
                                  "cannot reach a pixel (forward would take seconds a frame); the Method menu "
                                  "switches back. Markers off (the toolbar turns them on)",
                                  error=False, warning=True)
+        else:
+            self.notice = Notice(f"{lit} lights: markers off (the toolbar turns them on)", error=False, warning=True)
 
     def replace_document(self, document: Document) -> None:
         self._reset_for(document)

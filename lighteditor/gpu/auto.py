@@ -9,7 +9,8 @@ Cost, per candidate: the per-frame CPU work it must do, measured outright for th
 (culled's binning is run once at the output size: it also gives the pixel-light evaluations exactly), plus the
 GPU's share from a model ms = a + b * ground pixels + c * evaluations (millions). The constants come from a
 short calibration on this GL (calibrate(): renders of light fields at small sizes, less their measured CPU
-work), cached per GL renderer string in the config folder; `lighteditor bench --calibrate` redoes it. The
+work), cached per GL renderer string in the config folder; `lighteditor bench --calibrate` redoes it, and a GL
+without one uses FALLBACK's (this project's machine's). The
 choice is remade when what it depends on changes (size, camera, material, light count or their intensities
 and falloff; not when lights only move), in the background when `background` is set (the editor keeps drawing
 the previous pick meanwhile).
@@ -45,6 +46,7 @@ CALIBRATION_VERSION = 2  # 2: the GPU's share only, against ground pixels and ev
 FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex")
 SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
 SAMPLE_POINTS = 96
+INTERIM_FORWARD_LIGHTS = 256  # beyond this, culled draws while the first pick is worked out
 VERTEX_LIGHT_LIMIT = 32  # beyond this the CPU lighting that builds the adaptive mesh costs seconds
 ROUNDING = 0.5  # steps: what the 8-bit rounding adds to a bound on the float result
 
@@ -220,10 +222,10 @@ def _time(draw, ctx: moderngl.Context, repetitions: int) -> float:  # noqa: ANN0
     return statistics.median(times)
 
 
-# One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's 2-core machine: what the editor uses
-# on a GL it has not calibrated (calibrating takes seconds of rendering and would stall the window).
-FALLBACK = {"forward": [12.3, 62.29, 0.0], "culled16": [13.09, 205.2, 123.6], "culled32": [17.37, 177.7, 254.2],
-            "deferred": [29.86, 996.5, 383.8], "vertex": [1.404, 0.01697, 217.1]}
+# One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's quiet 2-core machine: what auto uses on a
+# GL it has not calibrated (calibrating takes seconds of rendering and would stall a first render or the window).
+FALLBACK = {"forward": [0.4532, 17.17, 11.55], "culled16": [0.0, 79.92, 14.1], "culled32": [2.354, 38.53, 13.75],
+            "deferred": [8.247, 0.0, 199.4], "vertex": [2.138, 12.01, 118.2]}
 
 
 def calibration_path() -> Path:
@@ -342,11 +344,13 @@ def choice_key(scene: Scene, frame: FrameInputs, max_error: float) -> str:
 
 
 class AutoMethod(Method):
-    """Draws with the pick of choose(); calibrates on first use where this GL has no cached constants."""
+    """Draws with the pick of choose(). Where this GL has no cached constants it uses FALLBACK's (never a
+    stall of seconds in a first render or the editor), unless calibrate_if_missing (the bench) is set."""
 
     def __init__(self, gpu: GpuResources, methods: MethodLookup) -> None:
         super().__init__(gpu, methods)
         self.background = False  # the editor: remake the choice off the UI thread, keep drawing the last
+        self.calibrate_if_missing = False
         self.last_choice: Choice | None = None
         self._key: str | None = None
         self._model: CostModel | None = None
@@ -363,11 +367,11 @@ class AutoMethod(Method):
 
             name = renderer_name(self.gpu.ctx)
             self._model = load_model(name)
-            if self._model is None and self.background:  # the editor: never stall the window to calibrate
-                self._model = CostModel(name, {k: list(v) for k, v in FALLBACK.items()}, calibrated=False)
-            elif self._model is None:
+            if self._model is None and self.calibrate_if_missing:
                 self._model = calibrate(self.gpu.ctx, name)
                 save_model(self._model)
+            elif self._model is None:
+                self._model = CostModel(name, {k: list(v) for k, v in FALLBACK.items()}, calibrated=False)
         return self._model
 
     def choice(self, scene: Scene, frame: FrameInputs, max_error: float) -> Choice | None:
@@ -390,6 +394,14 @@ class AutoMethod(Method):
             self._pending = (key, self._executor.submit(choose, scene.copy(), frame, max_error, model))
         return self.last_choice  # the previous pick until the new one is ready
 
+    @staticmethod
+    def interim(lights: int, max_error: float = 1.0) -> str:
+        """What draws while the first pick is worked out: forward (exact) for a few hundred lights, beyond that
+        culled under the budget (within E too, where forward would take seconds a frame)."""
+        if lights <= INTERIM_FORWARD_LIGHTS or max_error < 1.0:
+            return "forward"
+        return RenderOptions.of("culled", budget=round(max_error - ROUNDING, 6)).label()
+
     def poll(self) -> str | None:
         """Take a background choice that has finished; the current pick (None while the first is worked out).
         The editor calls it every frame and redraws when the answer changes."""
@@ -404,7 +416,7 @@ class AutoMethod(Method):
         choice = self.choice(scene, frame, options.max_error)
         target.use()  # a first calibration drew elsewhere
         target.viewport = (0, 0, *frame.size)
-        method = "forward" if choice is None else choice.method  # exact, while the first pick is worked out
+        method = self.interim(len(frame.lights), options.max_error) if choice is None else choice.method
         picked = replace(RenderOptions.parse(method), camera_relative=options.camera_relative)
         self.methods(picked.method).draw(scene, frame, target, picked)
         if picked.method == "vertex":

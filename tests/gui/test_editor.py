@@ -517,8 +517,12 @@ def test_slow_frames_drop_resolution_while_dragging_and_refine_after(workdir: Pa
 def test_switching_the_method_live(workdir: Path, drive):
     import numpy as np
 
+    from lighteditor.gpu.options import RenderOptions
+
     app = EditorApp(workdir / "presets" / "grid64.json")
     state = app.state
+    assert state.options.label() == "auto:max_error=1"  # the default
+    state.options = RenderOptions.parse("forward")
     kept = {}
 
     def test(ctx):

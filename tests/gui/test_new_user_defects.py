@@ -114,9 +114,13 @@ def test_a_many_light_preset_opens_with_a_many_light_method(workdir: Path, drive
         kept["drawn"] = app.viewport.frames_drawn
 
     drive(app, test)
-    assert state.options.method == "culled"
-    assert state.notice is not None and "400 lights: drawing with culled" in state.notice.text
-    assert kept["drawn"] >= 1 and "culled" in kept["status"]
+    # auto (the default) draws culled while it works out its pick: never forward's seconds a frame
+    assert state.options.method == "auto" and not state.show_markers
+    assert state.notice is not None and "400 lights: markers off" in state.notice.text
+    assert kept["drawn"] >= 1 and "auto" in kept["status"]
+    from lighteditor.gpu.auto import AutoMethod
+
+    assert AutoMethod.interim(400) == "culled" and AutoMethod.interim(8) == "forward"
 
 
 def test_a_switched_off_motion_comes_back_to_its_own_light_only(workdir: Path, drive):
