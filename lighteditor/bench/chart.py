@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import io
 
-from lighteditor.bench.measure import Results, Row
+from lighteditor.bench.records import Results, Row
 from lighteditor.gpu.registry import REGISTRY
 
 ERROR_FLOOR = 0.01  # RMSE steps drawn at least this high: a log axis cannot show 0

@@ -6,67 +6,18 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from lighteditor.accuracy import compare, interior
 from lighteditor.bench.plan import UPLOADS, BenchPlan, bench_scenes, spread_field
+from lighteditor.bench.records import Results, Row, UploadRow
 from lighteditor.bench.timing import time_frames
 from lighteditor.generate import light_field
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.light_table import LightTable
 from lighteditor.reference import render_reference, to_8bit
 from lighteditor.scene import Scene
-
-
-@dataclass(slots=True)
-class Row:
-    method: str
-    scene: str
-    lights: int
-    size: str
-    median_ms: float
-    cpu_ms: float
-    reps: int
-    accuracy_size: str = ""
-    rmse_steps: float | None = None
-    max_steps: int | None = None
-    within_one: float | None = None
-    mean_flip: float | None = None
-    non_finite: int | None = None
-
-
-@dataclass(slots=True)
-class UploadRow:
-    storage: str
-    lights: int  # what was measured (the requested count, unless that did not compile)
-    requested: int
-    median_us: float
-    reps: int
-    note: str = ""
-
-
-@dataclass(slots=True)
-class Results:
-    plan: BenchPlan
-    renderer: str
-    rows: list[Row] = field(default_factory=list)
-    uploads: list[UploadRow] = field(default_factory=list)
-    oracle: list = field(default_factory=list)  # lighteditor.bench.oracle.OracleRow per scene
-    seconds: float = 0.0
-
-    def find(self, method: str, scene: str) -> Row | None:
-        return next((r for r in self.rows if r.method == method and r.scene == scene), None)
-
-    def series(self, prefix: str = "field-", method: str = "culled") -> list[tuple[int, float]]:
-        """(lights, ms) of a method over the scenes named prefix-N; the spread- series starts at field-1024."""
-        points = {r.lights: r.median_ms for r in self.rows if r.method == method and r.scene.startswith(prefix)}
-        if prefix == "spread-" and points:
-            start = self.find(method, "field-1024")
-            if start is not None:
-                points[start.lights] = start.median_ms
-        return sorted(points.items())
 
 
 def measure_plan(plan: BenchPlan, flip: Callable) -> Results:

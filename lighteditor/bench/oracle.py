@@ -113,7 +113,7 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
                   lights: LightTable) -> list:
     """Each method's median frame time, the methods taking turns frame by frame (so that the machine's load
     drifts alike over all of them); more rounds where a round is quick. Frames advance time as time_case's do."""
-    from lighteditor.bench.measure import Row
+    from lighteditor.bench.records import Row
     from lighteditor.gpu.options import RenderOptions
 
     options = [RenderOptions.parse(m) for m in methods]

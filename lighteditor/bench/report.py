@@ -13,8 +13,8 @@ from pathlib import Path
 
 from lighteditor.atomic import write_atomically
 from lighteditor.bench.chart import speed_vs_accuracy_png
-from lighteditor.bench.measure import Results
 from lighteditor.bench.plan import UPLOADS
+from lighteditor.bench.records import Results
 from lighteditor.falloff import CULL_THRESHOLD
 
 CSV_COLUMNS = ("method", "lights", "scene", "size", "median_ms", "cpu_ms", "reps", "accuracy_size",

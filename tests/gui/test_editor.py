@@ -521,7 +521,7 @@ def test_switching_the_method_live(workdir: Path, drive):
 
     app = EditorApp(workdir / "presets" / "grid64.json")
     state = app.state
-    assert state.options.label() == "auto:max_error=1"  # the default
+    assert state.options.method == "auto" and state.options.max_error == 1.0  # the default
     state.options = RenderOptions.parse("forward")
     kept = {}
 
