@@ -60,6 +60,7 @@ from lighteditor.scene import Scene
 
 MAX_DEPTH = 9  # at most 512 x 512 cells
 DEEPER = 2  # levels more, once, where the depth alone stopped the mesh short of E
+assert MAX_DEPTH + DEEPER <= 12  # _Checked packs cell indices in 12 bits
 MAX_LEAVES = 16_384
 MIN_DEPTH = 2  # the first test is on 4 x 4 cells, so a light's pool is not missed from the corners alone
 LATTICE = 3  # each drawn triangle is checked at its order-3 barycentric lattice (10 points)
@@ -219,7 +220,8 @@ class _Checked:
 
     def bounds(self, leaves: np.ndarray, triangles: np.ndarray, owner: np.ndarray,
                lighting: _Lighting) -> np.ndarray:
-        keys = ((leaves[:, 0].astype(np.int64) * 1024 + leaves[:, 1]) * 1024 + leaves[:, 2]) * 16 + leaves[:, 3]
+        # 12 bits for i and j: MAX_DEPTH + DEEPER levels (2048 cells a side) must not share keys
+        keys = ((leaves[:, 0].astype(np.int64) * 4096 + leaves[:, 1]) * 4096 + leaves[:, 2]) * 16 + leaves[:, 3]
         at = np.minimum(np.searchsorted(self.keys, keys), max(len(self.keys) - 1, 0))
         known = (self.keys[at] == keys) if len(self.keys) else np.zeros(len(keys), dtype=bool)
         bound = np.where(known, self.bounds_known[at] if len(self.keys) else 0.0, 0.0)

@@ -170,7 +170,8 @@ def _specular_bound(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, posit
     point.
 
     Every point P of a box lies within `radius` of its centre c, so the direction from a point X to P is within
-    beta = asin(radius / |c - X|) of the direction to c (a right angle where X is that close). With theta the
+    beta = asin(radius / |c - X|) of the direction to c; where X is within the ball, every direction (s up to 1,
+    down to 0). With theta the
     angle between V and R at the centre, every angle between a V and an R is at least theta - beta_eye -
     beta_light: s <= 1 where that is <= 0, else cos(theta - beta), and no highlight where it reaches 90 degrees.
     Likewise every angle is at most theta + beta: s >= cos(theta + beta) while that is below 90 degrees, else the
@@ -190,7 +191,9 @@ def _specular_bound(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, posit
     # beta = beta_eye + beta_light, in [0, pi]
     sin_beta = eye_cone[:, 0] * light_cone[:, 1] + eye_cone[:, 1] * light_cone[:, 0]
     cos_beta = eye_cone[:, 1] * light_cone[:, 1] - eye_cone[:, 0] * light_cone[:, 0]
-    within = cos_theta >= cos_beta  # theta <= beta: the cones overlap, s may reach 1
+    # The eye or the mirror image within the box's ball: the directions to the box go every way, not 90 degrees.
+    anywhere = (eye_cone[:, 0] >= 1.0) | (light_cone[:, 0] >= 1.0)
+    within = (cos_theta >= cos_beta) | anywhere  # theta <= beta: the cones overlap, s may reach 1
     s = np.where(within, 1.0, np.minimum(cos_theta * cos_beta + sin_theta * sin_beta + SLACK, 1.0))
     with np.errstate(over="ignore", under="ignore"):
         high = np.where(s > 0.0, _power(np.maximum(s, 0.0), inputs.specular_power), 0.0)
@@ -199,7 +202,7 @@ def _specular_bound(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, posit
         # theta + beta in [0, 90) degrees exactly where its cosine is > 0 and its sine >= 0
         cos_sum = cos_theta * cos_beta - sin_theta * sin_beta - SLACK
         sin_sum = sin_theta * cos_beta + cos_theta * sin_beta
-        least = np.where((cos_sum > 0.0) & (sin_sum >= 0.0), cos_sum, 0.0)
+        least = np.where((cos_sum > 0.0) & (sin_sum >= 0.0) & ~anywhere, cos_sum, 0.0)
         low = np.where(least > 0.0, _power(least, inputs.specular_power), 0.0)
     return low, high
 

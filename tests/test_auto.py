@@ -139,3 +139,32 @@ def test_calibration_fits_non_negative_constants_and_is_cached(renderer, gl_cont
     assert model.predict("forward", auto.Workload(1e6, 1025e6)) > model.predict("forward", auto.Workload(1e6, 3e6))
     auto.save_model(model)
     assert json.loads((config / auto.CALIBRATION_FILE).read_text())["renderers"][model.renderer]
+
+
+def test_an_uncalibrated_gl_other_than_llvmpipe_gets_the_safe_choice_not_llvmpipes_constants():
+    scene = light_field(16)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
+    stranger = auto.CostModel("NVIDIA H100/PCIe/SSE2", {k: list(v) for k, v in auto.FALLBACK.items()},
+                              calibrated=False)
+    choice = auto.choose(scene, frame, 1.0, stranger)
+    assert choice.method == "forward" and not choice.calibrated and "--calibrate" in choice.reason
+    crowded = light_field(400)
+    frame = frame_inputs(crowded, LightTable.from_scene(crowded), (320, 180), 0.0)
+    assert auto.choose(crowded, frame, 1.0, stranger).method == "culled"
+
+
+def test_a_fractional_error_is_held_in_whole_steps():
+    assert auto.whole_budget(1.0) == 0.5 and auto.whole_budget(1.5) == 0.5 and auto.whole_budget(3.0) == 2.5
+    assert [m for _, m, _ in auto.candidates(1.5)][1] == "culled"
+
+
+def test_in_the_editor_a_mesh_rebuilt_on_every_view_change_counts_its_build():
+    scene = light_field(16)  # static lights: outside the editor its mesh is built once
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
+    model = _model(forward=1e4, culled=1e4)
+    model.constants["vertex"] = [0.0, 0.0, 0.0]
+    still = auto.choose(scene, frame, 1.0, model)
+    editing = auto.choose(scene, frame, 1.0, model, interactive=True)
+    cost = {c.method: c.predicted_ms for c in still.considered}
+    cost_editing = {c.method: c.predicted_ms for c in editing.considered}
+    assert cost_editing["vertex:max_error=0.5"] > cost["vertex:max_error=0.5"] + 10.0  # the build, ms

@@ -70,6 +70,32 @@ def test_the_bound_is_never_below_the_light_at_any_point_of_its_box(power):
     assert widest < 1.5  # nor is the lower one
 
 
+@pytest.mark.parametrize("power", [1.0, 32.0, 200.0])
+def test_the_bounds_hold_for_boxes_wider_than_the_distance_to_the_eye_or_the_light(power):
+    """The coarse levels' boxes are many units wide: the eye or a low light's mirror image can lie within the
+    box's ball, where the directions to the box go every way (a cone of 90 degrees was wrong there)."""
+    rng = np.random.default_rng(21)
+    for k in range(80):
+        # near eyes (within the ball) and far, low ones looking along the ground past a low light
+        eye = tuple(rng.uniform([-3, 0.3, -3], [3, 3, 3]).tolist() if k % 2 else
+                    rng.uniform([-10, 0.5, -40], [10, 4, -15]).tolist())
+        scene = _one_light_scene(rng, eye, power)
+        scene.point_lights[0].position = tuple(rng.uniform([-3, 0.05, -3], [3, 0.5, 3]).tolist())
+        lights = LightTable.from_scene(scene)
+        inputs = BoundInputs(lights, lights.positions_at(0.0), scene.material.specular_intensity, power,
+                             np.asarray(eye), 0.0)
+        low_corner = rng.uniform(-5, -2, 2)
+        box = np.array([low_corner[0], low_corner[1], *(low_corner + rng.uniform(4.0, 10.0, 2))])
+        boxes = Boxes.of(box[None, :], inputs)
+        low, high = (v[0] for v in pair_interval(inputs, boxes, np.array([0]), np.array([0])))
+        u = np.linspace(0.0, 1.0, 60)
+        gx, gz = np.meshgrid(box[0] + u * (box[2] - box[0]), box[1] + u * (box[3] - box[1]))
+        points = np.stack([gx.ravel(), np.zeros(gx.size), gz.ravel()], axis=1)
+        colourless = total_light(scene, points, 0.0).max(axis=1) / max(scene.point_lights[0].color)
+        assert colourless.max() <= high * (1 + 1e-9) + 1e-15, (colourless.max(), high)
+        assert colourless.min() >= low * (1 - 1e-9) - 1e-15, (colourless.min(), low)
+
+
 def test_a_point_box_bounds_the_light_exactly():
     rng = np.random.default_rng(3)
     scene = _one_light_scene(rng, (1.0, 4.0, -6.0), 16.0)

@@ -252,7 +252,9 @@ class EditorApp:
         if self.state.options.method != "auto" or self.renderer is None:
             return ""
         choice = self.renderer.method("auto").last_choice
-        return f" -> {choice.method}" if choice is not None else " (choosing)"
+        if choice is None:
+            return " (choosing)"
+        return f" -> {choice.method}" + ("" if choice.calibrated else " (default constants)")
 
     def _status_message(self) -> tuple[str | None, imgui.ImVec4]:
         red, grey = imgui.ImVec4(1.0, 0.45, 0.4, 1.0), imgui.ImVec4(0.7, 0.7, 0.7, 1.0)

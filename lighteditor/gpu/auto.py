@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import statistics
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -51,12 +52,18 @@ VERTEX_LIGHT_LIMIT = 32  # beyond this the CPU lighting that builds the adaptive
 ROUNDING = 0.5  # steps: what the 8-bit rounding adds to a bound on the float result
 
 
+def whole_budget(max_error: float) -> float:
+    """The budget that keeps an 8-bit image within max_error steps: errors are whole steps, so E = 1.5 is held
+    as 1 (budget 0.5: the rounding adds at most half a step to a float error within the budget)."""
+    return round(math.floor(max_error + 1e-9) - ROUNDING, 6)
+
+
 def candidates(max_error: float) -> list[tuple[str, str, str]]:
     """(family, method string, why its error is within max_error) for every candidate that qualifies."""
     if max_error < 1.0:
         return [("forward", "forward", "exact up to float32 and the 8-bit rounding (no method guarantees less "
                  "than 1 step)")]
-    budget = round(max_error - ROUNDING, 6)
+    budget = whole_budget(max_error)
     approximated = (f"what it leaves out (far lights at the middle of their range) is off by at most {budget:g} "
                     "steps at any pixel, + the 8-bit rounding")
     skipped = f"what it skips adds at most {budget:g} steps at any pixel, + the 8-bit rounding"
@@ -271,6 +278,7 @@ class Choice:
     predicted_ms: float
     reason: str
     considered: tuple[Candidate, ...] = field(default=())
+    calibrated: bool = True  # False: picked with FALLBACK's constants (or without a model: see reason)
 
     def explain(self) -> str:
         lines = [f"auto:max_error={self.max_error:g} picked {self.method}: {self.reason}"]
@@ -280,13 +288,22 @@ class Choice:
         return "\n".join(lines)
 
 
-def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel) -> Choice:
-    """The cheapest candidate for this scene, view and size whose error is within max_error."""
+def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
+           interactive: bool = False) -> Choice:
+    """The cheapest candidate for this scene, view and size whose error is within max_error. interactive (the
+    editor): the view and the lights change under the user's hand, so the vertex mesh's build counts every
+    frame, moving lights or not."""
     options = candidates(max_error)
     if len(options) == 1:
         family, method, why = options[0]
         return Choice(method, max_error, 0.0, why, (Candidate(method, None, why),))
-    budget = max_error - ROUNDING
+    if not model.calibrated and "llvmpipe" not in model.renderer:
+        # FALLBACK's constants are llvmpipe's: on another GL they would weigh CPU binning against a far faster GPU
+        method = AutoMethod.interim(len(frame.lights), max_error)
+        why = (f"not calibrated on this GL ({model.renderer}): {method}, the safe choice for "
+               f"{len(frame.lights)} lights; `lighteditor bench --calibrate` measures this GL")
+        return Choice(method, max_error, 0.0, why, (Candidate(method, None, why),), calibrated=False)
+    budget = whole_budget(max_error)
     sample = SceneSample.of(scene, frame)
     n = len(frame.lights)
     considered = []
@@ -309,8 +326,10 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel)
                                                           "its cap)"))
                 continue
             # Rebuilt every frame while the lights move.
-            work = Workload(sample.pixels, mesh.vertex_count * (n + 1.0), mesh_ms if scene.has_motion else 0.0,
-                            f"{mesh.vertex_count} vertices")
+            rebuilt = scene.has_motion or interactive
+            work = Workload(sample.pixels, mesh.vertex_count * (n + 1.0), mesh_ms if rebuilt else 0.0,
+                            f"{mesh.vertex_count} vertices" + (f", rebuilt every frame ({mesh_ms:.0f} ms)"
+                                                               if rebuilt else ""))
         elif family == "forward":
             work = forward_workload(sample, n)
         elif family == "deferred":
@@ -327,7 +346,18 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel)
               f"{sample.pixels / 1e3:.0f}k ground pixels)")
     if not model.calibrated:
         reason += "; default constants: `lighteditor bench --calibrate` measures this GL"
-    return Choice(best.method, max_error, best.predicted_ms, reason, tuple(considered))
+    return Choice(best.method, max_error, best.predicted_ms, reason, tuple(considered), model.calibrated)
+
+
+def _choose_safely(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel, lights: int) -> Choice:
+    """choose() in the editor's background thread: a failure there becomes the interim pick with its reason (the
+    window goes on drawing; the status bar and `-v` say why)."""
+    try:
+        return choose(scene, frame, max_error, model, interactive=True)
+    except (ArithmeticError, MemoryError, ValueError) as error:
+        method = AutoMethod.interim(lights, max_error)
+        return Choice(method, max_error, 0.0, f"choosing failed ({error}): {method}, the safe choice",
+                      calibrated=model.calibrated)
 
 
 def choice_key(scene: Scene, frame: FrameInputs, max_error: float) -> str:
@@ -383,15 +413,12 @@ class AutoMethod(Method):
         if not self.background:
             self.last_choice, self._key = choose(scene, frame, max_error, model), key
             return self.last_choice
-        if self._pending is not None and self._pending[1].done():
-            pending_key, future = self._pending
-            self._pending = None
-            self.last_choice, self._key = future.result(), pending_key
-            if pending_key == key:
-                return self.last_choice
+        if self._take_pending() == key:
+            return self.last_choice
         if self._pending is None:
             self._executor = self._executor or ThreadPoolExecutor(max_workers=1, thread_name_prefix="auto")
-            self._pending = (key, self._executor.submit(choose, scene.copy(), frame, max_error, model))
+            self._pending = (key, self._executor.submit(_choose_safely, scene.copy(), frame, max_error, model,
+                                                        len(frame.lights)))
         return self.last_choice  # the previous pick until the new one is ready
 
     @staticmethod
@@ -400,16 +427,22 @@ class AutoMethod(Method):
         culled under the budget (within E too, where forward would take seconds a frame)."""
         if lights <= INTERIM_FORWARD_LIGHTS or max_error < 1.0:
             return "forward"
-        return RenderOptions.of("culled", budget=round(max_error - ROUNDING, 6)).label()
+        return RenderOptions.of("culled", budget=whole_budget(max_error)).label()
 
     def poll(self) -> str | None:
         """Take a background choice that has finished; the current pick (None while the first is worked out).
         The editor calls it every frame and redraws when the answer changes."""
-        if self._pending is not None and self._pending[1].done():
-            pending_key, future = self._pending
-            self._pending = None
-            self.last_choice, self._key = future.result(), pending_key
+        self._take_pending()
         return None if self.last_choice is None else self.last_choice.method
+
+    def _take_pending(self) -> str | None:
+        """Take a finished background choice (the key it was made for), or None."""
+        if self._pending is None or not self._pending[1].done():
+            return None
+        pending_key, future = self._pending
+        self._pending = None
+        self.last_choice, self._key = future.result(), pending_key
+        return pending_key
 
     def draw(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
              options: RenderOptions) -> None:
@@ -422,7 +455,12 @@ class AutoMethod(Method):
         if picked.method == "vertex":
             mesh = self.methods("vertex").last_mesh
             if mesh is not None and not mesh.met:
-                self._key = None  # the lights moved where the mesh cannot meet E: choose again next frame
+                # The lights moved where the mesh cannot meet E: this frame again with what is safe, and
+                # choose again next frame.
+                self._key = None
+                safe = replace(RenderOptions.parse(self.interim(len(frame.lights), options.max_error)),
+                               camera_relative=options.camera_relative)
+                self.methods(safe.method).draw(scene, frame, target, safe)
 
     def release(self) -> None:
         if self._executor is not None:
