@@ -112,7 +112,9 @@ def oracle_methods(plan, lights: int) -> list[str]:  # noqa: ANN001 - a BenchPla
 def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  # noqa: ANN001
                   lights: LightTable) -> list:
     """Each method's median frame time, the methods taking turns frame by frame (so that the machine's load
-    drifts alike over all of them); more rounds where a round is quick. Frames advance time as time_case's do."""
+    drifts alike over all of them), each round starting one method later (a frame right after a CPU-heavy one,
+    such as a mesh rebuilt by numpy, runs slower); more rounds where a round is quick. Frames advance time as
+    time_case's do."""
     from lighteditor.bench.records import Row
     from lighteditor.gpu.options import RenderOptions
 
@@ -135,7 +137,8 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
     done = 0
     while done < rounds:
         started = time.perf_counter()
-        for i in range(len(methods)):
+        for k in range(len(methods)):  # each round starts one later: none always follows the heaviest
+            i = (k + done) % len(methods)
             times[i].append(frame(i))
         done += 1
         if done == 1 and time.perf_counter() - started < QUICK_ROUND_S:
