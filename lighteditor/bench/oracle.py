@@ -122,12 +122,15 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
     target = renderer.offscreen_target(plan.timing_size, linear=False)
     frames = [0] * len(methods)
     times: list[list[float]] = [[] for _ in methods]
+    cpu: list[list[float]] = [[] for _ in methods]  # until the draw call returned, as time_case's cpu_ms
 
     def frame(i: int) -> float:
         frames[i] += 1
         t0 = time.perf_counter()
         renderer.draw(scene, target, frames[i] / 60.0, options[i], lights)
+        t1 = time.perf_counter()
         renderer.ctx.finish()
+        cpu[i].append(1000.0 * (t1 - t0))
         return 1000.0 * (time.perf_counter() - t0)
 
     for i in range(len(methods)):
@@ -144,8 +147,8 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
         if done == 1 and time.perf_counter() - started < QUICK_ROUND_S:
             rounds = max(rounds, QUICK_ROUNDS)
     width, height = plan.timing_size
-    return [Row(o.label(), name, len(lights), f"{width}x{height}", statistics.median(t), 0.0, len(t))
-            for o, t in zip(options, times, strict=True)]
+    return [Row(o.label(), name, len(lights), f"{width}x{height}", statistics.median(t),
+                statistics.median(c[plan.warmup:]), len(t)) for o, t, c in zip(options, times, cpu, strict=True)]
 
 
 def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case) -> None:  # noqa: ANN001

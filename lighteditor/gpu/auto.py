@@ -180,30 +180,34 @@ def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -
             lights = LightTable.from_scene(scene)
             target = renderer.offscreen_target(size, linear=False)
             frame = frame_inputs(scene, lights, size, 0.0)
+            sample, known = SceneSample.of(scene, frame), {}
             for family, method, _ in candidates(1.0):
                 if family == "vertex" and count > VERTEX_LIGHT_LIMIT:
                     continue
                 options = RenderOptions.parse(method)
                 ms = _time(lambda o=options, s=scene, t=target, lt=lights: renderer.draw(s, t, 0.0, o, lt),
                            ctx, repetitions)
-                mesh = renderer.method("vertex").last_mesh if family == "vertex" else None
-                work = workloads(scene, frame, 0.5, family, mesh)
+                if family == "vertex":  # the mesh was built (and cached) by the frames just timed
+                    work = Workload(sample.pixels, renderer.method("vertex").last_mesh.vertex_count * (count + 1.0))
+                else:
+                    work = family_workload(family, scene, frame, sample, 0.5, known)
                 rows[family].append((features(work), ms - work.cpu_ms))
     finally:
         renderer.release()
     return CostModel(renderer_name, {f: _fit(rows[f]) for f in FAMILIES}, time.perf_counter() - started)
 
 
-def workloads(scene: Scene, frame: FrameInputs, budget: float, family: str, mesh=None) -> Workload:  # noqa: ANN001
-    """One family's workload, for the calibration (choose() shares the binning between culled and deferred)."""
-    sample = SceneSample.of(scene, frame)
-    n = len(frame.lights)
+def family_workload(family: str, scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float,
+                    known: dict[str, Workload]) -> Workload:
+    """The workload of forward, culled16, culled32 or deferred (vertex needs its mesh: the callers build it).
+    known: the workloads already worked out for this frame; deferred reuses culled16's binning time."""
     if family == "forward":
-        return forward_workload(sample, n)
-    if family == "vertex":
-        return Workload(sample.pixels, mesh.vertex_count * (n + 1.0))
-    work = culled_workload(scene, frame, sample, budget, 32 if family == "culled32" else 16)
-    return deferred_workload(scene, frame, sample, budget, work) if family == "deferred" else work
+        return forward_workload(sample, len(frame.lights))
+    if family == "deferred":
+        culled = known.get("culled16") or culled_workload(scene, frame, sample, budget, 16)
+        return deferred_workload(scene, frame, sample, budget, culled)
+    known[family] = culled_workload(scene, frame, sample, budget, 32 if family == "culled32" else 16)
+    return known[family]
 
 
 def deferred_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float,
@@ -307,7 +311,7 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
     sample = SceneSample.of(scene, frame)
     n = len(frame.lights)
     considered = []
-    culled16: Workload | None = None
+    known: dict[str, Workload] = {}
     for family, method, why in options:
         if family == "vertex":
             if not 0 < n <= VERTEX_LIGHT_LIMIT:
@@ -330,14 +334,8 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
             work = Workload(sample.pixels, mesh.vertex_count * (n + 1.0), mesh_ms if rebuilt else 0.0,
                             f"{mesh.vertex_count} vertices" + (f", rebuilt every frame ({mesh_ms:.0f} ms)"
                                                                if rebuilt else ""))
-        elif family == "forward":
-            work = forward_workload(sample, n)
-        elif family == "deferred":
-            work = deferred_workload(scene, frame, sample, budget, culled16 or
-                                     culled_workload(scene, frame, sample, budget, 16))
         else:
-            work = culled_workload(scene, frame, sample, budget, 32 if family == "culled32" else 16)
-            culled16 = work if family == "culled16" else culled16
+            work = family_workload(family, scene, frame, sample, budget, known)
         considered.append(Candidate(method, model.predict(family, work), f"{why}; {work.note}"))
     best = min((c for c in considered if c.predicted_ms is not None), key=lambda c: c.predicted_ms)
     others = sorted(c.predicted_ms for c in considered if c.predicted_ms is not None and c is not best)
