@@ -45,6 +45,10 @@ changes faster than even that allows (a highlight narrower than 1/2^(MAX_DEPTH +
 mesh would pass MAX_LEAVES (then only the worst leaves are split), refinement stops: the mesh is still
 drawn as fine as it got, `met` is False and `worst_steps` says how far off its worst triangle's bound is
 (auto then does not use it).
+
+The uniform meshes `vertex:cells=K` are checked by the same function (triangle_bounds) on the triangles they
+draw (uniform_triangles, which ground_mesh_data draws), with the same rule for a light's foot or highlight:
+check_uniform says whether K cells meet E; auto weighs a uniform mesh only where it does.
 """
 
 from __future__ import annotations
@@ -227,7 +231,7 @@ class _Checked:
         bound = np.where(known, self.bounds_known[at] if len(self.keys) else 0.0, 0.0)
         todo = ~known[owner]
         if todo.any():
-            per_triangle = _triangle_bounds(lighting, triangles[todo])
+            per_triangle = triangle_bounds(lighting, triangles[todo])
             fresh = np.zeros(len(leaves))
             np.maximum.at(fresh, owner[todo], per_triangle)
             bound = np.where(known, bound, fresh)
@@ -237,8 +241,9 @@ class _Checked:
         return bound
 
 
-def _triangle_bounds(lighting: _Lighting, triangles: np.ndarray) -> np.ndarray:
-    """Per triangle (t x 3 x 2 vertex coordinates in finest cells), the bound of the module docstring."""
+def triangle_bounds(lighting: _Lighting, triangles: np.ndarray) -> np.ndarray:
+    """The check: per drawn triangle (t x 3 x 2 vertex coordinates in finest cells of the lighting's grid), the
+    bound of the module docstring (float, 0..1 per channel). The adaptive build and check_uniform both call it."""
     a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
     n = LATTICE
     j, k = LATTICE_POINTS[:, 0], LATTICE_POINTS[:, 1]
@@ -258,6 +263,50 @@ def _triangle_bounds(lighting: _Lighting, triangles: np.ndarray) -> np.ndarray:
         curvature = np.maximum(curvature, second / step_squared)
     longest = np.max([(e.astype(np.float64) ** 2).sum(axis=1) for e in edges], axis=0)
     return sampled + SAFETY * curvature * longest / n ** 2 / 8
+
+
+def uniform_triangles(cells: int) -> np.ndarray:
+    """The uniform mesh's triangles exactly as lighteditor.gpu.resources.ground_mesh_data draws them (it takes
+    its indices from here): (a, c, b), (b, c, d) per cell, cells in rows of constant z. t x 3 x 2 (x, z) vertex
+    coordinates in cells."""
+    z, x = np.divmod(np.arange(cells * cells, dtype=np.int64), cells)
+    a, b, c, d = (np.stack(p, axis=1) for p in ((x, z), (x + 1, z), (x, z + 1), (x + 1, z + 1)))
+    return np.stack([np.stack(t, axis=1) for t in ((a, c, b), (b, c, d))], axis=1).reshape(-1, 3, 2)
+
+
+@dataclass(frozen=True, slots=True)
+class UniformCheck:
+    """The check of the uniform mesh `vertex:cells=K` (its drawn triangles, as the adaptive mesh's are)."""
+
+    cells: int
+    worst_steps: float  # the largest bound of any drawn triangle, in 8-bit steps
+    narrow: bool  # a cell holding a light's foot or mirror highlight is wider than the light is high
+    met: bool  # every drawn triangle's bound is within max_error, and not narrow
+
+
+class UniformChecker:
+    """Checks uniform meshes of cells dividing `finest` (powers of two) for one set of lights, sharing one lattice
+    cache: a coarser mesh's lattice points are among a finer one's, so checking a ladder costs its finest."""
+
+    def __init__(self, scene: Scene, lights: LightTable, time: float, finest: int) -> None:
+        self.scene, self.lights, self.time, self.finest = scene, lights, time, finest
+        self.lighting = _Lighting(scene, lights, time, finest * LATTICE)
+
+    def check(self, cells: int, max_error_steps: float) -> UniformCheck:
+        if cells <= 0 or cells & (cells - 1) or self.finest % cells:
+            raise ValueError(f"cells={cells}: the check takes powers of two up to {self.finest}")
+        bound = float(triangle_bounds(self.lighting, uniform_triangles(cells) * (self.finest // cells)).max())
+        level = cells.bit_length() - 1
+        leaves = np.stack([np.full(cells * cells, level), *np.divmod(np.arange(cells * cells), cells),
+                           np.zeros(cells * cells, dtype=np.int64)], axis=1).astype(np.int64)
+        narrow = bool(_feature_split(self.scene, self.lights, self.time, leaves, cells).any())
+        return UniformCheck(cells, bound / STEP_8BIT, narrow, bound <= max_error_steps * STEP_8BIT and not narrow)
+
+
+def check_uniform(scene: Scene, lights: LightTable, time: float, cells: int,
+                  max_error_steps: float) -> UniformCheck:
+    """Whether every drawn triangle of `vertex:cells=cells` is within max_error_steps (module docstring)."""
+    return UniformChecker(scene, lights, time, cells).check(cells, max_error_steps)
 
 
 def _feature_split(scene: Scene, lights: LightTable, time: float, leaves: np.ndarray, grid: int) -> np.ndarray:

@@ -167,6 +167,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--output", action="store_true",
                        help="frame throughput: tutorial20 at 1920x1200, 120 frames to PNG, plain loop against the "
                             "overlapped pipeline and the render-only ceiling, and --jobs 1 against --jobs 2")
+    bench.add_argument("--oracle", metavar="SCENES", type=lambda text: [n for n in text.split(",") if n],
+                       help="only auto against the oracle on these bench scenes (comma-separated, e.g. "
+                            "random-2,tutorial20): its table, printed")
     bench.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)  # a few-second run, for the tests
 
     cli_interop.add_parsers(commands)
@@ -334,7 +337,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     try:
         return run_bench(quick=args.quick, out=args.out, tutorial_only=args.tutorial, smoke=args.smoke,
                          calibrate=args.calibrate, mesh=args.mesh,
-                         editor=args.editor)
+                         editor=args.editor, oracle=args.oracle)
     except BenchDependencyError as error:
         _complain(str(error))
         return EXIT_FAILURE

@@ -55,3 +55,20 @@ def renderer(session_renderer: Renderer) -> Iterator[Renderer]:
         assert ctx.error == "GL_NO_ERROR"
         yield session_renderer
         assert ctx.error == "GL_NO_ERROR"
+
+
+@pytest.fixture
+def high_light():
+    """A factory: tutorial20's ground under one light `height` above it, swaying a little along x (at 8 up,
+    smooth enough for a uniform mesh of 32 cells within 0.5 steps; at 2 up, not)."""
+    from lighteditor.presets import load_preset
+    from lighteditor.resources import presets_dir
+    from lighteditor.scene import Attenuation, Motion, PointLight
+
+    def make(height: float = 8.0):
+        scene = load_preset(presets_dir() / "tutorial20.json")
+        scene.point_lights = [PointLight("high", True, (1.0, 0.9, 0.8), 0.1, 0.9, (5.0, height, 8.0),
+                                         Attenuation(1.0, 0.05, 0.0), Motion((1.0, 0.0, 0.0), 1.0, 0.5, 0.0))]
+        return scene
+
+    return make

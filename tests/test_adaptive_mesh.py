@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from lighteditor.accuracy import compare, interior
-from lighteditor.adaptive_mesh import MAX_DEPTH, MAX_LEAVES, AdaptiveMesh, build_mesh
+from lighteditor.adaptive_mesh import MAX_DEPTH, MAX_LEAVES, AdaptiveMesh, build_mesh, check_uniform, uniform_triangles
 from lighteditor.generate import random_scene
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.light_table import LightTable
@@ -203,3 +203,47 @@ def test_a_few_small_pools_on_a_large_ground_go_deeper_rather_than_give_up():
     mesh = build_mesh(scene, lights, 0.0, 0.5)
     assert mesh.met and mesh.worst_steps <= 0.5
     assert MAX_DEPTH < mesh.depth <= MAX_DEPTH + DEEPER
+
+
+def test_the_uniform_check_checks_exactly_the_triangles_vertex_cells_draws():
+    from lighteditor.gpu.resources import ground_mesh_data
+
+    vertices, indices = ground_mesh_data((10.0, 20.0), 8)
+    drawn = vertices[:, [0, 2]][indices.reshape(-1, 3)]  # t x 3 x 2, in order
+    assert np.array_equal(drawn, uniform_triangles(8) * np.array([10.0, 20.0]) / 8)
+    with pytest.raises(ValueError, match="powers of two"):
+        check_uniform(_preset("tutorial20"), LightTable.from_scene(_preset("tutorial20")), 0.0, 24, 0.5)
+
+
+def _uniform(scene: Scene, cells: int):
+    from types import SimpleNamespace
+
+    from lighteditor.gpu.resources import ground_mesh_data
+
+    vertices, indices = ground_mesh_data(scene.ground.size, cells)
+    return SimpleNamespace(vertices=vertices, indices=indices)
+
+
+@pytest.mark.gl
+def test_a_uniform_mesh_that_passes_is_within_E_and_one_that_fails_truly_misses_it(renderer, high_light):
+    """32 cells under a light 8 up pass at 0.5 steps, and are within 0.5 between the check's lattice points and
+    within E + 1/2 of the reference at every interior pixel; under a light 2 up they fail, and the picture is
+    more than a step off the reference somewhere (the 16 cells under a light 0.3 up: its pool is narrower than
+    a cell)."""
+    for height, cells, passes in ((8.0, 32, True), (2.0, 32, False)):
+        scene = high_light(height)
+        lights = _frozen(scene, 1.3)
+        check = check_uniform(scene, lights, 0.0, cells, 0.5)
+        assert check.met is passes and (check.worst_steps <= 0.5) is passes and not check.narrow
+        size = (320, 200)  # at 160 x 100 the 2-up light's 4 steps fall between pixels (measured: 1)
+        reference, mask = render_reference(scene, size, 1.3)
+        exact = np.clip(reference, 0.0, 1.0) * 255
+        image = renderer.render(scene, size, 1.3, RenderOptions.parse(f"vertex:cells={cells}"))
+        worst = np.abs(image - exact).max(axis=2)[interior(mask)].max()
+        if passes:
+            assert _dense_error(scene, lights, _uniform(scene, cells)) <= 0.5
+            assert worst <= 0.5 + 0.5 + 0.02
+        else:  # as the bench measures auto: more than E = 1 step off the reference's 8-bit picture
+            assert compare(image, reference, mask).max_steps > 1
+    low = high_light(0.3)
+    assert check_uniform(low, _frozen(low, 0.0), 0.0, 16, 0.5).narrow

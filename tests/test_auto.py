@@ -41,7 +41,8 @@ def config(tmp_path, monkeypatch):
 
 def test_the_candidates_follow_the_guarantees():
     methods = [m for _, m, _ in auto.candidates(1.0)]
-    assert methods == ["forward", "culled", "culled:tile=32", "deferred", "vertex:max_error=0.5"]
+    assert methods == ["forward", "culled", "culled:tile=32", "deferred", "vertex:max_error=0.5", "vertex:cells=16",
+                       "vertex:cells=32", "vertex:cells=64", "vertex:cells=128"]
     assert [m for _, m, _ in auto.candidates(3.0)][1] == "culled:budget=2.5"
     assert [m for _, m, _ in auto.candidates(0.5)] == ["forward"]  # nothing guarantees less than a step
 
@@ -168,3 +169,56 @@ def test_in_the_editor_a_mesh_rebuilt_on_every_view_change_counts_its_build():
     cost = {c.method: c.predicted_ms for c in still.considered}
     cost_editing = {c.method: c.predicted_ms for c in editing.considered}
     assert cost_editing["vertex:max_error=0.5"] > cost["vertex:max_error=0.5"] + 10.0  # the build, ms
+
+
+def _vertex_cheap(name: str = "test GL") -> auto.CostModel:
+    """The others dear: the vertex family's picks differ by their CPU work (a rebuilt mesh, a re-checked one)."""
+    model = _model(name)
+    model.constants = {f: [1e3, 0.0, 0.0] for f in auto.FAMILIES}
+    model.constants["vertex"] = [0.0, 0.0, 1.0]
+    return model
+
+
+def test_auto_weighs_the_coarsest_uniform_mesh_whose_check_passes_and_says_so(high_light):
+    scene = high_light()
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
+    choice = auto.choose(scene, frame, 1.0, _vertex_cheap())
+    why = {c.method: c for c in choice.considered}
+    assert why["vertex:cells=16"].predicted_ms is None and "bound is 1.2" in why["vertex:cells=16"].error
+    assert why["vertex:cells=32"].predicted_ms is not None  # the coarsest that passes ...
+    assert why["vertex:cells=64"].predicted_ms is None and "not checked" in why["vertex:cells=64"].error
+    # ... and, its check (re-done every frame: the light moves) cheaper than rebuilding the adaptive mesh, picked
+    assert choice.method == "vertex:cells=32" and choice.checked
+    assert "picked vertex:cells=32: every drawn triangle checked within 0.5 steps (lattice + curvature bound)" \
+        in choice.explain()
+    crowded = light_field(64)
+    frame = frame_inputs(crowded, LightTable.from_scene(crowded), (320, 180), 0.0)
+    left_out = {c.method: c for c in auto.choose(crowded, frame, 1.0, _vertex_cheap()).considered}
+    assert left_out["vertex:cells=64"].predicted_ms is None and "64 lights" in left_out["vertex:cells=64"].error
+
+
+@pytest.mark.gl
+def test_a_checked_uniform_pick_is_within_E_and_falls_back_where_moved_lights_fail_its_check(renderer, config,
+                                                                                            gl_context, high_light):
+    auto.save_model(_vertex_cheap(renderer_name(gl_context)))
+    method = renderer.method("auto")
+    method.forget()
+    scene = high_light()
+    try:
+        for time_s in (0.0, 1.0):  # at 1.0 the light has moved: checked again, and still passes
+            reference, mask = render_reference(scene, SIZE, time_s)
+            image = renderer.render(scene, SIZE, time_s, RenderOptions.parse("auto"))
+            assert method.last_choice.method == "vertex:cells=32" and not method.fell_back
+            assert compare(image, reference, mask).max_steps <= 1
+        assert method._rechecked is not None and method._rechecked[1]
+        scene.point_lights[0].position = (5.0, 2.0, 8.0)  # low: 32 cells are 5 steps off (the choice's key holds)
+        reference, mask = render_reference(scene, SIZE, 1.0)
+        image = renderer.render(scene, SIZE, 1.0, RenderOptions.parse("auto"))
+        assert method.fell_back and not method._rechecked[1]  # drawn with the safe pick instead
+        assert compare(image, reference, mask).max_steps <= 1
+        uniform = renderer.render(scene, SIZE, 1.0, RenderOptions.parse("vertex:cells=32"))
+        assert compare(uniform, reference, mask).max_steps > 1  # what the fallback saved
+        renderer.render(scene, SIZE, 1.0, RenderOptions.parse("auto"))  # chosen again
+        assert method.last_choice.method != "vertex:cells=32" and not method.fell_back
+    finally:
+        method.forget()

@@ -81,6 +81,12 @@ def test_missing_packages_say_how_to_install_them(tmp_path: Path, capsys, monkey
     assert not out.exists()
 
 
+def test_bench_oracle_names_a_scene_it_does_not_have(capsys):
+    assert main(["bench", "--oracle", "random-2,nosuch"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no scene nosuch" in err[0] and "random-2" in err[0]
+
+
 def test_the_real_plans_cover_every_method_light_count_and_upload():
     for plan in (QUICK, FULL):
         assert plan.counts == (2, 16, 128, 1024) and plan.grid64

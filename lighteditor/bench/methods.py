@@ -39,6 +39,33 @@ def run_methods(quick: bool, out: Path, plan: BenchPlan | None = None) -> int:
     return 0
 
 
+def run_oracle(names: list[str], quick: bool) -> int:
+    """`bench --oracle NAMES`: auto against the oracle on those of the plan's oracle scenes only; its table."""
+    import sys
+
+    from tqdm import tqdm
+
+    from lighteditor.bench.measure import accuracy_case, time_case
+    from lighteditor.bench.oracle import measure_oracle, oracle_scenes, oracle_table
+    from lighteditor.bench.records import Results
+    from lighteditor.gpu.context import renderer_name
+    from lighteditor.gpu.headless import headless_renderer
+
+    flip = _require_dependencies()
+    plan = QUICK if quick else FULL
+    known = [name for name, _ in oracle_scenes(plan)]
+    unknown = [name for name in names if name not in known]
+    if unknown:
+        print(f"bench --oracle: no scene {', '.join(unknown)} (the scenes: {', '.join(known)})", file=sys.stderr)
+        return 1
+    renderer = headless_renderer()
+    results = Results(plan, renderer_name(renderer.ctx))
+    with tqdm(total=len(names), desc="oracle", unit="scene", file=sys.stderr, dynamic_ncols=True) as bar:
+        measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case, only=names)
+    print("\n".join(oracle_table(results.oracle, plan.max_error)))
+    return 0
+
+
 def _require_dependencies() -> Callable:
     try:
         import flip_evaluator

@@ -1,13 +1,14 @@
 """The bench's judgement of auto: per scene, the fastest measured setting that met E in the same run (the
 oracle), auto's pick, its measured time and error, and the culled budget's work efficiency.
 
-Every scene of the bench (the light fields, the spread fields, grid64, the tutorial, studio and torches
-presets, seeded random scenes) is timed with each of the plan's oracle methods, every candidate auto weighs, and
-auto; a setting meets E where its worst error is at most E, measured at the timing size for scenes of up to
-FULL_SIZE_LIGHTS lights (at the accuracy size beyond: the reference costs a pass per light). Work efficiency:
-pixel-light evaluations culled at budget B does at the timing size, against the fewest a method that skips
-must do with the same bounds (at each of a few hundred sampled ground pixels, the lights left after skipping
-smallest first there alone): below 1 where culled's approximation of far lights does better than any skipping.
+Every scene of the bench (the light fields, the spread fields, grid64, the tutorial, studio and torches presets,
+seeded random scenes) is timed with each of the plan's oracle methods, every candidate auto weighs (the uniform
+meshes of its ladder among them), and auto; a setting meets E where its worst error is at most E, measured at the
+timing size for scenes of up to FULL_SIZE_LIGHTS lights (at the accuracy size beyond: the reference costs a pass
+per light). Work efficiency: pixel-light evaluations culled at budget B does at the timing size, against the fewest
+a method that skips must do with the same bounds (at each of a few hundred sampled ground pixels, the lights left
+after skipping smallest first there alone): below 1 where culled's approximation of far lights does better than any
+skipping.
 """
 
 from __future__ import annotations
@@ -103,8 +104,8 @@ def oracle_methods(plan, lights: int) -> list[str]:  # noqa: ANN001 - a BenchPla
             continue
         if lights > DEFERRED_BUDGET_LIMIT and family == "deferred" and "eps=" not in method:
             continue  # under a budget its volumes reach far: minutes a frame on llvmpipe
-        if "max_error=" in method and not 0 < lights <= VERTEX_LIGHT_LIMIT:
-            continue  # the CPU builds its mesh: seconds a frame
+        if family == "vertex" and method not in plan.oracle_methods and not 0 < lights <= VERTEX_LIGHT_LIMIT:
+            continue  # auto's meshes (adaptive, uniform) beyond its limit: the CPU builds or checks them
         out.append(method)
     return out
 
@@ -151,16 +152,18 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
                 statistics.median(c[plan.warmup:]), len(t)) for o, t, c in zip(options, times, cpu, strict=True)]
 
 
-def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case) -> None:  # noqa: ANN001
-    """bench.measure's objects and its two case functions (passed in: measure calls this, no import cycle)."""
+def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,  # noqa: ANN001
+                   only: list[str] | None = None) -> None:
+    """bench.measure's objects and its two case functions (passed in: measure calls this, no import cycle);
+    only: these scenes (`bench --oracle`), else all."""
     from dataclasses import replace
-
-    from lighteditor.gpu.auto import candidates
 
     auto_label = f"auto:max_error={plan.max_error:g}"
     renderer.method("auto").calibrate_if_missing = True
     renderer.method("auto").model()  # calibrate first (or load the cache), not inside a timing
     for name, scene in oracle_scenes(plan):
+        if only is not None and name not in only:
+            continue
         lights = LightTable.from_scene(scene)
         # Judged at the size it is timed at where the reference is affordable (a coarse mesh's worst error
         # can fall between the pixels of a smaller image), else at the accuracy size (at 160x90 eps = 0.002 passed
@@ -189,7 +192,8 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case)
         results.rows.append(auto)
         met = [r for r in measured if r.max_steps is not None and r.max_steps <= plan.max_error]
         best = min(met, key=lambda r: r.median_ms) if met else picked
-        weighed = {m for _, m, _ in candidates(plan.max_error)}
+        # A uniform mesh has a guarantee only where its check passed on this scene (auto weighed it)
+        weighed = {c.method for c in choice.considered if c.predicted_ms is not None}
         sure = min((r for r in met if r.method in weighed), key=lambda r: r.median_ms, default=picked)
         eff, done, least = efficiency(renderer, plan, scene, lights)
         results.oracle.append(OracleRow(name, len(lights), best.method, best.median_ms, best.max_steps or 0,

@@ -6,7 +6,7 @@ from pathlib import Path
 
 
 def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, editor: bool = False,
-              calibrate: bool = False, mesh: bool = False) -> int:
+              calibrate: bool = False, mesh: bool = False, oracle: list[str] | None = None) -> int:
     if editor:  # a window, not the headless context
         from lighteditor.bench.editor_frames import editor_table
 
@@ -22,6 +22,10 @@ def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, 
 
             print(mesh_table())
             return 0
+        if oracle:
+            from lighteditor.bench.methods import run_oracle
+
+            return run_oracle(oracle, quick)
         return _run(quick, out, tutorial_only, smoke)
 
 

@@ -3,7 +3,9 @@
 Error, from the guarantees: forward is exact (within 1 step: float32 and the 8-bit rounding); culled and
 deferred with budget = E - 1/2 leave out at most that much, so with the rounding they are within E; vertex with
 max_error = E - 1/2 is checked (its mesh reports whether every drawn triangle met it; a mesh that did
-not is dropped). Below E = 1 nothing is guaranteed, and auto draws forward and says so.
+not is dropped), and so is a uniform mesh vertex:cells=K (UNIFORM_CELLS; the same check on the triangles it
+draws, lighteditor.adaptive_mesh.check_uniform): the coarsest that passes is weighed, the others are not. Below
+E = 1 nothing is guaranteed, and auto draws forward and says so.
 
 Cost, per candidate: the per-frame CPU work it must do, measured outright for this scene, view and size
 (culled's binning is run once at the output size: it also gives the pixel-light evaluations exactly), plus the
@@ -49,6 +51,10 @@ SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are
 SAMPLE_POINTS = 96
 INTERIM_FORWARD_LIGHTS = 256  # beyond this, culled draws while the first pick is worked out
 VERTEX_LIGHT_LIMIT = 32  # beyond this the CPU lighting that builds the adaptive mesh costs seconds
+# The uniform meshes auto weighs (powers of two: their checks share one lattice). Below 16 cells no bench scene's
+# light is smooth enough; 128 cells' check costs 0.3 to 1 s of numpy at up to 32 lights and its 16,641 vertices
+# cost about forward's time on llvmpipe; 256's check takes 2.5 to 5 s and its drawing is dearer than forward's.
+UNIFORM_CELLS = (16, 32, 64, 128)
 ROUNDING = 0.5  # steps: what the 8-bit rounding adds to a bound on the float result
 
 
@@ -75,7 +81,16 @@ def candidates(max_error: float) -> list[tuple[str, str, str]]:
         ("vertex", RenderOptions.of("vertex", max_error=budget).label(),
          f"mesh checked to {budget:g} steps on every drawn triangle (lattice and curvature bound), + the "
          "8-bit rounding"),
+        *(("vertex", RenderOptions.of("vertex", cells=cells).label(),
+           f"every drawn triangle checked within {budget:g} steps (lattice + curvature bound), + the 8-bit "
+           "rounding") for cells in UNIFORM_CELLS),
     ]
+
+
+def uniform_cells(method: str) -> int:
+    """K where the method string is the uniform mesh vertex:cells=K, else 0."""
+    options = RenderOptions.parse(method)
+    return options.cells if options.method == "vertex" and options.max_error <= 0.0 else 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -182,8 +197,8 @@ def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -
             frame = frame_inputs(scene, lights, size, 0.0)
             sample, known = SceneSample.of(scene, frame), {}
             for family, method, _ in candidates(1.0):
-                if family == "vertex" and count > VERTEX_LIGHT_LIMIT:
-                    continue
+                if family == "vertex" and (count > VERTEX_LIGHT_LIMIT or uniform_cells(method)):
+                    continue  # the uniform meshes: the same family, features (K + 1)^2 vertices x lights
                 options = RenderOptions.parse(method)
                 ms = _time(lambda o=options, s=scene, t=target, lt=lights: renderer.draw(s, t, 0.0, o, lt),
                            ctx, repetitions)
@@ -283,6 +298,7 @@ class Choice:
     reason: str
     considered: tuple[Candidate, ...] = field(default=())
     calibrated: bool = True  # False: picked with FALLBACK's constants (or without a model: see reason)
+    checked: str = ""  # a uniform mesh's pick: the vertex.mesh_key of the frame its check passed for
 
     def explain(self) -> str:
         lines = [f"auto:max_error={self.max_error:g} picked {self.method}: {self.reason}"]
@@ -312,7 +328,10 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
     n = len(frame.lights)
     considered = []
     known: dict[str, Workload] = {}
+    uniform = [(method, why) for _, method, why in options if uniform_cells(method)]
     for family, method, why in options:
+        if uniform_cells(method):
+            continue  # weighed below, against the cheapest of the others
         if family == "vertex":
             if not 0 < n <= VERTEX_LIGHT_LIMIT:
                 considered.append(Candidate(method, None, f"left out: {n} lights (the CPU builds its mesh; at most "
@@ -337,6 +356,10 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
         else:
             work = family_workload(family, scene, frame, sample, budget, known)
         considered.append(Candidate(method, model.predict(family, work), f"{why}; {work.note}"))
+    cheapest = min((c.predicted_ms for c in considered if c.predicted_ms is not None), default=math.inf)
+    weighed, checked = weigh_uniform(scene, frame, sample, budget, model, uniform, cheapest,
+                                     scene.has_motion or interactive)
+    considered += weighed
     best = min((c for c in considered if c.predicted_ms is not None), key=lambda c: c.predicted_ms)
     others = sorted(c.predicted_ms for c in considered if c.predicted_ms is not None and c is not best)
     margin = f"; next {others[0]:.1f} ms" if others else ""
@@ -344,7 +367,54 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
               f"{sample.pixels / 1e3:.0f}k ground pixels)")
     if not model.calibrated:
         reason += "; default constants: `lighteditor bench --calibrate` measures this GL"
-    return Choice(best.method, max_error, best.predicted_ms, reason, tuple(considered), model.calibrated)
+    return Choice(best.method, max_error, best.predicted_ms, reason, tuple(considered), model.calibrated,
+                  checked if uniform_cells(best.method) else "")
+
+
+def weigh_uniform(scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float, model: CostModel,
+                  uniform: list[tuple[str, str]], cheapest: float,
+                  rechecked: bool) -> tuple[list[Candidate], str]:
+    """The uniform meshes (method, why), coarsest first: each is checked (check_uniform's bound on every drawn
+    triangle) unless drawing it alone is predicted no cheaper than `cheapest`; the first that passes is
+    weighed, the finer ones cost more and are not. rechecked (moving lights, the editor): its check is paid
+    every frame. Also the mesh key of the frame the pass was for ("" if none passed)."""
+    from lighteditor.adaptive_mesh import UniformChecker
+    from lighteditor.gpu.vertex import frozen_lights, mesh_key
+
+    n = len(frame.lights)
+    if not 0 < n <= VERTEX_LIGHT_LIMIT:
+        return [Candidate(m, None, f"left out: {n} lights (the CPU checks its mesh; at most {VERTEX_LIGHT_LIMIT})")
+                for m, _ in uniform], ""
+    out: list[Candidate] = []
+    checker: UniformChecker | None = None
+    passed, checking_ms = 0, 0.0
+    for method, why in uniform:
+        cells = uniform_cells(method)
+        work = Workload(sample.pixels, (cells + 1) ** 2 * (n + 1.0))
+        drawing = model.predict("vertex", work)
+        if passed:
+            out.append(Candidate(method, None, f"not checked: cells={passed} passed, and finer costs more"))
+            continue
+        if drawing >= cheapest:
+            out.append(Candidate(method, None, f"not checked: drawing it is predicted {drawing:.1f} ms, no "
+                                               f"cheaper than {cheapest:.1f} ms"))
+            continue
+        t0 = time.perf_counter()
+        checker = checker or UniformChecker(scene, frozen_lights(frame), 0.0, max(UNIFORM_CELLS))
+        check = checker.check(cells, budget)
+        checking_ms += 1000 * (time.perf_counter() - t0)  # the ladder so far: about what one re-check costs
+        if not check.met:
+            failed = ("a cell holding a light's foot or highlight is wider than the light is high" if check.narrow
+                      else f"its worst drawn triangle's bound is {check.worst_steps:.2f} steps")
+            out.append(Candidate(method, None, f"left out: {failed} (over {budget:g})"))
+            continue
+        passed = cells
+        cost = model.predict("vertex", replace(work, cpu_ms=checking_ms if rechecked else 0.0))
+        when = f"re-checked every frame ({checking_ms:.0f} ms)" if rechecked else f"checked once ({checking_ms:.0f} ms)"
+        out.append(Candidate(method, cost, f"{why}: worst {check.worst_steps:.2f}; {(cells + 1) ** 2} vertices, "
+                                           + when))
+    key = mesh_key(scene, frame, ("cells", passed, budget)) if passed else ""
+    return out, key
 
 
 def _choose_safely(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel, lights: int) -> Choice:
@@ -380,6 +450,8 @@ class AutoMethod(Method):
         self.background = False  # the editor: remake the choice off the UI thread, keep drawing the last
         self.calibrate_if_missing = False
         self.last_choice: Choice | None = None
+        self.fell_back = False  # the last frame drew the safe pick: the picked mesh missed E there
+        self._rechecked: tuple[str, bool] | None = None  # a uniform pick's last re-check: (mesh key, passed)
         self._key: str | None = None
         self._model: CostModel | None = None
         self._pending: tuple[str, Future] | None = None
@@ -388,6 +460,7 @@ class AutoMethod(Method):
     def forget(self) -> None:
         """Drop the model and the choice: the next frame reads the cache again and chooses afresh."""
         self._model, self.last_choice, self._key, self._pending = None, None, None, None
+        self._rechecked = None
 
     def model(self) -> CostModel:
         if self._model is None:
@@ -449,16 +522,35 @@ class AutoMethod(Method):
         target.viewport = (0, 0, *frame.size)
         method = self.interim(len(frame.lights), options.max_error) if choice is None else choice.method
         picked = replace(RenderOptions.parse(method), camera_relative=options.camera_relative)
+        safe = replace(RenderOptions.parse(self.interim(len(frame.lights), options.max_error)),
+                       camera_relative=options.camera_relative)
+        self.fell_back = False
+        if choice is not None and uniform_cells(method) and not self._uniform_holds(scene, frame, choice):
+            # The lights, the time or the eye moved where the checked uniform mesh misses E: this frame with what
+            # is safe, and choose again next frame.
+            self._key, self.fell_back, picked = None, True, safe
         self.methods(picked.method).draw(scene, frame, target, picked)
-        if picked.method == "vertex":
+        if picked.method == "vertex" and picked.max_error > 0.0:
             mesh = self.methods("vertex").last_mesh
             if mesh is not None and not mesh.met:
                 # The lights moved where the mesh cannot meet E: this frame again with what is safe, and
                 # choose again next frame.
-                self._key = None
-                safe = replace(RenderOptions.parse(self.interim(len(frame.lights), options.max_error)),
-                               camera_relative=options.camera_relative)
+                self._key, self.fell_back = None, True
                 self.methods(safe.method).draw(scene, frame, target, safe)
+
+    def _uniform_holds(self, scene: Scene, frame: FrameInputs, choice: Choice) -> bool:
+        """Whether the picked uniform mesh's check passes for this frame's lights and eye (checked again only
+        when they differ from the choice's or the last re-check's)."""
+        from lighteditor.adaptive_mesh import check_uniform
+        from lighteditor.gpu.vertex import frozen_lights, mesh_key
+
+        cells, budget = uniform_cells(choice.method), whole_budget(choice.max_error)
+        key = mesh_key(scene, frame, ("cells", cells, budget))
+        if key == choice.checked:
+            return True
+        if self._rechecked is None or self._rechecked[0] != key:
+            self._rechecked = (key, check_uniform(scene, frozen_lights(frame), 0.0, cells, budget).met)
+        return self._rechecked[1]
 
     def release(self) -> None:
         if self._executor is not None:

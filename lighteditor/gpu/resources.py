@@ -7,6 +7,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from lighteditor.adaptive_mesh import uniform_triangles
 from lighteditor.gpu.programs import Defines, ShaderLibrary, compile_program
 from lighteditor.scene import CHECKER, Ground
 from lighteditor.textures import TextureError, ground_image
@@ -27,10 +28,9 @@ def ground_mesh_data(size: tuple[float, float], cells: int) -> tuple[np.ndarray,
     vertices[..., 3] = u
     vertices[..., 4] = v
     vertices[..., 6] = 1.0
-    corner = (np.arange(cells)[:, None] * (cells + 1) + np.arange(cells)[None, :]).ravel()
-    a, b, c, d = corner, corner + 1, corner + cells + 1, corner + cells + 2  # a=(x,z) b=(x+1,z) c=(x,z+1)
-    triangles = np.stack([a, c, b, b, c, d], axis=1).astype(np.int32)
-    return vertices.reshape(-1, 8), triangles.ravel()
+    # The triangles adaptive_mesh.check_uniform checks: (a, c, b), (b, c, d) per cell, a=(x,z) b=(x+1,z) c=(x,z+1)
+    triangles = uniform_triangles(cells)
+    return vertices.reshape(-1, 8), (triangles[..., 1] * (cells + 1) + triangles[..., 0]).astype(np.int32).ravel()
 
 
 class GpuResources:

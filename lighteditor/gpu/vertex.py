@@ -59,7 +59,7 @@ class VertexMethod(ForwardMethod):
 
     def mesh(self, scene: Scene, frame: FrameInputs, max_error: float) -> AdaptiveMesh:
         """The adaptive mesh for this frame's lights and camera, rebuilt only when they change."""
-        key = _mesh_key(scene, frame, max_error)
+        key = mesh_key(scene, frame, max_error)
         if key != self._mesh_key or self.last_mesh is None:
             self.last_mesh = build_mesh(scene, frozen_lights(frame), 0.0, max_error)
             self._mesh_key = key
@@ -101,13 +101,14 @@ def frozen_lights(frame: FrameInputs) -> LightTable:
                    motion_amplitude=np.zeros(len(lights)))
 
 
-def _mesh_key(scene: Scene, frame: FrameInputs, max_error: float) -> str:
-    """What the mesh depends on: the lights where they are, the eye (highlights), the material, sun, ground."""
+def mesh_key(scene: Scene, frame: FrameInputs, setting: object) -> str:
+    """What a mesh and its check depend on: the lights where they are (so the time), the eye (highlights), the
+    material, sun, ground; and the setting (max_error, or auto's uniform mesh and budget)."""
     digest = hashlib.blake2b(digest_size=16)
     lights = frame.lights
     for column in (frame.light_positions + frame.origin, lights.color, lights.ambient_intensity,
                    lights.diffuse_intensity, lights.constant, lights.linear, lights.exp):
         digest.update(np.ascontiguousarray(column).tobytes())
     digest.update(repr((scene.camera.position, scene.material, scene.sun, scene.ground.origin,
-                        scene.ground.size, max_error)).encode())
+                        scene.ground.size, setting)).encode())
     return digest.hexdigest()
