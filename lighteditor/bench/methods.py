@@ -63,6 +63,9 @@ def run_oracle(names: list[str], quick: bool) -> int:
     with tqdm(total=len(names), desc="oracle", unit="scene", file=sys.stderr, dynamic_ncols=True) as bar:
         measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case, only=names)
     print("\n".join(oracle_table(results.oracle, plan.max_error)))
+    for name in (r.scene for r in results.oracle):  # every setting timed there: ms (max steps)
+        rows = sorted((r for r in results.rows if r.scene == name), key=lambda r: r.median_ms)
+        print(f"{name}: " + ", ".join(f"{r.method} {r.median_ms:.1f} ({r.max_steps})" for r in rows))
     return 0
 
 
