@@ -60,7 +60,7 @@ def renderer(session_renderer: Renderer) -> Iterator[Renderer]:
 @pytest.fixture
 def high_light():
     """A factory: tutorial20's ground under one light `height` above it, swaying a little along x (at 8 up,
-    smooth enough for a uniform mesh of 32 cells within 0.5 steps; at 2 up, not)."""
+    smooth enough for a uniform mesh of 32 cells within 0.5 steps, at 16 up for 16 cells; at 2 up, not)."""
     from lighteditor.presets import load_preset
     from lighteditor.resources import presets_dir
     from lighteditor.scene import Attenuation, Motion, PointLight

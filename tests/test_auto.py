@@ -180,16 +180,19 @@ def _vertex_cheap(name: str = "test GL") -> auto.CostModel:
 
 
 def test_auto_weighs_the_coarsest_uniform_mesh_whose_check_passes_and_says_so(high_light):
-    scene = high_light()
+    scene = high_light(8.0)
     frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
-    choice = auto.choose(scene, frame, 1.0, _vertex_cheap())
-    why = {c.method: c for c in choice.considered}
+    why = {c.method: c for c in auto.choose(scene, frame, 1.0, _vertex_cheap()).considered}
     assert why["vertex:cells=16"].predicted_ms is None and "bound is 1.2" in why["vertex:cells=16"].error
     assert why["vertex:cells=32"].predicted_ms is not None  # the coarsest that passes ...
     assert why["vertex:cells=64"].predicted_ms is None and "not checked" in why["vertex:cells=64"].error
-    # ... and, its check (re-done every frame: the light moves) cheaper than rebuilding the adaptive mesh, picked
-    assert choice.method == "vertex:cells=32" and choice.checked
-    assert "picked vertex:cells=32: every drawn triangle checked within 0.5 steps (lattice + curvature bound)" \
+    # ... picked where its check (re-done every frame: the light moves; a few ms at 16 cells) costs less than
+    # rebuilding the adaptive mesh (tens of ms)
+    scene = high_light(16.0)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
+    choice = auto.choose(scene, frame, 1.0, _vertex_cheap())
+    assert choice.method == "vertex:cells=16" and choice.checked
+    assert "picked vertex:cells=16: every drawn triangle checked within 0.5 steps (lattice + curvature bound)" \
         in choice.explain()
     crowded = light_field(64)
     frame = frame_inputs(crowded, LightTable.from_scene(crowded), (320, 180), 0.0)
@@ -203,22 +206,22 @@ def test_a_checked_uniform_pick_is_within_E_and_falls_back_where_moved_lights_fa
     auto.save_model(_vertex_cheap(renderer_name(gl_context)))
     method = renderer.method("auto")
     method.forget()
-    scene = high_light()
+    scene = high_light(16.0)
     try:
         for time_s in (0.0, 1.0):  # at 1.0 the light has moved: checked again, and still passes
             reference, mask = render_reference(scene, SIZE, time_s)
             image = renderer.render(scene, SIZE, time_s, RenderOptions.parse("auto"))
-            assert method.last_choice.method == "vertex:cells=32" and not method.fell_back
+            assert method.last_choice.method == "vertex:cells=16" and not method.fell_back
             assert compare(image, reference, mask).max_steps <= 1
         assert method._rechecked is not None and method._rechecked[1]
-        scene.point_lights[0].position = (5.0, 2.0, 8.0)  # low: 32 cells are 5 steps off (the choice's key holds)
+        scene.point_lights[0].position = (5.0, 2.0, 8.0)  # low: 16 cells are 19 steps off (the choice's key holds)
         reference, mask = render_reference(scene, SIZE, 1.0)
         image = renderer.render(scene, SIZE, 1.0, RenderOptions.parse("auto"))
         assert method.fell_back and not method._rechecked[1]  # drawn with the safe pick instead
         assert compare(image, reference, mask).max_steps <= 1
-        uniform = renderer.render(scene, SIZE, 1.0, RenderOptions.parse("vertex:cells=32"))
+        uniform = renderer.render(scene, SIZE, 1.0, RenderOptions.parse("vertex:cells=16"))
         assert compare(uniform, reference, mask).max_steps > 1  # what the fallback saved
         renderer.render(scene, SIZE, 1.0, RenderOptions.parse("auto"))  # chosen again
-        assert method.last_choice.method != "vertex:cells=32" and not method.fell_back
+        assert method.last_choice.method != "vertex:cells=16" and not method.fell_back
     finally:
         method.forget()
