@@ -47,18 +47,29 @@ def attenuation_factor(constant: ArrayLike, linear: ArrayLike, exp: ArrayLike,
                        distance: ArrayLike) -> np.ndarray:
     """constant + linear*d + exp*d^2, floored at ATTENUATION_FLOOR (the shader does the same)."""
     d = np.asarray(distance, dtype=np.float64)
-    factor = np.asarray(constant) + np.asarray(linear) * d + np.asarray(exp) * d * d
-    return np.maximum(factor, ATTENUATION_FLOOR)
+    return np.maximum(attenuation_polynomial(np.asarray(constant), np.asarray(linear), np.asarray(exp), d),
+                      ATTENUATION_FLOOR)
+
+
+def attenuation_polynomial(constant: ArrayLike, linear: ArrayLike, exp: ArrayLike, distance: ArrayLike) -> ArrayLike:
+    """constant + linear*d + exp*d^2 in plain arithmetic: numpy calls it on arrays, budget_kernel compiles it."""
+    return constant + linear * distance + exp * distance * distance
 
 
 def peak_intensity(max_channel: ArrayLike, ambient: ArrayLike, diffuse: ArrayLike,
                    specular_intensity: ArrayLike) -> np.ndarray:
     """Largest contribution of one channel before attenuation: max(C) * (Ka + Kd + Ks).
-
     The texture, the diffuse factor and the specular factor are all at most 1.
     """
-    return np.asarray(max_channel) * (np.asarray(ambient) + np.asarray(diffuse)
-                                      + np.asarray(specular_intensity))
+    return np.asarray(max_channel) * lit_sum(np.asarray(ambient), np.asarray(diffuse), 1.0,
+                                             np.asarray(specular_intensity), 1.0)
+
+
+def lit_sum(ambient: ArrayLike, diffuse: ArrayLike, diffuse_factor: ArrayLike, specular: ArrayLike,
+            specular_factor: ArrayLike) -> ArrayLike:
+    """Ka + Kd * diffuse factor + Ks * specular factor (per unit of colour, before the attenuation): the light's
+    terms as lighting.fs adds them. Plain arithmetic: numpy calls it on arrays, budget_kernel compiles it."""
+    return ambient + diffuse * diffuse_factor + specular * specular_factor
 
 
 def light_peak(light: PointLight, material: Material) -> float:
@@ -127,14 +138,3 @@ def _loglog(r: float, ranges: np.ndarray, values: list[float], slope: float) -> 
     if r >= ranges[-1]:
         return float(math.exp(logs[-1] + slope * (r - ranges[-1])))
     return float(math.exp(np.interp(r, ranges, logs)))
-
-
-def contribution_bound(max_channel: ArrayLike, ambient: ArrayLike, diffuse: ArrayLike,
-                       specular_intensity: ArrayLike, constant: ArrayLike, linear: ArrayLike, exp: ArrayLike,
-                       distance: ArrayLike, diffuse_factor: ArrayLike = 1.0,
-                       specular_factor: ArrayLike = 1.0) -> np.ndarray:
-    """Largest channel a light adds where the distance is at least `distance` and the diffuse factor and
-    s^p are at most the given bounds (the texture is at most 1): the culled and deferred error budgets."""
-    peak = peak_intensity(max_channel, ambient, np.asarray(diffuse) * diffuse_factor,
-                          np.asarray(specular_intensity) * specular_factor)
-    return peak / attenuation_factor(constant, linear, exp, distance)

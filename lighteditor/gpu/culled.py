@@ -1,8 +1,8 @@
 """`culled`: per-pixel like forward, but each pixel evaluates only the lights that can reach its screen tile.
 
-The binning is lighteditor.culling (numpy, every frame); the tile ranges and the index list reach the
-shader as integer textures, the lights as the `texture` storage, and lighting.fs's TILED_LIGHTS branch
-loops over them. Under a budget (the default) the lights a pixel skips add at most `budget` steps together
+The binning is lighteditor.budget (compiled loops, every frame; lighteditor.culling at eps); the tile ranges
+and the index list reach the shader as integer textures, the lights as the uniform block (the texture beyond
+its size), and lighting.fs's TILED_LIGHTS branch loops over them. Under a budget (the default) the lights a pixel skips add at most `budget` steps together
 (lighteditor.budget); with eps set, each skipped light is beyond its effective radius at eps there, so it
 would have added less than eps to each channel (but any number of them may be skipped).
 """
@@ -16,7 +16,7 @@ from lighteditor.budget import BoundInputs, BudgetBins, budget_bins
 from lighteditor.culling import TileBins, bin_lights, screen_bounds
 from lighteditor.gpu.forward import draw_ground
 from lighteditor.gpu.frame import FrameInputs
-from lighteditor.gpu.light_storage import LightTexture
+from lighteditor.gpu.light_storage import LightStorage, LightTexture, UniformBlock
 from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources
@@ -91,7 +91,8 @@ class CulledMethod(Method):
 
     def __init__(self, gpu: GpuResources, methods: MethodLookup) -> None:
         super().__init__(gpu, methods)
-        self.lights = LightTexture(gpu.ctx)
+        self.texture_lights = LightTexture(gpu.ctx)
+        self.block_lights = UniformBlock(gpu.ctx)
         self.ranges = DataTexture(gpu.ctx, 2)
         self.indices = DataTexture(gpu.ctx, 1)
         self.far_lights = DataTexture(gpu.ctx, 4, "f4")
@@ -109,13 +110,14 @@ class CulledMethod(Method):
         self.indices.write(_rows(indices, INDEX_ROW), INDICES_UNIT)
         self.ranges.write(bins.ranges, RANGES_UNIT)
 
-        defines = (COMMON_DEFINES + self.lights.defines(len(kept))
+        lights = self.storage(len(kept))
+        defines = (COMMON_DEFINES + lights.defines(len(kept))
                    + (("TILED_LIGHTS", "1"), ("TILE_SIZE", str(options.tile)), ("INDEX_ROW", str(INDEX_ROW))))
         if far_lights is not None:
             defines += (("TILE_FAR_LIGHTS", "1"),)
             self.far_lights.write(far_lights, FAR_LIGHTS_UNIT)
         program = self.gpu.program(self.vertex_shader, self.fragment_shader, defines)
-        self.lights.upload(program, frame.lights.subset(kept), frame.light_positions[kept])
+        lights.upload(program, frame.lights.subset(kept), frame.light_positions[kept])
         set_value(program, "gTileLightRanges", RANGES_UNIT)
         set_value(program, "gTileLightIndices", INDICES_UNIT)
         set_value(program, "gNumGlobalLights", bins.global_count)
@@ -123,8 +125,13 @@ class CulledMethod(Method):
             set_value(program, "gTileFarLights", FAR_LIGHTS_UNIT)
         draw_ground(self.gpu, program, scene, frame, target)
 
+    def storage(self, count: int) -> LightStorage:
+        """The uniform block while the lights fit in it (on llvmpipe about a fifth faster to read than the
+        texture, as forward's upload=auto measures), else the texture."""
+        return self.block_lights if count <= self.block_lights.max_lights() else self.texture_lights
+
     def release(self) -> None:
-        for texture in (self.lights, self.ranges, self.indices, self.far_lights):
+        for texture in (self.texture_lights, self.block_lights, self.ranges, self.indices, self.far_lights):
             texture.release()
 
 

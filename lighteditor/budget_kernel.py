@@ -1,0 +1,255 @@
+"""The error budget's inner loops, compiled (numba): one (light, ground box) pair costs a few dozen nanoseconds
+instead of half a microsecond of numpy temporaries, so binning 1024 lights at 1280x720 takes milliseconds.
+
+The bounds themselves are explained in lighteditor.budget's docstring; this module holds their only copy.
+Lights and boxes arrive packed as rows of float64 (LIGHT_* and BOX_* columns) to keep the signatures short.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from lighteditor.falloff import ATTENUATION_FLOOR, attenuation_polynomial, lit_sum
+
+# Columns of a packed light row.
+LIGHT_X, LIGHT_Y, LIGHT_Z, LIGHT_CONSTANT, LIGHT_LINEAR, LIGHT_EXP = 0, 1, 2, 3, 4, 5
+LIGHT_AMBIENT, LIGHT_DIFFUSE, LIGHT_CHANNEL, LIGHT_RED = 6, 7, 8, 9  # red, green, blue: 9, 10, 11
+LIGHT_COLUMNS = 12
+# Columns of a packed box row: the box (x0, z0, x1, z1), its centre on the plane, half its diagonal, the unit
+# direction from its centre towards the eye, and the sine and cosine of the eye's cone over it.
+BOX_X0, BOX_Z0, BOX_X1, BOX_Z1, BOX_CX, BOX_CY, BOX_CZ, BOX_RADIUS = 0, 1, 2, 3, 4, 5, 6, 7
+BOX_EYE_X, BOX_EYE_Y, BOX_EYE_Z, BOX_EYE_SIN, BOX_EYE_COS = 8, 9, 10, 11, 12
+BOX_COLUMNS = 13
+
+SLACK = 1e-9  # added to every bound of s: float rounding stays on the safe side
+SAFETY = 1.0 - 1e-9  # the budget as compared: sums are rounded too
+LOW_SAFETY = 1.0 - 1e-9  # lower bounds are rounded down by as much
+
+
+@njit(cache=True, error_model="numpy")
+def cone_sine(radius: float, distance: float) -> float:
+    """Sine of the half-angle a ball of `radius` subtends at `distance`: 1 (every direction) when within it."""
+    return radius / distance if radius < distance else 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def cone_sines(radius: np.ndarray, distance: np.ndarray) -> np.ndarray:
+    return np.array([cone_sine(radius[k], distance[k]) for k in range(len(radius))])
+
+
+_polynomial = njit(cache=True)(attenuation_polynomial)  # the formulas' one copy, compiled
+_lit_sum = njit(cache=True)(lit_sum)
+
+
+@njit(cache=True, error_model="numpy")
+def _light_over(ambient: float, diffuse: float, diffuse_factor: float, specular: float, specular_factor: float,
+                constant: float, linear: float, exp: float, distance: float) -> float:
+    """The light's value before its colour (falloff.lit_sum over the floored falloff.attenuation_polynomial)."""
+    return (_lit_sum(ambient, diffuse, diffuse_factor, specular, specular_factor)
+            / max(_polynomial(constant, linear, exp, distance), ATTENUATION_FLOOR))
+
+
+@njit(cache=True, error_model="numpy")
+def _power(base: float, exponent: float) -> float:
+    """base ** exponent for bases in [0, 1]; by squaring where the exponent is a small whole number (the usual
+    specular powers: several times faster than pow, and exact to a few ulps, which SLACK covers)."""
+    if exponent >= 1.0 and exponent <= 256.0 and exponent == math.floor(exponent):
+        k = int(exponent)
+        result, square = 1.0, base
+        while k:
+            if k & 1:
+                result *= square
+            k >>= 1
+            square *= square
+        return result
+    return math.pow(base, exponent)
+
+
+@njit(cache=True, error_model="numpy")
+def _specular_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float, power: float,
+                    with_low: bool) -> tuple[float, float]:
+    """(Least, largest) s^p over the box: s = dot(V, R), V towards the eye, R the mirror image's ray.
+
+    Every point of a box lies within `radius` of its centre c, so the direction from a point X to any of them is
+    within beta = asin(radius / |c - X|) of the direction to c (every direction where X is within the ball).
+    With theta the angle between V and R at the centre, every angle between a V and an R lies within
+    theta -+ (beta_eye + beta_light): s <= cos(theta - beta) (1 where that is <= 0), s >= cos(theta + beta)
+    while that is below 90 degrees, else 0. Sines and cosines only: no inverse trigonometry.
+    """
+    rx, rz = boxes[c, BOX_CX] - lights[j, LIGHT_X], boxes[c, BOX_CZ] - lights[j, LIGHT_Z]
+    distance = math.sqrt(rx * rx + h * h + rz * rz)
+    if distance > 0.0:
+        cos_theta = (boxes[c, BOX_EYE_X] * rx + boxes[c, BOX_EYE_Y] * h + boxes[c, BOX_EYE_Z] * rz) / distance
+        cos_theta = min(max(cos_theta, -1.0), 1.0)
+    else:
+        cos_theta = 1.0
+    sin_theta = math.sqrt(1.0 - cos_theta * cos_theta)
+    light_sin = cone_sine(boxes[c, BOX_RADIUS], distance)
+    light_cos = math.sqrt(1.0 - light_sin * light_sin)
+    eye_sin, eye_cos = boxes[c, BOX_EYE_SIN], boxes[c, BOX_EYE_COS]
+    sin_beta = eye_sin * light_cos + eye_cos * light_sin  # beta = beta_eye + beta_light, in [0, pi]
+    cos_beta = eye_cos * light_cos - eye_sin * light_sin
+    anywhere = eye_sin >= 1.0 or light_sin >= 1.0  # the eye or the mirror image within the box's ball
+    # theta <= beta: the cones overlap, s may reach 1
+    overlap = cos_theta >= cos_beta or anywhere
+    s = 1.0 if overlap else min(cos_theta * cos_beta + sin_theta * sin_beta + SLACK, 1.0)
+    high = _power(s, power) if s > 0.0 else 0.0
+    if not with_low:
+        return 0.0, high
+    cos_sum = cos_theta * cos_beta - sin_theta * sin_beta - SLACK  # theta + beta below 90 degrees exactly where
+    sin_sum = sin_theta * cos_beta + cos_theta * sin_beta  # its cosine is > 0 and its sine >= 0
+    low = _power(cos_sum, power) if cos_sum > 0.0 and sin_sum >= 0.0 and not anywhere else 0.0
+    return low, high
+
+
+@njit(cache=True, error_model="numpy")
+def _farthest(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float) -> float:
+    """The distance from the light (h above the plane) to the box's farthest corner."""
+    far_x = max(abs(boxes[c, BOX_X0] - lights[j, LIGHT_X]), abs(boxes[c, BOX_X1] - lights[j, LIGHT_X]))
+    far_z = max(abs(boxes[c, BOX_Z0] - lights[j, LIGHT_Z]), abs(boxes[c, BOX_Z1] - lights[j, LIGHT_Z]))
+    return math.sqrt(far_x * far_x + far_z * far_z + h * h)
+
+
+@njit(cache=True, error_model="numpy")
+def light_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float, plane_y: float,
+                with_low: bool) -> tuple[float, float]:
+    """(low, high): the light's (Ka + Kd * diffuse factor + Ks * s^p) / attenuation over the box, before its
+    colour and the texture. The attenuation and the diffuse factor h / d are monotonic in the distance, so the
+    box's nearest and farthest points bound them. with_low=False leaves low at 0 (the skip-only bound)."""
+    h = lights[j, LIGHT_Y] - plane_y
+    x, z = lights[j, LIGHT_X], lights[j, LIGHT_Z]
+    dx = max(max(boxes[c, BOX_X0] - x, x - boxes[c, BOX_X1]), 0.0)
+    dz = max(max(boxes[c, BOX_Z0] - z, z - boxes[c, BOX_Z1]), 0.0)
+    nearest = math.sqrt(dx * dx + dz * dz + h * h)
+    on_light = nearest == 0.0  # the light on the surface: it shines straight down the normal
+    lit = h >= 0.0 or on_light  # below the plane only the ambient term reaches the ground
+    if specular > 0.0:
+        specular_low, specular_high = _specular_range(lights, j, boxes, c, h, power, with_low)
+    else:
+        specular_low = specular_high = 0.0
+    diffuse_high = 1.0 if on_light else min(max(h / nearest, 0.0), 1.0)
+    constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
+    ambient, diffuse = lights[j, LIGHT_AMBIENT], lights[j, LIGHT_DIFFUSE]
+    high = _light_over(ambient, diffuse, diffuse_high if lit else 0.0, specular,
+                       specular_high if lit else 0.0, constant, linear, exp, nearest)
+    if not with_low:
+        return 0.0, high
+    farthest = _farthest(lights, j, boxes, c, h)
+    # The same formula at the far side with its factors at their least (no highlight where h <= 0: N.L <= 0).
+    above = h > 0.0
+    diffuse_low = min(max(h / farthest, 0.0), 1.0) if above else 0.0
+    low = _light_over(ambient, diffuse, diffuse_low, specular, specular_low if above else 0.0,
+                      constant, linear, exp, farthest)
+    return min(low * LOW_SAFETY, high), high
+
+
+@njit(cache=True, error_model="numpy")
+def pair_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light_of: np.ndarray,
+                specular: float, power: float, plane_y: float, with_low: bool) -> tuple[np.ndarray, np.ndarray]:
+    """light_range for each pair (box_of[k], light_of[k])."""
+    low, high = np.zeros(len(box_of)), np.zeros(len(box_of))
+    for k in range(len(box_of)):
+        low[k], high[k] = light_range(lights, light_of[k], boxes, box_of[k], specular, power, plane_y, with_low)
+    return low, high
+
+
+@njit(cache=True, error_model="numpy")
+def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, parent_start: np.ndarray,
+              parent_count: np.ndarray, parent_lights: np.ndarray, allowance: np.ndarray, specular: float,
+              power: float, plane_y: float,
+              approximate: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per box c, of the lights its parent kept (parent_lights[parent_start[p]:][:parent_count[p]], p =
+    parent_of[c]), leave out the cheapest first while their costs add up to at most allowance[c].
+
+    A light skipped (approximate=False) costs its upper bound; approximated, it is added at the middle of its
+    range and costs half the range's width; either way times its largest channel. Returns (start, count,
+    lights) of what each box keeps, in its parent's order, the cost spent per box, and per box the sum of the
+    approximated lights (RGB, and the colourless sum as the fourth value; zeros when skipping).
+    """
+    m = len(parent_of)
+    start = np.empty(m, np.int64)
+    total, widest = 0, 0
+    for c in range(m):
+        start[c] = total
+        total += parent_count[parent_of[c]]
+        widest = max(widest, parent_count[parent_of[c]])
+    kept = np.empty(total, np.int64)
+    count = np.zeros(m, np.int64)
+    spent = np.zeros(m)
+    far = np.zeros((m, 4))
+    cost, middle, scratch = np.empty(widest), np.empty(widest), np.empty(widest)
+    left_out = np.empty(widest, np.bool_)
+    for c in range(m):
+        first, n = parent_start[parent_of[c]], parent_count[parent_of[c]]
+        for i in range(n):
+            j = parent_lights[first + i]
+            low, high = light_range(lights, j, boxes, c, specular, power, plane_y, approximate)
+            if approximate:
+                cost[i] = lights[j, LIGHT_CHANNEL] * (high - low) * 0.5
+                middle[i] = (low + high) * 0.5
+            else:
+                cost[i] = lights[j, LIGHT_CHANNEL] * high
+        # Cheapest first while the sum stays within the allowance: the sorted costs give how many (and the
+        # last one's cost); the lights are then taken in their own order (sorting values beats argsort).
+        limit = allowance[c] * SAFETY
+        fitting = 0  # only what fits on its own can be left out
+        for i in range(n):
+            if cost[i] <= limit:
+                scratch[fitting] = cost[i]
+                fitting += 1
+        fits = scratch[:fitting]
+        fits.sort()
+        used, taken = 0.0, 0
+        while taken < len(fits) and used + fits[taken] <= limit:
+            used += fits[taken]
+            taken += 1
+        last = fits[taken - 1] if taken else -1.0
+        ties = 0  # of the lights costing `last`, as many as the sorted prefix took
+        for i in range(taken):
+            if fits[i] == last:
+                ties += 1
+        for i in range(n):
+            left_out[i] = cost[i] < last or (cost[i] == last and ties > 0)
+            if cost[i] == last and ties > 0:
+                ties -= 1
+            if left_out[i] and approximate:
+                j = parent_lights[first + i]
+                for channel in range(3):
+                    far[c, channel] += middle[i] * lights[j, LIGHT_RED + channel]
+                far[c, 3] += middle[i]
+        spent[c] = used
+        k = 0
+        for i in range(n):
+            if not left_out[i]:
+                kept[start[c] + k] = parent_lights[first + i]
+                k += 1
+        count[c] = k
+    return start, count, kept, spent, far
+
+
+@njit(cache=True, error_model="numpy")
+def farthest_reach(lights: np.ndarray, boxes: np.ndarray, start: np.ndarray, count: np.ndarray,
+                   kept: np.ndarray, n: int) -> np.ndarray:
+    """Per light, the farthest distance from it to a box that keeps it (0 where none does): how far a light
+    volume must reach."""
+    reach = np.zeros(n)
+    for c in range(len(start)):
+        for i in range(start[c], start[c] + count[c]):
+            j = kept[i]
+            reach[j] = max(reach[j], _farthest(lights, j, boxes, c, lights[j, LIGHT_Y] - boxes[c, BOX_CY]))
+    return reach
+
+
+def warm() -> None:
+    """Compile (or load from numba's cache) every kernel once, on tiny inputs: scripts/setup runs this so that a
+    first render or the editor's first culled frame does not wait for the compiler (several seconds, once)."""
+    lights, boxes = np.zeros((1, LIGHT_COLUMNS)), np.zeros((1, BOX_COLUMNS))
+    index = np.zeros(1, np.int64)
+    cone_sines(np.ones(1), np.ones(1))
+    for approximate in (False, True):
+        pair_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0, approximate)
+        leave_out(lights, boxes, index, index, np.ones(1, np.int64), index, np.ones(1), 0.5, 16.0, 0.0, approximate)
+    farthest_reach(lights, boxes, index, np.ones(1, np.int64), index, 1)
