@@ -22,6 +22,9 @@ kept, with what its ancestors spent already taken from its budget. Coordinates a
 
 from __future__ import annotations
 
+import functools
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +38,7 @@ DEFAULT_BUDGET = 0.5  # steps: with the 8-bit rounding, within one step of the e
 # (tile scale, share of the budget spendable down to that level), coarse to fine: a tile of scale k is k x k
 # tiles; each level sees only what its parent kept, so ten thousand lights cost little.
 LEVELS = ((16, 0.05), (4, 0.1), (2, 0.2), (1, 1.0))
+PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
 
 
 @dataclass(frozen=True, slots=True)
@@ -196,9 +200,9 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
             parent = np.searchsorted(parent_tiles, (ys // up) * parent_columns + xs // up)
         boxes = Boxes.of(prints.box.reshape(-1, 4)[tiles], inputs)
         inherited = spent[parent]
-        start, count, kept, level_spent, level_far = kernel.leave_out(
+        start, count, kept, level_spent, level_far = _leave_out(
             lights, boxes.packed, parent, start, count, kept, np.maximum(budget * share - inherited, 0.0),
-            *inputs.material, approximate)
+            inputs.material, approximate)
         spent, far = inherited + level_spent, far[parent] + level_far
         parent_tiles, parent_columns, parent_scale = tiles, level_columns, scale
 
@@ -212,6 +216,30 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         far_light = far_light.reshape(rows, columns, 4)
     return BudgetBins(_tile_bins(tile, rows, columns, parent_tiles, start, count, kept, n), skipped_bound, reach,
                       far_light)
+
+
+def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start: np.ndarray, count: np.ndarray,
+               kept: np.ndarray, allowance: np.ndarray, material: tuple[float, float, float],
+               approximate: bool) -> tuple[np.ndarray, ...]:
+    """kernel.leave_out over the tiles, in one piece per core (the kernel lets go of the GIL; each piece is
+    serial, so no parallel runtime is needed), joined in order."""
+    pieces = min(os.cpu_count() or 1, max(1, len(parent) // PIECE_TILES))
+    bounds = np.linspace(0, len(parent), pieces + 1).astype(int)
+
+    def run(k: int) -> tuple[np.ndarray, ...]:
+        part = slice(bounds[k], bounds[k + 1])
+        return kernel.leave_out(lights, boxes[part], parent[part], start, count, kept, allowance[part], *material,
+                                approximate)
+
+    results = list(_pool().map(run, range(pieces))) if pieces > 1 else [run(0)]
+    offsets = np.cumsum([0] + [len(r[2]) for r in results[:-1]])
+    return (np.concatenate([r[0] + offset for r, offset in zip(results, offsets, strict=True)]),
+            *(np.concatenate([r[k] for r in results]) for k in range(1, 5)))
+
+
+@functools.cache
+def _pool() -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="budget")
 
 
 def _tile_bins(tile: int, rows: int, columns: int, tiles: np.ndarray, start: np.ndarray, count: np.ndarray,

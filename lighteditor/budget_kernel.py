@@ -156,7 +156,7 @@ def pair_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light
     return low, high
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)  # nogil: budget.py runs pieces on threads
 def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, parent_start: np.ndarray,
               parent_count: np.ndarray, parent_lights: np.ndarray, allowance: np.ndarray, specular: float,
               power: float, plane_y: float,

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from lighteditor import budget
 from lighteditor.accuracy import compare, interior
 from lighteditor.bench.plan import spread_field
 from lighteditor.budget import BoundInputs, Boxes, budget_bins, pair_bounds, pair_interval, pixel_minimum
@@ -222,3 +223,22 @@ def test_budget_bins_with_no_lights_and_with_the_ground_out_of_view():
     bins = budget_bins(bound_inputs(away, frame), frame.view_projection, frame.ground_world[:3, 3],
                        away.ground.size, SIZE, 16, 0.5)
     assert len(bins.bins.indices) == 0 and not bins.bins.kept.any()
+
+
+@pytest.mark.parametrize("approximate", [False, True])
+def test_the_binning_split_over_threads_gives_the_lists_of_one_piece(monkeypatch, approximate):
+    """budget_bins runs each level's tiles in one piece per core: joined, they are what one piece gives."""
+    scene = light_field(256)
+    frame = _frame(scene, (640, 360))
+    monkeypatch.setattr(budget, "PIECE_TILES", 1)  # as many pieces as cores, even for few tiles
+    monkeypatch.setattr(budget.os, "cpu_count", lambda: 3)  # three pieces, whatever this machine has
+    split = frame_budget(scene, frame, 0.5, 16, with_reach=True, approximate=approximate)
+    monkeypatch.setattr(budget, "PIECE_TILES", 10**9)
+    whole = frame_budget(scene, frame, 0.5, 16, with_reach=True, approximate=approximate)
+    np.testing.assert_array_equal(split.bins.ranges, whole.bins.ranges)
+    np.testing.assert_array_equal(split.bins.indices, whole.bins.indices)
+    np.testing.assert_array_equal(split.skipped_bound, whole.skipped_bound)
+    np.testing.assert_array_equal(split.reach, whole.reach)
+    if approximate:
+        np.testing.assert_array_equal(split.far_light, whole.far_light)
+    assert len(whole.bins.indices) and whole.reach.max() > 0.0

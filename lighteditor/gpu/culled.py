@@ -2,9 +2,10 @@
 
 The binning is lighteditor.budget (compiled loops, every frame; lighteditor.culling at eps); the tile ranges
 and the index list reach the shader as integer textures, the lights as the uniform block (the texture beyond
-its size), and lighting.fs's TILED_LIGHTS branch loops over them. Under a budget (the default) the lights a pixel skips add at most `budget` steps together
-(lighteditor.budget); with eps set, each skipped light is beyond its effective radius at eps there, so it
-would have added less than eps to each channel (but any number of them may be skipped).
+its size), and lighting.fs's TILED_LIGHTS branch loops over them. Under a budget (the default) what a pixel
+leaves out is off by at most `budget` steps together (lighteditor.budget); with eps set, each skipped light is
+beyond its effective radius at eps there, so it would have added less than eps to each channel (but any number
+of them may be skipped).
 """
 
 from __future__ import annotations
