@@ -224,7 +224,10 @@ def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start:
     """kernel.leave_out over the tiles, in one piece per core (the kernel lets go of the GIL; each piece is
     serial, so no parallel runtime is needed), joined in order."""
     pieces = min(os.cpu_count() or 1, max(1, len(parent) // PIECE_TILES))
-    bounds = np.linspace(0, len(parent), pieces + 1).astype(int)
+    # Pieces of equal work: tiles near the horizon keep many more lights than those at the bottom.
+    work = np.cumsum(count[parent])
+    bounds = np.searchsorted(work, np.linspace(0, work[-1] if len(work) else 0, pieces + 1)[1:-1])
+    bounds = np.concatenate([[0], bounds, [len(parent)]])
 
     def run(k: int) -> tuple[np.ndarray, ...]:
         part = slice(bounds[k], bounds[k + 1])

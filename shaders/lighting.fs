@@ -156,15 +156,31 @@ vec4 CalcPointLight(int Index, vec3 Normal)
 #include "texture_linear.glsl"
 
 #ifdef TILED_LIGHTS
-// Culled method: per screen tile, (first, count) into a list of light indices, INDEX_ROW per row.
+// Culled method: per screen tile, (first, count) into a list of light indices, four per texel and INDEX_ROW
+// texels per row; every list starts at a multiple of four.
 uniform isampler2D gTileLightRanges;
 uniform isampler2D gTileLightIndices;
 // Lights that reach every tile are listed once, first, rather than once per tile.
 uniform int gNumGlobalLights;
 
-int TileLightIndex(int k)
+// Four indices a fetch: on llvmpipe one fetch a light was a fifth of the loop (about 7% of the frame saved).
+ivec4 TileLightIndices(int k)
 {
-    return texelFetch(gTileLightIndices, ivec2(k % INDEX_ROW, k / INDEX_ROW), 0).x;
+    int Texel = k / 4;
+    return texelFetch(gTileLightIndices, ivec2(Texel % INDEX_ROW, Texel / INDEX_ROW), 0);
+}
+
+// The lights First to First + Count - 1 of the list, in their order (First is a multiple of four).
+void AddTileLights(int First, int Count, vec3 Normal, inout vec4 TotalLight)
+{
+    int End = First + Count;
+    for (int k = First ; k < End ; k += 4) {
+        ivec4 Index = TileLightIndices(k);
+        TotalLight += CalcPointLight(Index.x, Normal);
+        if (k + 1 < End) TotalLight += CalcPointLight(Index.y, Normal);
+        if (k + 2 < End) TotalLight += CalcPointLight(Index.z, Normal);
+        if (k + 3 < End) TotalLight += CalcPointLight(Index.w, Normal);
+    }
 }
 #ifdef TILE_FAR_LIGHTS
 // Under a budget, the lights a tile leaves out, summed at the middle of each one's range over the tile.
@@ -178,17 +194,13 @@ void main()
     vec4 TotalLight = CalcDirectionalLight(Normal);
 
 #ifdef TILED_LIGHTS
-    for (int k = 0 ; k < gNumGlobalLights ; k++) {
-        TotalLight += CalcPointLight(TileLightIndex(k), Normal);
-    }
+    AddTileLights(0, gNumGlobalLights, Normal, TotalLight);
     ivec2 Tile = ivec2(gl_FragCoord.xy) / TILE_SIZE;
     ivec2 Range = texelFetch(gTileLightRanges, Tile, 0).xy;
 #ifdef TILE_FAR_LIGHTS
     TotalLight += texelFetch(gTileFarLights, Tile, 0);
 #endif
-    for (int k = Range.x ; k < Range.x + Range.y ; k++) {
-        TotalLight += CalcPointLight(TileLightIndex(k), Normal);
-    }
+    AddTileLights(Range.x, Range.y, Normal, TotalLight);
 #else
     for (int i = 0 ; i < gNumPointLights ; i++) {
         TotalLight += CalcPointLight(i, Normal);

@@ -17,6 +17,7 @@ import lighteditor
 from lighteditor.accuracy import compare
 from lighteditor.culling import bin_lights, screen_bounds
 from lighteditor.generate import light_field, random_scene
+from lighteditor.gpu.culled import aligned_lists, eps_bins
 from lighteditor.gpu.deferred import VOLUME_CIRCUMRADIUS, VOLUME_INDICES, VOLUME_VERTICES
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.light_storage import capacity_for
@@ -26,6 +27,7 @@ from lighteditor.light_table import LightTable
 from lighteditor.presets import load_preset
 from lighteditor.reference import ground_hits, render_reference
 from lighteditor.resources import default_preset, presets_dir
+from lighteditor.scene import Camera
 
 pytestmark = pytest.mark.gl
 
@@ -211,3 +213,38 @@ def test_the_editors_method_menu_offers_labels_that_parse_back():
     for text in METHOD_CHOICES:
         assert RenderOptions.parse(text).label() == text
     assert {RenderOptions.parse(text).method for text in METHOD_CHOICES} == set(REGISTRY)
+
+
+def test_the_tile_lists_start_at_multiples_of_four_and_keep_their_lights():
+    """culled uploads each list aligned to four (lighting.fs fetches four indices at once): same lists."""
+    rng = np.random.default_rng(4)
+    counts = rng.integers(0, 9, size=(5, 7))
+    global_count = 3
+    indices = rng.integers(0, 50, size=global_count + int(counts.sum())).astype(np.int32)
+    first = global_count + np.cumsum(counts.ravel()) - counts.ravel()
+    ranges = np.stack([first.reshape(5, 7), counts], axis=-1).astype(np.int32)
+    aligned, out = aligned_lists(ranges, indices, global_count)
+    assert (aligned[..., 0] % 4 == 0).all() and (aligned[..., 0] >= 4).all()
+    assert np.array_equal(aligned[..., 1], counts) and np.array_equal(out[:global_count], indices[:global_count])
+    for (old_first, count), (new_first, _) in zip(ranges.reshape(-1, 2), aligned.reshape(-1, 2), strict=True):
+        assert np.array_equal(out[new_first:new_first + count], indices[old_first:old_first + count])
+
+
+def test_culled_with_lights_that_reach_every_tile_matches_forward(renderer):
+    """At eps, lights whose reach covers the whole view are listed once, as global lights (and the tiles'
+    own lists follow them, aligned): every light still counts once at every pixel."""
+    scene = light_field(12, light_range=5.0)
+    scene.camera = Camera((20.0, 6.0, 18.0), (20.0, 0.0, 21.0))  # the ground fills the view
+    size = (96, 60)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), size, 0.0)
+    bins = eps_bins(scene, frame, 1e-3, 16)
+    assert 1 <= bins.global_count < 12 and len(bins.indices) > bins.global_count
+    culled = renderer.render(scene, size, 0.0, RenderOptions.parse("culled:eps=0.001"), linear=True)
+    forward = renderer.render(scene, size, 0.0, RenderOptions.parse("forward"), linear=True)
+    table = LightTable.from_scene(scene)
+    local = np.setdiff1d(np.arange(len(table)), bins.indices[:bins.global_count])
+    without_globals = renderer.render(scene, size, 0.0, RenderOptions.parse("forward"), linear=True,
+                                      lights=table.subset(local))
+    off = np.abs(culled - forward).max()
+    assert off <= len(table) * 1e-3  # each light skipped somewhere adds less than eps there
+    assert off < 0.1 * np.abs(without_globals - forward).max()  # the global lights are all there

@@ -95,7 +95,7 @@ class CulledMethod(Method):
         self.texture_lights = LightTexture(gpu.ctx)
         self.block_lights = UniformBlock(gpu.ctx)
         self.ranges = DataTexture(gpu.ctx, 2)
-        self.indices = DataTexture(gpu.ctx, 1)
+        self.indices = DataTexture(gpu.ctx, 4)  # four indices a texel: lighting.fs fetches them four at once
         self.far_lights = DataTexture(gpu.ctx, 4, "f4")
         self.last_bins: TileBins | None = None  # what the last frame evaluated, for tests and the editor
 
@@ -107,9 +107,9 @@ class CulledMethod(Method):
         # Only the lights that reach a tile go to the GPU, renumbered in the scene's order.
         renumber = np.zeros(len(frame.lights), dtype=np.int32)
         renumber[kept] = np.arange(len(kept), dtype=np.int32)
-        indices = renumber[bins.indices]
-        self.indices.write(_rows(indices, INDEX_ROW), INDICES_UNIT)
-        self.ranges.write(bins.ranges, RANGES_UNIT)
+        ranges, indices = aligned_lists(bins.ranges, renumber[bins.indices], bins.global_count)
+        self.indices.write(_rows(indices, INDEX_ROW * 4).reshape(-1, INDEX_ROW, 4), INDICES_UNIT)
+        self.ranges.write(ranges, RANGES_UNIT)
 
         lights = self.storage(len(kept))
         defines = (COMMON_DEFINES + lights.defines(len(kept))
@@ -134,6 +134,21 @@ class CulledMethod(Method):
     def release(self) -> None:
         for texture in (self.texture_lights, self.block_lights, self.ranges, self.indices, self.far_lights):
             texture.release()
+
+
+def aligned_lists(ranges: np.ndarray, indices: np.ndarray, global_count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The tiles' (first, count) and the index list laid out so that the global lights and every tile's list
+    start at a multiple of four (lighting.fs reads four indices a fetch); the gaps are never read."""
+    counts = ranges[..., 1].ravel().astype(np.int64)
+    old_first = ranges[..., 0].ravel().astype(np.int64)
+    padded = -(-counts // 4) * 4
+    start = -(-global_count // 4) * 4
+    first = start + np.cumsum(padded) - padded
+    out = np.zeros(start + int(padded.sum()), dtype=np.int32)
+    out[:global_count] = indices[:global_count]
+    within = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+    out[np.repeat(first, counts) + within] = indices[np.repeat(old_first, counts) + within]
+    return np.stack([first, counts], axis=1).reshape(ranges.shape).astype(np.int32), out
 
 
 def _rows(values: np.ndarray, width: int) -> np.ndarray:
