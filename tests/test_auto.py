@@ -23,6 +23,8 @@ from lighteditor.resources import default_preset
 
 SIZE = (96, 54)
 
+CULLED = "culled:budget=0.75"  # what auto draws culled with at E = 1
+
 
 def _model(name: str = "test GL", forward: float = 1.0, culled: float = 1.0) -> auto.CostModel:
     """ms per million evaluations for forward and culled (whose binning, measured, comes on top); the others dear."""
@@ -41,9 +43,10 @@ def config(tmp_path, monkeypatch):
 
 def test_the_candidates_follow_the_guarantees():
     methods = [m for _, m, _ in auto.candidates(1.0)]
-    assert methods == ["forward", "culled", "culled:tile=32", "deferred", "vertex:max_error=0.5", "vertex:cells=16",
-                       "vertex:cells=32", "vertex:cells=64", "vertex:cells=128"]
-    assert [m for _, m, _ in auto.candidates(3.0)][1] == "culled:budget=2.5"
+    assert methods == [
+        "forward", "culled:budget=0.75", "culled:budget=0.75,tile=32", "deferred:budget=0.75", "vertex:max_error=0.75",
+        "vertex:cells=16", "vertex:cells=32", "vertex:cells=64", "vertex:cells=128"]
+    assert [m for _, m, _ in auto.candidates(3.0)][1] == "culled:budget=2.75"
     assert [m for _, m, _ in auto.candidates(0.5)] == ["forward"]  # nothing guarantees less than a step
 
 
@@ -51,8 +54,8 @@ def test_auto_picks_the_cheapest_by_the_model_and_says_why():
     scene = light_field(128)
     frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
     cheap_culled = auto.choose(scene, frame, 1.0, _model(forward=1e4, culled=1.0))
-    assert cheap_culled.method == "culled"
-    assert "off by at most 0.5 steps" in cheap_culled.explain() and "forward" in cheap_culled.explain()
+    assert cheap_culled.method == CULLED
+    assert "off by at most 0.75 steps" in cheap_culled.explain() and "forward" in cheap_culled.explain()
     cheap_forward = auto.choose(scene, frame, 1.0, _model(forward=0.001, culled=1.0))
     assert cheap_forward.method == "forward"
     assert cheap_forward.predicted_ms < min(c.predicted_ms for c in cheap_forward.considered
@@ -111,7 +114,7 @@ def test_the_choice_is_remade_in_the_background_when_lights_are_added(renderer, 
             if method.last_choice.method != "forward":
                 break
             time.sleep(0.05)
-        assert method.last_choice.method == "culled"
+        assert method.last_choice.method == CULLED
     finally:
         method.background = False
         method.forget()
@@ -151,12 +154,13 @@ def test_an_uncalibrated_gl_other_than_llvmpipe_gets_the_safe_choice_not_llvmpip
     assert choice.method == "forward" and not choice.calibrated and "--calibrate" in choice.reason
     crowded = light_field(400)
     frame = frame_inputs(crowded, LightTable.from_scene(crowded), (320, 180), 0.0)
-    assert auto.choose(crowded, frame, 1.0, stranger).method == "culled"
+    assert auto.choose(crowded, frame, 1.0, stranger).method == CULLED
 
 
 def test_a_fractional_error_is_held_in_whole_steps():
-    assert auto.whole_budget(1.0) == 0.5 and auto.whole_budget(1.5) == 0.5 and auto.whole_budget(3.0) == 2.5
-    assert [m for _, m, _ in auto.candidates(1.5)][1] == "culled"
+    # a float error below 1 step moves the rounded value by at most 1 (a quarter step kept for float32)
+    assert auto.whole_budget(1.0) == 0.75 and auto.whole_budget(1.5) == 0.75 and auto.whole_budget(3.0) == 2.75
+    assert [m for _, m, _ in auto.candidates(1.5)][1] == CULLED
 
 
 def test_in_the_editor_a_mesh_rebuilt_on_every_view_change_counts_its_build():
@@ -168,7 +172,7 @@ def test_in_the_editor_a_mesh_rebuilt_on_every_view_change_counts_its_build():
     editing = auto.choose(scene, frame, 1.0, model, interactive=True)
     cost = {c.method: c.predicted_ms for c in still.considered}
     cost_editing = {c.method: c.predicted_ms for c in editing.considered}
-    assert cost_editing["vertex:max_error=0.5"] > cost["vertex:max_error=0.5"] + 10.0  # the build, ms
+    assert cost_editing["vertex:max_error=0.75"] > cost["vertex:max_error=0.75"] + 10.0  # the build, ms
 
 
 def _vertex_cheap(name: str = "test GL") -> auto.CostModel:
@@ -192,7 +196,7 @@ def test_auto_weighs_the_coarsest_uniform_mesh_whose_check_passes_and_says_so(hi
     frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
     choice = auto.choose(scene, frame, 1.0, _vertex_cheap())
     assert choice.method == "vertex:cells=16" and choice.checked
-    assert "picked vertex:cells=16: every drawn triangle checked within 0.5 steps (lattice + curvature bound)" \
+    assert "picked vertex:cells=16: every drawn triangle checked within 0.75 steps (lattice + curvature bound)" \
         in choice.explain()
     crowded = light_field(64)
     frame = frame_inputs(crowded, LightTable.from_scene(crowded), (320, 180), 0.0)

@@ -25,7 +25,10 @@ from lighteditor.reference import ground_hits, render_reference, total_light
 from lighteditor.scene import Attenuation, Camera, DirectionalLight, Ground, Material, PointLight, Scene
 
 SIZE = (96, 54)
-BUDGETED = ["culled", "culled:tile=7", "deferred", "culled:budget=0.25,tile=32"]
+# culled:budget=0.75 and deferred:budget=0.75 are what auto draws at E = 1: a float error below 1 step moves the
+# rounded value by at most 1
+BUDGETED = ["culled", "culled:tile=7", "deferred", "culled:budget=0.25,tile=32", "culled:budget=0.75",
+            "deferred:budget=0.75"]
 
 
 def _one_light_scene(rng: np.random.Generator, eye: tuple[float, float, float], power: float) -> Scene:
@@ -174,7 +177,7 @@ def test_the_budget_holds_on_random_scenes(renderer):
         scene = random_scene(rng, textured=i % 2 == 0, max_lights=48)
         time = float(rng.uniform(0, 10))
         reference, mask = render_reference(scene, (64, 40), time)
-        for method in ("culled", "deferred"):
+        for method in ("culled", "deferred", "culled:budget=0.75", "deferred:budget=0.75"):
             options = RenderOptions.parse(method)
             image = renderer.render(scene, (64, 40), time, options)
             worst = max(worst, compare(image, reference, mask).max_steps)
@@ -189,7 +192,7 @@ def test_the_budget_holds_on_the_spread_fields(renderer, count):
     scene = spread_field(count)
     size = (48, 27)
     reference, mask = render_reference(scene, size)
-    for method in ("culled", "deferred"):
+    for method in ("culled", "deferred", "culled:budget=0.75"):
         options = RenderOptions.parse(method)
         image = renderer.render(scene, size, 0.0, options)
         result = compare(image, reference, mask)

@@ -1,11 +1,12 @@
 """`auto:max_error=E`: the cheapest registered method and setting whose error is known to stay within E steps.
 
 Error, from the guarantees: forward is exact (within 1 step: float32 and the 8-bit rounding); culled and
-deferred with budget = E - 1/2 leave out at most that much, so with the rounding they are within E; vertex with
-max_error = E - 1/2 is checked (its mesh reports whether every drawn triangle met it; a mesh that did
-not is dropped), and so is a uniform mesh vertex:cells=K (UNIFORM_CELLS; the same check on the triangles it
-draws, lighteditor.adaptive_mesh.check_uniform): the coarsest that passes is weighed, the others are not. Below
-E = 1 nothing is guaranteed, and auto draws forward and says so.
+deferred with budget = E - 1/4 leave out at most that much, below E whole steps, so with the rounding they are
+within E of the rounded reference (whole_budget); vertex with max_error = E - 1/4 is checked (its mesh reports
+whether every drawn triangle met it; a mesh that did not is dropped), and so is a uniform mesh vertex:cells=K
+(UNIFORM_CELLS; the same check on the triangles it draws, lighteditor.adaptive_mesh.check_uniform): the
+coarsest that passes is weighed, the others are not. Below E = 1 nothing is guaranteed, and auto draws forward
+and says so.
 
 Cost, per candidate: the per-frame CPU work it must do, measured outright for this scene, view and size
 (culled's binning is run once at the output size: it also gives the pixel-light evaluations exactly), plus the
@@ -55,13 +56,14 @@ VERTEX_LIGHT_LIMIT = 32  # beyond this the CPU lighting that builds the adaptive
 # light is smooth enough; 128 cells' check costs 0.3 to 1 s of numpy at up to 32 lights and its 16,641 vertices
 # cost about forward's time on llvmpipe; 256's check takes 2.5 to 5 s and its drawing is dearer than forward's.
 UNIFORM_CELLS = (16, 32, 64, 128)
-ROUNDING = 0.5  # steps: what the 8-bit rounding adds to a bound on the float result
+FLOAT_MARGIN = 0.25  # steps kept back from a whole step for the GPU's float32 sums (far less in practice)
 
 
 def whole_budget(max_error: float) -> float:
-    """The budget that keeps an 8-bit image within max_error steps: errors are whole steps, so E = 1.5 is held
-    as 1 (budget 0.5: the rounding adds at most half a step to a float error within the budget)."""
-    return round(math.floor(max_error + 1e-9) - ROUNDING, 6)
+    """The budget that keeps an 8-bit image within max_error steps of the rounded reference: errors are whole
+    steps, so E = 1.5 is held as 1; a float error below k steps changes the rounded value by at most k
+    (round(x) - round(y) <= x - y + 1), so the budget is k less FLOAT_MARGIN (0.75 for E = 1)."""
+    return round(math.floor(max_error + 1e-9) - FLOAT_MARGIN, 6)
 
 
 def candidates(max_error: float) -> list[tuple[str, str, str]]:
@@ -70,20 +72,20 @@ def candidates(max_error: float) -> list[tuple[str, str, str]]:
         return [("forward", "forward", "exact up to float32 and the 8-bit rounding (no method guarantees less "
                  "than 1 step)")]
     budget = whole_budget(max_error)
+    held = f"below {math.floor(max_error + 1e-9)} steps, so after the 8-bit rounding within E"
     approximated = (f"what it leaves out (far lights at the middle of their range) is off by at most {budget:g} "
-                    "steps at any pixel, + the 8-bit rounding")
-    skipped = f"what it skips adds at most {budget:g} steps at any pixel, + the 8-bit rounding"
+                    f"steps at any pixel: {held}")
+    skipped = f"what it skips adds at most {budget:g} steps at any pixel: {held}"
     return [
         ("forward", "forward", "exact: within 1 step (float32 and the 8-bit rounding)"),
         ("culled16", RenderOptions.of("culled", budget=budget).label(), approximated),
         ("culled32", RenderOptions.of("culled", budget=budget, tile=32).label(), approximated),
         ("deferred", RenderOptions.of("deferred", budget=budget).label(), skipped),
         ("vertex", RenderOptions.of("vertex", max_error=budget).label(),
-         f"mesh checked to {budget:g} steps on every drawn triangle (lattice and curvature bound), + the "
-         "8-bit rounding"),
+         f"mesh checked to {budget:g} steps on every drawn triangle (lattice and curvature bound): {held}"),
         *(("vertex", RenderOptions.of("vertex", cells=cells).label(),
-           f"every drawn triangle checked within {budget:g} steps (lattice + curvature bound), + the 8-bit "
-           "rounding") for cells in UNIFORM_CELLS),
+           f"every drawn triangle checked within {budget:g} steps (lattice + curvature bound): {held}")
+          for cells in UNIFORM_CELLS),
     ]
 
 
