@@ -46,7 +46,8 @@ from lighteditor.reference import ground_hits
 from lighteditor.scene import Scene
 
 CALIBRATION_FILE = "auto-calibration.json"
-CALIBRATION_VERSION = 2  # 2: the GPU's share only, against ground pixels and evaluations
+CALIBRATION_VERSION = 3  # 2: the GPU's share only, against ground pixels and evaluations; 3: culled reads
+# four light indices a fetch (its evaluations cost less)
 FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex")
 SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
 SAMPLE_POINTS = 96
@@ -252,8 +253,8 @@ def _time(draw, ctx: moderngl.Context, repetitions: int) -> float:  # noqa: ANN0
 
 # One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's quiet 2-core machine: what auto uses on a
 # GL it has not calibrated (calibrating takes seconds of rendering and would stall a first render or the window).
-FALLBACK = {"forward": [0.4532, 17.17, 11.55], "culled16": [0.0, 79.92, 14.1], "culled32": [2.354, 38.53, 13.75],
-            "deferred": [8.247, 0.0, 199.4], "vertex": [2.138, 12.01, 118.2]}
+FALLBACK = {"forward": [1.441, 0.0, 11.07], "culled16": [3.618, 102.1, 7.869], "culled32": [2.078, 87.03, 11.96],
+            "deferred": [3.469, 0.0, 195.7], "vertex": [1.836, 0.9758, 139.3]}
 
 
 def calibration_path() -> Path:
