@@ -29,7 +29,7 @@ SAFETY = 1.0 - 1e-9  # the budget as compared: sums are rounded too
 LOW_SAFETY = 1.0 - 1e-9  # lower bounds are rounded down by as much
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def cone_sine(radius: float, distance: float) -> float:
     """Sine of the half-angle a ball of `radius` subtends at `distance`: 1 (every direction) when within it."""
     return radius / distance if radius < distance else 1.0
@@ -44,7 +44,7 @@ _polynomial = njit(cache=True)(attenuation_polynomial)  # the formulas' one copy
 _lit_sum = njit(cache=True)(lit_sum)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _light_over(ambient: float, diffuse: float, diffuse_factor: float, specular: float, specular_factor: float,
                 constant: float, linear: float, exp: float, distance: float) -> float:
     """The light's value before its colour (falloff.lit_sum over the floored falloff.attenuation_polynomial)."""
@@ -52,7 +52,7 @@ def _light_over(ambient: float, diffuse: float, diffuse_factor: float, specular:
             / max(_polynomial(constant, linear, exp, distance), ATTENUATION_FLOOR))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _power(base: float, exponent: float) -> float:
     """base ** exponent for bases in [0, 1]; by squaring where the exponent is a small whole number (the usual
     specular powers: several times faster than pow, and exact to a few ulps, which SLACK covers)."""
@@ -68,7 +68,7 @@ def _power(base: float, exponent: float) -> float:
     return math.pow(base, exponent)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _specular_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float, power: float,
                     with_low: bool) -> tuple[float, float]:
     """(Least, largest) s^p over the box: s = dot(V, R), V towards the eye, R the mirror image's ray.
@@ -105,7 +105,7 @@ def _specular_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: fl
     return low, high
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _farthest(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float) -> float:
     """The distance from the light (h above the plane) to the box's farthest corner."""
     far_x = max(abs(boxes[c, BOX_X0] - lights[j, LIGHT_X]), abs(boxes[c, BOX_X1] - lights[j, LIGHT_X]))
@@ -113,7 +113,7 @@ def _farthest(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float) -
     return math.sqrt(far_x * far_x + far_z * far_z + h * h)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def light_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float, plane_y: float,
                 with_low: bool) -> tuple[float, float]:
     """(low, high): the light's (Ka + Kd * diffuse factor + Ks * s^p) / attenuation over the box, before its
