@@ -27,6 +27,8 @@ def test_smoke_bench_writes_csv_markdown_and_chart(tmp_path: Path, capsys):
     assert main(["bench", "--smoke", "--out", str(out)]) == 0
     printed = capsys.readouterr()
     assert "| target | measured | met |" in printed.out and "method 1" in printed.out
+    # the culled-against-forward ratio from the oracle's rounds, where both took turns frame by frame
+    assert "x in the same rounds (" in printed.out and "x timed apart (" in printed.out
     assert "bench" in printed.err  # the progress bar
 
     with (out / "results.csv").open() as handle:

@@ -175,6 +175,7 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,
         bar.set_postfix_str(f"oracle: {len(methods)} methods and auto on {name}")
         *measured, auto = time_together(renderer, plan, [*methods, auto_label], name, scene, lights)
         for row in measured:
+            results.together[(row.method, name)] = row.median_ms
             accuracy_case(renderer, accuracy_plan, row, scene, lights, reference, flip)
             known = results.find(row.method, name)
             if known is None:

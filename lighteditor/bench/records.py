@@ -42,6 +42,9 @@ class Results:
     rows: list[Row] = field(default_factory=list)
     uploads: list[UploadRow] = field(default_factory=list)
     oracle: list = field(default_factory=list)  # lighteditor.bench.oracle.OracleRow per scene
+    # (method, scene) -> ms per frame when timed in the oracle's rounds, all its methods taking turns frame by
+    # frame (the machine's load drifts alike over them): the fairer base for a ratio of two methods
+    together: dict[tuple[str, str], float] = field(default_factory=dict)
     seconds: float = 0.0
 
     def find(self, method: str, scene: str) -> Row | None:

@@ -128,9 +128,17 @@ def targets_table(results: Results) -> list[str]:
     biggest = max(results.plan.counts, default=0)
     fwd, cul = results.find("forward", f"field-{biggest}"), results.find("culled", f"field-{biggest}")
     if fwd is not None and cul is not None:
-        ratio = fwd.median_ms / cul.median_ms
+        scene = f"field-{biggest}"
+        apart = fwd.median_ms / cul.median_ms
+        text = f"{apart:.1f}x timed apart ({fwd.median_ms:.0f} vs {cul.median_ms:.0f} ms)"
+        ratio = apart
+        together = results.together.get(("forward", scene)), results.together.get(("culled", scene))
+        if None not in together:  # the oracle timed both in the same rounds: that ratio decides
+            ratio = together[0] / together[1]
+            text = (f"{ratio:.1f}x in the same rounds ({together[0]:.0f} vs {together[1]:.0f} ms); "
+                    f"{text}")
         rows.append((f"culled (budget 0.5) >= 10x faster than forward, {biggest} small lights at {fwd.size}",
-                     f"{ratio:.1f}x ({fwd.median_ms:.0f} vs {cul.median_ms:.0f} ms)", ratio >= 10))
+                     text, ratio >= 10))
     for prefix, what in (("field-", "on field-N's 40 x 40 ground"), ("spread-", "at field-1024's density")):
         series = results.series(prefix)
         if len(series) >= 2:
