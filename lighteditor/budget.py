@@ -26,13 +26,21 @@ import functools
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 
-from lighteditor import budget_kernel as kernel
 from lighteditor.culling import TileBins, tile_corners, tiles_for
 from lighteditor.falloff import STEP_8BIT
 from lighteditor.light_table import LightTable
+
+
+def _kernel() -> ModuleType:
+    """lighteditor.budget_kernel, imported on first use: numba takes a third of a second to import, which every
+    command would pay (the registry reads DEFAULT_BUDGET from here)."""
+    from lighteditor import budget_kernel
+
+    return budget_kernel
 
 DEFAULT_BUDGET = 0.5  # steps: with the 8-bit rounding, within one step of the exact image
 # (tile scale, share of the budget spendable down to that level), coarse to fine: a tile of scale k is k x k
@@ -97,6 +105,7 @@ class BoundInputs:
 
     def packed(self) -> np.ndarray:
         """n x LIGHT_COLUMNS float64: the lights as budget_kernel reads them."""
+        kernel = _kernel()
         lights = self.lights
         rows = np.zeros((len(self.positions), kernel.LIGHT_COLUMNS))
         rows[:, kernel.LIGHT_X:kernel.LIGHT_Z + 1] = self.positions
@@ -124,10 +133,12 @@ class Boxes:
 
     @property
     def box(self) -> np.ndarray:
+        kernel = _kernel()
         return self.packed[:, kernel.BOX_X0:kernel.BOX_Z1 + 1]
 
     @classmethod
     def of(cls, box: np.ndarray, inputs: BoundInputs) -> Boxes:
+        kernel = _kernel()
         rows = np.zeros((len(box), kernel.BOX_COLUMNS))
         rows[:, :4] = box
         centre = np.stack([(box[:, 0] + box[:, 2]) * 0.5, np.full(len(box), inputs.plane_y),
@@ -154,6 +165,7 @@ def pair_interval(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, light_o
                   with_low: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """(low, high): bounds of light light_of[k]'s (Ka + Kd * diffuse factor + Ks * s^p) / attenuation over box
     box_of[k], before its colour and the texture (budget_kernel.light_range). with_low=False leaves low at 0."""
+    kernel = _kernel()
     return kernel.pair_ranges(inputs.packed(), boxes.packed, np.asarray(box_of, dtype=np.int64),
                               np.asarray(light_of, dtype=np.int64), *inputs.material, with_low)
 
@@ -179,6 +191,7 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     tile instead (far_light), which costs half its width there: far lights vary little over a tile, so many
     more of them can be left out. with_reach: also how far each light must reach (deferred's volumes).
     """
+    kernel = _kernel()
     budget = budget_steps * STEP_8BIT
     n = len(inputs.positions)
     lights = inputs.packed()
@@ -197,7 +210,12 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
             parent = np.zeros(len(tiles), dtype=np.int64)
         else:
             up = parent_scale // scale
-            parent = np.searchsorted(parent_tiles, (ys // up) * parent_columns + xs // up)
+            wanted = (ys // up) * parent_columns + xs // up
+            parent = np.searchsorted(parent_tiles, wanted)
+            # A tile's footprint lies within its parent's, so a parent sees ground wherever a child does; the
+            # kernel reads parents unchecked, so make sure rather than read past the list.
+            if len(wanted) and (parent.max() >= len(parent_tiles) or (parent_tiles[parent] != wanted).any()):
+                raise RuntimeError(f"budget binning: a {tile * scale}-pixel tile sees ground its parent does not")
         boxes = Boxes.of(prints.box.reshape(-1, 4)[tiles], inputs)
         inherited = spent[parent]
         start, count, kept, level_spent, level_far = _leave_out(
@@ -223,7 +241,8 @@ def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start:
                approximate: bool) -> tuple[np.ndarray, ...]:
     """kernel.leave_out over the tiles, in one piece per core (the kernel lets go of the GIL; each piece is
     serial, so no parallel runtime is needed), joined in order."""
-    pieces = min(os.cpu_count() or 1, max(1, len(parent) // PIECE_TILES))
+    kernel = _kernel()
+    pieces = min(_cores(), max(1, len(parent) // PIECE_TILES))
     # Pieces of equal work: tiles near the horizon keep many more lights than those at the bottom.
     work = np.cumsum(count[parent])
     bounds = np.searchsorted(work, np.linspace(0, work[-1] if len(work) else 0, pieces + 1)[1:-1])
@@ -240,9 +259,18 @@ def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start:
             *(np.concatenate([r[k] for r in results]) for k in range(1, 5)))
 
 
+def _cores() -> int:
+    """The cores this process may run on (its affinity, where the OS says: a container's share, a --jobs
+    worker's), else all."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
 @functools.cache
 def _pool() -> ThreadPoolExecutor:
-    return ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="budget")
+    return ThreadPoolExecutor(max_workers=_cores(), thread_name_prefix="budget")
 
 
 def _tile_bins(tile: int, rows: int, columns: int, tiles: np.ndarray, start: np.ndarray, count: np.ndarray,
@@ -261,6 +289,7 @@ def pixel_minimum(inputs: BoundInputs, points: np.ndarray, budget_steps: float) 
     """Per ground point (k x 3): the fewest lights any method must evaluate there to stay within the budget
     with these bounds (the bound at a point is the light's contribution with texture 1): what is left after
     skipping smallest first at that point alone. The yardstick of budget_bins' work efficiency."""
+    kernel = _kernel()
     n = len(inputs.positions)
     boxes = Boxes.of(np.stack([points[:, 0], points[:, 2], points[:, 0], points[:, 2]], axis=1), inputs)
     _, count, _, _, _ = kernel.leave_out(

@@ -7,12 +7,44 @@ Lights and boxes arrive packed as rows of float64 (LIGHT_* and BOX_* columns) to
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import tempfile
+from pathlib import Path
 
+import numba
 import numpy as np
 from numba import njit
+from numba.core import config as numba_config
 
+from lighteditor import falloff
+from lighteditor.config import cache_dir
 from lighteditor.falloff import ATTENUATION_FLOOR, attenuation_polynomial, lit_sum
+
+
+def _cache_folder() -> str | None:
+    """Where numba keeps the compiled kernels (about 10 s of compiling saved a process): a folder named after
+    the sources they are compiled from, this file and falloff.py, whose formulas and floor they take in (numba
+    itself only notices a change to this file), under NUMBA_CACHE_DIR if set, else the user's cache folder.
+    None where no folder can be written: the kernels are then compiled in every process."""
+    try:
+        sources = Path(__file__).read_bytes() + Path(falloff.__file__).read_bytes() + numba.__version__.encode()
+        base = Path(os.environ.get("NUMBA_CACHE_DIR") or cache_dir())
+        folder = base / f"budget-kernels-{hashlib.sha256(sources).hexdigest()[:16]}"
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except (OSError, RuntimeError):  # RuntimeError: no home folder
+        return None
+    return str(folder)
+
+
+_FOLDER = _cache_folder()
+_PREVIOUS_FOLDER = numba_config.CACHE_DIR
+if _FOLDER is not None:
+    numba_config.CACHE_DIR = _FOLDER  # read as each kernel below is decorated; restored at the end of this file
+CACHE = _FOLDER is not None
 
 # Columns of a packed light row.
 LIGHT_X, LIGHT_Y, LIGHT_Z, LIGHT_CONSTANT, LIGHT_LINEAR, LIGHT_EXP = 0, 1, 2, 3, 4, 5
@@ -29,22 +61,22 @@ SAFETY = 1.0 - 1e-9  # the budget as compared: sums are rounded too
 LOW_SAFETY = 1.0 - 1e-9  # lower bounds are rounded down by as much
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def cone_sine(radius: float, distance: float) -> float:
     """Sine of the half-angle a ball of `radius` subtends at `distance`: 1 (every direction) when within it."""
     return radius / distance if radius < distance else 1.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy")
 def cone_sines(radius: np.ndarray, distance: np.ndarray) -> np.ndarray:
     return np.array([cone_sine(radius[k], distance[k]) for k in range(len(radius))])
 
 
-_polynomial = njit(cache=True)(attenuation_polynomial)  # the formulas' one copy, compiled
-_lit_sum = njit(cache=True)(lit_sum)
+_polynomial = njit(cache=CACHE)(attenuation_polynomial)  # the formulas' one copy, compiled
+_lit_sum = njit(cache=CACHE)(lit_sum)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def _light_over(ambient: float, diffuse: float, diffuse_factor: float, specular: float, specular_factor: float,
                 constant: float, linear: float, exp: float, distance: float) -> float:
     """The light's value before its colour (falloff.lit_sum over the floored falloff.attenuation_polynomial)."""
@@ -52,7 +84,7 @@ def _light_over(ambient: float, diffuse: float, diffuse_factor: float, specular:
             / max(_polynomial(constant, linear, exp, distance), ATTENUATION_FLOOR))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def _power(base: float, exponent: float) -> float:
     """base ** exponent for bases in [0, 1]; by squaring where the exponent is a small whole number (the usual
     specular powers: several times faster than pow, and exact to a few ulps, which SLACK covers)."""
@@ -68,7 +100,7 @@ def _power(base: float, exponent: float) -> float:
     return math.pow(base, exponent)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def _specular_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float, power: float,
                     with_low: bool) -> tuple[float, float]:
     """(Least, largest) s^p over the box: s = dot(V, R), V towards the eye, R the mirror image's ray.
@@ -105,7 +137,7 @@ def _specular_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: fl
     return low, high
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def _farthest(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float) -> float:
     """The distance from the light (h above the plane) to the box's farthest corner."""
     far_x = max(abs(boxes[c, BOX_X0] - lights[j, LIGHT_X]), abs(boxes[c, BOX_X1] - lights[j, LIGHT_X]))
@@ -113,7 +145,7 @@ def _farthest(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float) -
     return math.sqrt(far_x * far_x + far_z * far_z + h * h)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def light_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float, plane_y: float,
                 with_low: bool) -> tuple[float, float]:
     """(low, high): the light's (Ka + Kd * diffuse factor + Ks * s^p) / attenuation over the box, before its
@@ -146,7 +178,7 @@ def light_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular:
     return min(low * LOW_SAFETY, high), high
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy")
 def pair_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light_of: np.ndarray,
                 specular: float, power: float, plane_y: float, with_low: bool) -> tuple[np.ndarray, np.ndarray]:
     """light_range for each pair (box_of[k], light_of[k])."""
@@ -156,7 +188,7 @@ def pair_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light
     return low, high
 
 
-@njit(cache=True, error_model="numpy", nogil=True)  # nogil: budget.py runs pieces on threads
+@njit(cache=CACHE, error_model="numpy", nogil=True)  # nogil: budget.py runs pieces on threads
 def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, parent_start: np.ndarray,
               parent_count: np.ndarray, parent_lights: np.ndarray, allowance: np.ndarray, specular: float,
               power: float, plane_y: float,
@@ -230,7 +262,7 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
     return start, count, kept, spent, far
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy")
 def farthest_reach(lights: np.ndarray, boxes: np.ndarray, start: np.ndarray, count: np.ndarray,
                    kept: np.ndarray, n: int) -> np.ndarray:
     """Per light, the farthest distance from it to a box that keeps it (0 where none does): how far a light
@@ -241,6 +273,9 @@ def farthest_reach(lights: np.ndarray, boxes: np.ndarray, start: np.ndarray, cou
             j = kept[i]
             reach[j] = max(reach[j], _farthest(lights, j, boxes, c, lights[j, LIGHT_Y] - boxes[c, BOX_CY]))
     return reach
+
+
+numba_config.CACHE_DIR = _PREVIOUS_FOLDER  # every kernel above holds its cache's path already
 
 
 def warm() -> None:

@@ -1,6 +1,7 @@
-"""Where lighteditor keeps its own files (window layout, recent files, auto's calibration).
+"""Where lighteditor keeps its own files (window layout, recent files, auto's calibration) and what it can
+always make again (the compiled budget kernels).
 
-LIGHTEDITOR_CONFIG_DIR overrides the folder (the tests use a fresh one each run).
+LIGHTEDITOR_CONFIG_DIR overrides the config folder (the tests use a fresh one each run).
 """
 
 from __future__ import annotations
@@ -18,3 +19,8 @@ def config_dir() -> Path:
         folder = Path(base) / "lighteditor"
     folder.mkdir(parents=True, exist_ok=True)
     return folder
+
+
+def cache_dir() -> Path:
+    """The user's cache folder for lighteditor (XDG_CACHE_HOME or ~/.cache); not made here."""
+    return Path(os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")) / "lighteditor"

@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 
+import moderngl
 import pytest
 
 from lighteditor.accuracy import compare
@@ -26,9 +27,9 @@ SIZE = (96, 54)
 CULLED = "culled:budget=0.75"  # what auto draws culled with at E = 1
 
 
-def _model(name: str = "test GL", forward: float = 1.0, culled: float = 1.0) -> auto.CostModel:
+def _model(name: str = "llvmpipe (a test's constants)", forward: float = 1.0, culled: float = 1.0) -> auto.CostModel:
     """ms per million evaluations for forward and culled (whose binning, measured, comes on top); the others dear."""
-    constants = {f: [1.0, 1.0, 1e3] for f in auto.FAMILIES}
+    constants = {f: [1e3, 1.0, 1e3] for f in auto.FAMILIES}  # a second a frame: never the pick
     constants["forward"] = [0.0, 0.0, forward]
     constants["culled16"] = [0.0, 0.0, culled]
     constants["vertex"] = [1e6, 0.0, 0.0]  # never the cheapest here
@@ -154,7 +155,7 @@ def test_an_uncalibrated_gl_other_than_llvmpipe_gets_the_safe_choice_not_llvmpip
     assert choice.method == "forward" and not choice.calibrated and "--calibrate" in choice.reason
     crowded = light_field(400)
     frame = frame_inputs(crowded, LightTable.from_scene(crowded), (320, 180), 0.0)
-    assert auto.choose(crowded, frame, 1.0, stranger).method == CULLED
+    assert auto.choose(crowded, frame, 1.0, stranger).method == "culled"  # budget 0.5: holds on any GL
 
 
 def test_a_fractional_error_is_held_in_whole_steps():
@@ -175,7 +176,7 @@ def test_in_the_editor_a_mesh_rebuilt_on_every_view_change_counts_its_build():
     assert cost_editing["vertex:max_error=0.75"] > cost["vertex:max_error=0.75"] + 10.0  # the build, ms
 
 
-def _vertex_cheap(name: str = "test GL") -> auto.CostModel:
+def _vertex_cheap(name: str = "llvmpipe (a test's constants)") -> auto.CostModel:
     """The others dear: the vertex family's picks differ by their CPU work (a rebuilt mesh, a re-checked one)."""
     model = _model(name)
     model.constants = {f: [1e3, 0.0, 0.0] for f in auto.FAMILIES}
@@ -229,3 +230,34 @@ def test_a_checked_uniform_pick_is_within_E_and_falls_back_where_moved_lights_fa
         assert method.last_choice.method != "vertex:cells=16" and not method.fell_back
     finally:
         method.forget()
+
+
+ROUNDING_FRACTIONS = (0.2, 0.4, 0.45, 0.49, 0.51, 0.55, 0.6, 0.8)
+
+
+@pytest.mark.gl
+def test_this_gl_rounds_float_colours_to_the_nearest_8_bit_value(renderer):
+    """auto's budget of E - 1/4 on llvmpipe rests on it (whole_budget): GL lets a conversion take either
+    neighbour, which would need E - 1/2."""
+    ctx = renderer.ctx
+    assert auto.rounds_to_nearest(renderer_name(ctx))
+    program = ctx.program(
+        vertex_shader="#version 330\nvoid main() { gl_Position = vec4(vec2(gl_VertexID & 1, gl_VertexID >> 1) * 4.0"
+                      " - 1.0, 0.0, 1.0); }",
+        fragment_shader="#version 330\nuniform float Fractions[8]; out vec4 Colour;\nvoid main() {"
+                        " float v = (100.0 + Fractions[int(gl_FragCoord.x)]) / 255.0; Colour = vec4(v, v, v, 1.0); }")
+    program["Fractions"].value = ROUNDING_FRACTIONS
+    target = ctx.simple_framebuffer((len(ROUNDING_FRACTIONS), 1), components=4)
+    vao = ctx.vertex_array(program, [])
+    try:
+        target.use()
+        target.clear()
+        vao.render(mode=moderngl.TRIANGLES, vertices=3)
+        values = list(target.read(components=1))
+    finally:
+        ctx.detect_framebuffer(0).use()  # moderngl re-binds the last framebuffer read: never one we delete
+        for thing in (vao, target, program):
+            thing.release()
+    assert values == [100 + round(f) for f in ROUNDING_FRACTIONS]
+    assert auto.whole_budget(1.0, nearest=False) == 0.5 and auto.candidates(1.0, nearest=False)[1][1] == \
+        "culled"

@@ -234,7 +234,7 @@ def test_the_binning_split_over_threads_gives_the_lists_of_one_piece(monkeypatch
     scene = light_field(256)
     frame = _frame(scene, (640, 360))
     monkeypatch.setattr(budget, "PIECE_TILES", 1)  # as many pieces as cores, even for few tiles
-    monkeypatch.setattr(budget.os, "cpu_count", lambda: 3)  # three pieces, whatever this machine has
+    monkeypatch.setattr(budget, "_cores", lambda: 3)  # three pieces, whatever this machine has
     split = frame_budget(scene, frame, 0.5, 16, with_reach=True, approximate=approximate)
     monkeypatch.setattr(budget, "PIECE_TILES", 10**9)
     whole = frame_budget(scene, frame, 0.5, 16, with_reach=True, approximate=approximate)

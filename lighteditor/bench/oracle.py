@@ -92,11 +92,12 @@ def efficiency(renderer, plan, scene: Scene, lights: LightTable) -> tuple[float,
     return (done_mean / least_mean if least_mean > 0 else float("inf") if done_mean else 1.0), done_mean, least_mean
 
 
-def oracle_methods(plan, lights: int) -> list[str]:  # noqa: ANN001 - a BenchPlan
-    """The plan's oracle methods and every candidate auto weighs, less what costs far too much at this count."""
+def oracle_methods(plan, lights: int, nearest: bool = True) -> list[str]:  # noqa: ANN001 - a BenchPlan
+    """The plan's oracle methods and every candidate auto weighs (nearest: as on a GL that rounds to nearest,
+    auto.whole_budget), less what costs far too much at this count."""
     from lighteditor.gpu.auto import VERTEX_LIGHT_LIMIT, candidates
 
-    methods = list(dict.fromkeys([*plan.oracle_methods, *(m for _, m, _ in candidates(plan.max_error))]))
+    methods = list(dict.fromkeys([*plan.oracle_methods, *(m for _, m, _ in candidates(plan.max_error, nearest))]))
     out = []
     for method in methods:
         family = method.partition(":")[0]
@@ -158,7 +159,11 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,
     only: these scenes (`bench --oracle`), else all."""
     from dataclasses import replace
 
+    from lighteditor.gpu.auto import rounds_to_nearest
+    from lighteditor.gpu.context import renderer_name
+
     auto_label = f"auto:max_error={plan.max_error:g}"
+    nearest = rounds_to_nearest(renderer_name(renderer.ctx))  # auto's candidates on this GL
     renderer.method("auto").calibrate_if_missing = True
     renderer.method("auto").model()  # calibrate first (or load the cache), not inside a timing
     for name, scene in oracle_scenes(plan):
@@ -171,7 +176,7 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,
         accuracy_size = plan.timing_size if len(lights) <= FULL_SIZE_LIGHTS else plan.accuracy_size
         accuracy_plan = replace(plan, accuracy_size=accuracy_size)
         reference = render_reference(scene, accuracy_plan.accuracy_size)
-        methods = oracle_methods(plan, len(lights))
+        methods = oracle_methods(plan, len(lights), nearest)
         bar.set_postfix_str(f"oracle: {len(methods)} methods and auto on {name}")
         *measured, auto = time_together(renderer, plan, [*methods, auto_label], name, scene, lights)
         for row in measured:

@@ -1,12 +1,12 @@
 """`auto:max_error=E`: the cheapest registered method and setting whose error is known to stay within E steps.
 
 Error, from the guarantees: forward is exact (within 1 step: float32 and the 8-bit rounding); culled and
-deferred with budget = E - 1/4 leave out at most that much, below E whole steps, so with the rounding they are
-within E of the rounded reference (whole_budget); vertex with max_error = E - 1/4 is checked (its mesh reports
-whether every drawn triangle met it; a mesh that did not is dropped), and so is a uniform mesh vertex:cells=K
-(UNIFORM_CELLS; the same check on the triangles it draws, lighteditor.adaptive_mesh.check_uniform): the
-coarsest that passes is weighed, the others are not. Below E = 1 nothing is guaranteed, and auto draws forward
-and says so.
+deferred with budget = E - 1/4 (on a GL that rounds to nearest; E - 1/2 elsewhere) leave out at most that much,
+below E whole steps, so with the rounding they are within E of the rounded reference (whole_budget); vertex
+with max_error = the same is checked (its mesh reports whether every drawn triangle met it; a mesh that did not
+is dropped), and so is a uniform mesh vertex:cells=K (UNIFORM_CELLS; the same check on the triangles it draws,
+lighteditor.adaptive_mesh.check_uniform): the coarsest that passes is weighed, the others are not. Below E = 1
+nothing is guaranteed, and auto draws forward and says so.
 
 Cost, per candidate: the per-frame CPU work it must do, measured outright for this scene, view and size
 (culled's binning is run once at the output size: it also gives the pixel-light evaluations exactly), plus the
@@ -60,19 +60,29 @@ UNIFORM_CELLS = (16, 32, 64, 128)
 FLOAT_MARGIN = 0.25  # steps kept back from a whole step for the GPU's float32 sums (far less in practice)
 
 
-def whole_budget(max_error: float) -> float:
+def rounds_to_nearest(renderer_name: str) -> bool:
+    """Whether this GL is known to convert float colours to 8 bits by rounding to nearest. GL lets a conversion
+    return either of the two nearest values ("rounding to nearest is preferred"); llvmpipe rounds to nearest
+    (tests/test_auto.py checks it). Other GLs get the budget that holds either way."""
+    return "llvmpipe" in renderer_name
+
+
+def whole_budget(max_error: float, nearest: bool = True) -> float:
     """The budget that keeps an 8-bit image within max_error steps of the rounded reference: errors are whole
-    steps, so E = 1.5 is held as 1; a float error below k steps changes the rounded value by at most k
-    (round(x) - round(y) <= x - y + 1), so the budget is k less FLOAT_MARGIN (0.75 for E = 1)."""
-    return round(math.floor(max_error + 1e-9) - FLOAT_MARGIN, 6)
+    steps, so E = 1.5 is held as 1 (k = floor(E)). Where the GL rounds to nearest, a float error below k steps
+    changes the rounded value by at most k (round(x) - round(y) <= x - y + 1): k less FLOAT_MARGIN (0.75 for
+    E = 1). Where it may take either neighbour, the output is within 1 of the float, so the float error must
+    stay within k - 1/2 (the output is then less than k + 1 from the rounded reference)."""
+    return round(math.floor(max_error + 1e-9) - (FLOAT_MARGIN if nearest else 0.5), 6)
 
 
-def candidates(max_error: float) -> list[tuple[str, str, str]]:
-    """(family, method string, why its error is within max_error) for every candidate that qualifies."""
+def candidates(max_error: float, nearest: bool = True) -> list[tuple[str, str, str]]:
+    """(family, method string, why its error is within max_error) for every candidate that qualifies; nearest:
+    whether the GL rounds to nearest (whole_budget)."""
     if max_error < 1.0:
         return [("forward", "forward", "exact up to float32 and the 8-bit rounding (no method guarantees less "
                  "than 1 step)")]
-    budget = whole_budget(max_error)
+    budget = whole_budget(max_error, nearest)
     held = f"below {math.floor(max_error + 1e-9)} steps, so after the 8-bit rounding within E"
     approximated = (f"what it leaves out (far lights at the middle of their range) is off by at most {budget:g} "
                     f"steps at any pixel: {held}")
@@ -302,6 +312,7 @@ class Choice:
     considered: tuple[Candidate, ...] = field(default=())
     calibrated: bool = True  # False: picked with FALLBACK's constants (or without a model: see reason)
     checked: str = ""  # a uniform mesh's pick: the vertex.mesh_key of the frame its check passed for
+    budget: float = 0.0  # the budget its guarantee was worked out with (whole_budget)
 
     def explain(self) -> str:
         lines = [f"auto:max_error={self.max_error:g} picked {self.method}: {self.reason}"]
@@ -316,7 +327,8 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
     """The cheapest candidate for this scene, view and size whose error is within max_error. interactive (the
     editor): the view and the lights change under the user's hand, so the vertex mesh's build counts every
     frame, moving lights or not."""
-    options = candidates(max_error)
+    nearest = rounds_to_nearest(model.renderer)
+    options = candidates(max_error, nearest)
     if len(options) == 1:
         family, method, why = options[0]
         return Choice(method, max_error, 0.0, why, (Candidate(method, None, why),))
@@ -326,7 +338,7 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
         why = (f"not calibrated on this GL ({model.renderer}): {method}, the safe choice for "
                f"{len(frame.lights)} lights; `lighteditor bench --calibrate` measures this GL")
         return Choice(method, max_error, 0.0, why, (Candidate(method, None, why),), calibrated=False)
-    budget = whole_budget(max_error)
+    budget = whole_budget(max_error, nearest)
     sample = SceneSample.of(scene, frame)
     n = len(frame.lights)
     considered = []
@@ -371,7 +383,7 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
     if not model.calibrated:
         reason += "; default constants: `lighteditor bench --calibrate` measures this GL"
     return Choice(best.method, max_error, best.predicted_ms, reason, tuple(considered), model.calibrated,
-                  checked if uniform_cells(best.method) else "")
+                  checked if uniform_cells(best.method) else "", budget)
 
 
 def weigh_uniform(scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float, model: CostModel,
@@ -498,10 +510,11 @@ class AutoMethod(Method):
     @staticmethod
     def interim(lights: int, max_error: float = 1.0) -> str:
         """What draws while the first pick is worked out: forward (exact) for a few hundred lights, beyond that
-        culled under the budget (within E too, where forward would take seconds a frame)."""
+        culled under the budget (within E too, where forward would take seconds a frame; the budget that holds on
+        any GL, since this is also the pick where the GL is unknown)."""
         if lights <= INTERIM_FORWARD_LIGHTS or max_error < 1.0:
             return "forward"
-        return RenderOptions.of("culled", budget=whole_budget(max_error)).label()
+        return RenderOptions.of("culled", budget=whole_budget(max_error, nearest=False)).label()
 
     def poll(self) -> str | None:
         """Take a background choice that has finished; the current pick (None while the first is worked out).
@@ -547,7 +560,7 @@ class AutoMethod(Method):
         from lighteditor.adaptive_mesh import check_uniform
         from lighteditor.gpu.vertex import frozen_lights, mesh_key
 
-        cells, budget = uniform_cells(choice.method), whole_budget(choice.max_error)
+        cells, budget = uniform_cells(choice.method), choice.budget
         key = mesh_key(scene, frame, ("cells", cells, budget))
         if key == choice.checked:
             return True

@@ -23,6 +23,12 @@ def capacity_for(count: int) -> int:
     return 1 << max(count - 1, 0).bit_length()
 
 
+def most_for_capacity(limit: int) -> int:
+    """The most lights a storage holding `limit` can take: its arrays are compiled capacity_for(count) long, so
+    the largest power of two within the limit (0 if none)."""
+    return 1 << (limit.bit_length() - 1) if limit >= 1 else 0
+
+
 def pack_std140(lights: LightTable, positions: np.ndarray) -> np.ndarray:
     """n x 16 float32 in the std140 layout of lighting.fs's PointLight."""
     packed = np.zeros((len(lights), STD140_FLOATS_PER_LIGHT), dtype=np.float32)
@@ -90,7 +96,7 @@ class UniformStructs(LightStorage):
 
     def max_lights(self) -> int:
         # Mesa counts 11 components per light against the fragment shader's budget.
-        return min(1024, (self.ctx.info["GL_MAX_FRAGMENT_UNIFORM_COMPONENTS"] - 64) // 11)
+        return most_for_capacity(min(1024, (self.ctx.info["GL_MAX_FRAGMENT_UNIFORM_COMPONENTS"] - 64) // 11))
 
     def upload(self, program: moderngl.Program, lights: LightTable, positions: np.ndarray) -> None:
         locations = self._locations.get(program.glo)
@@ -143,7 +149,7 @@ class UniformBlock(LightStorage):
         self._buffer: moderngl.Buffer | None = None
 
     def max_lights(self) -> int:
-        return self.ctx.info["GL_MAX_UNIFORM_BLOCK_SIZE"] // (4 * STD140_FLOATS_PER_LIGHT)
+        return most_for_capacity(self.ctx.info["GL_MAX_UNIFORM_BLOCK_SIZE"] // (4 * STD140_FLOATS_PER_LIGHT))
 
     def upload(self, program: moderngl.Program, lights: LightTable, positions: np.ndarray) -> None:
         size = capacity_for(len(lights)) * 4 * STD140_FLOATS_PER_LIGHT

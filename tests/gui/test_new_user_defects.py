@@ -120,7 +120,7 @@ def test_a_many_light_preset_opens_with_a_many_light_method(workdir: Path, drive
     assert kept["drawn"] >= 1 and "auto" in kept["status"]
     from lighteditor.gpu.auto import AutoMethod
 
-    assert AutoMethod.interim(400) == "culled:budget=0.75" and AutoMethod.interim(8) == "forward"
+    assert AutoMethod.interim(400) == "culled" and AutoMethod.interim(8) == "forward"
 
 
 def test_a_switched_off_motion_comes_back_to_its_own_light_only(workdir: Path, drive):
