@@ -58,34 +58,16 @@ class Footprints:
     sees_ground: np.ndarray  # rows x columns bool
 
 
-# The frustum's twelve edges as pairs of (corner y, corner x, near/far) indices.
-_CORNERS = [(a, b, k) for a in (0, 1) for b in (0, 1) for k in (0, 1)]
-_EDGES = [(p, q) for p in _CORNERS for q in _CORNERS if p < q and sum(i != j for i, j in zip(p, q, strict=True)) == 1]
-
-
 def ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
                       size: tuple[int, int], tile: int) -> Footprints:
     """Per tile, the box around where its frustum (widened by a pixel, near to far plane) meets the ground plane,
     cut to the ground's rectangle. The frustum is convex and bounded, so that region is the convex hull of the
-    points where its edges cross the plane: exact and finite also for tiles over the horizon."""
-    plane_y = float(ground_origin[1])
-    corners = tile_corners(view_projection, size, tile)
-    starts = np.stack([corners[:, :, a, b, k] for (a, b, k), _ in _EDGES], axis=2)  # rows x columns x 12 x 3
-    ends = np.stack([corners[:, :, a, b, k] for _, (a, b, k) in _EDGES], axis=2)
-    hs, he = starts[..., 1] - plane_y, ends[..., 1] - plane_y
-    crosses = (hs <= 0.0) != (he <= 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(crosses, hs / (hs - he), 0.0)
-    points = starts + t[..., None] * (ends - starts)
-    on_plane = np.concatenate([crosses, hs == 0.0, he == 0.0], axis=2)
-    xz = np.concatenate([points, starts, ends], axis=2)[..., [0, 2]]
-    low = np.where(on_plane[..., None], xz, np.inf).min(axis=2)
-    high = np.where(on_plane[..., None], xz, -np.inf).max(axis=2)
+    points where its edges cross the plane: exact and finite also for tiles over the horizon
+    (budget_kernel.plane_boxes)."""
     rect = np.array([ground_origin[0], ground_origin[2], ground_origin[0] + ground_size[0],
-                     ground_origin[2] + ground_size[1]])
-    box = np.concatenate([np.maximum(low, rect[:2]), np.minimum(high, rect[2:])], axis=-1)
-    sees = (box[..., 0] <= box[..., 2]) & (box[..., 1] <= box[..., 3])
-    return Footprints(tile, np.where(sees[..., None], box, 0.0), sees)
+                     ground_origin[2] + ground_size[1]], dtype=np.float64)
+    box, sees = _kernel().plane_boxes(tile_corners(view_projection, size, tile), float(ground_origin[1]), rect)
+    return Footprints(tile, box, sees)
 
 
 @dataclass(frozen=True, slots=True)

@@ -275,6 +275,49 @@ def farthest_reach(lights: np.ndarray, boxes: np.ndarray, start: np.ndarray, cou
     return reach
 
 
+
+@njit(cache=CACHE, error_model="numpy")
+def plane_boxes(corners: np.ndarray, plane_y: float, rect: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per tile (corners: rows x columns x 2 (y) x 2 (x) x 2 (near, far) x 3, budget.ground_footprints), the box
+    around the points where its frustum's twelve edges meet the plane y = plane_y (and the corners on it), cut
+    to rect (x0, z0, x1, z1); zeros and False where the tile sees none of it."""
+    rows, columns = corners.shape[0], corners.shape[1]
+    box = np.zeros((rows, columns, 4))
+    sees = np.zeros((rows, columns), np.bool_)
+    for r in range(rows):
+        for c in range(columns):
+            low_x = low_z = np.inf
+            high_x = high_z = -np.inf
+            for a in range(2):
+                for b in range(2):
+                    for k in range(2):
+                        # each edge once: from this corner along each index that is 0 here
+                        for axis in range(3):
+                            if (a, b, k)[axis] == 1:
+                                continue
+                            a2, b2, k2 = a + (axis == 0), b + (axis == 1), k + (axis == 2)
+                            hs = corners[r, c, a, b, k, 1] - plane_y
+                            he = corners[r, c, a2, b2, k2, 1] - plane_y
+                            for end, h in ((0, hs), (1, he)):  # a corner on the plane
+                                if h == 0.0:
+                                    p = corners[r, c, a2, b2, k2] if end else corners[r, c, a, b, k]
+                                    low_x, high_x = min(low_x, p[0]), max(high_x, p[0])
+                                    low_z, high_z = min(low_z, p[2]), max(high_z, p[2])
+                            if (hs <= 0.0) != (he <= 0.0):  # the edge crosses the plane
+                                t = hs / (hs - he)
+                                x = corners[r, c, a, b, k, 0] + t * (corners[r, c, a2, b2, k2, 0]
+                                                                     - corners[r, c, a, b, k, 0])
+                                z = corners[r, c, a, b, k, 2] + t * (corners[r, c, a2, b2, k2, 2]
+                                                                     - corners[r, c, a, b, k, 2])
+                                low_x, high_x = min(low_x, x), max(high_x, x)
+                                low_z, high_z = min(low_z, z), max(high_z, z)
+            x0, z0 = max(low_x, rect[0]), max(low_z, rect[1])
+            x1, z1 = min(high_x, rect[2]), min(high_z, rect[3])
+            if x0 <= x1 and z0 <= z1:
+                box[r, c, 0], box[r, c, 1], box[r, c, 2], box[r, c, 3] = x0, z0, x1, z1
+                sees[r, c] = True
+    return box, sees
+
 numba_config.CACHE_DIR = _PREVIOUS_FOLDER  # every kernel above holds its cache's path already
 
 
@@ -288,3 +331,4 @@ def warm() -> None:
         pair_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0, approximate)
         leave_out(lights, boxes, index, index, np.ones(1, np.int64), index, np.ones(1), 0.5, 16.0, 0.0, approximate)
     farthest_reach(lights, boxes, index, np.ones(1, np.int64), index, 1)
+    plane_boxes(np.zeros((1, 1, 2, 2, 2, 3)), 0.0, np.zeros(4))
