@@ -113,11 +113,6 @@ class Boxes:
 
     packed: np.ndarray  # m x BOX_COLUMNS
 
-    @property
-    def box(self) -> np.ndarray:
-        kernel = _kernel()
-        return self.packed[:, kernel.BOX_X0:kernel.BOX_Z1 + 1]
-
     @classmethod
     def of(cls, box: np.ndarray, inputs: BoundInputs) -> Boxes:
         kernel = _kernel()

@@ -275,7 +275,6 @@ def farthest_reach(lights: np.ndarray, boxes: np.ndarray, start: np.ndarray, cou
     return reach
 
 
-
 @njit(cache=CACHE, error_model="numpy")
 def plane_boxes(corners: np.ndarray, plane_y: float, rect: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per tile (corners: rows x columns x 2 (y) x 2 (x) x 2 (near, far) x 3, budget.ground_footprints), the box
@@ -317,6 +316,7 @@ def plane_boxes(corners: np.ndarray, plane_y: float, rect: np.ndarray) -> tuple[
                 box[r, c, 0], box[r, c, 1], box[r, c, 2], box[r, c, 3] = x0, z0, x1, z1
                 sees[r, c] = True
     return box, sees
+
 
 numba_config.CACHE_DIR = _PREVIOUS_FOLDER  # every kernel above holds its cache's path already
 

@@ -60,11 +60,17 @@ UNIFORM_CELLS = (16, 32, 64, 128)
 FLOAT_MARGIN = 0.25  # steps kept back from a whole step for the GPU's float32 sums (far less in practice)
 
 
+def is_llvmpipe(renderer_name: str) -> bool:
+    """The GL this project measures on: FALLBACK's constants are its, and it rounds float colours to the nearest
+    8-bit value (tests/test_auto.py checks it)."""
+    return "llvmpipe" in renderer_name
+
+
 def rounds_to_nearest(renderer_name: str) -> bool:
     """Whether this GL is known to convert float colours to 8 bits by rounding to nearest. GL lets a conversion
-    return either of the two nearest values ("rounding to nearest is preferred"); llvmpipe rounds to nearest
-    (tests/test_auto.py checks it). Other GLs get the budget that holds either way."""
-    return "llvmpipe" in renderer_name
+    return either of the two nearest values ("rounding to nearest is preferred"); other GLs than llvmpipe get
+    the budget that holds either way."""
+    return is_llvmpipe(renderer_name)
 
 
 def whole_budget(max_error: float, nearest: bool = True) -> float:
@@ -332,7 +338,7 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
     if len(options) == 1:
         family, method, why = options[0]
         return Choice(method, max_error, 0.0, why, (Candidate(method, None, why),))
-    if not model.calibrated and "llvmpipe" not in model.renderer:
+    if not model.calibrated and not is_llvmpipe(model.renderer):
         # FALLBACK's constants are llvmpipe's: on another GL they would weigh CPU binning against a far faster GPU
         method = AutoMethod.interim(len(frame.lights), max_error)
         why = (f"not calibrated on this GL ({model.renderer}): {method}, the safe choice for "

@@ -17,7 +17,7 @@ from lighteditor.budget import BoundInputs, BudgetBins, budget_bins
 from lighteditor.culling import TileBins, bin_lights, screen_bounds
 from lighteditor.gpu.forward import draw_ground
 from lighteditor.gpu.frame import FrameInputs
-from lighteditor.gpu.light_storage import LightStorage, LightTexture, UniformBlock
+from lighteditor.gpu.light_storage import LightStorage, LightTexture, UniformBlock, block_holds
 from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources
@@ -127,9 +127,8 @@ class CulledMethod(Method):
         draw_ground(self.gpu, program, scene, frame, target)
 
     def storage(self, count: int) -> LightStorage:
-        """The uniform block while the lights fit in it (on llvmpipe about a fifth faster to read than the
-        texture, as forward's upload=auto measures), else the texture."""
-        return self.block_lights if count <= self.block_lights.max_lights() else self.texture_lights
+        """As forward's upload=auto: the uniform block while the lights fit in it, else the texture."""
+        return self.block_lights if block_holds(self.block_lights, count) else self.texture_lights
 
     def release(self) -> None:
         for texture in (self.texture_lights, self.block_lights, self.ranges, self.indices, self.far_lights):

@@ -6,7 +6,7 @@ import moderngl
 
 from lighteditor.errors import RenderError
 from lighteditor.gpu.frame import FrameInputs
-from lighteditor.gpu.light_storage import STORAGES, LightStorage
+from lighteditor.gpu.light_storage import STORAGES, LightStorage, block_holds
 from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import Defines
@@ -42,7 +42,7 @@ class ForwardMethod(Method):
         name = options.upload
         if name == "auto":
             block = self.storage_named("block")
-            name = "block" if count <= (block.max_lights() or count) else "texture"
+            name = "block" if block_holds(block, count) else "texture"
         storage = self.storage_named(name)
         limit = storage.max_lights()
         if limit is not None and count > limit:

@@ -169,6 +169,12 @@ class UniformBlock(LightStorage):
             self._buffer = None
 
 
+def block_holds(block: UniformBlock, count: int) -> bool:
+    """upload=auto's rule (forward and culled): the uniform block while the lights fit in it, on llvmpipe about
+    a fifth faster to read than the texture (a GL that reports no block size: always)."""
+    return count <= (block.max_lights() or count)
+
+
 class LightTexture(LightStorage):
     """A float texture read with texelFetch: no count limit (culled and deferred use it)."""
 
