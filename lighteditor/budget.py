@@ -13,6 +13,9 @@ as a per-tile constant at the middle of its range and costs half the range's wid
 Either way the light a pixel gets wrong, summed over every light its tile leaves out, is at most B / 255 in
 every channel: the image is within B steps of the exact sum before the 8-bit rounding, whatever the light count.
 A far light varies little over a tile, so approximating leaves out far more lights than skipping can.
+Approximating, the finest tiles also leave out the highlights (specular terms) of lights they keep, cheapest
+first, within HIGHLIGHT_SHARE of the budget and what leaving lights out did not spend: each such highlight is
+added at the middle of its own range and costs half its width, so the sum above still holds.
 
 This is done coarse to fine (LEVELS), so that ten thousand lights cost little: big tiles leave out, within a
 share of the budget, the lights that matter little over all of them; each smaller tile sees only what its parent
@@ -42,10 +45,21 @@ def _kernel() -> ModuleType:
 
     return budget_kernel
 
+
+@functools.cache
+def load_kernels() -> None:
+    """Every kernel compiled or loaded from numba's cache, once a process: about half a second the first time,
+    which a binning that is timed (auto weighs culled by its binning time) should not count."""
+    _kernel().warm()
+
 DEFAULT_BUDGET = 0.5  # steps: with the 8-bit rounding, within one step of the exact image
 # (tile scale, share of the budget spendable down to that level), coarse to fine: a tile of scale k is k x k
 # tiles; each level sees only what its parent kept, so ten thousand lights cost little.
 LEVELS = ((16, 0.05), (4, 0.1), (2, 0.2), (1, 1.0))
+# Approximating (culled), the finest tiles keep this share of the budget back from leaving lights out, to leave out
+# the highlights of lights they keep instead: most kept lights' highlights cannot reach the tile, and a light
+# evaluated without its specular term costs about 0.7 of one with it on llvmpipe.
+HIGHLIGHT_SHARE = 0.1
 PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
 
 
@@ -147,6 +161,14 @@ def pair_interval(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray, light_o
                               np.asarray(light_of, dtype=np.int64), *inputs.material, with_low)
 
 
+def highlight_interval(inputs: BoundInputs, boxes: Boxes, box_of: np.ndarray,
+                       light_of: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high): bounds of light light_of[k]'s highlight alone, Ks * s^p / attenuation, over box box_of[k]
+    (budget_kernel.highlight_range: what leaving out a kept light's specular term costs)."""
+    return _kernel().highlight_ranges(inputs.packed(), boxes.packed, np.asarray(box_of, dtype=np.int64),
+                                      np.asarray(light_of, dtype=np.int64), *inputs.material)
+
+
 @dataclass(frozen=True, slots=True)
 class BudgetBins:
     """The tiles' light lists under a budget, with what was left out and how far each light must reach."""
@@ -179,6 +201,7 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     start, count, kept = np.zeros(1, dtype=np.int64), np.array([n], dtype=np.int64), np.arange(n, dtype=np.int64)
     spent, far = np.zeros(1), np.zeros((1, 4))
     for scale, share in LEVELS:
+        finest = scale == LEVELS[-1][0]
         prints = ground_footprints(view_projection, ground_origin, ground_size, size, tile * scale)
         level_columns = prints.box.shape[1]
         ys, xs = np.nonzero(prints.sees_ground)
@@ -195,9 +218,11 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
                 raise RuntimeError(f"budget binning: a {tile * scale}-pixel tile sees ground its parent does not")
         boxes = Boxes.of(prints.box.reshape(-1, 4)[tiles], inputs)
         inherited = spent[parent]
-        start, count, kept, level_spent, level_far = _leave_out(
-            lights, boxes.packed, parent, start, count, kept, np.maximum(budget * share - inherited, 0.0),
-            inputs.material, approximate)
+        allowance = np.maximum(budget * share - inherited, 0.0)
+        held_back = budget * HIGHLIGHT_SHARE if finest and approximate else 0.0
+        highlights = np.minimum(allowance, held_back)
+        start, count, kept, plain, level_spent, level_far = _leave_out(
+            lights, boxes.packed, parent, start, count, kept, allowance, highlights, inputs.material, approximate)
         spent, far = inherited + level_spent, far[parent] + level_far
         parent_tiles, parent_columns, parent_scale = tiles, level_columns, scale
 
@@ -209,12 +234,12 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         far_light = np.zeros((rows * columns, 4), dtype=np.float32)
         far_light[parent_tiles] = far
         far_light = far_light.reshape(rows, columns, 4)
-    return BudgetBins(_tile_bins(tile, rows, columns, parent_tiles, start, count, kept, n), skipped_bound, reach,
-                      far_light)
+    return BudgetBins(_tile_bins(tile, rows, columns, parent_tiles, start, count, kept, plain, n), skipped_bound,
+                      reach, far_light)
 
 
 def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start: np.ndarray, count: np.ndarray,
-               kept: np.ndarray, allowance: np.ndarray, material: tuple[float, float, float],
+               kept: np.ndarray, allowance: np.ndarray, highlights: np.ndarray, material: tuple[float, float, float],
                approximate: bool) -> tuple[np.ndarray, ...]:
     """kernel.leave_out over the tiles, in one piece per core (the kernel lets go of the GIL; each piece is
     serial, so no parallel runtime is needed), joined in order."""
@@ -227,13 +252,13 @@ def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start:
 
     def run(k: int) -> tuple[np.ndarray, ...]:
         part = slice(bounds[k], bounds[k + 1])
-        return kernel.leave_out(lights, boxes[part], parent[part], start, count, kept, allowance[part], *material,
-                                approximate)
+        return kernel.leave_out(lights, boxes[part], parent[part], start, count, kept, allowance[part],
+                                highlights[part], *material, approximate)
 
     results = list(_pool().map(run, range(pieces))) if pieces > 1 else [run(0)]
     offsets = np.cumsum([0] + [len(r[2]) for r in results[:-1]])
     return (np.concatenate([r[0] + offset for r, offset in zip(results, offsets, strict=True)]),
-            *(np.concatenate([r[k] for r in results]) for k in range(1, 5)))
+            *(np.concatenate([r[k] for r in results]) for k in range(1, 6)))
 
 
 def _cores() -> int:
@@ -251,15 +276,19 @@ def _pool() -> ThreadPoolExecutor:
 
 
 def _tile_bins(tile: int, rows: int, columns: int, tiles: np.ndarray, start: np.ndarray, count: np.ndarray,
-               kept: np.ndarray, n: int) -> TileBins:
-    """TileBins from each tile's (start, count) into `kept` (each list in the scene's order, as made)."""
+               kept: np.ndarray, plain: np.ndarray, n: int) -> TileBins:
+    """TileBins from each tile's (start, count) into `kept` (each list as made: in the scene's order, the plain
+    lights last), the last plain[k] of tile k's evaluated without their highlight."""
     first = np.cumsum(count) - count
     indices = kept[np.repeat(start - first, count) + np.arange(int(count.sum()))]
     ranges = np.zeros((rows * columns, 2), dtype=np.int32)
     ranges[tiles, 0], ranges[tiles, 1] = first, count
     used = np.zeros(n, dtype=bool)
     used[indices] = True
-    return TileBins(tile, ranges.reshape(rows, columns, 2), indices.astype(np.int32), 0, used)
+    without = np.zeros(rows * columns, dtype=np.int32)
+    without[tiles] = plain
+    return TileBins(tile, ranges.reshape(rows, columns, 2), indices.astype(np.int32), 0, used,
+                    without.reshape(rows, columns))
 
 
 def pixel_minimum(inputs: BoundInputs, points: np.ndarray, budget_steps: float) -> np.ndarray:
@@ -269,8 +298,8 @@ def pixel_minimum(inputs: BoundInputs, points: np.ndarray, budget_steps: float) 
     kernel = _kernel()
     n = len(inputs.positions)
     boxes = Boxes.of(np.stack([points[:, 0], points[:, 2], points[:, 0], points[:, 2]], axis=1), inputs)
-    _, count, _, _, _ = kernel.leave_out(
+    _, count, _, _, _, _ = kernel.leave_out(
         inputs.packed(), boxes.packed, np.zeros(len(points), dtype=np.int64), np.zeros(1, dtype=np.int64),
         np.array([n], dtype=np.int64), np.arange(n, dtype=np.int64), np.full(len(points), budget_steps * STEP_8BIT),
-        *inputs.material, False)
+        np.zeros(len(points)), *inputs.material, False)
     return count

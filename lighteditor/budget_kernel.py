@@ -146,16 +146,22 @@ def _farthest(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float) -
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
+def _nearest(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float) -> float:
+    """The distance from the light (h above the plane) to the box's nearest point."""
+    x, z = lights[j, LIGHT_X], lights[j, LIGHT_Z]
+    dx = max(max(boxes[c, BOX_X0] - x, x - boxes[c, BOX_X1]), 0.0)
+    dz = max(max(boxes[c, BOX_Z0] - z, z - boxes[c, BOX_Z1]), 0.0)
+    return math.sqrt(dx * dx + dz * dz + h * h)
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def light_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float, plane_y: float,
                 with_low: bool) -> tuple[float, float]:
     """(low, high): the light's (Ka + Kd * diffuse factor + Ks * s^p) / attenuation over the box, before its
     colour and the texture. The attenuation and the diffuse factor h / d are monotonic in the distance, so the
     box's nearest and farthest points bound them. with_low=False leaves low at 0 (the skip-only bound)."""
     h = lights[j, LIGHT_Y] - plane_y
-    x, z = lights[j, LIGHT_X], lights[j, LIGHT_Z]
-    dx = max(max(boxes[c, BOX_X0] - x, x - boxes[c, BOX_X1]), 0.0)
-    dz = max(max(boxes[c, BOX_Z0] - z, z - boxes[c, BOX_Z1]), 0.0)
-    nearest = math.sqrt(dx * dx + dz * dz + h * h)
+    nearest = _nearest(lights, j, boxes, c, h)
     on_light = nearest == 0.0  # the light on the surface: it shines straight down the normal
     lit = h >= 0.0 or on_light  # below the plane only the ambient term reaches the ground
     if specular > 0.0:
@@ -178,6 +184,23 @@ def light_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular:
     return min(low * LOW_SAFETY, high), high
 
 
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def highlight_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float,
+                    plane_y: float) -> tuple[float, float]:
+    """(low, high) of the light's highlight alone, Ks * s^p / attenuation, over the box: light_range's terms."""
+    if specular <= 0.0:
+        return 0.0, 0.0
+    h = lights[j, LIGHT_Y] - plane_y
+    nearest = _nearest(lights, j, boxes, c, h)
+    specular_low, specular_high = _specular_range(lights, j, boxes, c, h, power, True)
+    constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
+    lit = h >= 0.0 or nearest == 0.0
+    high = _light_over(0.0, 0.0, 0.0, specular, specular_high if lit else 0.0, constant, linear, exp, nearest)
+    low = _light_over(0.0, 0.0, 0.0, specular, specular_low if h > 0.0 else 0.0, constant, linear, exp,
+                      _farthest(lights, j, boxes, c, h))
+    return min(low * LOW_SAFETY, high), high
+
+
 @njit(cache=CACHE, error_model="numpy")
 def pair_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light_of: np.ndarray,
                 specular: float, power: float, plane_y: float, with_low: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -188,18 +211,88 @@ def pair_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light
     return low, high
 
 
+@njit(cache=CACHE, error_model="numpy")
+def highlight_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light_of: np.ndarray,
+                     specular: float, power: float, plane_y: float) -> tuple[np.ndarray, np.ndarray]:
+    """highlight_range for each pair (box_of[k], light_of[k])."""
+    low, high = np.zeros(len(box_of)), np.zeros(len(box_of))
+    for k in range(len(box_of)):
+        low[k], high[k] = highlight_range(lights, light_of[k], boxes, box_of[k], specular, power, plane_y)
+    return low, high
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def _cheapest_within(cost: np.ndarray, n: int, limit: float, scratch: np.ndarray, chosen: np.ndarray) -> float:
+    """Marks chosen[i] for the cheapest of cost[:n] first while their sum stays within limit (of equal costs, the
+    first ones); returns that sum. A quickselect finds the last cost taken and how many of its value: each round
+    splits the undecided costs around a pivot and takes the cheaper part whole where it fits (no full sort)."""
+    m = 0  # only what fits on its own can be chosen
+    for i in range(n):
+        if cost[i] <= limit:
+            scratch[m] = cost[i]
+            m += 1
+    used, last, ties = 0.0, -1.0, 0  # the largest cost taken so far, and how many of it
+    lo, hi = 0, m  # scratch[lo:hi]: costs above every one taken and below every one refused
+    while lo < hi:
+        a, b, c = scratch[lo], scratch[(lo + hi) // 2], scratch[hi - 1]
+        pivot = max(min(a, b), min(max(a, b), c))  # the median of three
+        less, i, more = lo, lo, hi  # three-way partition: [lo, less) < pivot, [less, more) == pivot
+        while i < more:
+            value = scratch[i]
+            if value < pivot:
+                scratch[i], scratch[less] = scratch[less], value
+                less += 1
+                i += 1
+            elif value > pivot:
+                more -= 1
+                scratch[i], scratch[more] = scratch[more], value
+            else:
+                i += 1
+        cheaper = 0.0
+        for k in range(lo, less):
+            cheaper += scratch[k]
+        if used + cheaper > limit:
+            hi = less  # the answer lies among the cheaper ones
+            continue
+        used += cheaper
+        if less > lo:  # all the cheaper ones taken: the largest of them is the last so far
+            last, ties = -1.0, 0
+            for k in range(lo, less):
+                if scratch[k] > last:
+                    last, ties = scratch[k], 1
+                elif scratch[k] == last:
+                    ties += 1
+        equal = 0
+        while equal < more - less and used + pivot <= limit:
+            used += pivot
+            equal += 1
+        if equal:
+            last, ties = pivot, equal
+        if equal < more - less:
+            break  # the pivot does not fit again: nothing dearer does
+        lo = more
+    for i in range(n):
+        chosen[i] = cost[i] < last or (cost[i] == last and ties > 0)
+        if cost[i] == last and ties > 0:
+            ties -= 1
+    return used
+
+
 @njit(cache=CACHE, error_model="numpy", nogil=True)  # nogil: budget.py runs pieces on threads
 def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, parent_start: np.ndarray,
-              parent_count: np.ndarray, parent_lights: np.ndarray, allowance: np.ndarray, specular: float,
-              power: float, plane_y: float,
-              approximate: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+              parent_count: np.ndarray, parent_lights: np.ndarray, allowance: np.ndarray, highlights: np.ndarray,
+              specular: float, power: float, plane_y: float,
+              approximate: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per box c, of the lights its parent kept (parent_lights[parent_start[p]:][:parent_count[p]], p =
-    parent_of[c]), leave out the cheapest first while their costs add up to at most allowance[c].
+    parent_of[c]), leave out the cheapest first while their costs add up to at most allowance[c] less
+    highlights[c]; then, with approximate, of the lights kept, leave out the highlight (their specular term) of the
+    cheapest first while all the costs add up to at most allowance[c].
 
     A light skipped (approximate=False) costs its upper bound; approximated, it is added at the middle of its
-    range and costs half the range's width; either way times its largest channel. Returns (start, count,
-    lights) of what each box keeps, in its parent's order, the cost spent per box, and per box the sum of the
-    approximated lights (RGB, and the colourless sum as the fourth value; zeros when skipping).
+    range and costs half the range's width; either way times its largest channel. So does a highlight left out.
+    Returns (start, count, lights) of what each box keeps, in its parent's order except that the lights without
+    their highlight come last, how many of each box's come without it, the cost spent per box, and per box the
+    sum of what was approximated (RGB, and the colourless sum as the fourth value; zeros when skipping).
     """
     m = len(parent_of)
     start = np.empty(m, np.int64)
@@ -210,10 +303,13 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
         widest = max(widest, parent_count[parent_of[c]])
     kept = np.empty(total, np.int64)
     count = np.zeros(m, np.int64)
+    plain = np.zeros(m, np.int64)
     spent = np.zeros(m)
     far = np.zeros((m, 4))
     cost, middle, scratch = np.empty(widest), np.empty(widest), np.empty(widest)
-    left_out = np.empty(widest, np.bool_)
+    highlight_middle = np.empty(widest)
+    kept_cost, at = np.empty(widest), np.empty(widest, np.int64)
+    left_out, without, kept_without = np.empty(widest, np.bool_), np.zeros(widest, np.bool_), np.empty(widest, np.bool_)
     for c in range(m):
         first, n = parent_start[parent_of[c]], parent_count[parent_of[c]]
         for i in range(n):
@@ -224,42 +320,42 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
                 middle[i] = (low + high) * 0.5
             else:
                 cost[i] = lights[j, LIGHT_CHANNEL] * high
-        # Cheapest first while the sum stays within the allowance: the sorted costs give how many (and the
-        # last one's cost); the lights are then taken in their own order (sorting values beats argsort).
         limit = allowance[c] * SAFETY
-        fitting = 0  # only what fits on its own can be left out
+        used = _cheapest_within(cost, n, max(limit - highlights[c], 0.0), scratch, left_out)
         for i in range(n):
-            if cost[i] <= limit:
-                scratch[fitting] = cost[i]
-                fitting += 1
-        fits = scratch[:fitting]
-        fits.sort()
-        used, taken = 0.0, 0
-        while taken < len(fits) and used + fits[taken] <= limit:
-            used += fits[taken]
-            taken += 1
-        last = fits[taken - 1] if taken else -1.0
-        ties = 0  # of the lights costing `last`, as many as the sorted prefix took
-        for i in range(taken):
-            if fits[i] == last:
-                ties += 1
+            without[i] = False
+        if approximate and highlights[c] > 0.0:
+            k = 0  # the highlights' ranges, of the lights kept only
+            for i in range(n):
+                if not left_out[i]:
+                    j = parent_lights[first + i]
+                    low, high = highlight_range(lights, j, boxes, c, specular, power, plane_y)
+                    kept_cost[k], at[k] = lights[j, LIGHT_CHANNEL] * (high - low) * 0.5, i
+                    highlight_middle[i] = (low + high) * 0.5
+                    k += 1
+            used += _cheapest_within(kept_cost, k, limit - used, scratch, kept_without)
+            for q in range(k):
+                without[at[q]] = kept_without[q]
         for i in range(n):
-            left_out[i] = cost[i] < last or (cost[i] == last and ties > 0)
-            if cost[i] == last and ties > 0:
-                ties -= 1
-            if left_out[i] and approximate:
+            if approximate and (left_out[i] or without[i]):
+                value = middle[i] if left_out[i] else highlight_middle[i]
                 j = parent_lights[first + i]
                 for channel in range(3):
-                    far[c, channel] += middle[i] * lights[j, LIGHT_RED + channel]
-                far[c, 3] += middle[i]
+                    far[c, channel] += value * lights[j, LIGHT_RED + channel]
+                far[c, 3] += value
         spent[c] = used
         k = 0
         for i in range(n):
-            if not left_out[i]:
+            if not left_out[i] and not without[i]:
                 kept[start[c] + k] = parent_lights[first + i]
                 k += 1
+        for i in range(n):
+            if without[i]:
+                kept[start[c] + k] = parent_lights[first + i]
+                k += 1
+                plain[c] += 1
         count[c] = k
-    return start, count, kept, spent, far
+    return start, count, kept, plain, spent, far
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -329,6 +425,8 @@ def warm() -> None:
     cone_sines(np.ones(1), np.ones(1))
     for approximate in (False, True):
         pair_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0, approximate)
-        leave_out(lights, boxes, index, index, np.ones(1, np.int64), index, np.ones(1), 0.5, 16.0, 0.0, approximate)
+        leave_out(lights, boxes, index, index, np.ones(1, np.int64), index, np.ones(1), np.zeros(1), 0.5, 16.0,
+                  0.0, approximate)
+    highlight_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0)
     farthest_reach(lights, boxes, index, np.ones(1, np.int64), index, 1)
     plane_boxes(np.zeros((1, 1, 2, 2, 2, 3)), 0.0, np.zeros(4))

@@ -91,7 +91,8 @@ class TileBins:
 
     `indices` lists the lights reaching every tile first (`global_count` of them, evaluated at every pixel),
     then each tile's own lights; `ranges[row, column]` is (first, count) into `indices` for that tile, row 0
-    at the bottom of the screen as gl_FragCoord counts.
+    at the bottom of the screen as gl_FragCoord counts. Under a budget the last `plain[row, column]` of a
+    tile's lights are evaluated without their highlight (lighteditor.budget); None: every light with it.
     """
 
     tile: int
@@ -99,6 +100,7 @@ class TileBins:
     indices: np.ndarray  # int32 light rows
     global_count: int
     kept: np.ndarray  # bool per light: evaluated somewhere
+    plain: np.ndarray | None = None  # rows x columns, int32
 
     def lights_per_pixel(self, size: tuple[int, int]) -> np.ndarray:
         """H x W, top row first (as images are read back): how many lights each pixel evaluates."""
@@ -106,6 +108,15 @@ class TileBins:
         rows = (height - 1 - np.arange(height)) // self.tile
         columns = np.arange(width) // self.tile
         return self.ranges[rows[:, None], columns[None, :], 1] + self.global_count
+
+    def plain_per_pixel(self, size: tuple[int, int]) -> np.ndarray:
+        """H x W as lights_per_pixel: how many of those each pixel evaluates without their highlight."""
+        if self.plain is None:
+            return np.zeros((size[1], size[0]), dtype=np.int32)
+        width, height = size
+        rows = (height - 1 - np.arange(height)) // self.tile
+        columns = np.arange(width) // self.tile
+        return self.plain[rows[:, None], columns[None, :]]
 
 
 def tiles_for(size: tuple[int, int], tile: int) -> tuple[int, int]:

@@ -103,7 +103,8 @@ uniform PointLight gPointLights[MAX_POINT_LIGHTS];
 PointLight GetPointLight(int Index) { return gPointLights[Index]; }
 #endif
 
-vec4 CalcLightInternal(BaseLight Light, vec3 LightDirection, vec3 Normal)
+// WithSpecular is new: culled leaves out the highlights its budget covers (its far light holds their share).
+vec4 CalcLightInternal(BaseLight Light, vec3 LightDirection, vec3 Normal, bool WithSpecular)
 {
     vec4 AmbientColor = vec4(Light.Color, 1.0) * Light.AmbientIntensity;
     float DiffuseFactor = dot(Normal, -LightDirection);
@@ -114,19 +115,27 @@ vec4 CalcLightInternal(BaseLight Light, vec3 LightDirection, vec3 Normal)
     if (DiffuseFactor > 0) {
         DiffuseColor = vec4(Light.Color, 1.0) * Light.DiffuseIntensity * DiffuseFactor;
 
-        vec3 VertexToEye = gEyeWorldPos - WorldPos0;
-        // normalize(0) is undefined: with the eye on the surface there is no highlight.
-        VertexToEye = length(VertexToEye) > 0.0 ? normalize(VertexToEye) : vec3(0.0);
-        vec3 LightReflect = normalize(reflect(LightDirection, Normal));
-        float SpecularFactor = dot(VertexToEye, LightReflect);
-        // pow is undefined for a base <= 0: the tutorial took it before this test, we take it after.
-        if (SpecularFactor > 0) {
-            SpecularFactor = pow(SpecularFactor, gSpecularPower);
-            SpecularColor = vec4(Light.Color, 1.0) * gMatSpecularIntensity * SpecularFactor;
+        if (WithSpecular) {
+            vec3 VertexToEye = gEyeWorldPos - WorldPos0;
+            // normalize(0) is undefined: with the eye on the surface there is no highlight.
+            VertexToEye = length(VertexToEye) > 0.0 ? normalize(VertexToEye) : vec3(0.0);
+            vec3 LightReflect = normalize(reflect(LightDirection, Normal));
+            float SpecularFactor = dot(VertexToEye, LightReflect);
+            // pow is undefined for a base <= 0: the tutorial took it before this test, we take it after.
+            if (SpecularFactor > 0) {
+                SpecularFactor = pow(SpecularFactor, gSpecularPower);
+                SpecularColor = vec4(Light.Color, 1.0) * gMatSpecularIntensity * SpecularFactor;
+            }
         }
     }
 
     return (AmbientColor + DiffuseColor + SpecularColor);
+}
+
+// The tutorial's signature: every term.
+vec4 CalcLightInternal(BaseLight Light, vec3 LightDirection, vec3 Normal)
+{
+    return CalcLightInternal(Light, LightDirection, Normal, true);
 }
 
 vec4 CalcDirectionalLight(vec3 Normal)
@@ -134,7 +143,7 @@ vec4 CalcDirectionalLight(vec3 Normal)
     return CalcLightInternal(gDirectionalLight.Base, gDirectionalLight.Direction, Normal);
 }
 
-vec4 CalcPointLight(int Index, vec3 Normal)
+vec4 CalcPointLight(int Index, vec3 Normal, bool WithSpecular)
 {
     PointLight Light = GetPointLight(Index);
     vec3 LightDirection = WorldPos0 - Light.Position;
@@ -142,7 +151,7 @@ vec4 CalcPointLight(int Index, vec3 Normal)
     // normalize(0) is undefined: a light on the surface shines straight down the normal (the limit from above).
     LightDirection = Distance > 0.0 ? normalize(LightDirection) : -Normal;
 
-    vec4 Color = CalcLightInternal(Light.Base, LightDirection, Normal);
+    vec4 Color = CalcLightInternal(Light.Base, LightDirection, Normal, WithSpecular);
     // Not named Attenuation: a local of that name shadowed the struct and broke some compilers.
     float AttenuationFactor = Light.Atten.Constant +
                               Light.Atten.Linear * Distance +
@@ -152,12 +161,18 @@ vec4 CalcPointLight(int Index, vec3 Normal)
     return Color / max(AttenuationFactor, ATTENUATION_FLOOR);
 }
 
+// The tutorial's signature: every term.
+vec4 CalcPointLight(int Index, vec3 Normal)
+{
+    return CalcPointLight(Index, Normal, true);
+}
+
 #ifndef LIGHTING_LIBRARY
 #include "texture_linear.glsl"
 
 #ifdef TILED_LIGHTS
-// Culled method: per screen tile, (first, count) into a list of light indices, four per texel and INDEX_ROW
-// texels per row; every list starts at a multiple of four.
+// Culled method: per screen tile, (first, count with highlights, count without) into a list of light indices,
+// four per texel and INDEX_ROW texels per row; both parts of every list start at a multiple of four.
 uniform isampler2D gTileLightRanges;
 uniform isampler2D gTileLightIndices;
 // Lights that reach every tile are listed once, first, rather than once per tile.
@@ -171,15 +186,15 @@ ivec4 TileLightIndices(int k)
 }
 
 // The lights First to First + Count - 1 of the list, in their order (First is a multiple of four).
-void AddTileLights(int First, int Count, vec3 Normal, inout vec4 TotalLight)
+void AddTileLights(int First, int Count, bool WithSpecular, vec3 Normal, inout vec4 TotalLight)
 {
     int End = First + Count;
     for (int k = First ; k < End ; k += 4) {
         ivec4 Index = TileLightIndices(k);
-        TotalLight += CalcPointLight(Index.x, Normal);
-        if (k + 1 < End) TotalLight += CalcPointLight(Index.y, Normal);
-        if (k + 2 < End) TotalLight += CalcPointLight(Index.z, Normal);
-        if (k + 3 < End) TotalLight += CalcPointLight(Index.w, Normal);
+        TotalLight += CalcPointLight(Index.x, Normal, WithSpecular);
+        if (k + 1 < End) TotalLight += CalcPointLight(Index.y, Normal, WithSpecular);
+        if (k + 2 < End) TotalLight += CalcPointLight(Index.z, Normal, WithSpecular);
+        if (k + 3 < End) TotalLight += CalcPointLight(Index.w, Normal, WithSpecular);
     }
 }
 #ifdef TILE_FAR_LIGHTS
@@ -194,13 +209,14 @@ void main()
     vec4 TotalLight = CalcDirectionalLight(Normal);
 
 #ifdef TILED_LIGHTS
-    AddTileLights(0, gNumGlobalLights, Normal, TotalLight);
+    AddTileLights(0, gNumGlobalLights, true, Normal, TotalLight);
     ivec2 Tile = ivec2(gl_FragCoord.xy) / TILE_SIZE;
-    ivec2 Range = texelFetch(gTileLightRanges, Tile, 0).xy;
+    ivec3 Range = texelFetch(gTileLightRanges, Tile, 0).xyz;
 #ifdef TILE_FAR_LIGHTS
     TotalLight += texelFetch(gTileFarLights, Tile, 0);
 #endif
-    AddTileLights(Range.x, Range.y, Normal, TotalLight);
+    AddTileLights(Range.x, Range.y, true, Normal, TotalLight);
+    AddTileLights(Range.x + (Range.y + 3) / 4 * 4, Range.z, false, Normal, TotalLight);
 #else
     for (int i = 0 ; i < gNumPointLights ; i++) {
         TotalLight += CalcPointLight(i, Normal);

@@ -14,7 +14,15 @@ import pytest
 from lighteditor import budget
 from lighteditor.accuracy import compare, interior
 from lighteditor.bench.plan import spread_field
-from lighteditor.budget import BoundInputs, Boxes, budget_bins, pair_bounds, pair_interval, pixel_minimum
+from lighteditor.budget import (
+    BoundInputs,
+    Boxes,
+    budget_bins,
+    highlight_interval,
+    pair_bounds,
+    pair_interval,
+    pixel_minimum,
+)
 from lighteditor.falloff import STEP_8BIT
 from lighteditor.generate import light_field, random_scene
 from lighteditor.gpu.culled import bound_inputs, frame_budget
@@ -45,7 +53,7 @@ def _one_light_scene(rng: np.random.Generator, eye: tuple[float, float, float], 
 def test_the_bound_is_never_below_the_light_at_any_point_of_its_box(power):
     """Many random lights, eyes and boxes; 400 points per box (corners and edges included)."""
     rng = np.random.default_rng(8)
-    tightest = widest = np.inf
+    tightest = widest = highlight_tightest = np.inf
     for _ in range(60):
         eye = tuple(rng.uniform([-6, 0.3, -6], [6, 8, 6]).tolist())
         scene = _one_light_scene(rng, eye, power)
@@ -67,11 +75,28 @@ def test_the_bound_is_never_below_the_light_at_any_point_of_its_box(power):
             # Without its colour the light lies in [low, high] at every point (approximate=True's range).
             colourless = per_point.max(axis=1) / max(scene.point_lights[0].color)
             assert colourless.max() <= high * (1 + 1e-9) + 1e-15 and colourless.min() >= low * (1 - 1e-9) - 1e-15
+            # The highlight alone (the light less the same light with no specular) lies in its own range.
+            highlight_low, highlight_high = (v[0] for v in highlight_interval(inputs, boxes, np.array([0]),
+                                                                             np.array([0])))
+            plain = total_light(_without_highlight(scene), points, 0.0).max(axis=1) / max(scene.point_lights[0].color)
+            highlight = colourless - plain
+            assert highlight.max() <= highlight_high * (1 + 1e-9) + 1e-12
+            assert highlight.min() >= highlight_low * (1 - 1e-9) - 1e-12
+            assert highlight_high <= high * (1 + 1e-12)
             if light > 1e-6:
                 tightest = min(tightest, bound / light)
                 widest = min(widest, colourless.min() / max(low, 1e-300))
+            if highlight.max() > 1e-6:
+                highlight_tightest = min(highlight_tightest, highlight_high / highlight.max())
     assert tightest < 1.5  # the bound is not vacuous: somewhere it is close to the light
     assert widest < 1.5  # nor is the lower one
+    assert power == 0.0 or highlight_tightest < 1.5  # nor the highlight's (power 0: s^0 = 1 is exact anyway)
+
+
+def _without_highlight(scene: Scene) -> Scene:
+    from dataclasses import replace
+
+    return replace(scene, material=replace(scene.material, specular_intensity=0.0))
 
 
 @pytest.mark.parametrize("power", [1.0, 32.0, 200.0])
@@ -98,6 +123,11 @@ def test_the_bounds_hold_for_boxes_wider_than_the_distance_to_the_eye_or_the_lig
         colourless = total_light(scene, points, 0.0).max(axis=1) / max(scene.point_lights[0].color)
         assert colourless.max() <= high * (1 + 1e-9) + 1e-15, (colourless.max(), high)
         assert colourless.min() >= low * (1 - 1e-9) - 1e-15, (colourless.min(), low)
+        highlight_low, highlight_high = (v[0] for v in highlight_interval(inputs, boxes, np.array([0]),
+                                                                         np.array([0])))
+        plain = total_light(_without_highlight(scene), points, 0.0).max(axis=1) / max(scene.point_lights[0].color)
+        assert (colourless - plain).max() <= highlight_high * (1 + 1e-9) + 1e-12
+        assert (colourless - plain).min() >= highlight_low * (1 - 1e-9) - 1e-12
 
 
 def test_a_point_box_bounds_the_light_exactly():
@@ -212,6 +242,21 @@ def test_approximating_far_lights_leaves_out_more_than_skipping_within_the_same_
     assert approximated.far_light[..., :3].max() > 0.5 * STEP_8BIT  # what it adds is more than its error
     done = approximated.bins.lights_per_pixel(size).sum()
     assert done < 0.7 * skipped.bins.lights_per_pixel(size).sum()
+    # The finest tiles leave out the highlights of most lights they keep, within the same budget; skipping
+    # (deferred's light volumes) keeps every term of what it keeps.
+    plain, kept = approximated.bins.plain, approximated.bins.ranges[..., 1]
+    assert (plain <= kept).all() and plain.sum() > 0.3 * kept.sum()
+    assert not skipped.bins.plain.any()
+
+
+def test_with_no_specular_every_kept_light_is_evaluated_without_its_highlight():
+    """A highlight of intensity 0 costs nothing to leave out: the shader then skips the specular term's work."""
+    scene = light_field(128)
+    scene.material.specular_intensity = 0.0
+    frame = _frame(scene, (640, 360))
+    approximated = frame_budget(scene, frame, 0.5, 16, approximate=True)
+    kept = approximated.bins.ranges[..., 1]
+    assert kept.sum() > 0 and np.array_equal(approximated.bins.plain, kept)
 
 
 def test_budget_bins_with_no_lights_and_with_the_ground_out_of_view():
@@ -240,6 +285,7 @@ def test_the_binning_split_over_threads_gives_the_lists_of_one_piece(monkeypatch
     whole = frame_budget(scene, frame, 0.5, 16, with_reach=True, approximate=approximate)
     np.testing.assert_array_equal(split.bins.ranges, whole.bins.ranges)
     np.testing.assert_array_equal(split.bins.indices, whole.bins.indices)
+    np.testing.assert_array_equal(split.bins.plain, whole.bins.plain)
     np.testing.assert_array_equal(split.skipped_bound, whole.skipped_bound)
     np.testing.assert_array_equal(split.reach, whole.reach)
     if approximate:

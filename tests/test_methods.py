@@ -216,18 +216,27 @@ def test_the_editors_method_menu_offers_labels_that_parse_back():
 
 
 def test_the_tile_lists_start_at_multiples_of_four_and_keep_their_lights():
-    """culled uploads each list aligned to four (lighting.fs fetches four indices at once): same lists."""
+    """culled uploads each list aligned to four (lighting.fs fetches four indices at once), the part evaluated
+    without highlights (a list's last lights) aligned too: same lights, in the same order."""
     rng = np.random.default_rng(4)
     counts = rng.integers(0, 9, size=(5, 7))
+    plain = rng.integers(0, counts + 1)
+    plain[0, 0], counts[0, 0] = 3, 3  # a list of only lights without highlights
     global_count = 3
     indices = rng.integers(0, 50, size=global_count + int(counts.sum())).astype(np.int32)
     first = global_count + np.cumsum(counts.ravel()) - counts.ravel()
     ranges = np.stack([first.reshape(5, 7), counts], axis=-1).astype(np.int32)
-    aligned, out = aligned_lists(ranges, indices, global_count)
+    aligned, out = aligned_lists(ranges, indices, global_count, plain)
     assert (aligned[..., 0] % 4 == 0).all() and (aligned[..., 0] >= 4).all()
-    assert np.array_equal(aligned[..., 1], counts) and np.array_equal(out[:global_count], indices[:global_count])
-    for (old_first, count), (new_first, _) in zip(ranges.reshape(-1, 2), aligned.reshape(-1, 2), strict=True):
-        assert np.array_equal(out[new_first:new_first + count], indices[old_first:old_first + count])
+    assert np.array_equal(aligned[..., 1], counts - plain) and np.array_equal(aligned[..., 2], plain)
+    assert np.array_equal(out[:global_count], indices[:global_count])
+    for (old_first, count), (new_first, full, without) in zip(ranges.reshape(-1, 2), aligned.reshape(-1, 3),
+                                                              strict=True):
+        after = new_first + -(-full // 4) * 4  # where lighting.fs starts the lights without highlights
+        assert np.array_equal(out[new_first:new_first + full], indices[old_first:old_first + full])
+        assert np.array_equal(out[after:after + without], indices[old_first + full:old_first + count])
+    unsplit, _ = aligned_lists(ranges, indices, global_count)
+    assert np.array_equal(unsplit[..., 1], counts) and not unsplit[..., 2].any()
 
 
 def test_culled_with_lights_that_reach_every_tile_matches_forward(renderer):

@@ -34,7 +34,7 @@ import moderngl
 import numpy as np
 
 from lighteditor.atomic import write_atomically
-from lighteditor.budget import pixel_minimum
+from lighteditor.budget import load_kernels, pixel_minimum
 from lighteditor.config import config_dir
 from lighteditor.gpu.culled import bound_inputs, frame_budget
 from lighteditor.gpu.frame import FrameInputs, frame_inputs
@@ -46,8 +46,8 @@ from lighteditor.reference import ground_hits
 from lighteditor.scene import Scene
 
 CALIBRATION_FILE = "auto-calibration.json"
-CALIBRATION_VERSION = 3  # 2: the GPU's share only, against ground pixels and evaluations; 3: culled reads
-# four light indices a fetch (its evaluations cost less)
+CALIBRATION_VERSION = 4  # 2: the GPU's share only, against ground pixels and evaluations; 3: culled reads
+# four light indices a fetch (its evaluations cost less); 4: culled leaves out highlights (PLAIN_COST)
 FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex")
 SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
 SAMPLE_POINTS = 96
@@ -57,6 +57,9 @@ VERTEX_LIGHT_LIMIT = 32  # beyond this the CPU lighting that builds the adaptive
 # light is smooth enough; 128 cells' check costs 0.3 to 1 s of numpy at up to 32 lights and its 16,641 vertices
 # cost about forward's time on llvmpipe; 256's check takes 2.5 to 5 s and its drawing is dearer than forward's.
 UNIFORM_CELLS = (16, 32, 64, 128)
+# What culled's evaluation of a light without its highlight costs against one with it (lighting.fs's WithSpecular
+# false: no reflection, normalisations or pow; measured on llvmpipe at field-1024, 1280x720).
+PLAIN_COST = 0.7
 FLOAT_MARGIN = 0.25  # steps kept back from a whole step for the GPU's float32 sums (far less in practice)
 
 
@@ -90,8 +93,8 @@ def candidates(max_error: float, nearest: bool = True) -> list[tuple[str, str, s
                  "than 1 step)")]
     budget = whole_budget(max_error, nearest)
     held = f"below {math.floor(max_error + 1e-9)} steps, so after the 8-bit rounding within E"
-    approximated = (f"what it leaves out (far lights at the middle of their range) is off by at most {budget:g} "
-                    f"steps at any pixel: {held}")
+    approximated = (f"what it leaves out (far lights and highlights at the middle of their range) is off by at "
+                    f"most {budget:g} steps at any pixel: {held}")
     skipped = f"what it skips adds at most {budget:g} steps at any pixel: {held}"
     return [
         ("forward", "forward", "exact: within 1 step (float32 and the 8-bit rounding)"),
@@ -146,13 +149,20 @@ class SceneSample:
 def culled_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float,
                     tile: int) -> Workload:
     """Bins the frame as culled would (timed: it is paid every frame) and counts what its pixels evaluate."""
+    load_kernels()  # not a first call's loading in the time
     t0 = time.perf_counter()
     bins = frame_budget(scene, frame, budget, tile, approximate=True).bins
     cpu_ms = 1000.0 * (time.perf_counter() - t0)
-    per_pixel = bins.lights_per_pixel(frame.size)[sample.rows, sample.columns] if len(sample.rows) else np.zeros(1)
-    mean = float(per_pixel.mean())
-    return Workload(sample.pixels, sample.pixels * (mean + 1.0), cpu_ms,
-                    f"about {mean:.0f} lights a ground pixel, binning {cpu_ms:.0f} ms")
+    if len(sample.rows):
+        per_pixel = bins.lights_per_pixel(frame.size)[sample.rows, sample.columns]
+        plain = bins.plain_per_pixel(frame.size)[sample.rows, sample.columns]
+    else:
+        per_pixel = plain = np.zeros(1)
+    mean, plain_mean = float(per_pixel.mean()), float(plain.mean())
+    evaluations = mean - (1.0 - PLAIN_COST) * plain_mean  # in evaluations with the highlight
+    return Workload(sample.pixels, sample.pixels * (evaluations + 1.0), cpu_ms,
+                    f"about {mean:.0f} lights a ground pixel ({plain_mean:.0f} without highlight), binning "
+                    f"{cpu_ms:.0f} ms")
 
 
 def forward_workload(sample: SceneSample, lights: int) -> Workload:
@@ -269,8 +279,8 @@ def _time(draw, ctx: moderngl.Context, repetitions: int) -> float:  # noqa: ANN0
 
 # One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's quiet 2-core machine: what auto uses on a
 # GL it has not calibrated (calibrating takes seconds of rendering and would stall a first render or the window).
-FALLBACK = {"forward": [1.441, 0.0, 11.07], "culled16": [3.618, 102.1, 7.869], "culled32": [2.078, 87.03, 11.96],
-            "deferred": [3.469, 0.0, 195.7], "vertex": [1.836, 0.9758, 139.3]}
+FALLBACK = {"forward": [1.617, 0.0, 11.78], "culled16": [3.257, 145.5, 9.671], "culled32": [3.949, 131.4, 10.68],
+            "deferred": [3.517, 0.0, 201.8], "vertex": [0.8163, 8.542, 136.6]}
 
 
 def calibration_path() -> Path:

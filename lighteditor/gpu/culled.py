@@ -94,7 +94,7 @@ class CulledMethod(Method):
         super().__init__(gpu, methods)
         self.texture_lights = LightTexture(gpu.ctx)
         self.block_lights = UniformBlock(gpu.ctx)
-        self.ranges = DataTexture(gpu.ctx, 2)
+        self.ranges = DataTexture(gpu.ctx, 3)  # first, lights with their highlight, lights without it
         self.indices = DataTexture(gpu.ctx, 4)  # four indices a texel: lighting.fs fetches them four at once
         self.far_lights = DataTexture(gpu.ctx, 4, "f4")
         self.last_bins: TileBins | None = None  # what the last frame evaluated, for tests and the editor
@@ -107,7 +107,7 @@ class CulledMethod(Method):
         # Only the lights that reach a tile go to the GPU, renumbered in the scene's order.
         renumber = np.zeros(len(frame.lights), dtype=np.int32)
         renumber[kept] = np.arange(len(kept), dtype=np.int32)
-        ranges, indices = aligned_lists(bins.ranges, renumber[bins.indices], bins.global_count)
+        ranges, indices = aligned_lists(bins.ranges, renumber[bins.indices], bins.global_count, bins.plain)
         self.indices.write(_rows(indices, INDEX_ROW * 4).reshape(-1, INDEX_ROW, 4), INDICES_UNIT)
         self.ranges.write(ranges, RANGES_UNIT)
 
@@ -135,19 +135,26 @@ class CulledMethod(Method):
             texture.release()
 
 
-def aligned_lists(ranges: np.ndarray, indices: np.ndarray, global_count: int) -> tuple[np.ndarray, np.ndarray]:
-    """The tiles' (first, count) and the index list laid out so that the global lights and every tile's list
-    start at a multiple of four (lighting.fs reads four indices a fetch); the gaps are never read."""
+def aligned_lists(ranges: np.ndarray, indices: np.ndarray, global_count: int,
+                  plain: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The tiles' (first, lights with their highlight, lights without it) and the index list laid out so that the
+    global lights, every tile's list and the part of it without highlights (its last `plain` lights, which
+    follow the others) start at a multiple of four (lighting.fs reads four indices a fetch); the gaps are never
+    read."""
     counts = ranges[..., 1].ravel().astype(np.int64)
     old_first = ranges[..., 0].ravel().astype(np.int64)
-    padded = -(-counts // 4) * 4
+    without = np.zeros_like(counts) if plain is None else plain.ravel().astype(np.int64)
+    full = counts - without
+    padded_full = -(-full // 4) * 4
+    padded = padded_full + -(-without // 4) * 4
     start = -(-global_count // 4) * 4
     first = start + np.cumsum(padded) - padded
     out = np.zeros(start + int(padded.sum()), dtype=np.int32)
     out[:global_count] = indices[:global_count]
     within = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
-    out[np.repeat(first, counts) + within] = indices[np.repeat(old_first, counts) + within]
-    return np.stack([first, counts], axis=1).reshape(ranges.shape).astype(np.int32), out
+    gap = np.where(within >= np.repeat(full, counts), np.repeat(padded_full - full, counts), 0)
+    out[np.repeat(first, counts) + within + gap] = indices[np.repeat(old_first, counts) + within]
+    return np.stack([first, full, without], axis=1).reshape(*ranges.shape[:-1], 3).astype(np.int32), out
 
 
 def _rows(values: np.ndarray, width: int) -> np.ndarray:
