@@ -185,10 +185,13 @@ ivec4 TileLightIndices(int k)
     return texelFetch(gTileLightIndices, ivec2(Texel % INDEX_ROW, Texel / INDEX_ROW), 0);
 }
 
-// The lights First to First + Count - 1 of the list, in their order (First is a multiple of four).
+// The lights First to First + Count - 1 of the list, in their order (First is a multiple of four): four a fetch
+// where the lists are long (TILE_LISTS_BY_FOUR), else one a fetch (on llvmpipe a masked-off light of a group of
+// four costs about as much as one evaluated: short lists are cheaper one by one).
 void AddTileLights(int First, int Count, bool WithSpecular, vec3 Normal, inout vec4 TotalLight)
 {
     int End = First + Count;
+#ifdef TILE_LISTS_BY_FOUR
     for (int k = First ; k < End ; k += 4) {
         ivec4 Index = TileLightIndices(k);
         TotalLight += CalcPointLight(Index.x, Normal, WithSpecular);
@@ -196,6 +199,11 @@ void AddTileLights(int First, int Count, bool WithSpecular, vec3 Normal, inout v
         if (k + 2 < End) TotalLight += CalcPointLight(Index.z, Normal, WithSpecular);
         if (k + 3 < End) TotalLight += CalcPointLight(Index.w, Normal, WithSpecular);
     }
+#else
+    for (int k = First ; k < End ; k++) {
+        TotalLight += CalcPointLight(TileLightIndices(k)[k % 4], Normal, WithSpecular);
+    }
+#endif
 }
 #ifdef TILE_FAR_LIGHTS
 // Under a budget, the lights a tile leaves out, summed at the middle of each one's range over the tile.

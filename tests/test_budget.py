@@ -25,6 +25,7 @@ from lighteditor.budget import (
 )
 from lighteditor.falloff import STEP_8BIT
 from lighteditor.generate import light_field, random_scene
+from lighteditor.gpu import culled
 from lighteditor.gpu.culled import bound_inputs, frame_budget
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.options import RenderOptions
@@ -184,6 +185,22 @@ def test_the_budget_holds_at_every_pixel_of_the_light_fields(renderer, count):
         assert np.abs(cut).max() <= options.budget * STEP_8BIT + 2e-5, (method, np.abs(cut).max() / STEP_8BIT)
         if options.method == "deferred":
             assert cut.min() >= -2e-5, method
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("count", [16, 1024])
+def test_reading_the_lists_one_or_four_lights_a_fetch_gives_the_same_image(renderer, monkeypatch, count):
+    """lighting.fs reads long lists four lights a fetch (TILE_LISTS_BY_FOUR), short ones one a fetch: both ways
+    evaluate the same lights, with and without their highlights, in the same order."""
+    scene = light_field(count)
+    size = (320, 180)
+    images = []
+    for by_four_from in (0.0, float("inf")):
+        monkeypatch.setattr(culled, "BY_FOUR_FROM", by_four_from)
+        images.append(renderer.render(scene, size, 0.0, RenderOptions.parse("culled"), linear=True))
+    bins = renderer.method("culled").last_bins
+    assert bins.plain.any() and (bins.ranges[..., 1] > bins.plain).any()  # both parts of the lists are drawn
+    assert np.abs(images[0] - images[1]).max() <= 1e-6
 
 
 @pytest.mark.gl

@@ -47,7 +47,8 @@ from lighteditor.scene import Scene
 
 CALIBRATION_FILE = "auto-calibration.json"
 CALIBRATION_VERSION = 4  # 2: the GPU's share only, against ground pixels and evaluations; 3: culled reads
-# four light indices a fetch (its evaluations cost less); 4: culled leaves out highlights (PLAIN_COST)
+# four light indices a fetch (its evaluations cost less); 4: culled leaves out highlights (PLAIN_COST) and reads
+# short lists one light a fetch
 FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex")
 SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
 SAMPLE_POINTS = 96
@@ -279,8 +280,8 @@ def _time(draw, ctx: moderngl.Context, repetitions: int) -> float:  # noqa: ANN0
 
 # One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's quiet 2-core machine: what auto uses on a
 # GL it has not calibrated (calibrating takes seconds of rendering and would stall a first render or the window).
-FALLBACK = {"forward": [1.617, 0.0, 11.78], "culled16": [3.257, 145.5, 9.671], "culled32": [3.949, 131.4, 10.68],
-            "deferred": [3.517, 0.0, 201.8], "vertex": [0.8163, 8.542, 136.6]}
+FALLBACK = {"forward": [0.6082, 34.98, 10.87], "culled16": [1.423, 52.71, 9.152], "culled32": [0.8914, 51.48, 13.48],
+            "deferred": [4.255, 0.0, 205.0], "vertex": [1.797, 6.616, 118.3]}
 
 
 def calibration_path() -> Path:

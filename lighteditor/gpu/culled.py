@@ -28,6 +28,10 @@ INDEX_ROW = 4096  # light indices per row of the index texture
 RANGES_UNIT = 2
 INDICES_UNIT = 3
 FAR_LIGHTS_UNIT = 4
+# From this many lights a tile list on average, lighting.fs reads the lists four lights a fetch (TILE_LISTS_BY_FOUR):
+# on llvmpipe about as fast as one a fetch on field-1024 (33 a list, a few percent either way), and far slower on
+# short lists: 57 against 99 ms on field-128 (2 a list), 79 against 94 on random-0 (23).
+BY_FOUR_FROM = 32.0
 
 
 def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions) -> tuple[TileBins, np.ndarray | None]:
@@ -95,7 +99,7 @@ class CulledMethod(Method):
         self.texture_lights = LightTexture(gpu.ctx)
         self.block_lights = UniformBlock(gpu.ctx)
         self.ranges = DataTexture(gpu.ctx, 3)  # first, lights with their highlight, lights without it
-        self.indices = DataTexture(gpu.ctx, 4)  # four indices a texel: lighting.fs fetches them four at once
+        self.indices = DataTexture(gpu.ctx, 4)  # four indices a texel: lighting.fs can fetch them four at once
         self.far_lights = DataTexture(gpu.ctx, 4, "f4")
         self.last_bins: TileBins | None = None  # what the last frame evaluated, for tests and the editor
 
@@ -114,6 +118,8 @@ class CulledMethod(Method):
         lights = self.storage(len(kept))
         defines = (COMMON_DEFINES + lights.defines(len(kept))
                    + (("TILED_LIGHTS", "1"), ("TILE_SIZE", str(options.tile)), ("INDEX_ROW", str(INDEX_ROW))))
+        if mean_list(ranges) >= BY_FOUR_FROM:
+            defines += (("TILE_LISTS_BY_FOUR", "1"),)
         if far_lights is not None:
             defines += (("TILE_FAR_LIGHTS", "1"),)
             self.far_lights.write(far_lights, FAR_LIGHTS_UNIT)
@@ -135,11 +141,17 @@ class CulledMethod(Method):
             texture.release()
 
 
+def mean_list(ranges: np.ndarray) -> float:
+    """The mean length of the lists that are not empty (of both parts, with highlights and without)."""
+    counts = ranges[..., 1:].ravel()
+    return float(counts[counts > 0].mean()) if (counts > 0).any() else 0.0
+
+
 def aligned_lists(ranges: np.ndarray, indices: np.ndarray, global_count: int,
                   plain: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The tiles' (first, lights with their highlight, lights without it) and the index list laid out so that the
     global lights, every tile's list and the part of it without highlights (its last `plain` lights, which
-    follow the others) start at a multiple of four (lighting.fs reads four indices a fetch); the gaps are never
+    follow the others) start at a multiple of four (lighting.fs may read four indices a fetch); the gaps are never
     read."""
     counts = ranges[..., 1].ravel().astype(np.int64)
     old_first = ranges[..., 0].ravel().astype(np.int64)
