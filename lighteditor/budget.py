@@ -46,21 +46,22 @@ def _kernel() -> ModuleType:
     return budget_kernel
 
 
-@functools.cache
-def load_kernels() -> None:
-    """Every kernel compiled or loaded from numba's cache, once a process: about half a second the first time,
-    which a binning that is timed (auto weighs culled by its binning time) should not count."""
-    _kernel().warm()
-
 DEFAULT_BUDGET = 0.5  # steps: with the 8-bit rounding, within one step of the exact image
 # (tile scale, share of the budget spendable down to that level), coarse to fine: a tile of scale k is k x k
 # tiles; each level sees only what its parent kept, so ten thousand lights cost little.
 LEVELS = ((16, 0.05), (4, 0.1), (2, 0.2), (1, 1.0))
 # Approximating (culled), the finest tiles keep this share of the budget back from leaving lights out, to leave out
 # the highlights of lights they keep instead: most kept lights' highlights cannot reach the tile, and a light
-# evaluated without its specular term costs about 0.7 of one with it on llvmpipe.
+# evaluated without its specular term costs less (auto.PLAIN_COST). Nothing is kept back without highlights.
 HIGHLIGHT_SHARE = 0.1
 PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
+
+
+@functools.cache
+def load_kernels() -> None:
+    """Every kernel compiled or loaded from numba's cache, once a process: about half a second the first time,
+    which a binning that is timed (auto weighs culled by its binning time) should not count."""
+    _kernel().warm()
 
 
 @dataclass(frozen=True, slots=True)
@@ -177,7 +178,8 @@ class BudgetBins:
     skipped_bound: np.ndarray  # rows x columns: per tile, the bound of the error of what it leaves out (linear)
     reach: np.ndarray  # per light: farthest distance to a tile that keeps it (0 where none does)
     # rows x columns x 4 (float32), with approximate=True: per tile, the RGB (and the colourless sum, as alpha)
-    # of the lights it does not evaluate, each at the middle of its range over the tile; None when skipping
+    # of the lights it does not evaluate and of the highlights it leaves out, each at the middle of its range over
+    # the tile; None when skipping
     far_light: np.ndarray | None = None
 
 
@@ -219,7 +221,8 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         boxes = Boxes.of(prints.box.reshape(-1, 4)[tiles], inputs)
         inherited = spent[parent]
         allowance = np.maximum(budget * share - inherited, 0.0)
-        held_back = budget * HIGHLIGHT_SHARE if finest and approximate else 0.0
+        shiny = inputs.specular_intensity > 0.0  # else every highlight is 0 and costs nothing to leave out
+        held_back = budget * HIGHLIGHT_SHARE if finest and approximate and shiny else 0.0
         highlights = np.minimum(allowance, held_back)
         start, count, kept, plain, level_spent, level_far = _leave_out(
             lights, boxes.packed, parent, start, count, kept, allowance, highlights, inputs.material, approximate)

@@ -222,6 +222,13 @@ def highlight_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, 
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
+def _approximated(channel: float, low: float, high: float) -> tuple[float, float]:
+    """(cost, value) of a term known to lie in [low, high] added at the middle instead: off by at most half the
+    width, times the light's largest channel."""
+    return channel * (high - low) * 0.5, (low + high) * 0.5
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def _cheapest_within(cost: np.ndarray, n: int, limit: float, scratch: np.ndarray, chosen: np.ndarray) -> float:
     """Marks chosen[i] for the cheapest of cost[:n] first while their sum stays within limit (of equal costs, the
     first ones); returns that sum. A quickselect finds the last cost taken and how many of its value: each round
@@ -316,8 +323,7 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
             j = parent_lights[first + i]
             low, high = light_range(lights, j, boxes, c, specular, power, plane_y, approximate)
             if approximate:
-                cost[i] = lights[j, LIGHT_CHANNEL] * (high - low) * 0.5
-                middle[i] = (low + high) * 0.5
+                cost[i], middle[i] = _approximated(lights[j, LIGHT_CHANNEL], low, high)
             else:
                 cost[i] = lights[j, LIGHT_CHANNEL] * high
         limit = allowance[c] * SAFETY
@@ -330,8 +336,8 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
                 if not left_out[i]:
                     j = parent_lights[first + i]
                     low, high = highlight_range(lights, j, boxes, c, specular, power, plane_y)
-                    kept_cost[k], at[k] = lights[j, LIGHT_CHANNEL] * (high - low) * 0.5, i
-                    highlight_middle[i] = (low + high) * 0.5
+                    kept_cost[k], highlight_middle[i] = _approximated(lights[j, LIGHT_CHANNEL], low, high)
+                    at[k] = i
                     k += 1
             used += _cheapest_within(kept_cost, k, limit - used, scratch, kept_without)
             for q in range(k):

@@ -104,19 +104,19 @@ class TileBins:
 
     def lights_per_pixel(self, size: tuple[int, int]) -> np.ndarray:
         """H x W, top row first (as images are read back): how many lights each pixel evaluates."""
-        width, height = size
-        rows = (height - 1 - np.arange(height)) // self.tile
-        columns = np.arange(width) // self.tile
-        return self.ranges[rows[:, None], columns[None, :], 1] + self.global_count
+        return self._per_pixel(self.ranges[..., 1], size) + self.global_count
 
     def plain_per_pixel(self, size: tuple[int, int]) -> np.ndarray:
         """H x W as lights_per_pixel: how many of those each pixel evaluates without their highlight."""
         if self.plain is None:
             return np.zeros((size[1], size[0]), dtype=np.int32)
+        return self._per_pixel(self.plain, size)
+
+    def _per_pixel(self, per_tile: np.ndarray, size: tuple[int, int]) -> np.ndarray:
         width, height = size
         rows = (height - 1 - np.arange(height)) // self.tile
         columns = np.arange(width) // self.tile
-        return self.plain[rows[:, None], columns[None, :]]
+        return per_tile[rows[:, None], columns[None, :]]
 
 
 def tiles_for(size: tuple[int, int], tile: int) -> tuple[int, int]:

@@ -1,7 +1,8 @@
 #version 330 core
 // The tutorial's fragment shader. The renderer inserts #defines after the #version line (and restores
 // the line numbers): MAX_POINT_LIGHTS, ATTENUATION_FLOOR, one POINT_LIGHTS_IN_* storage and, for the
-// culled method, TILED_LIGHTS (and TILE_FAR_LIGHTS under a budget). Other methods include this file with LIGHTING_LIBRARY defined.
+// culled method, TILED_LIGHTS (and TILE_FAR_LIGHTS under a budget, TILE_LISTS_BY_FOUR for long lists). Other
+// methods include this file with LIGHTING_LIBRARY defined.
 
 #ifndef LIGHTING_LIBRARY
 in vec2 TexCoord0;
@@ -171,14 +172,15 @@ vec4 CalcPointLight(int Index, vec3 Normal)
 #include "texture_linear.glsl"
 
 #ifdef TILED_LIGHTS
-// Culled method: per screen tile, (first, count with highlights, count without) into a list of light indices,
-// four per texel and INDEX_ROW texels per row; both parts of every list start at a multiple of four.
+// Culled method: per screen tile, (first, count) of the lights with their highlight and (first, count) of those
+// without, into a list of light indices four per texel and INDEX_ROW texels per row; each part starts at a
+// multiple of four.
 uniform isampler2D gTileLightRanges;
 uniform isampler2D gTileLightIndices;
 // Lights that reach every tile are listed once, first, rather than once per tile.
 uniform int gNumGlobalLights;
 
-// Four indices a fetch: on llvmpipe one fetch a light was a fifth of the loop (about 7% of the frame saved).
+// The texel holding index k, and the three after it where k is a multiple of four.
 ivec4 TileLightIndices(int k)
 {
     int Texel = k / 4;
@@ -206,7 +208,7 @@ void AddTileLights(int First, int Count, bool WithSpecular, vec3 Normal, inout v
 #endif
 }
 #ifdef TILE_FAR_LIGHTS
-// Under a budget, the lights a tile leaves out, summed at the middle of each one's range over the tile.
+// Under a budget, the lights and highlights a tile leaves out, summed at the middle of each one's range over it.
 uniform sampler2D gTileFarLights;
 #endif
 #endif
@@ -219,12 +221,12 @@ void main()
 #ifdef TILED_LIGHTS
     AddTileLights(0, gNumGlobalLights, true, Normal, TotalLight);
     ivec2 Tile = ivec2(gl_FragCoord.xy) / TILE_SIZE;
-    ivec3 Range = texelFetch(gTileLightRanges, Tile, 0).xyz;
+    ivec4 Range = texelFetch(gTileLightRanges, Tile, 0);
 #ifdef TILE_FAR_LIGHTS
     TotalLight += texelFetch(gTileFarLights, Tile, 0);
 #endif
     AddTileLights(Range.x, Range.y, true, Normal, TotalLight);
-    AddTileLights(Range.x + (Range.y + 3) / 4 * 4, Range.z, false, Normal, TotalLight);
+    AddTileLights(Range.z, Range.w, false, Normal, TotalLight);
 #else
     for (int i = 0 ; i < gNumPointLights ; i++) {
         TotalLight += CalcPointLight(i, Normal);

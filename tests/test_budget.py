@@ -8,6 +8,8 @@ against B / 255 directly; and the work against the per-pixel minimum.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -95,8 +97,6 @@ def test_the_bound_is_never_below_the_light_at_any_point_of_its_box(power):
 
 
 def _without_highlight(scene: Scene) -> Scene:
-    from dataclasses import replace
-
     return replace(scene, material=replace(scene.material, specular_intensity=0.0))
 
 
@@ -308,3 +308,26 @@ def test_the_binning_split_over_threads_gives_the_lists_of_one_piece(monkeypatch
     if approximate:
         np.testing.assert_array_equal(split.far_light, whole.far_light)
     assert len(whole.bins.indices) and whole.reach.max() > 0.0
+
+
+def test_the_cheapest_are_taken_first_while_their_sum_fits():
+    """budget_kernel's selection (a quickselect) against the rule it implements: sort, take the cheapest while
+    the running sum stays within the limit, of equal costs the first ones; ties, zeros, NaN and a limit of 0."""
+    from lighteditor.budget_kernel import _cheapest_within
+
+    rng = np.random.default_rng(5)
+    for trial in range(3000):
+        n = int(rng.integers(0, 40))
+        cost = [rng.random(n), rng.integers(0, 4, n) * 0.25, np.zeros(n), rng.exponential(1.0, n) ** 3][trial % 4]
+        if trial % 7 == 0 and n:
+            cost[rng.integers(0, n)] = np.nan  # never chosen: it fits nothing
+        limit = 0.0 if trial % 11 == 0 else float(rng.random() * max(np.nansum(cost), 1e-9) * 1.2)
+        chosen = np.zeros(n, dtype=bool)
+        used = _cheapest_within(cost, n, limit, np.empty(max(n, 1)), chosen)
+        fits = np.sort(cost[cost <= limit])
+        taken = int(np.searchsorted(np.cumsum(fits), limit, side="right"))
+        expected = np.zeros(n, dtype=bool)
+        for i in np.argsort(cost, kind="stable")[:taken]:
+            expected[i] = True
+        assert np.array_equal(chosen, expected), (trial, cost, limit)
+        assert used <= limit and np.isclose(used, fits[:taken].sum(), rtol=1e-12, atol=0.0)

@@ -227,16 +227,16 @@ def test_the_tile_lists_start_at_multiples_of_four_and_keep_their_lights():
     first = global_count + np.cumsum(counts.ravel()) - counts.ravel()
     ranges = np.stack([first.reshape(5, 7), counts], axis=-1).astype(np.int32)
     aligned, out = aligned_lists(ranges, indices, global_count, plain)
-    assert (aligned[..., 0] % 4 == 0).all() and (aligned[..., 0] >= 4).all()
-    assert np.array_equal(aligned[..., 1], counts - plain) and np.array_equal(aligned[..., 2], plain)
+    assert (aligned[..., 0::2] % 4 == 0).all() and (aligned[..., 0] >= 4).all()
+    assert np.array_equal(aligned[..., 1], counts - plain) and np.array_equal(aligned[..., 3], plain)
     assert np.array_equal(out[:global_count], indices[:global_count])
-    for (old_first, count), (new_first, full, without) in zip(ranges.reshape(-1, 2), aligned.reshape(-1, 3),
-                                                              strict=True):
-        after = new_first + -(-full // 4) * 4  # where lighting.fs starts the lights without highlights
+    for (old_first, count), (new_first, full, after, without) in zip(ranges.reshape(-1, 2), aligned.reshape(-1, 4),
+                                                                     strict=True):
+        assert after >= new_first + full  # the parts do not overlap
         assert np.array_equal(out[new_first:new_first + full], indices[old_first:old_first + full])
         assert np.array_equal(out[after:after + without], indices[old_first + full:old_first + count])
     unsplit, _ = aligned_lists(ranges, indices, global_count)
-    assert np.array_equal(unsplit[..., 1], counts) and not unsplit[..., 2].any()
+    assert np.array_equal(unsplit[..., 1], counts) and not unsplit[..., 3].any()
 
 
 def test_culled_with_lights_that_reach_every_tile_matches_forward(renderer):

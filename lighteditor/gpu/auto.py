@@ -10,7 +10,8 @@ nothing is guaranteed, and auto draws forward and says so.
 
 Cost, per candidate: the per-frame CPU work it must do, measured outright for this scene, view and size
 (culled's binning is run once at the output size: it also gives the pixel-light evaluations exactly), plus the
-GPU's share from a model ms = a + b * ground pixels + c * evaluations (millions). The constants come from a
+GPU's share from a model ms = a + b * ground pixels + c * evaluations (millions; culled's evaluations without a
+highlight count PLAIN_COST of one). The constants come from a
 short calibration on this GL (calibrate(): renders of light fields at small sizes, less their measured CPU
 work), cached per GL renderer string in the config folder; `lighteditor bench --calibrate` redoes it, and a GL
 without one uses FALLBACK's (this project's machine's). The
@@ -245,7 +246,8 @@ def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -
 def family_workload(family: str, scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float,
                     known: dict[str, Workload]) -> Workload:
     """The workload of forward, culled16, culled32 or deferred (vertex needs its mesh: the callers build it).
-    known: the workloads already worked out for this frame; deferred reuses culled16's binning time."""
+    known: the workloads already worked out for this frame; deferred reuses culled16's binning time (a little
+    more than its own: culled's finest tiles also weigh the kept lights' highlights)."""
     if family == "forward":
         return forward_workload(sample, len(frame.lights))
     if family == "deferred":

@@ -28,7 +28,7 @@ INDEX_ROW = 4096  # light indices per row of the index texture
 RANGES_UNIT = 2
 INDICES_UNIT = 3
 FAR_LIGHTS_UNIT = 4
-# From this many lights a tile list on average, lighting.fs reads the lists four lights a fetch (TILE_LISTS_BY_FOUR):
+# From this many lights a list part on average (mean_list), lighting.fs reads them four a fetch (TILE_LISTS_BY_FOUR):
 # on llvmpipe about as fast as one a fetch on field-1024 (33 a list, a few percent either way), and far slower on
 # short lists: 57 against 99 ms on field-128 (2 a list), 79 against 94 on random-0 (23).
 BY_FOUR_FROM = 32.0
@@ -98,7 +98,7 @@ class CulledMethod(Method):
         super().__init__(gpu, methods)
         self.texture_lights = LightTexture(gpu.ctx)
         self.block_lights = UniformBlock(gpu.ctx)
-        self.ranges = DataTexture(gpu.ctx, 3)  # first, lights with their highlight, lights without it
+        self.ranges = DataTexture(gpu.ctx, 4)  # (first, count) with highlights, (first, count) without
         self.indices = DataTexture(gpu.ctx, 4)  # four indices a texel: lighting.fs can fetch them four at once
         self.far_lights = DataTexture(gpu.ctx, 4, "f4")
         self.last_bins: TileBins | None = None  # what the last frame evaluated, for tests and the editor
@@ -142,16 +142,17 @@ class CulledMethod(Method):
 
 
 def mean_list(ranges: np.ndarray) -> float:
-    """The mean length of the lists that are not empty (of both parts, with highlights and without)."""
-    counts = ranges[..., 1:].ravel()
+    """The mean length of the list parts that are not empty (with highlights and without: each is a loop), of
+    aligned_lists' ranges."""
+    counts = ranges[..., 1::2].ravel()
     return float(counts[counts > 0].mean()) if (counts > 0).any() else 0.0
 
 
 def aligned_lists(ranges: np.ndarray, indices: np.ndarray, global_count: int,
                   plain: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The tiles' (first, lights with their highlight, lights without it) and the index list laid out so that the
-    global lights, every tile's list and the part of it without highlights (its last `plain` lights, which
-    follow the others) start at a multiple of four (lighting.fs may read four indices a fetch); the gaps are never
+    """The tiles' (first, count) of the lights with their highlight and (first, count) of those without it (the
+    last `plain` of each tile's list), and the index list laid out so that the global lights and both parts of
+    every tile's list start at a multiple of four (lighting.fs may read four indices a fetch); the gaps are never
     read."""
     counts = ranges[..., 1].ravel().astype(np.int64)
     old_first = ranges[..., 0].ravel().astype(np.int64)
@@ -166,7 +167,8 @@ def aligned_lists(ranges: np.ndarray, indices: np.ndarray, global_count: int,
     within = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
     gap = np.where(within >= np.repeat(full, counts), np.repeat(padded_full - full, counts), 0)
     out[np.repeat(first, counts) + within + gap] = indices[np.repeat(old_first, counts) + within]
-    return np.stack([first, full, without], axis=1).reshape(*ranges.shape[:-1], 3).astype(np.int32), out
+    parts = np.stack([first, full, first + padded_full, without], axis=1)
+    return parts.reshape(*ranges.shape[:-1], 4).astype(np.int32), out
 
 
 def _rows(values: np.ndarray, width: int) -> np.ndarray:
