@@ -288,12 +288,12 @@ def _cheapest_within(cost: np.ndarray, n: int, limit: float, scratch: np.ndarray
 @njit(cache=CACHE, error_model="numpy", nogil=True)  # nogil: budget.py runs pieces on threads
 def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, parent_start: np.ndarray,
               parent_count: np.ndarray, parent_lights: np.ndarray, allowance: np.ndarray, highlights: np.ndarray,
-              specular: float, power: float, plane_y: float,
-              approximate: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+              specular: float, power: float, plane_y: float, approximate: bool,
+              split: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per box c, of the lights its parent kept (parent_lights[parent_start[p]:][:parent_count[p]], p =
     parent_of[c]), leave out the cheapest first while their costs add up to at most allowance[c] less
-    highlights[c]; then, with approximate, of the lights kept, leave out the highlight (their specular term) of the
-    cheapest first while all the costs add up to at most allowance[c].
+    highlights[c]; then, with split (and approximate), of the lights kept, leave out the highlight (their
+    specular term) of the cheapest first while all the costs add up to at most allowance[c].
 
     A light skipped (approximate=False) costs its upper bound; approximated, it is added at the middle of its
     range and costs half the range's width; either way times its largest channel. So does a highlight left out.
@@ -330,7 +330,7 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
         used = _cheapest_within(cost, n, max(limit - highlights[c], 0.0), scratch, left_out)
         for i in range(n):
             without[i] = False
-        if approximate and highlights[c] > 0.0:
+        if split and approximate:
             k = 0  # the highlights' ranges, of the lights kept only
             for i in range(n):
                 if not left_out[i]:
@@ -432,7 +432,7 @@ def warm() -> None:
     for approximate in (False, True):
         pair_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0, approximate)
         leave_out(lights, boxes, index, index, np.ones(1, np.int64), index, np.ones(1), np.zeros(1), 0.5, 16.0,
-                  0.0, approximate)
+                  0.0, approximate, approximate)
     highlight_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0)
     farthest_reach(lights, boxes, index, np.ones(1, np.int64), index, 1)
     plane_boxes(np.zeros((1, 1, 2, 2, 2, 3)), 0.0, np.zeros(4))
