@@ -223,9 +223,9 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         allowance = np.maximum(budget * share - inherited, 0.0)
         split = finest and approximate  # the highlights of what the finest tiles keep
         shiny = inputs.specular_intensity > 0.0  # else every highlight is 0: leaving it out costs nothing
-        highlights = np.minimum(allowance, budget * HIGHLIGHT_SHARE if split and shiny else 0.0)
+        held_back = budget * HIGHLIGHT_SHARE if split and shiny else 0.0
         start, count, kept, plain, level_spent, level_far = _leave_out(
-            lights, boxes.packed, parent, start, count, kept, allowance, highlights, inputs.material, approximate,
+            lights, boxes.packed, parent, start, count, kept, allowance, held_back, inputs.material, approximate,
             split)
         spent, far = inherited + level_spent, far[parent] + level_far
         parent_tiles, parent_columns, parent_scale = tiles, level_columns, scale
@@ -243,7 +243,7 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
 
 
 def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start: np.ndarray, count: np.ndarray,
-               kept: np.ndarray, allowance: np.ndarray, highlights: np.ndarray, material: tuple[float, float, float],
+               kept: np.ndarray, allowance: np.ndarray, held_back: float, material: tuple[float, float, float],
                approximate: bool, split: bool) -> tuple[np.ndarray, ...]:
     """kernel.leave_out over the tiles, in one piece per core (the kernel lets go of the GIL; each piece is
     serial, so no parallel runtime is needed), joined in order."""
@@ -257,7 +257,7 @@ def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start:
     def run(k: int) -> tuple[np.ndarray, ...]:
         part = slice(bounds[k], bounds[k + 1])
         return kernel.leave_out(lights, boxes[part], parent[part], start, count, kept, allowance[part],
-                                highlights[part], *material, approximate, split)
+                                held_back, *material, approximate, split)
 
     results = list(_pool().map(run, range(pieces))) if pieces > 1 else [run(0)]
     offsets = np.cumsum([0] + [len(r[2]) for r in results[:-1]])
@@ -305,5 +305,5 @@ def pixel_minimum(inputs: BoundInputs, points: np.ndarray, budget_steps: float) 
     _, count, _, _, _, _ = kernel.leave_out(
         inputs.packed(), boxes.packed, np.zeros(len(points), dtype=np.int64), np.zeros(1, dtype=np.int64),
         np.array([n], dtype=np.int64), np.arange(n, dtype=np.int64), np.full(len(points), budget_steps * STEP_8BIT),
-        np.zeros(len(points)), *inputs.material, False, False)
+        0.0, *inputs.material, False, False)
     return count

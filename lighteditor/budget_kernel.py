@@ -155,11 +155,12 @@ def _nearest(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float) ->
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
-def light_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float, plane_y: float,
-                with_low: bool) -> tuple[float, float]:
-    """(low, high): the light's (Ka + Kd * diffuse factor + Ks * s^p) / attenuation over the box, before its
-    colour and the texture. The attenuation and the diffuse factor h / d are monotonic in the distance, so the
-    box's nearest and farthest points bound them. with_low=False leaves low at 0 (the skip-only bound)."""
+def _factors(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float, plane_y: float,
+             with_low: bool) -> tuple[float, float, float, float, float, float]:
+    """(nearest, farthest, diffuse low, diffuse high, s^p low, s^p high) of the light over the box: the distances
+    bound the attenuation and the diffuse factor h / d (both monotonic in the distance), and the shader adds
+    neither the diffuse term nor the highlight where N.L <= 0 (a light below the plane). with_low=False leaves
+    the far side's at 0."""
     h = lights[j, LIGHT_Y] - plane_y
     nearest = _nearest(lights, j, boxes, c, h)
     on_light = nearest == 0.0  # the light on the surface: it shines straight down the normal
@@ -168,19 +169,31 @@ def light_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular:
         specular_low, specular_high = _specular_range(lights, j, boxes, c, h, power, with_low)
     else:
         specular_low = specular_high = 0.0
-    diffuse_high = 1.0 if on_light else min(max(h / nearest, 0.0), 1.0)
+    diffuse_high = (1.0 if on_light else min(max(h / nearest, 0.0), 1.0)) if lit else 0.0
+    if not lit:
+        specular_high = 0.0
+    if not with_low:
+        return nearest, 0.0, 0.0, diffuse_high, 0.0, specular_high
+    farthest = _farthest(lights, j, boxes, c, h)
+    above = h > 0.0  # at the far side the factors at their least (no highlight where h <= 0)
+    diffuse_low = min(max(h / farthest, 0.0), 1.0) if above else 0.0
+    return nearest, farthest, diffuse_low, diffuse_high, specular_low if above else 0.0, specular_high
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def light_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float, plane_y: float,
+                with_low: bool) -> tuple[float, float]:
+    """(low, high): the light's (Ka + Kd * diffuse factor + Ks * s^p) / attenuation over the box, before its
+    colour and the texture, at the box's nearest and farthest points with _factors' bounds. with_low=False
+    leaves low at 0 (the skip-only bound)."""
+    nearest, farthest, diffuse_low, diffuse_high, specular_low, specular_high = _factors(
+        lights, j, boxes, c, specular, power, plane_y, with_low)
     constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
     ambient, diffuse = lights[j, LIGHT_AMBIENT], lights[j, LIGHT_DIFFUSE]
-    high = _light_over(ambient, diffuse, diffuse_high if lit else 0.0, specular,
-                       specular_high if lit else 0.0, constant, linear, exp, nearest)
+    high = _light_over(ambient, diffuse, diffuse_high, specular, specular_high, constant, linear, exp, nearest)
     if not with_low:
         return 0.0, high
-    farthest = _farthest(lights, j, boxes, c, h)
-    # The same formula at the far side with its factors at their least (no highlight where h <= 0: N.L <= 0).
-    above = h > 0.0
-    diffuse_low = min(max(h / farthest, 0.0), 1.0) if above else 0.0
-    low = _light_over(ambient, diffuse, diffuse_low, specular, specular_low if above else 0.0,
-                      constant, linear, exp, farthest)
+    low = _light_over(ambient, diffuse, diffuse_low, specular, specular_low, constant, linear, exp, farthest)
     return min(low * LOW_SAFETY, high), high
 
 
@@ -190,14 +203,11 @@ def highlight_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specu
     """(low, high) of the light's highlight alone, Ks * s^p / attenuation, over the box: light_range's terms."""
     if specular <= 0.0:
         return 0.0, 0.0
-    h = lights[j, LIGHT_Y] - plane_y
-    nearest = _nearest(lights, j, boxes, c, h)
-    specular_low, specular_high = _specular_range(lights, j, boxes, c, h, power, True)
+    nearest, farthest, _, _, specular_low, specular_high = _factors(lights, j, boxes, c, specular, power, plane_y,
+                                                                    True)
     constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
-    lit = h >= 0.0 or nearest == 0.0
-    high = _light_over(0.0, 0.0, 0.0, specular, specular_high if lit else 0.0, constant, linear, exp, nearest)
-    low = _light_over(0.0, 0.0, 0.0, specular, specular_low if h > 0.0 else 0.0, constant, linear, exp,
-                      _farthest(lights, j, boxes, c, h))
+    high = _light_over(0.0, 0.0, 0.0, specular, specular_high, constant, linear, exp, nearest)
+    low = _light_over(0.0, 0.0, 0.0, specular, specular_low, constant, linear, exp, farthest)
     return min(low * LOW_SAFETY, high), high
 
 
@@ -287,12 +297,12 @@ def _cheapest_within(cost: np.ndarray, n: int, limit: float, scratch: np.ndarray
 
 @njit(cache=CACHE, error_model="numpy", nogil=True)  # nogil: budget.py runs pieces on threads
 def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, parent_start: np.ndarray,
-              parent_count: np.ndarray, parent_lights: np.ndarray, allowance: np.ndarray, highlights: np.ndarray,
+              parent_count: np.ndarray, parent_lights: np.ndarray, allowance: np.ndarray, held_back: float,
               specular: float, power: float, plane_y: float, approximate: bool,
               split: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per box c, of the lights its parent kept (parent_lights[parent_start[p]:][:parent_count[p]], p =
     parent_of[c]), leave out the cheapest first while their costs add up to at most allowance[c] less
-    highlights[c]; then, with split (and approximate), of the lights kept, leave out the highlight (their
+    held_back; then, with split (and approximate), of the lights kept, leave out the highlight (their
     specular term) of the cheapest first while all the costs add up to at most allowance[c].
 
     A light skipped (approximate=False) costs its upper bound; approximated, it is added at the middle of its
@@ -327,7 +337,7 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
             else:
                 cost[i] = lights[j, LIGHT_CHANNEL] * high
         limit = allowance[c] * SAFETY
-        used = _cheapest_within(cost, n, max(limit - highlights[c], 0.0), scratch, left_out)
+        used = _cheapest_within(cost, n, max(limit - held_back, 0.0), scratch, left_out)
         for i in range(n):
             without[i] = False
         if split and approximate:
@@ -431,7 +441,7 @@ def warm() -> None:
     cone_sines(np.ones(1), np.ones(1))
     for approximate in (False, True):
         pair_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0, approximate)
-        leave_out(lights, boxes, index, index, np.ones(1, np.int64), index, np.ones(1), np.zeros(1), 0.5, 16.0,
+        leave_out(lights, boxes, index, index, np.ones(1, np.int64), index, np.ones(1), 0.0, 0.5, 16.0,
                   0.0, approximate, approximate)
     highlight_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0)
     farthest_reach(lights, boxes, index, np.ones(1, np.int64), index, 1)
