@@ -56,6 +56,7 @@ class EditorApp:
     def __init__(self, preset: Path | None, screenshot: Path | None = None, frames: int = 30,
                  shader_dir: Path | None = None, render_size: tuple[int, int] | None = None) -> None:
         self.shader_dir = shader_dir
+        widgets.forget_notes()  # an earlier editor in this process (the GUI tests) left notes on the same IDs
         self.state = EditorState(Document.open(preset) if preset else Document.new())
         self.recent = RecentFiles()
         if self.state.document.path:

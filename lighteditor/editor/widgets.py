@@ -26,6 +26,18 @@ def shortest(value: float) -> float:
     return float(str(np.float32(value)))
 
 
+def forget_notes() -> None:
+    """Drop every note and refusal: they belong to one editor session, and widget IDs repeat across
+    sessions in one process, so a new editor would otherwise show the last one's notes under its fields."""
+    _notes.clear()
+    _refusals.clear()
+
+
+def refusal_notes() -> list[str]:
+    """The notes shown (or about to be shown) under fields now."""
+    return [text for text, _ in _notes.values()]
+
+
 def take_refusals() -> list[str]:
     """What the fields refused since the last call (the app shows the latest in the status bar)."""
     taken = list(_refusals)

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from gui_steps import CTRL, SHIFT, Key, pause
 
+from lighteditor.editor import widgets
 from lighteditor.editor.app import EditorApp
 
 
@@ -48,6 +49,31 @@ def test_non_finite_typed_values_are_refused_and_say_why(workdir: Path, drive):
 
     drive(app, test)
     assert "Time: nan is not a finite number; kept 1.5" in kept["time"]
+
+
+def test_a_new_editor_shows_none_of_the_last_ones_refusals(workdir: Path, drive):
+    # Notes are keyed by widget ID, which repeats across editors in one process: the last editor's
+    # note under Diffuse showed in the next for its few seconds, then vanished and moved every field below.
+    preset = workdir / "presets" / "tutorial20.json"
+    first = EditorApp(preset)
+    shown = {}
+
+    def refuse(ctx):
+        ctx.set_ref("Lights")
+        ctx.item_input_value("**/light0/Diffuse", "inf")
+        ctx.yield_(1)
+        shown["first"] = widgets.refusal_notes()
+
+    drive(first, refuse)
+    assert any(note.startswith("Diffuse: inf is not a finite number") for note in shown["first"])
+    second = EditorApp(preset)
+
+    def look(ctx):
+        ctx.yield_(2)
+        shown["second"] = widgets.refusal_notes()
+
+    drive(second, look)
+    assert shown["second"] == []
 
 
 def test_save_as_onto_an_existing_file_asks_first(workdir: Path, drive):
