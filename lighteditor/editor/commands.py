@@ -1,7 +1,8 @@
 """The menu bar and the keyboard shortcuts, from one table: a command's menu entry shows its shortcut.
 
-Ctrl chords work everywhere; bare keys (Space, F, Delete, Esc) only while no text field has the
-keyboard and no dialog is open, so typing a name or a value never deletes a light.
+Ctrl chords work everywhere but in a dialog, which is modal (its menu is blocked too, so Ctrl+N under "Replace
+file?" would have replaced the question unanswered); bare keys (Space, F, Delete, Esc) also wait while a text
+field has the keyboard, so typing a name or a value never deletes a light.
 """
 
 from __future__ import annotations
@@ -153,8 +154,10 @@ class Commands:
     # ------------------------------------------------------------------------------ keys
 
     def handle_shortcuts(self) -> None:
+        if self.dialog_open():
+            return  # modal: the dialog's own buttons and keys only, as the menu (blocked by it)
         route = imgui.InputFlags_.route_global
-        typing = imgui.get_io().want_text_input or self.dialog_open()
+        typing = imgui.get_io().want_text_input
         for command in self.table:
             if command.bare and typing:
                 continue

@@ -76,31 +76,54 @@ def test_a_new_editor_shows_none_of_the_last_ones_refusals(workdir: Path, drive)
     assert shown["second"] == []
 
 
+def _save_as(ctx, path: Path) -> None:
+    ctx.key_press(CTRL | SHIFT | Key.s)
+    ctx.yield_(2)
+    ctx.item_click("//Save preset as/##path")
+    ctx.key_chars_replace(str(path))
+    ctx.item_click("//Save preset as/Save")
+    ctx.yield_(2)
+
+
 def test_save_as_onto_an_existing_file_asks_first(workdir: Path, drive):
     studio = workdir / "presets" / "studio.json"
     before = studio.read_text()
     app = EditorApp(workdir / "presets" / "tutorial20.json")
     state = app.state
 
-    def save_as_studio(ctx):
-        ctx.key_press(CTRL | SHIFT | Key.s)
-        ctx.yield_(2)
-        ctx.item_click("//Save preset as/##path")
-        ctx.key_chars_replace(str(studio))
-        ctx.item_click("//Save preset as/Save")
-        ctx.yield_(2)
-
     def test(ctx):
-        save_as_studio(ctx)
+        _save_as(ctx, studio)
         assert ctx.item_exists("//Replace file/Cancel") and "studio.json already exists" in app.question.text
         ctx.item_click("//Replace file/Cancel")
         assert studio.read_text() == before and state.document.path.name == "tutorial20.json"
-        save_as_studio(ctx)
+        _save_as(ctx, studio)
         ctx.item_click("//Replace file/Replace")
         assert state.document.path == studio.resolve()
 
     drive(app, test)
     assert studio.read_text() != before and "tutorial 20" in json.loads(studio.read_text())["name"].lower()
+
+
+def test_shortcuts_wait_while_a_dialog_is_open(workdir: Path, drive):
+    studio = workdir / "presets" / "studio.json"
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        ctx.item_input_value("//Lights/**/light0/Diffuse", 1.25)  # unsaved: Ctrl+N would ask about it
+        _save_as(ctx, studio)
+        assert "studio.json already exists" in app.question.text
+        for chord in (CTRL | Key.n, CTRL | Key.o, CTRL | Key.z, CTRL | Key.s):
+            ctx.key_press(chord)
+            ctx.yield_(2)
+            seen[chord] = (app.question.title, app.file_dialog.title, state.scene.point_lights[0].diffuse_intensity)
+        ctx.item_click("//Replace file/Cancel")
+
+    drive(app, test)
+    for chord, (question, dialog, diffuse) in seen.items():
+        assert question == "Replace file" and dialog is None and diffuse == 1.25, chord  # nothing behind the question
+    assert state.dirty and state.document.path.name == "tutorial20.json"
 
 
 def test_typed_values_are_saved_as_the_shortest_decimal(workdir: Path, drive):
