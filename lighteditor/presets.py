@@ -3,6 +3,11 @@
 Validation runs in three steps, each naming the field at fault (`point_lights[1].attenuation`):
 strict JSON (no NaN, no infinities, no duplicate keys), the published JSON Schema
 (presets/lighteditor-preset.schema.json), then the checks a schema cannot express.
+
+The schema is checked twice over when needed: jsonschema-rs (Rust, draft 2020-12) says whether a document is
+valid, in a thirtieth of jsonschema's time (10,000 lights: about 0.2 s against 7); only a document it refuses
+goes through jsonschema, whose best_match picks the message. jsonschema is the authority: a document is refused
+only when it finds the error (the tests hold the two to the same verdict on random documents).
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 import jsonschema
+import jsonschema_rs
 
 from lighteditor.atomic import write_atomically
 from lighteditor.resources import schema_path
@@ -113,10 +119,10 @@ def check_document(document: Any, base_dir: Path | None = None) -> None:
     for field, value in _walk(document, ""):
         if isinstance(value, float) and not math.isfinite(value):
             raise PresetError(field, f"{_json_number(value)} is not allowed: numbers must be finite")
-    error = jsonschema.exceptions.best_match(_validator().iter_errors(document),
-                                             key=_error_rank)
-    if error is not None:
-        raise PresetError(_json_path(error.absolute_path), _describe(error))
+    if not schema_holds_fast(document):
+        error = jsonschema.exceptions.best_match(_validator().iter_errors(document), key=_error_rank)
+        if error is not None:
+            raise PresetError(_json_path(error.absolute_path), _describe(error))
     for check in _SEMANTIC_CHECKS:
         check(document, base_dir)
 
@@ -160,11 +166,34 @@ def _walk(value: Any, path: str) -> Iterator[tuple[str, Any]]:
 
 
 @cache
+def _schema() -> dict:
+    return json.loads(schema_path().read_text(encoding="utf-8"))
+
+
+@cache
 def _validator() -> jsonschema.protocols.Validator:
-    schema = json.loads(schema_path().read_text(encoding="utf-8"))
-    cls = jsonschema.validators.validator_for(schema)
-    cls.check_schema(schema)
-    return cls(schema)
+    cls = jsonschema.validators.validator_for(_schema())
+    cls.check_schema(_schema())
+    return cls(_schema())
+
+
+@cache
+def _fast_validator() -> jsonschema_rs.Draft202012Validator:
+    return jsonschema_rs.Draft202012Validator(_schema())
+
+
+def schema_holds_fast(document: Any) -> bool:
+    """jsonschema-rs's verdict: True only for a document it validates (a value it cannot take, such as an
+    integer past 64 bits, is a False: jsonschema decides)."""
+    try:
+        return _fast_validator().is_valid(document)
+    except Exception:  # whatever it cannot take, jsonschema judges
+        return False
+
+
+def schema_holds(document: Any) -> bool:
+    """jsonschema's verdict on the published schema (the authority)."""
+    return _validator().is_valid(document)
 
 
 def _json_path(parts: Any) -> str:

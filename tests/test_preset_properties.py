@@ -15,7 +15,15 @@ from typing import Any
 from hypothesis import given
 from hypothesis import strategies as st
 
-from lighteditor.presets import PresetError, dumps_preset, load_preset, parse_preset
+from lighteditor.presets import (
+    MAX_DEPTH,
+    PresetError,
+    dumps_preset,
+    load_preset,
+    parse_preset,
+    schema_holds,
+    schema_holds_fast,
+)
 from lighteditor.resources import presets_dir
 
 SHIPPED = {p.stem: json.loads(p.read_text()) for p in sorted(presets_dir().glob("*.json"))
@@ -32,7 +40,15 @@ json_values = st.recursive(json_scalars, lambda inner: st.lists(inner, max_size=
 
 
 def assert_loads_or_one_line(text: str, base_dir: Path | None = None) -> None:
-    """The loader's contract: a scene that round-trips, or a PresetError whose message is `field: problem`."""
+    """The loader's contract: a scene that round-trips, or a PresetError whose message is `field: problem`.
+    And the fast schema check (which spares valid documents jsonschema's time) agrees with jsonschema."""
+    try:
+        document = json.loads(text)
+    except (ValueError, RecursionError):
+        pass
+    else:
+        if _nesting(document) <= MAX_DEPTH:  # deeper is refused before either schema check runs
+            assert schema_holds_fast(document) == schema_holds(document), text[:300]
     try:
         scene = parse_preset(text, base_dir=base_dir)
     except PresetError as error:
@@ -41,6 +57,16 @@ def assert_loads_or_one_line(text: str, base_dir: Path | None = None) -> None:
         return
     again = parse_preset(dumps_preset(scene, base_dir), base_dir=base_dir, default_name=scene.name)
     assert again == scene
+
+
+def _nesting(document: Any) -> int:
+    deepest, stack = 0, [(document, 0)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        if isinstance(node, dict | list):
+            stack += [(child, depth + 1) for child in (node.values() if isinstance(node, dict) else node)]
+    return deepest
 
 
 @given(json_values)
