@@ -81,7 +81,12 @@ def ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, gr
     (budget_kernel.plane_boxes)."""
     rect = np.array([ground_origin[0], ground_origin[2], ground_origin[0] + ground_size[0],
                      ground_origin[2] + ground_size[1]], dtype=np.float64)
-    box, sees = _kernel().plane_boxes(tile_corners(view_projection, size, tile), float(ground_origin[1]), rect)
+    corners = tile_corners(view_projection, size, tile)
+    box, sees = _kernel().plane_boxes(corners, float(ground_origin[1]), rect)
+    # A near so small against far that float64 cannot unproject its plane (w rounds to 0): such a tile may see
+    # any of the ground, so it is given all of it (plane_boxes would have said it sees none).
+    lost = ~np.isfinite(corners).all(axis=(2, 3, 4, 5))
+    box[lost], sees[lost] = rect, True
     return Footprints(tile, box, sees)
 
 

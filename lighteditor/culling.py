@@ -147,7 +147,10 @@ def tile_corners(view_projection: np.ndarray, size: tuple[int, int], tile: int) 
     ndc[..., 2] = np.array([-1.0, 1.0])  # the corner's points on the near and far planes
     ndc[..., 3] = 1.0
     points = ndc @ np.linalg.inv(view_projection).T
-    return points[..., :3] / points[..., 3:]
+    # w is 0 on a near plane that float64 cannot unproject (far/near past ~1e16): the corner is then not finite,
+    # and both callers treat such a tile as seeing any of the ground.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return points[..., :3] / points[..., 3:]
 
 
 def _tile_rays(view_projection: np.ndarray, plane_y: float, size: tuple[int, int],

@@ -300,3 +300,25 @@ def test_ten_thousand_lights_refused_in_one_line_on_the_command_line(ten_thousan
     assert code != 0 and len(err) == 1 and "10000 point lights" in err[0]
     assert not (tmp_path / "x.png").exists()
     assert main(["render", str(preset), "-o", str(tmp_path / "y.png"), "--size", "32x18", "--method", "culled"]) == 0
+
+
+TINY_NEAR_METHODS = ["forward", "culled", "culled:budget=0.5", "deferred", "deferred:position=f32", "auto"]
+
+
+@pytest.mark.parametrize("near", [1e-3, 1e-6, 1e-12, 1e-20])
+def test_a_tiny_near_plane_keeps_every_method_within_a_step(renderer, near):
+    """A near far below 1 against what the camera sees: the 24-bit depth buffer no longer tells the ground's
+    distances apart, and float64 cannot unproject the near plane past far/near ~ 1e16. Deferred lost the far
+    ground (its depth test against the cleared 1.0) and the lights where volume and ground depths blurred;
+    culled's tiles lost every light at 1e-20. Each method now stays within 1 step; position=depth, which can
+    only rebuild positions from that depth, refuses and says why."""
+    scene = load_preset(presets_dir() / "tutorial20-elevated.json")
+    scene.camera = Camera(scene.camera.position, scene.camera.target, scene.camera.up, scene.camera.fov_y, near,
+                          scene.camera.far)
+    size = (160, 100)
+    reference = render_reference(scene, size)
+    for method in TINY_NEAR_METHODS:
+        result = measure(renderer, scene, size, method, reference)
+        assert result.max_steps <= 1, (method, near, result)
+    with pytest.raises(GBufferRangeError, match=r"position=depth: camera\.near .* use position=f32"):
+        renderer.render(scene, size, 0.0, RenderOptions.parse("deferred:position=depth"))

@@ -76,11 +76,20 @@ class GBufferRangeError(RenderError):
     """The G-buffer's position format cannot hold the scene's coordinates (they would become infinite)."""
 
 
+DEPTH_STEP = 2.0 ** -24  # the depth buffer's resolution (24 bits)
+DEPTH_RELATIVE_ERROR = 1e-3  # position=depth refuses views where positions are rebuilt worse than this
+
+
+def _ground_corners(scene: Scene, frame: FrameInputs) -> np.ndarray:
+    """The ground's four corners in the frame's coordinates (4 x 3)."""
+    return frame.ground_world[:3, 3] + np.array([[x, 0.0, z] for x in (0.0, scene.ground.size[0])
+                                                 for z in (0.0, scene.ground.size[1])])
+
+
 def position_bound(scene: Scene, frame: FrameInputs) -> float:
     """The largest coordinate a G-buffer position can hold: the ground's corners, and when the eye is the
     origin, no farther than the far plane's corners."""
-    corners = frame.ground_world[:3, 3] + np.array([[x, 0.0, z] for x in (0.0, scene.ground.size[0])
-                                                     for z in (0.0, scene.ground.size[1])])
+    corners = _ground_corners(scene, frame)
     bound = float(np.abs(corners).max())
     if not frame.eye.any():  # camera-relative: the eye is the origin
         camera = scene.camera
@@ -88,6 +97,27 @@ def position_bound(scene: Scene, frame: FrameInputs) -> float:
         aspect = frame.size[0] / frame.size[1]
         bound = min(bound, camera.far * math.sqrt(1.0 + tan_half * tan_half * (1.0 + aspect * aspect)))
     return bound
+
+
+def depth_error(scene: Scene, frame: FrameInputs) -> tuple[float, float]:
+    """How well the 24-bit depth buffer tells the ground's distances apart: (the error of a distance rebuilt
+    from it, relative to the distance, at the farthest ground; that distance). It resolves distances d only to
+    about d^2 / near * 2^-24, so a near far below 1 against what it sees loses it."""
+    near = scene.camera.near
+    farthest = min(scene.camera.far, float(np.linalg.norm(_ground_corners(scene, frame) - frame.eye, axis=1).max()))
+    return farthest * DEPTH_STEP / near, farthest
+
+
+def _check_depth_resolution(scene: Scene, frame: FrameInputs) -> None:
+    """position=depth rebuilds each position from the depth buffer: refuse a view where that is worse than
+    DEPTH_RELATIVE_ERROR (tests/test_stability.py finds where it breaks)."""
+    relative, farthest = depth_error(scene, frame)
+    if relative > DEPTH_RELATIVE_ERROR:
+        raise GBufferRangeError(
+            f"position=depth: camera.near {scene.camera.near:g} is too small for the 24-bit depth buffer at the "
+            f"ground's farthest {farthest:.4g} units (positions off by {relative:.2g} of their distance, at most "
+            f"{DEPTH_RELATIVE_ERROR:g}): use position=f32, or a near of at least "
+            f"{farthest * DEPTH_STEP / DEPTH_RELATIVE_ERROR:.2g}")
 
 
 class GBuffer:
@@ -197,6 +227,11 @@ class DeferredMethod(Method):
             raise GBufferRangeError(
                 f"position=f16 holds coordinates below {FLOAT16_MAX:g} and this view reaches {reach:.6g}: "
                 "use position=f32 or depth, or camera_relative=true")
+        if options.position == "depth":
+            _check_depth_resolution(scene, frame)
+        # Where the depth buffer cannot tell the ground from a volume's back face (a tiny near), the volumes are
+        # drawn without the depth test: a pixel then evaluates a light it might have skipped, never misses one.
+        depth_resolved = depth_error(scene, frame)[0] <= DEPTH_RELATIVE_ERROR
         ctx = self.gpu.ctx
         gbuffer = self._gbuffer(frame.size, options)
         formats: Defines = ((("NORMALS_UNORM", "1"),) if options.normals == "u8" else ()) + (
@@ -207,7 +242,8 @@ class DeferredMethod(Method):
         gbuffer.geometry.use()
         gbuffer.geometry.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         ctx.enable_only(moderngl.DEPTH_TEST | moderngl.CULL_FACE)  # depth is written only with the test on
-        ctx.depth_func = "<"
+        # <=, not <: with a tiny near every far depth rounds to the cleared 1.0, and "<" dropped that ground
+        ctx.depth_func = "<="
         draw_ground(self.gpu, geometry, scene, frame, gbuffer.geometry)
 
         # 2. Light pass.
@@ -226,7 +262,7 @@ class DeferredMethod(Method):
         if len(volumes):
             program = self.gpu.program("deferred_light.vs", "deferred_light.fs", defines)
             self._light_uniforms(program, scene, frame, lights, positions)
-            ctx.enable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
+            ctx.enable(moderngl.CULL_FACE | (moderngl.DEPTH_TEST if depth_resolved else moderngl.NOTHING))
             ctx.cull_face = "front"  # back faces: one per covered pixel, wherever the eye is
             # A back face nearer than the ground there: the ground point is beyond the volume. The depth
             # texture is attached but not written (depth_mask off), so reading it below is no feedback loop.
