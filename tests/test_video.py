@@ -50,6 +50,26 @@ def test_video_decodes_with_its_codec_size_and_frame_count(tmp_path: Path, suffi
     assert [p.name for p in tmp_path.iterdir()] == [out.name]  # no temporary left
 
 
+def _gif_delays(path: Path) -> list[int]:
+    with Image.open(path) as image:
+        delays = []
+        for index in range(image.n_frames):
+            image.seek(index)
+            delays.append(image.info["duration"])
+        return delays
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize(("fps", "delay_ms"), [(60, 20), (30, 30), (1000, 20)])
+def test_gif_frames_share_one_delay_a_browser_honours(tmp_path: Path, fps: int, delay_ms: int):
+    # Delays rounded per frame to match 60 frames/s were 20, 10, 20, 20, 10 ms: browsers hold each 10 ms
+    # frame for 100, so the clip stuttered; one delay of at least 2 hundredths plays steadily.
+    out = tmp_path / "chase.gif"
+    result = run("render", str(ELEVATED), "-o", str(out), "--size", "80x50", "--frames", "7", "--fps", str(fps))
+    assert result.returncode == 0, result.stderr
+    assert _gif_delays(out) == [delay_ms] * 7
+
+
 @pytest.mark.gl
 def test_mp4_is_browser_playable_h264(tmp_path: Path):
     out = tmp_path / "chase.mp4"

@@ -30,6 +30,16 @@ def require_av() -> Any:
     return av
 
 
+GIF_MIN_DELAY = 2  # hundredths of a second: browsers show a GIF frame of 0 or 1 for 10
+
+
+def gif_delay(fps: float) -> int:
+    """A GIF frame's delay in hundredths (the format's unit), the same for every frame: round(100 / fps), at
+    least GIF_MIN_DELAY. Per-frame delays rounded to match fps exactly (2, 2, 1, ... at 60) make a browser
+    hold every frame of 1 for 10, so the clip plays at a steady 100 / delay instead (60 frames/s at 50)."""
+    return max(GIF_MIN_DELAY, round(100 / fps))
+
+
 def frame_rate(fps: float) -> Fraction:
     # FFmpeg wants a rational rate: 60 -> 60/1, 29.97 -> 30000/1001.
     return Fraction(fps).limit_denominator(1001)
@@ -44,6 +54,10 @@ class VideoWriter:
         self.size = size
         rate = frame_rate(fps)
         self._time_base = 1 / rate
+        self._pts_step = 1
+        if fmt.suffix == ".gif":  # frames timed in the format's hundredths, one delay for all (gif_delay)
+            self._time_base, self._pts_step = Fraction(1, 100), gif_delay(fps)
+            rate = Fraction(100, self._pts_step)
         try:
             self._container = av.open(str(path), "w", format=_muxer(fmt), options=dict(fmt.container_options))
             self._stream = self._container.add_stream(fmt.codec, rate=rate, options=dict(fmt.codec_options))
@@ -56,7 +70,7 @@ class VideoWriter:
 
     def write(self, pixels: np.ndarray) -> None:
         frame = self._av.VideoFrame.from_ndarray(np.ascontiguousarray(pixels), format="rgb24")
-        frame.pts = self._count
+        frame.pts = self._count * self._pts_step
         frame.time_base = self._time_base
         self._count += 1
         if self._palette is None:
