@@ -55,6 +55,23 @@ def test_add_duplicate_delete_keep_selection_and_solo_sensible():
     assert state.solo is None
 
 
+def test_deleting_a_selection_removes_every_light_in_one_undo_step():
+    state = fresh()
+    for _ in range(3):
+        state.add_light()  # five lights
+    names = [light.name for light in state.scene.point_lights]
+    state.commit()
+    state.solo = 3
+    state.delete_lights([4, 0, 2, 2])
+    assert [light.name for light in state.scene.point_lights] == [names[1], names[3]]
+    assert state.solo == 1 and state.selected == 0  # the soloed light kept its solo where it moved
+    state.commit()
+    state.undo()
+    assert [light.name for light in state.scene.point_lights] == names
+    state.delete_lights([])
+    assert len(state.scene.point_lights) == 5
+
+
 def test_the_view_camera_is_not_the_preset_until_saved():
     state = fresh()
     original = state.scene.camera

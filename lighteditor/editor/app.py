@@ -88,7 +88,8 @@ class EditorApp:
                              "Ctrl+A")
         self.commands = Commands(self.state, self.files, self.recent, self.runner_params, self._dialog_open,
                                  [*self.interop.commands(), select_all,
-                                  *inspect_commands(self.viewport_panel.inspect, self.state)])
+                                  *inspect_commands(self.viewport_panel.inspect, self.state)],
+                                 lambda: self.lights_panel.panel.selection.indices(self.state))
         self.add_ons = immapp.AddOnsParams(with_implot=True)
         self.autosave = Autosave()
         if screenshot is None:

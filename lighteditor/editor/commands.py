@@ -46,13 +46,15 @@ class Command:
 class Commands:
     def __init__(self, state: EditorState, files: FileCommands, recent: RecentFiles,
                  runner_params: hello_imgui.RunnerParams, dialog_open: Callable[[], bool],
-                 extra: Sequence[Command] = ()) -> None:
+                 extra: Sequence[Command] = (), selected_lights: Callable[[], list[int]] | None = None) -> None:
         self.state = state
         self.extra = extra  # more commands (interop_commands), each shown after its menu's own
         self.files = files
         self.recent = recent
         self.runner_params = runner_params
         self.dialog_open = dialog_open
+        # every selected light (the lights panel's selection), for Delete
+        self.selected_lights = selected_lights or (lambda: [] if state.selected is None else [state.selected])
         self.table = self._table()
 
     def _table(self) -> list[Command]:
@@ -66,8 +68,7 @@ class Commands:
                 state.duplicate_light(state.selected)
 
         def delete() -> None:
-            if state.selected is not None:
-                state.delete_light(state.selected)
+            state.delete_lights(self.selected_lights())
 
         def play() -> None:
             state.playing = not state.playing
@@ -84,7 +85,7 @@ class Commands:
                     lambda: state.history.can_redo),
             Command("Edit", "Add light", state.add_light, separator_before=True),
             Command("Edit", "Duplicate light", duplicate, (CTRL | Key.d,), "Ctrl+D", selected),
-            Command("Edit", "Delete light", delete, (Key.delete,), "Delete", selected),
+            Command("Edit", "Delete selected lights", delete, (Key.delete,), "Delete", selected),
             Command("Edit", "Deselect", state.deselect, (Key.escape,), "Esc", selected),
             *(command for command in self.extra if command.menu == "Edit"),
             Command("Viewport", "Play / pause", play, (Key.space,), "Space"),
@@ -177,5 +178,5 @@ Keys
   Ctrl+N / O / S  new, open, save;  Ctrl+Shift+S save as
   Ctrl+Z          undo;  Ctrl+Shift+Z or Ctrl+Y redo
   Space           play / pause;  F  reset the camera
-  Delete / Ctrl+D delete / duplicate the selected light
+  Delete / Ctrl+D delete the selected lights / duplicate the selected one
   Ctrl+click a slider to type any value (kept beyond the slider's range)"""

@@ -137,7 +137,8 @@ def draw_light_list(state: EditorState, panel: PanelState) -> None:
         state.duplicate_light(state.selected)
     imgui.same_line()
     if imgui.button("Delete"):
-        state.delete_light(state.selected)
+        state.delete_lights(selection.indices(state))
+    imgui.set_item_tooltip("Delete the selected lights (Delete)")
     imgui.end_disabled()
     imgui.same_line()
     imgui.text_disabled(f"{len(lit_indices(lights, state.solo))} of {len(lights)} lit")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -284,13 +285,22 @@ class EditorState:
         self.touch()
 
     def delete_light(self, index: int) -> None:
+        self.delete_lights([index])
+
+    def delete_lights(self, indices: Iterable[int]) -> None:
+        """Delete these lights (the selection) as one edit; the light that takes the first one's place is
+        selected, and a soloed light keeps its solo where it stays."""
+        doomed = sorted(set(indices))
+        if not doomed:
+            return
         lights = self.scene.point_lights
-        del lights[index]
-        self.selected = min(index, len(lights) - 1) if lights else None
-        if self.solo == index:
+        for index in reversed(doomed):
+            del lights[index]
+        self.selected = min(doomed[0], len(lights) - 1) if lights else None
+        if self.solo in doomed:
             self.solo = None
-        elif self.solo is not None and self.solo > index:
-            self.solo -= 1
+        elif self.solo is not None:
+            self.solo -= sum(1 for index in doomed if index < self.solo)
         self.touch()
 
     # ------------------------------------------------------------------------------ view

@@ -323,7 +323,7 @@ def test_the_edit_menu_duplicates_deletes_and_deselects(workdir: Path, drive):
         ctx.set_ref("##MainMenuBar")
         ctx.menu_click("Edit/Duplicate light")
         assert len(state.scene.point_lights) == 9 and state.selected == 3  # the copy, after the original
-        ctx.menu_click("Edit/Delete light")
+        ctx.menu_click("Edit/Delete selected lights")
         assert len(state.scene.point_lights) == 8 and state.selected is not None
         ctx.menu_click("Edit/Deselect")
         assert state.selected is None
@@ -374,3 +374,25 @@ def test_the_radius_rings_say_what_they_mark(workdir: Path, drive):
     reach, pool = light_radius(light, material, STEP_8BIT), share_radius(light, material, VISIBLE_SHARE)
     assert pool < reach / 3  # the pool a user sees is far inside the 1/255 reach
     assert kept["labels"] == [f"1/255 reach {reach:.3g}", f"10% of peak {pool:.3g}"]
+
+
+def test_delete_removes_every_selected_light_in_one_undo_step(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "studio.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        names = [light.name for light in state.scene.point_lights]  # studio: three lights, none moving
+        ctx.set_ref("Lights")
+        ctx.item_click(f"**/{names[0]}")
+        ctx.key_press(CTRL | Key.a)  # all of them
+        ctx.mouse_teleport_to_pos((4, 796))  # off every text field: Delete is a bare key
+        ctx.key_press(Key.delete)  # it used to delete only the one the fields show
+        ctx.yield_(2)
+        seen["after delete"] = len(state.scene.point_lights)
+        ctx.key_press(CTRL | Key.z)
+        ctx.yield_(2)
+        seen["after undo"] = [light.name for light in state.scene.point_lights] == names
+
+    drive(app, test)
+    assert seen == {"after delete": 0, "after undo": True}
