@@ -95,6 +95,10 @@ class FileDialog(_Modal):
             path = Path(self.path_text.strip()).expanduser()
             if not path.is_absolute():
                 path = self.folder / path
+            if path.is_dir():  # a folder typed: go into it, as file dialogs do (Save wrote "FOLDER.json" beside it)
+                self.folder, self.path_text = path.resolve(), ""
+                imgui.end_popup()
+                return
             if self.title == SAVE_TITLE and path.suffix.lower() != ".json":
                 path = path.with_name(path.name + ".json")
             self._close()

@@ -396,3 +396,25 @@ def test_delete_removes_every_selected_light_in_one_undo_step(workdir: Path, dri
 
     drive(app, test)
     assert seen == {"after delete": 0, "after undo": True}
+
+
+def test_a_folder_typed_in_the_file_dialog_opens_it(workdir: Path, drive):
+    folder = workdir / "shots"
+    folder.mkdir()
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        _save_as(ctx, folder)  # Save wrote shots.json beside the folder
+        seen["folder"] = app.file_dialog.folder
+        seen["open"] = app.file_dialog.title
+        ctx.item_click("//Save preset as/##path")
+        ctx.key_chars_replace("mine")
+        ctx.item_click("//Save preset as/Save")
+        ctx.yield_(2)
+
+    drive(app, test)
+    assert seen == {"folder": folder.resolve(), "open": "Save preset as"}
+    assert not (workdir / "shots.json").exists() and (folder / "mine.json").is_file()
+    assert state.document.path == (folder / "mine.json").resolve()
