@@ -27,7 +27,7 @@ from lighteditor.interop.container import GltfError, GltfFile, read_gltf
 from lighteditor.interop.conversion import GltfLight, point_from_gltf, sun_from_gltf
 from lighteditor.interop.gltf_export import EXTRAS_KEY
 from lighteditor.interop.transforms import trs_matrix
-from lighteditor.presets import FORMAT, PresetError, parse_preset
+from lighteditor.presets import FORMAT, PresetError, parse_preset, validate_scene
 from lighteditor.scene import CHECKER, Camera, DirectionalLight, Ground, Material, PointLight, Scene
 
 FAR_PER_NEAR = 1000.0
@@ -333,8 +333,13 @@ def _import_foreign(document: dict[str, Any], nodes: list[_Node], path: Path,
     if camera is None:
         camera = ground_like.camera if ground_like else _default_camera(ground)
     scene_name = _scene_name(document) or path.stem
-    return ImportResult(Scene(name=scene_name, camera=camera, ground=ground, material=material, sun=sun,
-                              point_lights=lights), warnings)
+    scene = Scene(name=scene_name, camera=camera, ground=ground, material=material, sun=sun, point_lights=lights)
+    try:
+        validate_scene(scene)
+    except PresetError as error:  # e.g. lights so far out that the ground made around them has no size in floats
+        hint = "" if ground_like else "; give the ground and camera with --ground-like PRESET"
+        raise GltfError(name, f"the scene made from it is not a valid preset ({error}){hint}") from None
+    return ImportResult(scene, warnings)
 
 
 def _scene_name(document: dict[str, Any]) -> str | None:

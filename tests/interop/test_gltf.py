@@ -280,6 +280,12 @@ BAD = {
         nodes=[{"extensions": {"KHR_lights_punctual": {"light": 0}}}], scenes=[{"nodes": [0]}],
         extensions={"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": -1}]}}), "intensity"),
     "extras.glb": (None, "extras.lighteditor"),
+    # a light 1e300 out: the ground made around it has no size in floats (the message named no file, and a field
+    # the user never wrote)
+    "faraway.gltf": (lambda good: _gltf_text(
+        nodes=[{"translation": [1e300, 0, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}}],
+        scenes=[{"nodes": [0]}], extensions={"KHR_lights_punctual": {"lights": [{"type": "point"}]}}),
+        "not a valid preset (ground.size[0]: must be > 0, got 0.0); give the ground and camera with --ground-like"),
     # found by fuzzing: a level of the document that is not the object or list it should be
     "scenenodes.gltf": (lambda good: _gltf_text(scenes=[{"nodes": 5}], extensions={"KHR_lights_punctual": {}}),
                         "scenes[0].nodes: must be a list"),
