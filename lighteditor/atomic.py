@@ -18,12 +18,19 @@ def write_atomically(path: str | Path, data: bytes) -> None:
     publish(stage(path, data), path)
 
 
+def _temporary_beside(path: str | Path) -> tuple[int, str]:
+    try:
+        return tempfile.mkstemp(prefix=f".{Path(path).name}.", suffix=".tmp", dir=Path(path).parent)
+    except OSError as error:  # name the file asked for, not the temporary nobody knows of
+        raise OSError(error.errno, error.strerror, str(path)) from None
+
+
 def stage(path: str | Path, data: bytes) -> Path:
     """The first half of write_atomically: `data` in a temporary beside `path`, on disk (fsynced).
 
     Writers on several threads stage in parallel and publish in the order they choose.
     """
-    handle, name = tempfile.mkstemp(prefix=f".{Path(path).name}.", suffix=".tmp", dir=Path(path).parent)
+    handle, name = _temporary_beside(path)
     try:
         with os.fdopen(handle, "wb") as file:
             file.write(data)
@@ -61,7 +68,7 @@ def replacing(path: str | Path) -> Iterator[Path]:
     When the block ends normally the temporary is fsynced and renamed over `path`; when it raises
     (Ctrl+C included) the temporary is removed and `path` is untouched.
     """
-    handle, name = tempfile.mkstemp(prefix=f".{Path(path).name}.", suffix=".tmp", dir=Path(path).parent)
+    handle, name = _temporary_beside(path)
     os.close(handle)
     temporary = Path(name)
     try:

@@ -49,6 +49,13 @@ class _Parser(argparse.ArgumentParser):
         raise UserError(f"{message} (see '{self.prog} --help')")
 
 
+def _scene_names(text: str) -> list[str]:
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    if not names:  # an empty list ran the whole 15-minute bench
+        raise argparse.ArgumentTypeError("give one or more bench scenes, comma-separated (e.g. random-2,tutorial20)")
+    return names
+
+
 def parse_size(text: str) -> tuple[int, int]:
     match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
     if not match:
@@ -57,8 +64,8 @@ def parse_size(text: str) -> tuple[int, int]:
     if not (1 <= width <= MAX_SIZE and 1 <= height <= MAX_SIZE):
         raise argparse.ArgumentTypeError(f"size must be 1..{MAX_SIZE} pixels each way, got {text!r}")
     if width * height > MAX_PIXELS:
-        raise argparse.ArgumentTypeError(f"size {width}x{height} is {width * height / 1e6:.0f} megapixels; "
-                                         f"at most {MAX_PIXELS / 1e6:.0f} (8192x8192)")
+        raise argparse.ArgumentTypeError(f"size {width}x{height} is {width * height:,} pixels; "
+                                         f"at most {MAX_PIXELS:,} (8192x8192)")
     return width, height
 
 
@@ -154,8 +161,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     bench = commands.add_parser("bench", help="measure every method's speed and accuracy")
     bench.add_argument("--quick", action="store_true", help="a smaller run that finishes in about 2 minutes")
-    bench.add_argument("--out", type=Path, default=Path("bench-results"), metavar="DIR",
-                       help="where results.csv, results.md and speed_vs_accuracy.png go")
+    bench.add_argument("--out", type=Path, default=None, metavar="DIR",
+                       help="where results.csv, results.md and speed_vs_accuracy.png go (default bench-results)")
     bench.add_argument("--tutorial", action="store_true",
                        help="only time the tutorial preset at 1920x1200: GPU against the numpy reference")
     bench.add_argument("--editor", action="store_true",
@@ -167,7 +174,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--output", action="store_true",
                        help="frame throughput: tutorial20 at 1920x1200, 120 frames to PNG, plain loop against the "
                             "overlapped pipeline and the render-only ceiling, and --jobs 1 against --jobs 2")
-    bench.add_argument("--oracle", metavar="SCENES", type=lambda text: [n for n in text.split(",") if n],
+    bench.add_argument("--oracle", metavar="SCENES", type=_scene_names,
                        help="only auto against the oracle on these bench scenes (comma-separated, e.g. "
                             "random-2,tutorial20): its table, printed")
     bench.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)  # a few-second run, for the tests
@@ -329,11 +336,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
         return run_output_bench(smoke=args.smoke)
 
+    if args.oracle and args.out is not None:
+        raise UserError("bench --oracle prints its table and writes no files: leave out --out (the full bench "
+                        "writes the table, the chart and the records there)")
     if args.editor:
         from lighteditor.editor.launch import has_display
 
         if not has_display():
             raise UserError("bench --editor opens the editor's window and needs a display: try xvfb-run -a")
+    args.out = args.out or Path("bench-results")
     try:
         return run_bench(quick=args.quick, out=args.out, tutorial_only=args.tutorial, smoke=args.smoke,
                          calibrate=args.calibrate, mesh=args.mesh,

@@ -153,10 +153,13 @@ def test_output_paths_that_would_lose_data(tmp_path, capsys):
     (tmp_path / "file").write_text("x")
     assert main(["render", str(preset), "-o", str(tmp_path / "file" / "x.png")]) == 2
     assert "does not exist" in one_line(capsys)
+    assert main(["render", str(preset), "-o", "/proc/x.png", "--size", "16x10"]) == 1  # a folder nothing is made in
+    assert "cannot write '/proc/x.png'" in one_line(capsys)  # the file asked for, not the temporary beside it
 
 
 @pytest.mark.parametrize(("size", "words"), [
-    ("9000x9000", "megapixels; at most 67"), ("16385x10", "1..16384"), ("-5x10", "expected one argument"),
+    ("9000x9000", "81,000,000 pixels; at most 67,108,864"), ("8193x8193", "67,125,249 pixels; at most 67,108,864"),
+    ("16385x10", "1..16384"), ("-5x10", "expected one argument"),
     ("=-5x10", "must look like"), ("10x", "must look like")])
 def test_sizes_beyond_what_a_render_can_hold(size, words, capsys):
     size_args = [f"--size{size}"] if size.startswith("=") else ["--size", size]

@@ -103,6 +103,8 @@ BAD_RENDER_ARGS = [
     (["render", "TUTORIAL", "-o", "OUT.jpg"], ["must be a .png"]),
     (["render", "TUTORIAL"], ["-o/--output"]),
     (["frobnicate"], ["invalid choice"]),
+    (["bench", "--oracle", ""], ["--oracle", "one or more bench scenes"]),  # it ran the whole 15-minute bench
+    (["bench", "--oracle", "tutorial20", "--out", "OUT"], ["writes no files", "leave out --out"]),
 ]
 
 
