@@ -77,6 +77,7 @@ class EditorApp:
         self.frame_ms: deque[float] = deque(maxlen=60)
         self._last_frame = time.perf_counter()
         self._last_poll = 0.0
+        self._refused: tuple[Notice, int] | None = None  # the status bar's refusal and the scene revision it was for
         self._shader_state: dict | None = None
         self._title = ""
         self._window = None
@@ -209,6 +210,12 @@ class EditorApp:
             self._poll_shaders()
         for refusal in widgets.take_refusals():  # a field refused a typed nan or inf: say why
             self.state.notice = Notice(refusal, error=False, warning=True)
+            self._refused = (self.state.notice, self.state.revision)
+        if self._refused is not None and self._refused[1] != self.state.revision:
+            # an edit landed since: "kept 0.5" no longer describes the field
+            if self.state.notice is self._refused[0]:
+                self.state.notice = None
+            self._refused = None
         self._show_notice()
         self.file_dialog.draw()
         self.question.draw()

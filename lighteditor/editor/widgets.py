@@ -47,7 +47,9 @@ def take_refusals() -> list[str]:
 
 def _refuse(label: str, typed: object, kept: object) -> None:
     name = label.split("##")[0] or label
-    text = f"{name}: {typed} is not a finite number; kept {kept}"
+    # ImGui's fields are float32: a typed 1e39 arrives as inf, so say where an inf may have come from
+    beyond = " (past 3.4e38, the largest float32, a typed number becomes inf)" if "inf" in str(typed) else ""
+    text = f"{name}: {typed} is not a finite number{beyond}; kept {kept}"
     _notes[imgui.get_item_id()] = (text, time.monotonic() + NOTE_SECONDS)
     _refusals.append(text)
 

@@ -51,6 +51,25 @@ def test_non_finite_typed_values_are_refused_and_say_why(workdir: Path, drive):
     assert "Time: nan is not a finite number; kept 1.5" in kept["time"]
 
 
+def test_a_refusal_says_where_an_inf_came_from_and_goes_with_the_next_edit(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        ctx.set_ref("Lights")
+        ctx.item_input_value("**/light0/Diffuse", "1e39")  # float32 makes it inf: the notice said only "inf"
+        ctx.yield_(1)
+        seen["refused"] = state.notice.text if state.notice else ""
+        ctx.item_input_value("**/light0/Diffuse", 0.7)
+        ctx.yield_(2)
+        seen["after"] = state.notice  # "kept 0.5" no longer described the field
+
+    drive(app, test)
+    assert seen["refused"].startswith("Diffuse: inf is not a finite number (past 3.4e38, the largest float32")
+    assert seen["after"] is None and state.scene.point_lights[0].diffuse_intensity == 0.7
+
+
 def test_a_new_editor_shows_none_of_the_last_ones_refusals(workdir: Path, drive):
     # Notes are keyed by widget ID, which repeats across editors in one process: the last editor's
     # note under Diffuse showed in the next for its few seconds, then vanished and moved every field below.
