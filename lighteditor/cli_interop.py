@@ -7,6 +7,7 @@ is one), which cli.main reports in one line with a non-zero exit.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -87,8 +88,26 @@ def cmd_export(args: argparse.Namespace) -> int:
         return 0
     if args.output is None or args.output.suffix.lower() not in GLTF_SUFFIXES:
         raise PresetError("--output", "give -o OUT.gltf or -o OUT.glb, or --to cpp|glsl for code")
-    export_gltf(scene, args.output, args.match_at or REFERENCE_DISTANCE)
+    reference = args.match_at or REFERENCE_DISTANCE
+    _warn_where_the_match_moves(scene, reference)
+    export_gltf(scene, args.output, reference)
     return 0
+
+
+def _warn_where_the_match_moves(scene: Scene, reference: float) -> None:
+    """--match-at is kept within half each light's reach (conversion.match_distance): say so where it moved."""
+    from lighteditor.falloff import STEP_8BIT, light_radius
+    from lighteditor.interop.conversion import match_distance
+
+    moved = []
+    for light in scene.point_lights:
+        reach = light_radius(light, scene.material, STEP_8BIT)
+        if math.isfinite(reach) and reach > 0.0 and match_distance(reach, reference) < reference:
+            moved.append(f"{light.name or '(unnamed)'!r} at {match_distance(reach, reference):.4g}")
+    if moved:
+        more = f" and {len(moved) - 3} more" if len(moved) > 3 else ""
+        print(f"lighteditor: warning: --match-at {reference:g} is past half the reach of {len(moved)} light(s); "
+              f"they match at half their reach instead: {', '.join(moved[:3])}{more}", file=sys.stderr)
 
 
 def cmd_import(args: argparse.Namespace) -> int:

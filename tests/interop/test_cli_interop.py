@@ -56,6 +56,15 @@ def test_export_match_at_changes_the_intensity(tmp_path: Path):
     assert intensity[1] / intensity[0] == __import__("pytest").approx(0.25 * 100 / (0.5 / 1.1), rel=1e-3)
 
 
+def test_a_match_distance_past_half_a_lights_reach_is_moved_and_said(tmp_path: Path):
+    out = tmp_path / "far.glb"
+    result = run("export", str(TUTORIAL), "-o", str(out), "--match-at", "1e9")  # clamped without a word
+    assert result.returncode == 0 and out.is_file()
+    assert "warning: --match-at 1e+09 is past half the reach of 2 light(s)" in result.stderr
+    assert "'orange' at 632.5" in result.stderr
+    assert "warning" not in run("export", str(TUTORIAL), "-o", str(out), "--match-at", "10").stderr
+
+
 def test_import_warns_in_lines_and_takes_a_ground(three_files: Path, tmp_path: Path):
     out = tmp_path / "three.json"
     result = run("import", str(three_files / "three.glb"), "-o", str(out),
