@@ -87,6 +87,12 @@ def whole_budget(max_error: float, nearest: bool = True) -> float:
     return round(math.floor(max_error + 1e-9) - (FLOAT_MARGIN if nearest else 0.5), 6)
 
 
+def _counted(count: float, noun: str) -> str:
+    """'1 step', '3 steps': the count as shown, rounded to whole ones."""
+    shown = f"{count:.0f}"
+    return f"{shown} {noun}" if shown == "1" else f"{shown} {noun}s"
+
+
 def candidates(max_error: float, nearest: bool = True) -> list[tuple[str, str, str]]:
     """(family, method string, why its error is within max_error) for every candidate that qualifies; nearest:
     whether the GL rounds to nearest (whole_budget)."""
@@ -94,7 +100,7 @@ def candidates(max_error: float, nearest: bool = True) -> list[tuple[str, str, s
         return [("forward", "forward", "exact up to float32 and the 8-bit rounding (no method guarantees less "
                  "than 1 step)")]
     budget = whole_budget(max_error, nearest)
-    held = f"below {math.floor(max_error + 1e-9)} steps, so after the 8-bit rounding within E"
+    held = f"below {_counted(math.floor(max_error + 1e-9), 'step')}, so after the 8-bit rounding within E"
     approximated = (f"what it leaves out (far lights and highlights at the middle of their range) is off by at "
                     f"most {budget:g} steps at any pixel: {held}")
     skipped = f"what it skips adds at most {budget:g} steps at any pixel: {held}"
@@ -163,7 +169,7 @@ def culled_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, budge
     mean, plain_mean = float(per_pixel.mean()), float(plain.mean())
     evaluations = mean - (1.0 - PLAIN_COST) * plain_mean  # in evaluations with the highlight
     return Workload(sample.pixels, sample.pixels * (evaluations + 1.0), cpu_ms,
-                    f"about {mean:.0f} lights a ground pixel ({plain_mean:.0f} without highlight), binning "
+                    f"about {_counted(mean, 'light')} a ground pixel ({plain_mean:.0f} without highlight), binning "
                     f"{cpu_ms:.0f} ms")
 
 

@@ -285,6 +285,8 @@ def _node_gltf_light(document: dict[str, Any], node: _Node, name: str) -> tuple[
     definition, where = found
     kind = definition.get("type")
     converted = _gltf_light(definition, where)
+    if "type" not in definition:  # required by KHR_lights_punctual
+        raise GltfError(f"{where}.type", "is missing: a light's type must be directional, point or spot")
     if kind not in ("directional", "point", "spot"):
         raise GltfError(f"{where}.type", f"{kind!r} is not directional, point or spot")
     return kind, converted, where

@@ -279,6 +279,9 @@ BAD = {
     "negative.gltf": (lambda good: _gltf_text(
         nodes=[{"extensions": {"KHR_lights_punctual": {"light": 0}}}], scenes=[{"nodes": [0]}],
         extensions={"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": -1}]}}), "intensity"),
+    "notype.gltf": (lambda good: _gltf_text(
+        nodes=[{"extensions": {"KHR_lights_punctual": {"light": 0}}}], scenes=[{"nodes": [0]}],
+        extensions={"KHR_lights_punctual": {"lights": [{"color": [1, 1, 1]}]}}), "type: is missing"),
     "extras.glb": (None, "extras.lighteditor"),
     # a light 1e300 out: the ground made around it has no size in floats (the message named no file, and a field
     # the user never wrote)
