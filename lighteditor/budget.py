@@ -83,8 +83,8 @@ def ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, gr
                      ground_origin[2] + ground_size[1]], dtype=np.float64)
     corners = tile_corners(view_projection, size, tile)
     box, sees = _kernel().plane_boxes(corners, float(ground_origin[1]), rect)
-    # A near so small against far that float64 cannot unproject its plane (w rounds to 0): such a tile may see
-    # any of the ground, so it is given all of it (plane_boxes would have said it sees none).
+    # A near so small against far that float64 cannot unproject the frustum's corners (w rounds to 0): such a
+    # tile may see any of the ground, so it is given all of it (plane_boxes would have said it sees none).
     lost = ~np.isfinite(corners).all(axis=(2, 3, 4, 5))
     box[lost], sees[lost] = rect, True
     return Footprints(tile, box, sees)

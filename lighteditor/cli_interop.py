@@ -89,7 +89,8 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.output is None or args.output.suffix.lower() not in GLTF_SUFFIXES:
         raise PresetError("--output", "give -o OUT.gltf or -o OUT.glb, or --to cpp|glsl for code")
     reference = args.match_at or REFERENCE_DISTANCE
-    _warn_where_the_match_moves(scene, reference)
+    if args.match_at is not None:  # the default's min(1, range/2) is the documented conversion: no warning
+        _warn_where_the_match_moves(scene, reference)
     export_gltf(scene, args.output, reference)
     return 0
 

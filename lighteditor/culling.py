@@ -147,8 +147,8 @@ def tile_corners(view_projection: np.ndarray, size: tuple[int, int], tile: int) 
     ndc[..., 2] = np.array([-1.0, 1.0])  # the corner's points on the near and far planes
     ndc[..., 3] = 1.0
     points = ndc @ np.linalg.inv(view_projection).T
-    # w is 0 on a near plane that float64 cannot unproject (far/near past ~1e16): the corner is then not finite,
-    # and both callers treat such a tile as seeing any of the ground.
+    # w rounds to 0 where float64 cannot unproject a plane (far/near past ~1e16: the far one, camera-relative):
+    # the corner is then not finite, and both callers treat such a tile as seeing any of the ground.
     with np.errstate(divide="ignore", invalid="ignore"):
         return points[..., :3] / points[..., 3:]
 
@@ -159,10 +159,12 @@ def _tile_rays(view_projection: np.ndarray, plane_y: float, size: tuple[int, int
     columns, rows = tiles_for(size, tile)
     points = tile_corners(view_projection, size, tile)
     start, direction = points[..., 0, :], points[..., 1, :] - points[..., 0, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):  # a ray along the plane, or a corner not finite
         t = (plane_y - start[..., 1]) / direction[..., 1]
-    hits = (start + t[..., None] * direction).reshape(rows, columns, 4, 3)
-    bounded = (np.isfinite(t) & (t >= 0.0)).reshape(rows, columns, 4).all(axis=-1)
+        hits = (start + t[..., None] * direction).reshape(rows, columns, 4, 3)
+    # a hit that is not finite (a far corner float64 cannot unproject: t = 0 times inf) bounds nothing
+    bounded = (np.isfinite(t).reshape(rows, columns, 4) & (t >= 0.0).reshape(rows, columns, 4)
+               & np.isfinite(hits).all(axis=-1)).all(axis=-1)
     box = np.concatenate([hits[..., [0, 2]].min(axis=2), hits[..., [0, 2]].max(axis=2)], axis=-1)
     return box, bounded
 

@@ -6,8 +6,9 @@ strict JSON (no NaN, no infinities, no duplicate keys), the published JSON Schem
 
 The schema is checked twice over when needed: jsonschema-rs (Rust, draft 2020-12) says whether a document is
 valid, in a thirtieth of jsonschema's time (10,000 lights: about 0.2 s against 7); only a document it refuses
-goes through jsonschema, whose best_match picks the message. jsonschema is the authority: a document is refused
-only when it finds the error (the tests hold the two to the same verdict on random documents).
+goes through jsonschema, whose best_match picks the message, and the document is refused only if jsonschema finds
+an error too. The input is always parsed JSON (dicts, lists, str, int, float, bool, None: jsonschema-rs would also
+take a tuple as an array); the property tests hold the two to the same verdict on random documents.
 """
 
 from __future__ import annotations
@@ -183,8 +184,8 @@ def _fast_validator() -> jsonschema_rs.Draft202012Validator:
 
 
 def schema_holds_fast(document: Any) -> bool:
-    """jsonschema-rs's verdict: True only for a document it validates (a value it cannot take, such as an
-    integer past 64 bits, is a False: jsonschema decides)."""
+    """jsonschema-rs's verdict: True only for a document it validates (a value it cannot convert is a False:
+    jsonschema decides)."""
     try:
         return _fast_validator().is_valid(document)
     except Exception:  # whatever it cannot take, jsonschema judges
@@ -192,7 +193,7 @@ def schema_holds_fast(document: Any) -> bool:
 
 
 def schema_holds(document: Any) -> bool:
-    """jsonschema's verdict on the published schema (the authority)."""
+    """jsonschema's verdict on the published schema (what decides a document jsonschema-rs refuses)."""
     return _validator().is_valid(document)
 
 

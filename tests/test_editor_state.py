@@ -70,6 +70,8 @@ def test_deleting_a_selection_removes_every_light_in_one_undo_step():
     assert [light.name for light in state.scene.point_lights] == names
     state.delete_lights([])
     assert len(state.scene.point_lights) == 5
+    state.delete_lights([7, -1])  # a selection left from before an undo: nothing to delete, no IndexError
+    assert len(state.scene.point_lights) == 5
 
 
 def test_the_view_camera_is_not_the_preset_until_saved():
@@ -183,3 +185,20 @@ def test_a_many_light_preset_drawn_with_forward_switches_to_culled():
     assert state.options.method == "culled"
     assert state.notice is not None and "400 lights: drawing with culled" in state.notice.text
 
+
+
+def test_a_selection_left_from_before_an_undo_names_only_lights_that_exist():
+    from lighteditor.editor.multi_select import Selection
+
+    state = fresh()
+    state.commit()
+    state.add_light()
+    state.commit()  # three lights
+    selection = Selection()
+    selection.keep_valid(state)  # as the drawn list does, with three lights
+    state.selected, selection.others = 0, {1, 2}
+    assert selection.indices(state) == [0, 1, 2]
+    state.undo()  # two again: the list (which rechecks) was not drawn in between
+    assert selection.indices(state) == [0]
+    state.delete_lights(selection.indices(state))
+    assert len(state.scene.point_lights) == 1

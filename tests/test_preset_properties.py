@@ -7,6 +7,7 @@ Bounded and deterministic in CI: the `ci` profile (tests/conftest.py) derandomis
 from __future__ import annotations
 
 import json
+import math
 import re
 import tempfile
 from pathlib import Path
@@ -47,7 +48,8 @@ def assert_loads_or_one_line(text: str, base_dir: Path | None = None) -> None:
     except (ValueError, RecursionError):
         pass
     else:
-        if _nesting(document) <= MAX_DEPTH:  # deeper is refused before either schema check runs
+        # deeper, or with a NaN or an infinity, is refused before either schema check runs
+        if _nesting(document) <= MAX_DEPTH and _finite(document):
             assert schema_holds_fast(document) == schema_holds(document), text[:300]
     try:
         scene = parse_preset(text, base_dir=base_dir)
@@ -57,6 +59,17 @@ def assert_loads_or_one_line(text: str, base_dir: Path | None = None) -> None:
         return
     again = parse_preset(dumps_preset(scene, base_dir), base_dir=base_dir, default_name=scene.name)
     assert again == scene
+
+
+def _finite(document: Any) -> bool:
+    stack = [document]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, float) and not math.isfinite(node):
+            return False
+        if isinstance(node, dict | list):
+            stack += list(node.values() if isinstance(node, dict) else node)
+    return True
 
 
 def _nesting(document: Any) -> int:

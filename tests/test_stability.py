@@ -302,7 +302,8 @@ def test_ten_thousand_lights_refused_in_one_line_on_the_command_line(ten_thousan
     assert main(["render", str(preset), "-o", str(tmp_path / "y.png"), "--size", "32x18", "--method", "culled"]) == 0
 
 
-TINY_NEAR_METHODS = ["forward", "culled", "culled:budget=0.5", "deferred", "deferred:position=f32", "auto"]
+TINY_NEAR_METHODS = ["forward", "culled", "culled:budget=0.5", "culled:eps=0.002", "deferred", "deferred:position=f32",
+                     "auto"]
 
 
 @pytest.mark.parametrize("near", [1e-3, 1e-6, 1e-12, 1e-20])

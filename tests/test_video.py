@@ -68,6 +68,10 @@ def test_gif_frames_share_one_delay_a_browser_honours(tmp_path: Path, fps: int, 
     result = run("render", str(ELEVATED), "-o", str(out), "--size", "80x50", "--frames", "7", "--fps", str(fps))
     assert result.returncode == 0, result.stderr
     assert _gif_delays(out) == [delay_ms] * 7
+    # and the frames are timed at the rate it plays: 0.5 s of animation is 0.5 s of GIF
+    result = run("render", str(ELEVATED), "-o", str(out), "--size", "80x50", "--duration", "0.5", "--fps", str(fps))
+    assert result.returncode == 0, result.stderr
+    assert len(_gif_delays(out)) == round(0.5 * 1000 / delay_ms)
 
 
 @pytest.mark.gl

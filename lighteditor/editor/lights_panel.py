@@ -57,6 +57,7 @@ class PanelState:
         if state.document is not self._document:
             self._document = state.document
             self.stashed_motion.clear()
+            self.selection.others.clear()  # another file's lights, even where as many
 
 
 class LightsPanel(Panel):

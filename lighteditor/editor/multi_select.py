@@ -68,7 +68,9 @@ class Selection:
         self._groups: tuple[int, list[tuple[str, int]]] | None = None
 
     def indices(self, state: EditorState) -> list[int]:
-        """Every selected light, in the scene's order."""
+        """Every selected light, in the scene's order (the Delete key asks while the list may not be drawn, after
+        an undo that added or removed lights: checked here too)."""
+        self.keep_valid(state)
         chosen = set(self.others)
         if state.selected is not None:
             chosen.add(state.selected)

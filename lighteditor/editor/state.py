@@ -290,10 +290,10 @@ class EditorState:
     def delete_lights(self, indices: Iterable[int]) -> None:
         """Delete these lights (the selection) as one edit; the light that takes the first one's place is
         selected, and a soloed light keeps its solo where it stays."""
-        doomed = sorted(set(indices))
+        lights = self.scene.point_lights
+        doomed = sorted({index for index in indices if 0 <= index < len(lights)})  # a stale selection: no crash
         if not doomed:
             return
-        lights = self.scene.point_lights
         for index in reversed(doomed):
             del lights[index]
         self.selected = min(doomed[0], len(lights) - 1) if lights else None

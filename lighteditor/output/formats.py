@@ -5,6 +5,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+GIF_MIN_DELAY = 2  # hundredths of a second: browsers show a GIF frame of 0 or 1 for 10
+
+
+def gif_delay(fps: float) -> int:
+    """A GIF frame's delay in hundredths (the format's unit), the same for every frame: round(100 / fps), at
+    least GIF_MIN_DELAY. Per-frame delays rounded to match fps exactly (2, 2, 1, ... at 60) make a browser
+    hold every frame of 1 for 10, so a GIF plays at a steady 100 / delay instead (60 frames/s at 50), and its
+    frames are timed at that rate (RenderSettings.playing_as)."""
+    return max(GIF_MIN_DELAY, round(100 / fps))
+
+
 VIDEO_EXTRA_MISSING = ("video output needs PyAV, lighteditor's 'video' extra: "
                        "pip install 'lighteditor[video]' (or: bash scripts/setup video)")
 

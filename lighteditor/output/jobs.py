@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from lighteditor.errors import RenderError
-from lighteditor.output.formats import check_size, video_format
+from lighteditor.output.formats import check_size, gif_delay, video_format
 from lighteditor.output.timeline import LoopError, Timeline, timeline
 from lighteditor.presets import PresetError, load_preset, parse_preset
 from lighteditor.scene import Scene
@@ -48,6 +48,13 @@ class RenderSettings:
 
     def timeline(self, scene: Scene) -> Timeline:
         return timeline(scene, self.fps, self.time, self.frames, self.duration, self.loop)
+
+    def playing_as(self, output: Path) -> RenderSettings:
+        """The settings for this output: a GIF plays at 100 / gif_delay frames a second (its delays are whole
+        hundredths), so its frames are timed at that rate: the clip keeps its speed, a --loop its period."""
+        if output.suffix.lower() == ".gif":
+            return replace(self, fps=100.0 / gif_delay(self.fps))
+        return self
 
 
 @dataclass(frozen=True, slots=True)
@@ -151,17 +158,18 @@ def plan(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs: int
     planned: list[RenderJob] = []
     failed: list[JobResult] = []
     for preset, output in pairs:
+        settings_here = settings.playing_as(output)
         try:
             scene = load_preset(preset)
-            line = _size_problem(output, settings)
+            line = _size_problem(output, settings_here)
             if line:
                 raise RenderError(line)
-            count = settings.timeline(scene).count
+            count = settings_here.timeline(scene).count
         except JOB_ERRORS as error:
             failed.append(JobResult(str(preset), str(output), error=failure_line(str(preset), error)))
             continue
         text = preset.read_text(encoding="utf-8") if ship_presets else None
-        job = RenderJob(str(preset), str(output), settings, count=count, preset_text=text)
+        job = RenderJob(str(preset), str(output), settings_here, count=count, preset_text=text)
         if video_format(output) is None and settings.animated and jobs > 1:
             stretch = max(8, math.ceil(count / (4 * jobs)))
             planned.extend(replace(job, first=first, count=min(stretch, count - first))

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from lighteditor.errors import RenderError
-from lighteditor.output.formats import VIDEO_EXTRA_MISSING, VideoFormat
+from lighteditor.output.formats import VIDEO_EXTRA_MISSING, VideoFormat, gif_delay
 
 
 class OutputError(RenderError):
@@ -28,16 +28,6 @@ def require_av() -> Any:
     except ImportError:
         raise OutputError(VIDEO_EXTRA_MISSING) from None
     return av
-
-
-GIF_MIN_DELAY = 2  # hundredths of a second: browsers show a GIF frame of 0 or 1 for 10
-
-
-def gif_delay(fps: float) -> int:
-    """A GIF frame's delay in hundredths (the format's unit), the same for every frame: round(100 / fps), at
-    least GIF_MIN_DELAY. Per-frame delays rounded to match fps exactly (2, 2, 1, ... at 60) make a browser
-    hold every frame of 1 for 10, so the clip plays at a steady 100 / delay instead (60 frames/s at 50)."""
-    return max(GIF_MIN_DELAY, round(100 / fps))
 
 
 def frame_rate(fps: float) -> Fraction:
