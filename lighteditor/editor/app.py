@@ -93,6 +93,7 @@ class EditorApp:
                                  lambda: self.lights_panel.panel.selection.indices(self.state))
         self.add_ons = immapp.AddOnsParams(with_implot=True)
         self.autosave = Autosave()
+        self._recovery_checked = self.state.document  # the document whose recovery file was looked for
         if screenshot is None:
             self._offer_recovery()
 
@@ -217,6 +218,11 @@ class EditorApp:
                 self.state.notice = None
             self._refused = None
         self._show_notice()
+        if self.state.document is not self._recovery_checked and self.question.title is None \
+                and self.screenshot is None:
+            # another document came in: a killed session's recovery file for it is offered, not dropped
+            self._recovery_checked = self.state.document
+            self._offer_recovery(startup=False)
         self.file_dialog.draw()
         self.question.draw()
         self._update_title()
@@ -289,10 +295,12 @@ class EditorApp:
 
     # ------------------------------------------------------------------------------ the rest
 
-    def _offer_recovery(self) -> None:
-        """An earlier session of this preset (or an untitled one) ended without saving: offer its edits."""
-        recovery = find_recovery(self.state.document.path) or find_recovery(None)
-        if recovery is None:
+    def _offer_recovery(self, startup: bool = True) -> None:
+        """An earlier session of this preset (at start-up, or of an untitled one) ended without saving: offer its
+        edits. Also for a preset opened later (File > Open, Open recent, a dropped file, New)."""
+        path = self.state.document.path
+        recovery = find_recovery(path) or (find_recovery(None) if startup else None)
+        if recovery is None or self.autosave.owns(recovery.path):
             return
         self.autosave.armed = False  # the file stays until the user decides
         name = recovery.preset.name if recovery.preset else "an untitled preset"
@@ -302,6 +310,8 @@ class EditorApp:
                 self.state.replace_document(Document.new())
             assert recovery.scene is not None
             self.state.restore_recovered(recovery.scene)
+            self._recovery_checked = self.state.document  # this one's recovery is what was just restored
+            self.autosave.adopt(recovery.path)
             self.autosave.armed = True
 
         def drop() -> None:

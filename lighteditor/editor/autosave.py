@@ -88,7 +88,8 @@ class Autosave:
         for stale in self._owned - {target}:  # the document changed: saved or discarded before
             self._remove(stale)
         if not state.dirty:
-            self._remove(target)  # saved, or undone back to the file
+            if target in self._owned:  # saved, or undone back to the file; another session's file stays
+                self._remove(target)
             return
         committed = state.committed
         now = time.monotonic()
@@ -101,6 +102,14 @@ class Autosave:
         self._worker = threading.Thread(target=self._write, args=(target, committed, state.document.path, base),
                                         daemon=True, name="autosave")
         self._worker.start()
+
+    def adopt(self, path: Path) -> None:
+        """The user restored the recovery file at `path`: it is this session's now (a save clears it)."""
+        self._owned.add(path)
+
+    def owns(self, path: Path) -> bool:
+        """Whether this session wrote the recovery file at `path`."""
+        return path in self._owned
 
     @property
     def busy(self) -> bool:

@@ -88,3 +88,36 @@ def test_discarding_the_recovered_edits_removes_them(workdir: Path, drive):
 
     drive(app, test)
     assert not recovery_path(preset).exists()
+
+
+def test_a_preset_opened_later_offers_its_recovery_instead_of_dropping_it(workdir: Path, drive):
+    from lighteditor.editor.autosave import Autosave
+    from lighteditor.editor.document import Document
+    from lighteditor.editor.state import EditorState
+
+    preset = workdir / "presets" / "tutorial20.json"
+    left = EditorState(Document.open(preset))  # a killed session's autosave of tutorial20
+    left.add_light()
+    left.end_frame(interacting=False)
+    autosave = Autosave(interval=0.0)
+    autosave.tick(left)
+    autosave._worker.join()
+    recovery = recovery_path(preset)
+    assert recovery.is_file()
+    app = EditorApp(workdir / "presets" / "studio.json")  # nothing to recover for studio at start-up
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        ctx.yield_(2)
+        seen["asked at start"] = app.question.title
+        app.files.request_open(preset)  # as File > Open does: the file was deleted a few frames later
+        ctx.yield_(4)
+        seen["asked"] = app.question.title
+        seen["kept"] = recovery.is_file()
+        ctx.item_click("//Recovered edits/Restore")
+        ctx.yield_(2)
+
+    drive(app, test)
+    assert seen == {"asked at start": None, "asked": "Recovered edits", "kept": True}
+    assert len(state.scene.point_lights) == len(left.scene.point_lights) and state.dirty
