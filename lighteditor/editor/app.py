@@ -83,7 +83,7 @@ class EditorApp:
         self._window = None
         self._frame_calls: list[Callable[[], None]] = []
         self.runner_params = self._runner_params()
-        self.interop = InteropCommands(self.state, self.file_dialog)
+        self.interop = InteropCommands(self.state, self.file_dialog, self.question)
         select_all = Command("Edit", "Select all lights",
                              lambda: self.lights_panel.panel.selection.select_all(self.state), (CTRL | imgui.Key.a,),
                              "Ctrl+A")

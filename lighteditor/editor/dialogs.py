@@ -136,6 +136,15 @@ class FileDialog(_Modal):
         return picked
 
 
+def unless_it_replaces(question: Question, path: Path, write: Callable[[], None]) -> None:
+    """Write now, or where `path` is an existing file, first ask whether to replace it."""
+    if path.exists():
+        question.ask(REPLACE_TITLE, f"{path.name} already exists in {path.parent}. Replace it?",
+                     [("Replace", write), ("Cancel", None)])
+    else:
+        write()
+
+
 class Question(_Modal):
     """A modal with buttons; each button runs its action and closes the dialog."""
 

@@ -73,11 +73,10 @@ class FileCommands:
 
         def chosen(path: Path) -> None:
             path = Path(path).resolve()
-            if path.exists() and path != self.state.document.path:  # another file: ask before replacing it
-                self.question.ask(dialogs.REPLACE_TITLE, f"{path.name} already exists in {path.parent}. Replace it?",
-                                  [("Replace", lambda: write(path)), ("Cancel", None)])
-            else:
+            if path == self.state.document.path:  # its own file: a save
                 write(path)
+            else:  # another file: ask before replacing it
+                dialogs.unless_it_replaces(self.question, path, lambda: write(path))
 
         start = self.state.document.path or Path.cwd() / "untitled.json"
         self.file_dialog.show(dialogs.SAVE_TITLE, start, chosen)

@@ -43,10 +43,19 @@ def clipboard() -> str:
     return value.decode("utf-8", errors="replace") if value else ""
 
 
+def _gltf_path(path: Path) -> Path:
+    return path if path.suffix.lower() in GLTF_SUFFIXES else path.with_name(path.name + ".glb")
+
+
+def _code_path(path: Path) -> Path:
+    return path if path.suffix.lower() in CODE_SUFFIXES else path.with_name(path.name + ".h")
+
+
 class InteropCommands:
-    def __init__(self, state: EditorState, file_dialog: dialogs.FileDialog) -> None:
+    def __init__(self, state: EditorState, file_dialog: dialogs.FileDialog, question: dialogs.Question) -> None:
         self.state = state
         self.file_dialog = file_dialog
+        self.question = question  # asks before an export replaces a file, as Save as does
 
     def commands(self) -> list[Command]:
         def selected() -> bool:
@@ -85,11 +94,14 @@ class InteropCommands:
         self.state.notice = Notice("\n".join(lines), error=False)
 
     def export_dialog(self) -> None:
-        self.file_dialog.show(EXPORT_TITLE, self._start(".glb"), self.export_file, suffixes=GLTF_SUFFIXES,
-                              confirm="Export")
+        def chosen(path: Path) -> None:
+            path = _gltf_path(path)
+            dialogs.unless_it_replaces(self.question, path, lambda: self.export_file(path))
+
+        self.file_dialog.show(EXPORT_TITLE, self._start(".glb"), chosen, suffixes=GLTF_SUFFIXES, confirm="Export")
 
     def export_file(self, path: Path) -> None:
-        path = path if path.suffix.lower() in GLTF_SUFFIXES else path.with_name(path.name + ".glb")
+        path = _gltf_path(path)
         try:
             export_gltf(self.state.scene, path)
         except PresetError as error:
@@ -98,12 +110,15 @@ class InteropCommands:
         self.state.notice = Notice(f"Exported {path}", error=False)
 
     def code_dialog(self) -> None:
-        self.file_dialog.show(CODE_TITLE, self._start(".h"), self.export_code, suffixes=CODE_SUFFIXES,
-                              confirm="Export")
+        def chosen(path: Path) -> None:
+            path = _code_path(path)
+            dialogs.unless_it_replaces(self.question, path, lambda: self.export_code(path))
+
+        self.file_dialog.show(CODE_TITLE, self._start(".h"), chosen, suffixes=CODE_SUFFIXES, confirm="Export")
 
     def export_code(self, path: Path) -> None:
         """C++ for tutorial 20, or GLSL constants for a .glsl/.frag/.fs name."""
-        path = path if path.suffix.lower() in CODE_SUFFIXES else path.with_name(path.name + ".h")
+        path = _code_path(path)
         code = glsl_code(self.state.scene) if path.suffix.lower() in GLSL_SUFFIXES else cpp_code(self.state.scene)
         try:
             write_atomically(path, code.encode("utf-8"))

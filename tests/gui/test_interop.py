@@ -13,6 +13,7 @@ from imgui_bundle import hello_imgui, imgui
 
 from lighteditor.editor.app import EditorApp
 from lighteditor.editor.interop_commands import clipboard, set_clipboard
+from lighteditor.interop.code_export import cpp_code
 from lighteditor.interop.gltf_export import export_gltf
 from lighteditor.interop.gltf_import import import_gltf
 from lighteditor.presets import load_preset
@@ -140,3 +141,26 @@ def test_copy_paste_lights_through_the_clipboard_and_copy_as_cpp(workdir: Path, 
     count, notice = seen["refused"]
     assert count == 3 and "Cannot paste" in notice and "missing required key" in notice
     assert seen["undone_new"] == ["orange", "blue"]
+
+
+def test_an_export_onto_an_existing_file_asks_first(workdir: Path, drive):
+    mine = workdir / "mytutorial.cpp"
+    mine.write_text("// the user's own code\n")
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    seen = {}
+
+    def test(ctx):
+        menu(ctx, "File/Export code...")
+        choose_path(ctx, "Export code", mine, "Export")  # replaced the user's file without a word
+        seen["asked"] = app.question.text
+        ctx.item_click("//Replace file/Cancel")
+        ctx.yield_(2)
+        seen["kept"] = mine.read_text()
+        menu(ctx, "File/Export code...")
+        choose_path(ctx, "Export code", mine, "Export")
+        ctx.item_click("//Replace file/Replace")
+        ctx.yield_(2)
+
+    drive(app, test)
+    assert "mytutorial.cpp already exists" in seen["asked"] and seen["kept"] == "// the user's own code\n"
+    assert mine.read_text() == cpp_code(app.state.scene)  # replaced when asked to
