@@ -155,6 +155,7 @@ class InspectViews:
         assert self.ctx is not None and self.renderer is not None
         scene = state.view_scene().copy()
         table = LightTable.from_scene(scene, state.solo)
+        lit = _as_lit(scene.copy(), state.solo)  # what the picture lights: the reference must see the same
         options, time = state.options, state.time
         view = self.state.view
         try:
@@ -167,16 +168,16 @@ class InspectViews:
             elif view == "error":
                 small = _reduced(size)
                 picture = self.renderer.render(scene, small, time, options, lights=table)
-                self._queue(key, lambda: _error_view(key, scene, picture, small, time))
+                self._queue(key, lambda: _error_view(key, lit, picture, small, time))
             elif view == "compare":
-                self._compare(key, scene, table, size, time, options)
+                self._compare(key, lit, table, size, time, options, state.solo)
         except RenderError as error:  # a method that cannot draw this scene says why, in the status bar
             self._finish(ViewImage(key, np.zeros((1, 1, 3), np.uint8), summary=f"cannot show {view}: {error}"))
         finally:
             self.ctx.screen.use()  # hand the window's framebuffer back to ImGui
 
     def _compare(self, key: tuple, scene: Scene, table: LightTable, size: tuple[int, int], time: float,
-                 options: RenderOptions) -> None:
+                 options: RenderOptions, solo: int | None) -> None:
         assert self.renderer is not None
         s = self.state
         side = s.show == "side by side"
@@ -190,7 +191,8 @@ class InspectViews:
         if s.against == "forward":
             a = self.renderer.render(scene, render_size, time, FORWARD, lights=table)
         elif s.snapshot is not None:
-            a_scene = dataclasses.replace(s.snapshot, camera=scene.camera)  # one shared camera
+            kept = solo if solo is not None and solo < len(s.snapshot.point_lights) else None  # A soloed alike
+            a_scene = _as_lit(dataclasses.replace(s.snapshot.copy(), camera=scene.camera), kept)  # one camera
             a = self.renderer.render(a_scene, render_size, time, options)
         else:
             a = b
@@ -361,6 +363,9 @@ class InspectViews:
         s = self.state
         for against in AGAINST:
             if imgui.menu_item(f"Compare against {against}", "", s.against == against)[0]:
+                if against in ("snapshot A", "preset file") and s.snapshot is None:
+                    self.take_snapshot(state)  # no A yet (B was compared with itself: a perfect 0): A is now
+                    continue  # "A: snapshot" until a preset file is typed in below
                 s.against = against
                 s.view = "compare"
         for show in SHOWS:
@@ -401,6 +406,14 @@ def _one_light(key: tuple, renderer: Renderer, scene: Scene, selected: int | Non
         name = light.name
     pixels = renderer.render(alone, size, time, options, lights=lights)
     return ViewImage(key, pixels, summary=f"only {name} (no sun)")
+
+
+def _as_lit(scene: Scene, solo: int | None) -> Scene:
+    """`scene` (a copy, changed in place) with only the soloed light switched on, as the viewport lights it."""
+    if solo is not None:
+        for index, light in enumerate(scene.point_lights):
+            light.enabled = index == solo
+    return scene
 
 
 def _error_view(key: tuple, scene: Scene, picture: np.ndarray, size: tuple[int, int], time: float) -> ViewImage:

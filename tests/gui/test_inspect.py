@@ -143,6 +143,34 @@ def test_error_view_marks_the_worst_pixel(workdir: Path, drive):
     assert f"worst {expected.worst} steps" in shown.summary
 
 
+def test_the_error_view_and_compare_measure_a_soloed_light_against_itself(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
+    state, views = app.state, app.viewport_panel.inspect
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        state.options = RenderOptions.parse("forward")  # exact: within 1 step of the reference
+        state.solo = 0  # the reference lit every light: forward read 86 steps off
+        ctx.key_press(Key._4)
+        assert wait_for_view(ctx, app)
+        kept["error"] = views.shown.top
+        views.state.view, views.state.against = "compare", "reference"
+        ctx.yield_(2)
+        assert wait_for_view(ctx, app)
+        kept["compare"] = views.shown.summary
+
+        views.state.view = "picture"
+        ctx.menu_click("//##MainMenuBar/View##kdsflmkdflm/Compare settings/Compare against snapshot A")  # none
+        # taken yet: B was compared with itself, a perfect 0
+        kept["snapshot"] = views.state.snapshot is not None and views.state.view == "compare"
+
+    drive(app, test)
+    assert kept["error"] <= 1, kept
+    assert "worst 0 steps" in kept["compare"] or "worst 1 steps" in kept["compare"], kept
+    assert kept["snapshot"]  # A is the lighting as it was when asked
+
+
 def test_compare_snapshot_wipe_side_by_side_and_difference(workdir: Path, drive):
     app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
     state, views = app.state, app.viewport_panel.inspect
