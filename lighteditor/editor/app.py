@@ -52,6 +52,12 @@ class WindowUnavailableError(RuntimeError):
     """No window could be opened (no usable display): the caller may render headlessly instead."""
 
 
+def status_line(message: str) -> str:
+    """A message in one line of the status bar: the first, and how many more the tooltip holds."""
+    lines = message.splitlines() or [""]
+    return lines[0] + (f"  (+{len(lines) - 1} more: hover)" if len(lines) > 1 else "")
+
+
 class EditorApp:
     def __init__(self, preset: Path | None, screenshot: Path | None = None, frames: int = 30,
                  shader_dir: Path | None = None, render_size: tuple[int, int] | None = None) -> None:
@@ -245,7 +251,13 @@ class EditorApp:
         message, colour = self._status_message()
         if message:
             imgui.same_line()
-            imgui.text_colored(colour, "  " + message.splitlines()[0])
+            imgui.text_colored(colour, "  " + status_line(message))
+            imgui.set_item_tooltip(message)  # every line (an import's warnings), and what the bar cuts off
+
+    def status_message(self) -> str:
+        """What the status bar shows after its figures: the message's first line, and how many more."""
+        message, _ = self._status_message()
+        return status_line(message) if message else ""
 
     def status_text(self) -> str:
         parts = []

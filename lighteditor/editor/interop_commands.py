@@ -91,7 +91,7 @@ class InteropCommands:
         self._replace_scene(result.scene)
         self.state.reset_camera()
         lines = [f"Imported {len(result.scene.point_lights)} lights from {Path(path).name}", *result.warnings]
-        self.state.notice = Notice("\n".join(lines), error=False)
+        self.state.notice = Notice("\n".join(lines), error=False, warning=bool(result.warnings))
 
     def export_dialog(self) -> None:
         def chosen(path: Path) -> None:

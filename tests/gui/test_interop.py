@@ -164,3 +164,25 @@ def test_an_export_onto_an_existing_file_asks_first(workdir: Path, drive):
     drive(app, test)
     assert "mytutorial.cpp already exists" in seen["asked"] and seen["kept"] == "// the user's own code\n"
     assert mine.read_text() == cpp_code(app.state.scene)  # replaced when asked to
+
+
+def test_an_imports_warnings_reach_the_status_bar(workdir: Path, drive):
+    spot = workdir / "spot.gltf"
+    spot.write_text(json.dumps({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+        "nodes": [{"translation": [1, 2, 3], "extensions": {"KHR_lights_punctual": {"light": 0}}}],
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "spot", "name": "s1", "intensity": 5}]}}}))
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    seen = {}
+
+    def test(ctx):
+        app.interop.import_file(spot)
+        ctx.yield_(2)
+        seen["bar"] = app.status_message()
+        seen["warning"] = app.state.notice.warning
+
+    drive(app, test)
+    assert seen["bar"].startswith("Imported 1 lights from spot.gltf") and "(+2 more: hover)" in seen["bar"], seen
+    assert seen["warning"]  # drawn in orange: something was dropped
+    assert "imported as a point light" in app.state.notice.text
