@@ -248,6 +248,9 @@ class EditorApp:
 
     def _status(self) -> None:
         imgui.text(self.status_text())
+        why = self.auto_reason()
+        if why:
+            imgui.set_item_tooltip(why)  # what auto weighed and why it picked what it draws
         message, colour = self._status_message()
         if message:
             imgui.same_line()
@@ -274,8 +277,15 @@ class EditorApp:
             parts.append(renderer_name(self.ctx))
         return "  |  ".join(parts)
 
+    def auto_reason(self) -> str:
+        """With the auto method: its choice explained, as `lighteditor render -v` prints it ('' otherwise)."""
+        if self.state.options.method != "auto" or self.renderer is None:
+            return ""
+        choice = self.renderer.method("auto").last_choice
+        return "" if choice is None else choice.explain()
+
     def _auto_pick(self) -> str:
-        """' -> culled' where auto draws: what it picked (the reason is in `lighteditor render -v`)."""
+        """' -> culled' where auto draws: what it picked (hovering the status bar says why)."""
         if self.state.options.method != "auto" or self.renderer is None:
             return ""
         choice = self.renderer.method("auto").last_choice

@@ -560,9 +560,12 @@ def test_switching_the_method_live(workdir: Path, drive):
             if " -> " in app.status_text():
                 break
         kept["status"] = app.status_text()
+        kept["why"] = app.auto_reason()  # the status bar's tooltip
 
     drive(app, test)
     assert "auto -> " in kept["status"], kept["status"]
+    picked = kept["status"].split("auto -> ")[1].split()[0]
+    assert kept["why"].startswith(f"auto:max_error=1 picked {picked}: ") and "forward" in kept["why"]
     difference = np.abs(kept["culled"].astype(int) - kept["forward"].astype(int))
     assert difference.max() <= 1  # culled within its budget of half a step holds one step on grid64
     assert np.abs(kept["vertex"].astype(int) - kept["forward"].astype(int)).max() > 10  # 2x2 cells cannot
