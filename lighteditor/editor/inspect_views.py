@@ -399,13 +399,13 @@ def _one_light(key: tuple, renderer: Renderer, scene: Scene, selected: int | Non
     alone = dataclasses.replace(scene, sun=dataclasses.replace(scene.sun, color=(0.0, 0.0, 0.0)))
     if selected is None:
         lights = LightTable.from_lights([], [])
-        name = "no light selected"
+        summary = "one light: none selected (select one; no sun)"
     else:
         light = scene.point_lights[selected]
         lights = LightTable.from_lights([selected], [light])  # muted or not soloed: shown all the same
-        name = light.name
+        summary = f"only {light.name} (no sun)"
     pixels = renderer.render(alone, size, time, options, lights=lights)
-    return ViewImage(key, pixels, summary=f"only {name} (no sun)")
+    return ViewImage(key, pixels, summary=summary)
 
 
 def _as_lit(scene: Scene, solo: int | None) -> Scene:
