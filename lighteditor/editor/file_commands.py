@@ -53,6 +53,8 @@ class FileCommands:
     def _open_now(self, path: Path) -> None:
         if self.state.open(Path(path)):
             self.recent.add(self.state.document.path)
+        elif not Path(path).exists():
+            self.recent.forget(path)  # Open recent of a file deleted since: no dead entry left
 
     def save(self) -> None:
         if self.state.document.path is None:

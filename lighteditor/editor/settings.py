@@ -32,7 +32,15 @@ class RecentFiles:
 
     def add(self, path: Path) -> None:
         path = Path(path).resolve()
-        self.paths = [path, *(p for p in self.paths if p != path)][:RECENT_LIMIT]
+        self._store([path, *(p for p in self.paths if p != path)][:RECENT_LIMIT])
+
+    def forget(self, path: Path) -> None:
+        """A file that is gone: off the list."""
+        path = Path(path).resolve()
+        self._store([p for p in self.paths if p != path])
+
+    def _store(self, paths: list[Path]) -> None:
+        self.paths = paths
         # The list is a convenience: failing to store it must not stop the save that caused it.
         with contextlib.suppress(OSError):
             write_atomically(self.path, (json.dumps([str(p) for p in self.paths], indent=2) + "\n").encode())

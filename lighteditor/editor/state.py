@@ -116,7 +116,7 @@ class EditorState:
         try:
             document = Document.open(path)
         except PresetError as error:
-            self.notice = Notice(f"Cannot open {path}:\n{error}")
+            self.notice = Notice(f"Cannot open {Path(path).name}:\n{error}")  # the error names the whole path
             return False
         self.notice = None
         self._reset_for(document)

@@ -437,3 +437,21 @@ def test_a_folder_typed_in_the_file_dialog_opens_it(workdir: Path, drive):
     assert seen == {"folder": folder.resolve(), "open": "Save preset as"}
     assert not (workdir / "shots.json").exists() and (folder / "mine.json").is_file()
     assert state.document.path == (folder / "mine.json").resolve()
+
+
+def test_open_recent_of_a_deleted_file_says_so_once_and_drops_it(workdir: Path, drive):
+    gone = workdir / "presets" / "studio.json"
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app.recent.add(gone)
+    gone.unlink()
+    seen = {}
+
+    def test(ctx):
+        app.files.request_open(gone)  # what the Open recent entry does
+        ctx.yield_(2)
+        seen["problem"] = app.question.text
+        seen["recent"] = list(app.recent.paths)
+
+    drive(app, test)
+    assert seen["problem"].startswith("Cannot open studio.json:") and seen["problem"].count(str(gone)) == 1, seen
+    assert gone.resolve() not in seen["recent"]
