@@ -162,9 +162,9 @@ def _tile_rays(view_projection: np.ndarray, plane_y: float, size: tuple[int, int
     with np.errstate(divide="ignore", invalid="ignore"):  # a ray along the plane, or a corner not finite
         t = (plane_y - start[..., 1]) / direction[..., 1]
         hits = (start + t[..., None] * direction).reshape(rows, columns, 4, 3)
-    # a hit that is not finite (a far corner float64 cannot unproject: t = 0 times inf) bounds nothing
-    bounded = (np.isfinite(t).reshape(rows, columns, 4) & (t >= 0.0).reshape(rows, columns, 4)
-               & np.isfinite(hits).all(axis=-1)).all(axis=-1)
+    # a hit that is not finite (t infinite or NaN, or a far corner float64 cannot unproject: t = 0 times inf)
+    # bounds nothing; nor does one behind the ray's start
+    bounded = ((t >= 0.0).reshape(rows, columns, 4) & np.isfinite(hits).all(axis=-1)).all(axis=-1)
     box = np.concatenate([hits[..., [0, 2]].min(axis=2), hits[..., [0, 2]].max(axis=2)], axis=-1)
     return box, bounded
 

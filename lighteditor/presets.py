@@ -179,8 +179,8 @@ def _validator() -> jsonschema.protocols.Validator:
 
 
 @cache
-def _fast_validator() -> jsonschema_rs.Draft202012Validator:
-    return jsonschema_rs.Draft202012Validator(_schema())
+def _fast_validator() -> Any:
+    return jsonschema_rs.validator_for(_schema())  # the draft the schema names, as jsonschema's validator_for
 
 
 def schema_holds_fast(document: Any) -> bool:

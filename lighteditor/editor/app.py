@@ -36,6 +36,7 @@ from lighteditor.editor.state import EditorState, Notice
 from lighteditor.editor.toolbar import METHOD_CHOICES as METHOD_CHOICES  # read by tests
 from lighteditor.editor.viewport import Viewport
 from lighteditor.editor.viewport_panel import ViewportPanel
+from lighteditor.gpu.auto import Choice
 from lighteditor.gpu.context import renderer_name
 from lighteditor.gpu.programs import ShaderError
 from lighteditor.gpu.renderer import Renderer
@@ -277,18 +278,22 @@ class EditorApp:
             parts.append(renderer_name(self.ctx))
         return "  |  ".join(parts)
 
+    def _auto_choice(self) -> Choice | None:
+        """auto's current choice, where the editor draws with auto and one is made."""
+        if self.state.options.method != "auto" or self.renderer is None:
+            return None
+        return self.renderer.method("auto").last_choice
+
     def auto_reason(self) -> str:
         """With the auto method: its choice explained, as `lighteditor render -v` prints it ('' otherwise)."""
-        if self.state.options.method != "auto" or self.renderer is None:
-            return ""
-        choice = self.renderer.method("auto").last_choice
+        choice = self._auto_choice()
         return "" if choice is None else choice.explain()
 
     def _auto_pick(self) -> str:
         """' -> culled' where auto draws: what it picked (hovering the status bar says why)."""
         if self.state.options.method != "auto" or self.renderer is None:
             return ""
-        choice = self.renderer.method("auto").last_choice
+        choice = self._auto_choice()
         if choice is None:
             return " (choosing)"
         return f" -> {choice.method}" + ("" if choice.calibrated else " (default constants)")

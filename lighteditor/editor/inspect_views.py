@@ -28,7 +28,7 @@ from lighteditor.gpu.evaluated import lights_per_pixel
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
 from lighteditor.inspection import Probe, difference_stats, error_map, heat_colours, probe
-from lighteditor.light_table import LightTable
+from lighteditor.light_table import LightTable, is_lit
 from lighteditor.presets import PresetError, load_preset
 from lighteditor.reference import render_reference, to_8bit
 from lighteditor.scene import Scene
@@ -410,9 +410,8 @@ def _one_light(key: tuple, renderer: Renderer, scene: Scene, selected: int | Non
 
 def _as_lit(scene: Scene, solo: int | None) -> Scene:
     """`scene` (a copy, changed in place) with only the soloed light switched on, as the viewport lights it."""
-    if solo is not None:
-        for index, light in enumerate(scene.point_lights):
-            light.enabled = index == solo
+    for index, light in enumerate(scene.point_lights):
+        light.enabled = is_lit(light, index, solo)
     return scene
 
 

@@ -108,16 +108,14 @@ def depth_error(scene: Scene, frame: FrameInputs) -> tuple[float, float]:
     return farthest * DEPTH_STEP / near, farthest
 
 
-def _check_depth_resolution(scene: Scene, frame: FrameInputs) -> None:
-    """position=depth rebuilds each position from the depth buffer: refuse a view where that is worse than
-    DEPTH_RELATIVE_ERROR (tests/test_stability.py finds where it breaks)."""
-    relative, farthest = depth_error(scene, frame)
-    if relative > DEPTH_RELATIVE_ERROR:
-        raise GBufferRangeError(
-            f"position=depth: camera.near {scene.camera.near:g} is too small for the 24-bit depth buffer at the "
-            f"ground's farthest {farthest:.4g} units (positions off by {relative:.2g} of their distance, at most "
-            f"{DEPTH_RELATIVE_ERROR:g}): use position=f32, or a near of at least "
-            f"{farthest * DEPTH_STEP / DEPTH_RELATIVE_ERROR:.2g}")
+def _refuse_depth_positions(scene: Scene, relative: float, farthest: float) -> None:
+    """position=depth rebuilds each position from the depth buffer, off by `relative` (depth_error) here: more
+    than DEPTH_RELATIVE_ERROR is refused (tests/test_stability.py finds where it breaks)."""
+    raise GBufferRangeError(
+        f"position=depth: camera.near {scene.camera.near:g} is too small for the 24-bit depth buffer at the "
+        f"ground's farthest {farthest:.4g} units (positions off by {relative:.2g} of their distance, at most "
+        f"{DEPTH_RELATIVE_ERROR:g}): use position=f32, or a near of at least "
+        f"{farthest * DEPTH_STEP / DEPTH_RELATIVE_ERROR:.2g}")
 
 
 class GBuffer:
@@ -227,11 +225,12 @@ class DeferredMethod(Method):
             raise GBufferRangeError(
                 f"position=f16 holds coordinates below {FLOAT16_MAX:g} and this view reaches {reach:.6g}: "
                 "use position=f32 or depth, or camera_relative=true")
-        if options.position == "depth":
-            _check_depth_resolution(scene, frame)
+        relative, farthest = depth_error(scene, frame)
         # Where the depth buffer cannot tell the ground from a volume's back face (a tiny near), the volumes are
         # drawn without the depth test: a pixel then evaluates a light it might have skipped, never misses one.
-        depth_resolved = depth_error(scene, frame)[0] <= DEPTH_RELATIVE_ERROR
+        depth_resolved = relative <= DEPTH_RELATIVE_ERROR
+        if options.position == "depth" and not depth_resolved:
+            _refuse_depth_positions(scene, relative, farthest)
         ctx = self.gpu.ctx
         gbuffer = self._gbuffer(frame.size, options)
         formats: Defines = ((("NORMALS_UNORM", "1"),) if options.normals == "u8" else ()) + (

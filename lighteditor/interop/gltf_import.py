@@ -285,7 +285,7 @@ def _node_gltf_light(document: dict[str, Any], node: _Node, name: str) -> tuple[
     definition, where = found
     kind = definition.get("type")
     converted = _gltf_light(definition, where)
-    if definition.get("type") is None:  # required by KHR_lights_punctual (absent, or null)
+    if kind is None:  # required by KHR_lights_punctual (absent, or null)
         raise GltfError(f"{where}.type", "is missing: a light's type must be directional, point or spot")
     if kind not in ("directional", "point", "spot"):
         raise GltfError(f"{where}.type", f"{kind!r} is not directional, point or spot")
