@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from lighteditor import cli_interop
+from lighteditor import cli_interop, interrupts
 from lighteditor.errors import RenderError
 from lighteditor.output.batch import CLUSTERS
 from lighteditor.output.formats import FORMAT_NAMES, video_format
@@ -29,15 +29,6 @@ MAX_PIXELS = 8192 * 8192  # about 1 GB while rendering (target, read-back, PNG e
 
 
 EXIT_TERMINATED = 128 + signal.SIGTERM  # 143, as a shell reports a process ended by SIGTERM
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM: stops the run the way Ctrl+C does (temporaries removed, only complete files kept)."""
-
-
-def _on_sigterm(_signum: int, _frame: object) -> None:
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second SIGTERM must not interrupt the cleanup
-    raise Terminated
 
 
 class UserError(Exception):
@@ -185,7 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    signal.signal(signal.SIGTERM, _on_sigterm)
+    interrupts.stop_here()
     try:
         args = parser.parse_args(argv)
         if args.command is None:
@@ -198,10 +189,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (PresetError, RenderError) as error:
         _complain(str(error))
         return EXIT_FAILURE
-    except Terminated:
-        _complain("terminated")
-        return EXIT_TERMINATED
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as stopped:
+        # a SIGTERM whose own exception was lost comes back as the frame loop's KeyboardInterrupt
+        if isinstance(stopped, interrupts.Terminated) or interrupts.terminated():
+            _complain("terminated")
+            return EXIT_TERMINATED
         _complain("interrupted")
         return 130
 

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import glob
 import math
-import signal
 import sys
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from lighteditor import interrupts
 from lighteditor.errors import RenderError
 from lighteditor.output.formats import check_size, gif_delay, video_format
 from lighteditor.output.timeline import LoopError, Timeline, timeline
@@ -245,6 +245,7 @@ def _explain(renderer: Renderer, options: RenderOptions) -> None:
 def run_here(jobs: list[RenderJob], progress: Callable[[int], None] | None = None) -> Iterator[JobResult]:
     """One after another on this process's one GL context."""
     for job in jobs:
+        interrupts.raise_if_heard()  # a Ctrl+C lost while the previous job ran still stops the batch
         yield run_job(job, progress)
 
 
@@ -276,23 +277,14 @@ def run_processes(jobs: list[RenderJob], workers: int) -> Iterator[JobResult]:
 
 
 _stop: Any = None  # in a --jobs worker process: the parent's event that asks every job to stop
-_terminated = False  # in a --jobs worker process: it got SIGTERM itself, so its job stops too
 
 
 def _start_worker(stop: Any) -> None:
-    # Ctrl+C in a terminal reaches every process of its group: the parent alone decides, and says so by `stop`
-    # (a worker waiting for its next job would otherwise die with a traceback).
     global _stop
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    # SIGTERM (kill, systemd, a scheduler) would end the worker mid-file: abort the job between two frames instead.
-    signal.signal(signal.SIGTERM, _on_sigterm)
+    interrupts.stop_between_frames()  # the parent decides on Ctrl+C, and says so by `stop`
     _stop = stop
 
 
-def _on_sigterm(_signum: int, _frame: object) -> None:
-    global _terminated
-    _terminated = True  # only a flag: setting the shared Event here could deadlock on its lock
-
-
 def _stopping() -> bool:
-    return _terminated or (_stop is not None and _stop.is_set())
+    # heard(): this process's own Ctrl+C or SIGTERM, also when its exception was lost in a ctypes callback
+    return interrupts.heard() or (_stop is not None and _stop.is_set())

@@ -1,0 +1,65 @@
+"""Ctrl+C and SIGTERM still stop a render when their exception is lost in a ctypes callback.
+
+CI saw it: Ctrl+C landed while llvmlite (numba compiling the culling kernels) ran a ctypes callback,
+the KeyboardInterrupt was printed and dropped there, and a 5000-frame video rendered to its end.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import signal
+import sys
+from pathlib import Path
+
+import pytest
+
+from lighteditor import cli, interrupts
+from lighteditor.output.jobs import RenderSettings, plan, run_job
+from lighteditor.resources import default_preset
+
+TUTORIAL = default_preset()
+
+
+@pytest.fixture
+def handlers():
+    saved = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    interrupts.stop_here()
+    yield
+    signal.signal(signal.SIGINT, saved[0])
+    signal.signal(signal.SIGTERM, saved[1])
+    interrupts.forget()
+
+
+def lose_in_a_ctypes_callback(signum: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Deliver `signum` inside a ctypes callback, where its handler's exception is printed and dropped."""
+    dropped: list[BaseException | None] = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda unraisable: dropped.append(unraisable.exc_value))
+
+    @ctypes.CFUNCTYPE(None)
+    def callback() -> None:
+        signal.raise_signal(signum)  # the handler runs here and raises into ctypes
+
+    callback()  # returns normally: that is the bug's precondition
+    monkeypatch.undo()
+    assert len(dropped) == 1 and isinstance(dropped[0], KeyboardInterrupt)
+
+
+def test_a_lost_ctrl_c_stops_the_next_frame(handlers, tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    jobs, failed = plan([(TUTORIAL, tmp_path / "clip.png")], RenderSettings(size=(32, 20), frames=50))
+    assert failed == [] and len(jobs) == 1
+    lose_in_a_ctypes_callback(signal.SIGINT, monkeypatch)
+    assert interrupts.heard() and not interrupts.terminated()
+    with pytest.raises(KeyboardInterrupt):
+        run_job(jobs[0])  # the frame loop reads the flag before its first frame
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("signum", "code", "line"), [(signal.SIGINT, 130, "lighteditor: interrupted"),
+                                                      (signal.SIGTERM, 143, "lighteditor: terminated")])
+def test_a_lost_signal_stops_render_with_its_exit_code(handlers, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                       capsys: pytest.CaptureFixture[str],
+                                                       signum: int, code: int, line: str):
+    lose_in_a_ctypes_callback(signum, monkeypatch)
+    assert cli.main(["render", str(TUTORIAL), "-o", str(tmp_path / "still.png"), "--size", "32x20"]) == code
+    assert capsys.readouterr().err.strip().splitlines()[-1] == line
+    assert list(tmp_path.iterdir()) == []
