@@ -262,6 +262,12 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
             frame_paths(output, 1)
         except ValueError as error:
             raise UserError(str(error)) from None
+        animated = args.frames is not None or args.duration is not None or args.loop
+        if "%" in output.name and (video_format(output) or not animated):
+            # the field numbers PNG frames; one file would get the pattern as its literal name
+            what = f"{output.suffix} output" if video_format(output) else "a still (no --frames, --duration or --loop)"
+            raise UserError(f"--output {output.name!r}: {what} is one file, and a %d-style field only numbers the "
+                            "PNG frames of an animation; drop the field")
         _refuse_overwriting_the_texture(presets[0], output)
         return [(presets[0], output)], True
     clashes = duplicate_names(presets)

@@ -102,6 +102,9 @@ BAD_RENDER_ARGS = [
     (["render", "TUTORIAL", "-o", "nowhere/x.png"], ["does not exist"]),
     (["render", "TUTORIAL", "-o", "OUT.jpg"], ["must be a .png"]),
     (["render", "TUTORIAL"], ["-o/--output"]),
+    # a frame-number field in one file's name was written literally ("x_%04d.mp4")
+    (["render", "TUTORIAL", "-o", "x_%04d.mp4", "--frames", "2"], [".mp4 output is one file", "drop the field"]),
+    (["render", "TUTORIAL", "-o", "x_%04d.png"], ["a still", "drop the field"]),
     (["frobnicate"], ["invalid choice"]),
     (["bench", "--oracle", ""], ["--oracle", "one or more bench scenes"]),  # it ran the whole 15-minute bench
     (["bench", "--oracle", "tutorial20", "--out", "OUT"], ["writes no files", "leave out --out"]),
