@@ -22,6 +22,7 @@ GLB_VERSION = 2
 CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
 OCTET_STREAM_URI = "data:application/octet-stream;base64,"
+FLOAT32_MAX = 3.4028234663852886e38  # glTF's numbers are float32, and so are a preset's (and the GPU's)
 
 
 class GltfError(PresetError):

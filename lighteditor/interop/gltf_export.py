@@ -31,10 +31,10 @@ import numpy as np
 
 import lighteditor
 from lighteditor.atomic import write_atomically
-from lighteditor.interop.container import GltfError, pack_glb, pack_gltf
+from lighteditor.interop.container import FLOAT32_MAX, GltfError, pack_glb, pack_gltf
 from lighteditor.interop.conversion import REFERENCE_DISTANCE, point_to_gltf, roughness_from_power, sun_to_gltf
 from lighteditor.interop.transforms import quaternion_from_matrix, rotation_looking_along
-from lighteditor.presets import scene_to_document, validate_scene
+from lighteditor.presets import PresetError, scene_to_document, validate_scene
 from lighteditor.scene import Scene, motion_positions, normalized
 from lighteditor.textures import ground_image
 
@@ -108,11 +108,12 @@ def gltf_document(scene: Scene, base_dir: Path | None = None,
     nodes.append(_camera(scene, preset, document))
     nodes.append(_sun(scene, preset, lights))
     first_light = len(nodes)
-    for light, entry in zip(scene.point_lights, preset["point_lights"], strict=True):
+    for i, (light, entry) in enumerate(zip(scene.point_lights, preset["point_lights"], strict=True)):
         node: dict[str, Any] = {"name": light.name, "translation": list(light.position_at(0.0)),
                                 "extras": _extras(entry)}
         if light.enabled:
             converted = point_to_gltf(light, scene.material, reference)
+            _fits_float32(f"point_lights[{i}] ({light.name})", converted.intensity)
             definition: dict[str, Any] = {"name": light.name, "type": "point", "color": list(converted.color),
                                           "intensity": converted.intensity}
             if converted.range is not None:
@@ -166,8 +167,16 @@ def _camera(scene: Scene, preset: dict[str, Any], document: dict[str, Any]) -> d
             "rotation": _rotation(forward, cam.up), "extras": _extras(preset["camera"])}  # type: ignore[arg-type]
 
 
+def _fits_float32(where: str, intensity: float) -> None:
+    """A glTF reader (ours too) holds float32: a larger intensity would not read back."""
+    if not intensity <= FLOAT32_MAX:
+        raise PresetError(where, f"its glTF intensity {intensity:.4g} is past the largest float32 "
+                                 f"({FLOAT32_MAX:.4g}); lower its intensities")
+
+
 def _sun(scene: Scene, preset: dict[str, Any], lights: list[dict[str, Any]]) -> dict[str, Any]:
     converted = sun_to_gltf(scene.sun)
+    _fits_float32("sun", converted.intensity)
     lights.append({"name": "sun", "type": "directional", "color": list(converted.color),
                    "intensity": converted.intensity})
     ground = scene.ground

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from lighteditor.interop.container import GltfError, GltfFile, read_gltf
+from lighteditor.interop.container import FLOAT32_MAX, GltfError, GltfFile, read_gltf
 from lighteditor.interop.conversion import GltfLight, point_from_gltf, sun_from_gltf
 from lighteditor.interop.gltf_export import EXTRAS_KEY
 from lighteditor.interop.transforms import trs_matrix
@@ -33,7 +33,6 @@ from lighteditor.scene import CHECKER, Camera, DirectionalLight, Ground, Materia
 FAR_PER_NEAR = 1000.0
 GROUND_MARGIN = 5.0
 MOVED_TOLERANCE = 1e-6
-FLOAT32_MAX = float(np.finfo(np.float32).max)  # what a preset (and the GPU) can hold
 
 
 @dataclass(slots=True)

@@ -349,6 +349,22 @@ def test_export_refuses_a_bad_name_and_keeps_the_old_file(tmp_path: Path):
         export_gltf(load_preset(presets_dir() / "tutorial20.json"), tmp_path / "missing" / "scene.glb")
 
 
+def test_export_refuses_an_intensity_past_float32_and_keeps_the_old_file(tmp_path: Path):
+    # a diffuse of 3e38 (a valid preset) became a glTF intensity of 8.6e38, which no reader (ours neither) holds
+    out = tmp_path / "scene.gltf"
+    out.write_bytes(b"previous")
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    scene.point_lights[1].diffuse_intensity = 3e38
+    with pytest.raises(PresetError, match=rf"point_lights\[1\] \({scene.point_lights[1].name}\): its glTF intensity "
+                                          r"8\.\d+e\+38 is past the largest float32"):
+        export_gltf(scene, out)
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    scene.sun.diffuse_intensity = 3e38
+    with pytest.raises(PresetError, match=r"^sun: its glTF intensity"):
+        export_gltf(scene, out)
+    assert out.read_bytes() == b"previous"
+
+
 def _own_export_with(change: Callable[[dict, dict, dict], object]) -> tuple[dict, bytes]:
     document, binary = gltf_document(load_preset(presets_dir() / "tutorial20.json"))
     node = document["nodes"][3]  # the first point light
