@@ -174,9 +174,7 @@ CONTROLS_HELP = """Viewport
   wheel           zoom
   click a marker  select that light (a click on nothing, or Esc, deselects)
   gizmo arrows    move the selected light
+Fields
+  Ctrl+click a slider to type any value (kept beyond the slider's range)
 Keys
-  Ctrl+N / O / S  new, open, save;  Ctrl+Shift+S save as
-  Ctrl+Z          undo;  Ctrl+Shift+Z or Ctrl+Y redo
-  Space           play / pause;  F  reset the camera
-  Delete / Ctrl+D delete the selected lights / duplicate the selected one
-  Ctrl+click a slider to type any value (kept beyond the slider's range)"""
+  every key binding is listed under Help > Keys"""
