@@ -226,6 +226,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         require_av()  # before anything renders: one line saying what to install
     report = run_batch(pairs, settings, jobs=args.jobs, cluster=args.cluster, address=args.ray_address)
     failures = report.failures
+    for line in report.left_over:
+        _complain(f"note: {line}")
     for line in failures:
         _complain(line)
     if failures and not single:

@@ -248,6 +248,19 @@ def test_two_jobs_write_the_same_bytes_as_one(tmp_path: Path):
 
 
 @pytest.mark.gl
+def test_a_shorter_rerun_names_the_frames_left_from_the_longer_one(tmp_path: Path):
+    out = tmp_path / "chase.png"
+    first = run("render", str(TUTORIAL), "-o", str(out), "--frames", "3", "--size", "16x10")
+    assert first.returncode == 0 and "note:" not in first.stderr
+    again = run("render", str(TUTORIAL), "-o", str(out), "--frames", "2", "--size", "16x10")
+    assert again.returncode == 0, again.stderr
+    assert again.stderr.strip().splitlines()[-1] == (
+        f"lighteditor: note: {tmp_path / 'chase_0002.png'} is left from an earlier, longer run (this one wrote 2 "
+        "frames): remove it and the frames after it before assembling the sequence")
+    assert (tmp_path / "chase_0002.png").exists()  # the user's file: named, never deleted
+
+
+@pytest.mark.gl
 def test_a_loop_is_one_period_and_its_last_frame_is_one_step_before_the_first(tmp_path: Path):
     preset = presets_dir() / "tutorial20-elevated.json"
     result = run("render", str(preset), "-o", str(tmp_path / "loop.png"), "--loop", "--fps", "3",

@@ -7,7 +7,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from lighteditor.output.jobs import JobResult, RenderSettings, plan, run_here, run_processes
+from lighteditor.output.jobs import JobResult, RenderSettings, left_over_frames, plan, run_here, run_processes
 
 CLUSTERS = ("local", "ray")
 
@@ -16,6 +16,7 @@ CLUSTERS = ("local", "ray")
 class BatchReport:
     presets: int
     results: list[JobResult] = field(default_factory=list)
+    left_over: list[str] = field(default_factory=list)  # PNG frames of an earlier, longer run, one line each
 
     @property
     def failures(self) -> list[str]:
@@ -57,6 +58,7 @@ def run_batch(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs
     finally:
         if bar is not None:
             bar.close()
+    report.left_over = left_over_frames(planned)
     return report
 
 

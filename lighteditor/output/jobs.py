@@ -148,6 +148,22 @@ def frame_paths(output: Path, count: int) -> list[Path]:
     return [output.with_name(f"{output.stem}_{i:0{digits}d}{output.suffix}") for i in range(count)]
 
 
+def left_over_frames(jobs: Iterable[RenderJob]) -> list[str]:
+    """Per PNG sequence: the frame after its last where it already exists, from an earlier and longer run
+    (a tool that assembles the sequence, ffmpeg's %04d, would take it as this run's)."""
+    ends: dict[str, int] = {}
+    for job in jobs:
+        if job.settings.animated and video_format(Path(job.output)) is None:
+            ends[job.output] = max(ends.get(job.output, 0), job.first + job.count)
+    lines = []
+    for output, count in ends.items():
+        after = frame_paths(Path(output), count + 1)[count]
+        if after.exists():
+            lines.append(f"{after} is left from an earlier, longer run (this one wrote {count} frames): remove it "
+                         "and the frames after it before assembling the sequence")
+    return lines
+
+
 def plan(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs: int = 1,
          ship_presets: bool = False) -> tuple[list[RenderJob], list[JobResult]]:
     """Jobs for (preset, output) pairs, and a failed result for each preset that does not load.
