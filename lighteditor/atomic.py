@@ -69,9 +69,9 @@ def replacing(path: str | Path) -> Iterator[Path]:
     (Ctrl+C included) the temporary is removed and `path` is untouched.
     """
     handle, name = _temporary_beside(path)
-    os.close(handle)
     temporary = Path(name)
     try:
+        os.close(handle)  # in the try: Ctrl+C landing here must not leave the temporary behind
         yield temporary
         fd = os.open(temporary, os.O_RDONLY)
         try:

@@ -135,6 +135,21 @@ def interrupt(args: list[str], ready: Callable[[], bool]) -> subprocess.Complete
 
 
 @pytest.mark.gl
+def test_a_failure_before_the_first_frame_removes_the_videos_temporary(renderer, tmp_path: Path):
+    pytest.importorskip("av", reason="the video extra (scripts/setup test installs it)")
+    from lighteditor.errors import RenderError
+    from lighteditor.output.formats import video_format
+    from lighteditor.output.pipeline import VideoFile
+
+    sink = VideoFile(tmp_path / "clip.mp4", video_format(tmp_path / "clip.mp4"), (64, 40), 30.0)
+    assert len(list(tmp_path.glob(".clip.mp4.*.tmp"))) == 1
+    with pytest.raises(RenderError, match="cannot render 0x0"):  # before the pipeline took the sink
+        render_overlapped(renderer, lighteditor.load_preset(TUTORIAL), (0, 0), Timeline(0.0, 1 / 30, 2, 30.0),
+                          RenderOptions.parse("forward"), sink)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.gl
 @pytest.mark.slow
 def test_ctrl_c_leaves_only_complete_frames_and_no_temporaries(tmp_path: Path):
     out = tmp_path / "chase.png"

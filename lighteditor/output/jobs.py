@@ -224,7 +224,7 @@ def _load(job: RenderJob) -> Scene:
 def _render_job(job: RenderJob, progress: Callable[[int], None] | None) -> int:
     from lighteditor.gpu.headless import headless
     from lighteditor.gpu.options import RenderOptions
-    from lighteditor.output.pipeline import PngSequence, VideoFile
+    from lighteditor.output.pipeline import FrameSink, PngSequence, VideoFile
     from lighteditor.output.sequence import render_overlapped
 
     scene = _load(job)
@@ -233,14 +233,15 @@ def _render_job(job: RenderJob, progress: Callable[[int], None] | None) -> int:
     count = job.count
     output = Path(job.output)
     fmt = video_format(output)
-    if fmt is not None:
-        sink = VideoFile(output, fmt, settings.size, settings.fps)
-    elif settings.animated:
-        sink = PngSequence(frame_paths(output, frames.count)[job.first:job.first + count])
-    else:
-        sink = PngSequence([output])
     options = RenderOptions.parse(settings.method)
     with headless() as renderer:
+        # the sink (a video's temporary file) only once GL is up: render_overlapped aborts it from its first line
+        if fmt is not None:
+            sink: FrameSink = VideoFile(output, fmt, settings.size, settings.fps)
+        elif settings.animated:
+            sink = PngSequence(frame_paths(output, frames.count)[job.first:job.first + count])
+        else:
+            sink = PngSequence([output])
         render_overlapped(renderer, scene, settings.size, frames, options, sink, progress=progress,
                           first=job.first, count=count, stop=_stopping)
         if settings.verbose:

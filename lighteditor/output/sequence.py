@@ -27,10 +27,15 @@ def render_overlapped(renderer: Renderer, scene: Scene, size: tuple[int, int], t
     returning True between two frames counts as Ctrl+C (how a --jobs worker hears of it).
     """
     count = timeline.count - first if count is None else count
-    target = renderer.offscreen_target(size, linear=False)
-    lights = LightTable.from_scene(scene)  # the lit lights do not change over time, only their positions
     on_commit = (lambda _index: progress(1)) if progress is not None else None
-    with FramePipeline(sink, workers, on_commit=on_commit) as pipeline:
+    try:  # the sink is ours from the first line: a failure or Ctrl+C before the pipeline takes it aborts it too
+        target = renderer.offscreen_target(size, linear=False)
+        lights = LightTable.from_scene(scene)  # the lit lights do not change over time, only their positions
+        pipeline = FramePipeline(sink, workers, on_commit=on_commit)
+    except BaseException:
+        sink.abort()
+        raise
+    with pipeline:
         for i in range(count):
             if stop is not None and stop():
                 raise KeyboardInterrupt
