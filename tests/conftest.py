@@ -34,6 +34,16 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
             item.add_marker(pytest.mark.gl)
 
 
+@pytest.fixture(scope="session", autouse=True)
+def own_config_folder(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    """A config folder for the session, for every test and the commands they start: the user's calibration,
+    recent files and recovery files neither steer the tests nor receive theirs (a test may use a fresh one)."""
+    folder = tmp_path_factory.mktemp("config")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("LIGHTEDITOR_CONFIG_DIR", str(folder))
+        yield folder
+
+
 @pytest.fixture(scope="session")
 def gl_context() -> moderngl.Context:
     return headless_context()

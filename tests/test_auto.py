@@ -185,7 +185,22 @@ def _vertex_cheap(name: str = "llvmpipe (a test's constants)") -> auto.CostModel
     return model
 
 
-def test_auto_weighs_the_coarsest_uniform_mesh_whose_check_passes_and_says_so(high_light):
+@pytest.fixture
+def dear_adaptive_build(monkeypatch):
+    """The adaptive mesh's build 0.1 s dearer. A uniform pick wins on measured CPU time (its check, a few ms,
+    against the build, about 20 ms): a stall of 15 ms on a busy machine flipped it; now one of 0.1 s would."""
+    from lighteditor import adaptive_mesh
+
+    build = adaptive_mesh.build_mesh
+
+    def slower(*args, **kwargs):
+        time.sleep(0.1)
+        return build(*args, **kwargs)
+
+    monkeypatch.setattr(adaptive_mesh, "build_mesh", slower)
+
+
+def test_auto_weighs_the_coarsest_uniform_mesh_whose_check_passes_and_says_so(high_light, dear_adaptive_build):
     scene = high_light(8.0)
     frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
     why = {c.method: c for c in auto.choose(scene, frame, 1.0, _vertex_cheap()).considered}
@@ -208,7 +223,8 @@ def test_auto_weighs_the_coarsest_uniform_mesh_whose_check_passes_and_says_so(hi
 
 @pytest.mark.gl
 def test_a_checked_uniform_pick_is_within_E_and_falls_back_where_moved_lights_fail_its_check(renderer, config,
-                                                                                            gl_context, high_light):
+                                                                                            gl_context, high_light,
+                                                                                            dear_adaptive_build):
     auto.save_model(_vertex_cheap(renderer_name(gl_context)))
     method = renderer.method("auto")
     method.forget()

@@ -164,8 +164,12 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,
 
     auto_label = f"auto:max_error={plan.max_error:g}"
     nearest = rounds_to_nearest(renderer_name(renderer.ctx))  # auto's candidates on this GL
-    renderer.method("auto").calibrate_if_missing = True
-    renderer.method("auto").model()  # calibrate first (or load the cache), not inside a timing
+    auto_method = renderer.method("auto")
+    auto_method.calibrate_if_missing = True
+    try:
+        auto_method.model()  # calibrate first (or load the cache), not inside a timing
+    finally:
+        auto_method.calibrate_if_missing = False  # the renderer is the process's: a later render must not stall on it
     for name, scene in oracle_scenes(plan):
         if only is not None and name not in only:
             continue

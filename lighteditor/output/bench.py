@@ -84,7 +84,7 @@ def batch_table(size: tuple[int, int], frames: int) -> str:
         "",
         "| --jobs | seconds | frames/s | speed-up |",
         "|---:|---:|---:|---:|",
-        *(f"| {jobs} | {seconds[jobs]:.1f} | {total / seconds[jobs]:.1f} | {seconds[1] / seconds[jobs]:.2f}x |"
+        *(f"| {jobs} | {seconds[jobs]:.3g} | {total / seconds[jobs]:.1f} | {seconds[1] / seconds[jobs]:.2f}x |"
           for jobs in (1, 2)),
     ]
     return "\n".join(rows)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from imgui_bundle.immapp import testing
 
+from lighteditor.atomic import write_atomically
 from lighteditor.editor.app import EditorApp
 from lighteditor.presets import dumps_preset
 
@@ -27,7 +28,8 @@ def main(preset: Path, expected: Path) -> None:
         ctx.yield_(2)
         while not app.autosave.holds(state.committed):
             ctx.yield_(5)
-        expected.write_text(dumps_preset(state.committed, preset.parent))
+        # atomically: the parent kills this process as soon as the file exists, and must never read half of it
+        write_atomically(expected, dumps_preset(state.committed, preset.parent).encode())
         while True:  # until SIGKILL
             ctx.yield_(10)
 

@@ -377,6 +377,8 @@ def test_nothing_is_redrawn_while_nothing_changes(workdir: Path, drive):
     def test(ctx):
         pause(ctx)
         ctx.mouse_teleport_to_pos((4, 796))
+        # auto (the default) picks in the background, and its pick landing redraws once: wait for it first
+        assert wait_until(ctx, lambda: " -> " in app.status_text(), 2000)
         ctx.yield_(3)
         drawn = app.viewport.frames_drawn
         frames = app.frames
@@ -555,10 +557,9 @@ def test_switching_the_method_live(workdir: Path, drive):
         ctx.yield_(2)
         ctx.item_click("Method")
         ctx.item_click("//##Combo_00/auto")
-        for _ in range(100):  # auto chooses in the background; the status bar names its pick when it has one
-            ctx.yield_(1)
-            if " -> " in app.status_text():
-                break
+        # auto chooses in the background (numba's first compile alone can take 20 s on a cold cache); the status
+        # bar names its pick when it has one
+        wait_until(ctx, lambda: " -> " in app.status_text(), 2000)
         kept["status"] = app.status_text()
         kept["why"] = app.auto_reason()  # the status bar's tooltip
 
