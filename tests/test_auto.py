@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 
 import moderngl
 import pytest
@@ -91,9 +92,21 @@ def test_auto_stays_within_its_error_on_fields_and_random_scenes(renderer, confi
     assert method.last_choice is not None and method.last_choice.method != "auto"
 
 
+def until_picked(method: auto.AutoMethod, done: Callable[[str | None], bool]) -> str | None:
+    """Poll the background choice (as the editor does each frame) until done(pick), for at most two minutes."""
+    deadline = time.monotonic() + 120.0
+    while not done(method.poll()) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    return method.poll()
+
+
 @pytest.mark.gl
 def test_the_choice_is_remade_in_the_background_when_lights_are_added(renderer, config, gl_context):
-    auto.save_model(_model(renderer_name(gl_context), forward=100.0, culled=1.0))
+    model = _model(renderer_name(gl_context), forward=1000.0, culled=1.0)
+    # culled costs 50 ms a frame more: wide margins both ways (few lights: forward about 10 ms; 1024: about 2.5 s
+    # against 50 + its binning, measured, which a busy machine once made 40 times slower)
+    model.constants["culled16"][0] = 50.0
+    auto.save_model(model)
     method = renderer.method("auto")
     method.forget()
     method.background = True
@@ -101,21 +114,15 @@ def test_the_choice_is_remade_in_the_background_when_lights_are_added(renderer, 
         few = light_field(4)
         renderer.render(few, SIZE, 0.0, RenderOptions.parse("auto"))
         assert method.last_choice is None  # the first pick is worked out in the background; forward draws
-        for _ in range(200):
-            renderer.render(few, SIZE, 0.0, RenderOptions.parse("auto"))
-            if method.last_choice is not None:
-                break
-            time.sleep(0.05)
-        assert method.last_choice.method == "forward"  # few lights: forward is cheapest by this model
+        assert until_picked(method, lambda pick: pick is not None) == "forward"  # few lights: forward is cheapest
         many = light_field(1024)
         renderer.render(many, SIZE, 0.0, RenderOptions.parse("auto"))
         assert method.last_choice.method == "forward"  # the old pick draws while the new one is worked out
-        for _ in range(200):
-            renderer.render(many, SIZE, 0.0, RenderOptions.parse("auto"))
-            if method.last_choice.method != "forward":
-                break
-            time.sleep(0.05)
-        assert method.last_choice.method == CULLED
+        # Waiting as the editor does (poll, every frame), not by drawing: a busy machine once starved the
+        # background choice of 200 draws of 1024 lights.
+        assert until_picked(method, lambda pick: pick != "forward") == CULLED
+        renderer.render(many, SIZE, 0.0, RenderOptions.parse("auto"))
+        assert method.last_choice.method == CULLED  # the next frame draws the new pick
     finally:
         method.background = False
         method.forget()
