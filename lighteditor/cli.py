@@ -19,7 +19,6 @@ from lighteditor.output.batch import CLUSTERS
 from lighteditor.output.formats import FORMAT_NAMES, video_format
 from lighteditor.presets import PresetError, load_preset
 from lighteditor.resources import default_preset
-from lighteditor.scene import CHECKER
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
@@ -270,7 +269,6 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
             what = f"{output.suffix} output" if video_format(output) else "a still (no --frames, --duration or --loop)"
             raise UserError(f"--output {output.name!r}: {what} is one file, and a %d-style field only numbers the "
                             "PNG frames of an animation; drop the field")
-        _refuse_overwriting_the_texture(presets[0], output)
         return [(presets[0], output)], True
     clashes = duplicate_names(presets)
     if clashes:
@@ -285,16 +283,6 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
         raise UserError(f"cannot make --out-dir {str(args.out_dir)!r}: {error.strerror or error}") from None
     fmt = args.format or "png"
     return [(preset, args.out_dir / output_name(preset, fmt)) for preset in presets], False
-
-
-def _refuse_overwriting_the_texture(preset: Path, output: Path) -> None:
-    """Writing over the preset's own ground texture would lose it (the render reads it first)."""
-    try:
-        texture = load_preset(preset).ground.texture
-    except PresetError:
-        return  # the render reports it
-    if texture not in (None, CHECKER) and output.resolve() == Path(texture).resolve():
-        raise UserError(f"--output {str(output)!r} is the preset's ground texture; choose another file")
 
 
 def cmd_validate(args: argparse.Namespace) -> int:

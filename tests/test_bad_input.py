@@ -144,9 +144,21 @@ def test_every_png_colour_type_and_depth_loads_with_its_colours(tmp_path):
 
 def test_output_paths_that_would_lose_data(tmp_path, capsys):
     preset = textured_preset(tmp_path, "ground.png", GOOD)
-    assert main(["render", str(preset), "-o", str(tmp_path / "ground.png"), "--size", "16x10"]) == 2
-    assert "is the preset's ground texture" in one_line(capsys)
+    assert main(["render", str(preset), "-o", str(tmp_path / "ground.png"), "--size", "16x10"]) == 1
+    assert f"{tmp_path / 'ground.png'} is the preset's ground texture; choose another output" in one_line(capsys)
     assert (tmp_path / "ground.png").read_bytes() == GOOD
+    # --out-dir names the output after the preset, and a sequence after its frames: both were written over it
+    (tmp_path / "preset.png").write_bytes(GOOD)
+    textured_preset(tmp_path, "preset.png")
+    assert main(["render", str(preset), "--out-dir", str(tmp_path), "--size", "16x10"]) == 1
+    assert "preset.png is the preset's ground texture" in capsys.readouterr().err.splitlines()[0]
+    (tmp_path / "s_0001.png").write_bytes(GOOD)
+    textured_preset(tmp_path, "s_0001.png")
+    assert main(["render", str(preset), "-o", str(tmp_path / "s.png"), "--frames", "3", "--size", "16x10"]) == 1
+    assert "s_0001.png is the preset's ground texture" in one_line(capsys)
+    assert [p.read_bytes() for p in (tmp_path / "preset.png", tmp_path / "s_0001.png")] == [GOOD, GOOD]
+    assert not (tmp_path / "s_0000.png").exists()  # refused before anything rendered
+    textured_preset(tmp_path, "ground.png")
     (tmp_path / "folder.png").mkdir()
     assert main(["render", str(preset), "-o", str(tmp_path / "folder.png"), "--size", "16x10"]) == 2
     assert "it is a folder" in one_line(capsys)

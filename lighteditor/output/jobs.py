@@ -20,7 +20,7 @@ from lighteditor.errors import RenderError
 from lighteditor.output.formats import check_size, gif_delay, video_format
 from lighteditor.output.timeline import LoopError, Timeline, timeline
 from lighteditor.presets import PresetError, load_preset, parse_preset
-from lighteditor.scene import Scene
+from lighteditor.scene import CHECKER, Scene
 
 if TYPE_CHECKING:
     from lighteditor.gpu.options import RenderOptions
@@ -181,6 +181,9 @@ def plan(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs: int
             if line:
                 raise RenderError(line)
             count = settings_here.timeline(scene).count
+            line = _texture_problem(scene, output, settings_here, count)
+            if line:
+                raise RenderError(line)
         except JOB_ERRORS as error:
             failed.append(JobResult(str(preset), str(output), error=failure_line(str(preset), error)))
             continue
@@ -193,6 +196,22 @@ def plan(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs: int
         else:
             planned.append(job)
     return planned, failed
+
+
+def _texture_problem(scene: Scene, output: Path, settings: RenderSettings, count: int) -> str | None:
+    """An output (or a frame of a sequence) that is the preset's own ground texture: writing it would lose
+    the texture, which every later render reads."""
+    texture = scene.ground.texture
+    if texture in (None, CHECKER):
+        return None
+    texture_path = Path(texture).resolve()
+    if texture_path.parent != output.parent.resolve():
+        return None
+    sequence = settings.animated and video_format(output) is None
+    names = [p.name for p in frame_paths(output, count)] if sequence else [output.name]
+    if texture_path.name in names:
+        return f"{output.parent / texture_path.name} is the preset's ground texture; choose another output"
+    return None
 
 
 def _size_problem(output: Path, settings: RenderSettings) -> str | None:
