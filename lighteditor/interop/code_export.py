@@ -15,6 +15,7 @@ so that they read back to the same float32.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 
@@ -99,8 +100,17 @@ def _position_expression(light: PointLight, frame: TutorialFrame, scale: str, su
     return f"{vec}({', '.join(parts)})"
 
 
+def _comment_text(name: str) -> str:
+    """A name as it may stand in a // comment: as typed where that is plain ASCII; otherwise quoted with JSON's
+    escapes, since a newline would end the comment and a trailing backslash splices the next line into it
+    (C++ and GLSL alike), and GLSL takes only ASCII."""
+    if name.isascii() and name.isprintable() and "\\" not in name:
+        return name
+    return json.dumps(name)
+
+
 def _header(scene: Scene) -> list[str]:
-    return [f"// lighteditor: {scene.name}",
+    return [f"// lighteditor: {_comment_text(scene.name)}",
             "// In the tutorial's left-handed frame (x mirrored about the ground's centre, "
             f"x -> {float_literal(2.0 * TutorialFrame.of(scene).center_x, '')} - x)."]
 
@@ -121,7 +131,7 @@ def _camera_lines(camera: Camera, frame: TutorialFrame, suffix: str, vec: str, d
 def _cpp_light_lines(light: PointLight, i: int, frame: TutorialFrame) -> list[str]:
     a = light.attenuation
     return [
-        f"    // {light.name}",
+        f"    // {_comment_text(light.name)}",
         f"    pl[{i}].Color = {_vec(light.color, 'f', 'Vector3f')};",
         f"    pl[{i}].AmbientIntensity = {float_literal(light.ambient_intensity)};",
         f"    pl[{i}].DiffuseIntensity = {float_literal(light.diffuse_intensity)};",
@@ -206,7 +216,7 @@ def glsl_code(scene: Scene) -> str:
     entries, axes, amplitudes, speeds, phases = [], [], [], [], []
     for light in lights:
         a = light.attenuation
-        entries.append(f"    // {light.name}\n    PointLight(BaseLight({_vec(light.color, '', 'vec3')}, "
+        entries.append(f"    // {_comment_text(light.name)}\n    PointLight(BaseLight({_vec(light.color, '', 'vec3')}, "
                        f"{float_literal(light.ambient_intensity, '')}, {float_literal(light.diffuse_intensity, '')}), "
                        f"{_vec(frame.point(light.position), '', 'vec3')}, Attenuation({float_literal(a.constant, '')}, "
                        f"{float_literal(a.linear, '')}, {float_literal(a.exp, '')}))")

@@ -18,6 +18,21 @@ from lighteditor.resources import presets_dir, shaders_dir
 from lighteditor.scene import Scene
 
 PRESETS = sorted(p for p in presets_dir().glob("*.json") if not p.name.endswith(".schema.json"))
+AWKWARD = "awkward-names"  # a scene whose names would break a // comment if written as typed
+
+
+def awkward_names() -> Scene:
+    """tutorial20 named with a trailing backslash (it spliced the next line into the comment: the light went black),
+    a line break (it ended the comment) and non-ASCII (GLSL takes only ASCII)."""
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    scene.name = "C:\\lights\\"
+    scene.point_lights[0].name = "C:\\lights\\"
+    scene.point_lights[1].name = "deux\nlignes, lumière */"
+    return scene
+
+
+def scene_for(preset: Path | str) -> Scene:
+    return awkward_names() if preset == AWKWARD else load_preset(preset)
 SCALES = (0.0, 0.0057 * 100, 3.1, 17.0)  # m_scale after 0, 100, ... frames
 
 # tutorial 20's math_3d.h and lighting_technique.h, as far as the lights go: the fields, types and names
@@ -143,7 +158,7 @@ def assert_same(printed: dict[str, list[float]], expected: dict[str, list[float]
 def test_cpp_compiles_against_the_tutorials_structs_and_holds_every_value(tmp_path: Path):
     compiler = shutil.which("g++")
     assert compiler, "g++ is needed for this test (Debian: apt-get install g++); scripts/test checks for it"
-    scenes = [(f"preset{i}", load_preset(path)) for i, path in enumerate(PRESETS)]
+    scenes = [(f"preset{i}", scene_for(path)) for i, path in enumerate([*PRESETS, AWKWARD])]
     source = [TUTORIAL_HEADER, PRINTER]
     for ns, scene in scenes:
         source += [f"namespace {ns} {{", cpp_code(scene), "}"]
@@ -213,11 +228,11 @@ def glsl_values(scene: Scene) -> tuple[list[str], list[str]]:
 
 
 @pytest.mark.gl
-@pytest.mark.parametrize("preset", PRESETS, ids=lambda p: p.stem)
-def test_glsl_compiles_after_the_tutorials_structs_and_holds_every_value(preset: Path, renderer):
+@pytest.mark.parametrize("preset", [*PRESETS, AWKWARD], ids=lambda p: getattr(p, "stem", p))
+def test_glsl_compiles_after_the_tutorials_structs_and_holds_every_value(preset: Path | str, renderer):
     import moderngl
 
-    scene = load_preset(preset)
+    scene = scene_for(preset)
     structs = STRUCTS.search((shaders_dir() / "lighting.fs").read_text()).group(0)
     keys, expressions = glsl_values(scene)
     # every value widened to a vec3, one vertex each, read back through transform feedback
