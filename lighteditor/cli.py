@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import re
-import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -25,9 +24,6 @@ EXIT_FAILURE = 1
 MAX_SIZE = 16384  # a side: GL_MAX_RENDERBUFFER_SIZE on llvmpipe and most GPUs
 MAX_FRAMES = 1_000_000  # about 4.6 hours at 60 fps: more is a typo (--duration 1e9), not a clip
 MAX_PIXELS = 8192 * 8192  # about 1 GB while rendering (target, read-back, PNG encoding): a poster, not a bomb
-
-
-EXIT_TERMINATED = 128 + signal.SIGTERM  # 143, as a shell reports a process ended by SIGTERM
 
 
 class UserError(Exception):
@@ -192,7 +188,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         # a SIGTERM whose own exception was lost comes back as the frame loop's KeyboardInterrupt
         if isinstance(stopped, interrupts.Terminated) or interrupts.terminated():
             _complain("terminated")
-            return EXIT_TERMINATED
+            return interrupts.exit_code()
         _complain("interrupted")
         return 130
 

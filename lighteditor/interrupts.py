@@ -11,26 +11,34 @@ from __future__ import annotations
 import signal
 
 _heard: int | None = None  # the signal heard in this process, if any
+# Signals that end the run as SIGTERM does: SIGHUP is what a closed terminal or a dropped ssh session sends.
+ENDING = (signal.SIGTERM, signal.SIGHUP)
 
 
 class Terminated(KeyboardInterrupt):
-    """SIGTERM: stops the run the way Ctrl+C does (temporaries removed, only complete files kept)."""
+    """SIGTERM or SIGHUP: stops the run the way Ctrl+C does (temporaries removed, only complete files kept)."""
 
 
 def stop_here() -> None:
-    """In the main process: Ctrl+C and SIGTERM raise at once, and are remembered."""
-    signal.signal(signal.SIGINT, _remember_and_raise)
-    signal.signal(signal.SIGTERM, _remember_and_raise)
+    """In the main process: Ctrl+C, SIGTERM and SIGHUP raise at once, and are remembered."""
+    for signum in (signal.SIGINT, *ENDING):
+        signal.signal(signum, _remember_and_raise)
 
 
 def stop_between_frames() -> None:
-    """In a --jobs worker: Ctrl+C is the parent's to decide; SIGTERM is only remembered.
+    """In a --jobs worker: Ctrl+C is the parent's to decide; SIGTERM and SIGHUP are only remembered.
 
-    A terminal's Ctrl+C reaches every process of its group, and a worker waiting for its next job
-    would die with a traceback; SIGTERM raised mid-file would leave it half written.
+    A terminal's Ctrl+C (and SIGHUP, as it closes) reaches every process of its group, and a worker
+    waiting for its next job would die with a traceback; a signal raised mid-file would leave it half written.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, _remember)
+    for signum in ENDING:
+        signal.signal(signum, _remember)
+
+
+def remember(signum: int) -> None:
+    """As if `signum` had been heard (a --jobs worker whose parent is gone stops as on SIGTERM)."""
+    _remember(signum, None)
 
 
 def heard() -> bool:
@@ -39,15 +47,20 @@ def heard() -> bool:
 
 
 def raise_if_heard() -> None:
-    """Raise what the signal heard would have raised: Terminated for SIGTERM, else KeyboardInterrupt."""
-    if _heard == signal.SIGTERM:
+    """Raise what the signal heard would have raised: Terminated for SIGTERM or SIGHUP, else KeyboardInterrupt."""
+    if _heard in ENDING:
         raise Terminated
     if _heard is not None:
         raise KeyboardInterrupt
 
 
 def terminated() -> bool:
-    return _heard == signal.SIGTERM
+    return _heard in ENDING
+
+
+def exit_code() -> int:
+    """As a shell reports a process ended by the signal heard: 130 for Ctrl+C, 143 for SIGTERM, 129 for SIGHUP."""
+    return 128 + (_heard or signal.SIGINT)
 
 
 def forget() -> None:
@@ -63,6 +76,6 @@ def _remember(signum: int, _frame: object) -> None:
 
 def _remember_and_raise(signum: int, frame: object) -> None:
     _remember(signum, frame)
-    if signum == signal.SIGTERM:
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # once: a second SIGTERM must not interrupt the cleanup
+    if signum in ENDING:
+        signal.signal(signum, signal.SIG_IGN)  # once: a second one must not interrupt the cleanup
     raise_if_heard()

@@ -9,7 +9,11 @@ from __future__ import annotations
 
 import glob
 import math
+import os
+import signal
 import sys
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -299,7 +303,7 @@ def run_processes(jobs: list[RenderJob], workers: int) -> Iterator[JobResult]:
     stop = context.Event()
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker,
                              initargs=(stop,)) as pool:
-        pending = {pool.submit(run_job, job) for job in jobs}
+        pending = {pool.submit(_run_in_worker, job) for job in jobs}
         try:
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -313,12 +317,35 @@ def run_processes(jobs: list[RenderJob], workers: int) -> Iterator[JobResult]:
 
 
 _stop: Any = None  # in a --jobs worker process: the parent's event that asks every job to stop
+_busy = False  # in a --jobs worker process: a job is running
+PARENT_POLL_S = 0.5  # how often a --jobs worker checks that its parent is alive
 
 
 def _start_worker(stop: Any) -> None:
     global _stop
     interrupts.stop_between_frames()  # the parent decides on Ctrl+C, and says so by `stop`
     _stop = stop
+    threading.Thread(target=_exit_with_the_parent, args=(os.getppid(),), name="parent-watch", daemon=True).start()
+
+
+def _run_in_worker(job: RenderJob) -> JobResult:
+    global _busy
+    _busy = True
+    try:
+        return run_job(job)
+    finally:
+        _busy = False
+
+
+def _exit_with_the_parent(parent: int) -> None:
+    """A worker whose parent died (SIGKILL, or SIGHUP from a closed terminal before it had a handler) would
+    wait for its next job forever: it stops its job between two frames, as on SIGTERM, and exits."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_POLL_S)
+    interrupts.remember(signal.SIGTERM)
+    while _busy:
+        time.sleep(0.05)
+    os._exit(1)  # no one is left to report to; the job's sink was aborted, only complete files stay
 
 
 def _stopping() -> bool:
