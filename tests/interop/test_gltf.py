@@ -15,7 +15,7 @@ from PIL import Image
 
 from lighteditor.interop.container import GltfError, parse_gltf
 from lighteditor.interop.conversion import gltf_window, point_to_gltf
-from lighteditor.interop.gltf_export import SAMPLE_RATE, export_gltf, gltf_document
+from lighteditor.interop.gltf_export import MAX_KEYS, SAMPLE_RATE, export_gltf, gltf_document
 from lighteditor.interop.gltf_import import import_gltf
 from lighteditor.presets import PresetError, dumps_preset, load_preset, save_preset
 from lighteditor.resources import presets_dir
@@ -117,6 +117,31 @@ def test_motion_is_a_linear_animation_over_one_period():
     for k in (0, 137, len(times) - 1):
         assert keys[k] == pytest.approx(blue.position_at(float(times[k])), abs=1e-5)
     assert document["nodes"][4]["translation"] == list(blue.position_at(0.0))
+
+
+def test_a_slow_motion_gets_at_most_max_keys_and_speeds_too_far_apart_are_refused(tmp_path: Path):
+    # one period at 60 keys a second: speed 1e-4 wrote 105 MB, 1e-6 asked for 2.8 GB, 1e-30 raised from numpy
+    for speed in (1e-4, 1e-30):
+        scene = load_preset(presets_dir() / "tutorial20.json")
+        for light in scene.point_lights:
+            light.motion.speed = speed
+        document, binary = gltf_document(scene)
+        times = _read_accessor(document, binary, document["animations"][0]["samplers"][0]["input"]).ravel()
+        assert len(times) == MAX_KEYS and times[-1] == pytest.approx(2 * math.pi / speed, rel=1e-6)
+        export_gltf(scene, tmp_path / "slow.glb")
+        assert dumps_preset(import_gltf(tmp_path / "slow.glb").scene) == dumps_preset(scene)  # the extras: exact
+    out = tmp_path / "apart.glb"
+    out.write_bytes(b"previous")
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    scene.point_lights[0].motion.speed = 1e-4  # 32 keys a period of the other (1 rad/s) need 320,000
+    scene.point_lights[1].motion.speed = 1.0
+    with pytest.raises(PresetError, match=r"^point_lights\[0\] \(orange\): one period of its motion .* at most "
+                                          r"10,000 glTF keys"):
+        export_gltf(scene, out)
+    scene.point_lights[0].motion.speed = 1e-300
+    with pytest.raises(PresetError, match="past glTF's float32 key times"):
+        export_gltf(scene, out)
+    assert out.read_bytes() == b"previous"
 
 
 def test_a_muted_light_is_kept_but_lights_nothing(tmp_path: Path):
