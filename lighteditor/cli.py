@@ -23,6 +23,7 @@ EXIT_USAGE = 2
 EXIT_FAILURE = 1
 MAX_SIZE = 16384  # a side: GL_MAX_RENDERBUFFER_SIZE on llvmpipe and most GPUs
 MAX_FRAMES = 1_000_000  # about 4.6 hours at 60 fps: more is a typo (--duration 1e9), not a clip
+MIN_VIDEO_FPS, MAX_VIDEO_FPS = 0.01, 1000.0  # a frame every 100 s (a GIF holds at most 655 s) to a millisecond
 MAX_PIXELS = 8192 * 8192  # about 1 GB while rendering (target, read-back, PNG encoding): a poster, not a bomb
 
 
@@ -55,14 +56,22 @@ def parse_size(text: str) -> tuple[int, int]:
     return width, height
 
 
-def _positive_int(text: str) -> int:
+def _whole_number(text: str, least: int) -> int:
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    if value < least:
+        raise argparse.ArgumentTypeError(f"must be at least {least}, got {value}")
     return value
+
+
+def _positive_int(text: str) -> int:
+    return _whole_number(text, 1)
+
+
+def _seed(text: str) -> int:
+    return _whole_number(text, 0)  # numpy's SeedSequence takes none below 0
 
 
 def _finite_float(text: str) -> float:
@@ -140,7 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     generate = commands.add_parser("generate", help="write random, valid presets for data sets (reproducible)")
     generate.add_argument("--count", type=_positive_int, required=True, metavar="N", help="how many presets")
-    generate.add_argument("--seed", type=int, default=0, metavar="S", help="the same seed gives the same files")
+    generate.add_argument("--seed", type=_seed, default=0, metavar="S", help="the same seed gives the same files")
     generate.add_argument("--max-lights", type=_positive_int, default=8, metavar="K",
                           help="each preset has 1..K point lights (default 8)")
     generate.add_argument("-o", "--out-dir", type=Path, required=True, metavar="DIR", help="folder to write into")
@@ -217,6 +226,10 @@ def cmd_render(args: argparse.Namespace) -> int:
     pairs, single = _render_pairs(args)
     if any(video_format(output) for _, output in pairs):
         from lighteditor.output.video import require_av
+
+        if not MIN_VIDEO_FPS <= args.fps <= MAX_VIDEO_FPS:  # a container's rate is a fraction, a GIF's delay 16 bits
+            raise UserError(f"--fps must be {MIN_VIDEO_FPS:g} to {MAX_VIDEO_FPS:g} for a video or an animated image, "
+                            f"got {args.fps:g}")
 
         require_av()  # before anything renders: one line saying what to install
     report = run_batch(pairs, settings, jobs=args.jobs, cluster=args.cluster, address=args.ray_address)
