@@ -310,7 +310,11 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_edit(args: argparse.Namespace) -> int:
     from lighteditor.editor.launch import launch
 
-    return launch(args.preset or default_preset(), args.screenshot, args.frames)
+    preset = args.preset or default_preset()
+    try:
+        return launch(preset, args.screenshot, args.frames)
+    except PresetError as error:  # the file the user named, as render and validate say
+        raise PresetError(str(preset), str(error)) from None
 
 
 def cmd_generate(args: argparse.Namespace) -> int:

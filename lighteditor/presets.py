@@ -61,6 +61,11 @@ class PresetError(ValueError):
 
 # ---------------------------------------------------------------------------------------- reading
 
+def json_problem(error: json.JSONDecodeError) -> str:
+    """The decoder's complaint and where, in one line (its own messages may end in 'at': 'control character at')."""
+    return f"not valid JSON: {error.msg.removesuffix(' at')} at line {error.lineno} column {error.colno}"
+
+
 def load_preset(path: str | Path) -> Scene:
     """Read, validate and decode a preset file, its ground texture included: what loads also renders."""
     path = Path(path)
@@ -141,8 +146,7 @@ def _parse_json(text: str) -> Any:
         # NaN and Infinity parse to floats here and are refused with their field's name by the walk.
         return json.loads(text, object_pairs_hook=reject_duplicates)
     except json.JSONDecodeError as error:
-        raise PresetError("preset", f"not valid JSON: {error.msg} at line {error.lineno} "
-                                    f"column {error.colno}") from None
+        raise PresetError("preset", json_problem(error)) from None
     except RecursionError:
         raise PresetError("preset", "not valid JSON: nested too deeply") from None
     except PresetError:

@@ -154,6 +154,16 @@ def test_edit_without_a_display_says_so_and_renders_instead(tmp_path: Path):
         assert image.size == (1920, 1200)
 
 
+def test_edit_of_a_broken_preset_names_the_file(tmp_path: Path):
+    # it said "preset: not valid JSON: Invalid control character at at line 1 column 5", naming no file
+    broken = tmp_path / "broken.json"
+    broken.write_text('{"a\n')
+    env = {key: value for key, value in os.environ.items() if key not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    result = subprocess.run([sys.executable, "-m", "lighteditor.cli", "edit", str(broken)], capture_output=True,
+                            text=True, env=env, cwd=tmp_path, timeout=300)
+    assert_one_line_error(result, f"{broken}: preset: not valid JSON: Invalid control character at line 1 column 4")
+
+
 def test_edit_screenshot_without_a_display_is_one_line_error(tmp_path: Path):
     env = {key: value for key, value in os.environ.items() if key not in ("DISPLAY", "WAYLAND_DISPLAY")}
     result = subprocess.run([sys.executable, "-m", "lighteditor.cli", "edit", "--screenshot", str(tmp_path / "s.png")],

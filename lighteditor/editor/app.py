@@ -41,7 +41,6 @@ from lighteditor.gpu.context import renderer_name
 from lighteditor.gpu.programs import ShaderError
 from lighteditor.gpu.renderer import Renderer
 from lighteditor.light_table import lit_indices
-from lighteditor.presets import PresetError
 
 WINDOW_SIZE = (1280, 800)
 POLL_SECONDS = 0.5  # how often the open file and the shaders are checked for changes
@@ -414,9 +413,5 @@ def allow_slow_tests(runner_params: hello_imgui.RunnerParams, seconds: float = 6
 
 
 def run_editor(preset: Path | None, screenshot: Path | None = None, frames: int = 30) -> int:
-    try:
-        app = EditorApp(preset, screenshot, frames)
-    except PresetError as error:
-        print(f"lighteditor: {error}", file=sys.stderr)
-        return 1
-    return app.run()
+    """Open the editor; a preset that does not load raises PresetError (`lighteditor edit` names the file)."""
+    return EditorApp(preset, screenshot, frames).run()

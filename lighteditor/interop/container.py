@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from lighteditor.presets import PresetError
+from lighteditor.presets import PresetError, json_problem
 
 GLB_MAGIC = b"glTF"
 GLB_VERSION = 2
@@ -115,7 +115,7 @@ def _parse_json(data: bytes, name: str) -> Any:
     except UnicodeDecodeError:
         raise GltfError(name, "not a glTF file: neither GLB (magic b'glTF') nor UTF-8 JSON") from None
     except json.JSONDecodeError as error:
-        raise GltfError(name, f"not valid JSON: {error.msg} at line {error.lineno} column {error.colno}") from None
+        raise GltfError(name, json_problem(error)) from None
     except RecursionError:
         raise GltfError(name, "not valid JSON: nested too deeply") from None
 
