@@ -325,8 +325,9 @@ def _feature_split(scene: Scene, lights: LightTable, time: float, leaves: np.nda
         points.append(eye[[0, 2]] + t[:, None] * (positions[:, [0, 2]] - eye[[0, 2]]))
     split = np.zeros(len(leaves), dtype=bool)
     for foot in points:
-        gx = np.floor((foot[:, 0] - x0) / w * grid).astype(np.int64)
-        gz = np.floor((foot[:, 1] - z0) / d * grid).astype(np.int64)
+        # clipped before the cast: a light 1e30 away has no int64 cell (numpy warned); -1 and grid are outside
+        gx = np.clip(np.floor((foot[:, 0] - x0) / w * grid), -1, grid).astype(np.int64)
+        gz = np.clip(np.floor((foot[:, 1] - z0) / d * grid), -1, grid).astype(np.int64)
         inside = (height > 0.0) & (gx >= 0) & (gx < grid) & (gz >= 0) & (gz < grid)
         for level in np.unique(leaves[:, 0]).tolist():
             step = grid >> level

@@ -268,12 +268,13 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
             raise UserError(f"cannot write {str(output)!r}: folder {str(output.parent)!r} does not exist")
         if output.is_dir():
             raise UserError(f"cannot write {str(output)!r}: it is a folder")
-        try:
-            frame_paths(output, 1)
-        except ValueError as error:
-            raise UserError(str(error)) from None
         animated = args.frames is not None or args.duration is not None or args.loop
-        if "%" in output.name and (video_format(output) or not animated):
+        if animated and not video_format(output):
+            try:
+                frame_paths(output, 1)
+            except ValueError as error:
+                raise UserError(f"{error} (%% for a literal %)") from None
+        elif re.search(r"%[-+ #0]*\d*d", output.name):
             # the field numbers PNG frames; one file would get the pattern as its literal name
             what = f"{output.suffix} output" if video_format(output) else "a still (no --frames, --duration or --loop)"
             raise UserError(f"--output {output.name!r}: {what} is one file, and a %d-style field only numbers the "
@@ -295,8 +296,13 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    failures = 0
-    for path in args.presets:
+    from lighteditor.output.jobs import expand_presets
+
+    presets, problems = expand_presets(args.presets)  # folders and globs, as render takes them
+    for line in problems:
+        print(line, file=sys.stderr)
+    failures = len(problems)
+    for path in presets:
         try:
             load_preset(path)
             print(f"{path}: ok")
@@ -324,7 +330,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
         paths = write_dataset(args.out_dir, args.count, args.seed, args.max_lights)
     except OSError as error:
         raise UserError(f"cannot write to {str(args.out_dir)!r}: {error.strerror or error}") from None
-    print(f"wrote {len(paths)} presets to {args.out_dir} (seed {args.seed})")
+    print(f"wrote {len(paths)} preset{'s' if len(paths) != 1 else ''} to {args.out_dir} (seed {args.seed})")
     return 0
 
 

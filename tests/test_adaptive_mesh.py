@@ -247,3 +247,12 @@ def test_a_uniform_mesh_that_passes_is_within_E_and_one_that_fails_truly_misses_
             assert compare(image, reference, mask).max_steps > 1
     low = high_light(0.3)
     assert check_uniform(low, _frozen(low, 0.0), 0.0, 16, 0.5).narrow
+
+
+def test_a_light_far_off_the_ground_builds_a_mesh_without_a_warning():
+    # its foot's cell did not fit an int64: numpy warned "invalid value encountered in cast" (errors here)
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    scene.point_lights[0].position = (1e30, 2.0, 3.0)
+    mesh = build_mesh(scene, LightTable.from_scene(scene), 0.0, 1.0)
+    assert mesh.met and mesh.vertex_count > 4
+    assert check_uniform(scene, LightTable.from_scene(scene), 0.0, 16, 1.0).cells == 16

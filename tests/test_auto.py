@@ -139,6 +139,7 @@ def test_render_method_auto_verbose_says_what_it_picked(tmp_path, config):
     assert done.returncode == 0, done.stderr
     assert out.is_file()
     assert "auto:max_error=1 picked forward" in done.stderr
+    assert f"{default_preset()}:" in done.stderr.splitlines()  # which preset (a batch explains each)
     assert "culled" in done.stderr  # the others it weighed
     assert "below 1 step, so" in done.stderr and " 1 steps" not in done.stderr  # said as a person would
 

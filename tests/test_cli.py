@@ -75,6 +75,13 @@ def test_frames_write_a_numbered_animation(tmp_path: Path):
     patterned = run("render", str(TUTORIAL), "-o", str(tmp_path / "f%03d.png"), "--size", "8x8", "--frames", "2")
     assert patterned.returncode == 0
     assert (tmp_path / "f000.png").is_file() and (tmp_path / "f001.png").is_file()
+    # a % that is no field: literal in a still's name (it was refused), %% in a sequence's
+    assert run("render", str(TUTORIAL), "-o", str(tmp_path / "50%.png"), "--size", "8x8").returncode == 0
+    assert run("render", str(TUTORIAL), "-o", str(tmp_path / "g%%_%d.png"), "--size", "8x8", "--frames", "1"
+               ).returncode == 0
+    assert (tmp_path / "50%.png").is_file() and (tmp_path / "g%_0.png").is_file()
+    assert "(%% for a literal %)" in run("render", str(TUTORIAL), "-o", str(tmp_path / "50%.png"), "--size", "8x8",
+                                         "--frames", "2").stderr
 
 
 def test_validate_reports_each_file(tmp_path: Path):
@@ -87,6 +94,13 @@ def test_validate_reports_each_file(tmp_path: Path):
     result = run("validate", str(TUTORIAL), str(bad))
     assert result.returncode == 1
     assert result.stderr.strip() == f"{bad}: point_lights[1].attenuation: constant, linear and exp are all 0"
+    # folders and globs, as render takes them (it said "cannot read: it is a folder")
+    folder = run("validate", str(TUTORIAL.parent), str(tmp_path / "*.json"), str(tmp_path / "none*.json"))
+    assert folder.returncode == 1
+    assert f"{TUTORIAL}: ok" in folder.stdout.splitlines()
+    assert folder.stderr.strip().splitlines() == [f"{tmp_path / 'none*.json'}: no file matches",
+                                                  f"{bad}: point_lights[1].attenuation: constant, linear and exp are "
+                                                  "all 0"]
 
 
 BAD_RENDER_ARGS = [

@@ -268,16 +268,17 @@ def _render_job(job: RenderJob, progress: Callable[[int], None] | None) -> int:
         render_overlapped(renderer, scene, settings.size, frames, options, sink, progress=progress,
                           first=job.first, count=count, stop=_stopping)
         if settings.verbose:
-            _explain(renderer, options)
+            _explain(job.preset, renderer, options)
     return count
 
 
-def _explain(renderer: Renderer, options: RenderOptions) -> None:
-    """With -v and --method auto: what auto picked and why, on stderr."""
+def _explain(preset: str, renderer: Renderer, options: RenderOptions) -> None:
+    """With -v and --method auto: what auto picked for the preset and why, on stderr (a line of its own: the
+    progress bar may hold the line)."""
     if options.method == "auto":
         choice = renderer.method("auto").last_choice
         if choice is not None:
-            print(choice.explain(), file=sys.stderr)
+            print(f"\n{preset}:\n{choice.explain()}", file=sys.stderr)
 
 
 # --- backends -------------------------------------------------------------------------------------
