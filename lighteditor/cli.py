@@ -324,13 +324,17 @@ def cmd_edit(args: argparse.Namespace) -> int:
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
-    from lighteditor.output.dataset import write_dataset
+    from lighteditor.output.dataset import other_scenes, write_dataset
 
     try:
         paths = write_dataset(args.out_dir, args.count, args.seed, args.max_lights)
     except OSError as error:
         raise UserError(f"cannot write to {str(args.out_dir)!r}: {error.strerror or error}") from None
     print(f"wrote {len(paths)} preset{'s' if len(paths) != 1 else ''} to {args.out_dir} (seed {args.seed})")
+    others = other_scenes(args.out_dir, paths)
+    if others:  # the user's files: named, not deleted
+        which = f"{others[0]} and {len(others) - 1} more are" if len(others) > 1 else f"{others[0]} is"
+        _complain(f"note: {which} not from this run; remove them before using {args.out_dir} as one data set")
     return 0
 
 

@@ -323,6 +323,12 @@ def test_generate_is_reproducible_and_every_preset_validates(tmp_path: Path):
     assert validated.returncode == 0
     bad = run("generate", "--count", "0", "-o", str(tmp_path / "d"))
     assert bad.returncode == 2 and "--count" in bad.stderr
+    # a smaller set over a larger one left 9 of seed 7's scenes among seed 8's, without a word
+    smaller = run("generate", "--count", "3", "--seed", "8", "-o", str(tmp_path / "a"))
+    assert smaller.returncode == 0 and smaller.stderr.strip() == (
+        f"lighteditor: note: {tmp_path / 'a' / 'scene_0003.json'} and 8 more are not from this run; remove them "
+        f"before using {tmp_path / 'a'} as one data set")
+    assert len(list((tmp_path / "a").iterdir())) == 12  # the user's files: named, never deleted
 
 
 def test_generated_scenes_cover_their_stated_ranges():

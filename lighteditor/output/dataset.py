@@ -18,3 +18,10 @@ def write_dataset(folder: Path, count: int, seed: int, max_lights: int = 8) -> l
         save_preset(dataset_scene(seed, index, max_lights), path)
         paths.append(path)
     return paths
+
+
+def other_scenes(folder: Path, written: list[Path]) -> list[Path]:
+    """scene_*.json in `folder` that this run did not write: an earlier, larger (or other-seeded) data set's,
+    which a reader of the folder would take as this one's."""
+    mine = {path.name for path in written}
+    return sorted(path for path in folder.glob("scene_*.json") if path.name not in mine)
