@@ -69,7 +69,7 @@ def _load(path: Path) -> Scene:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from lighteditor.interop.code_export import cpp_code, glsl_code
+    from lighteditor.interop.code_export import CPP_SUFFIXES, GLSL_SUFFIXES, cpp_code, glsl_code
     from lighteditor.interop.conversion import REFERENCE_DISTANCE
     from lighteditor.interop.gltf_export import export_gltf
 
@@ -80,6 +80,11 @@ def cmd_export(args: argparse.Namespace) -> int:
         if args.output is not None and args.output.suffix.lower() in GLTF_SUFFIXES:
             raise PresetError("--output", f"--to {args.to} writes code, not glTF: {str(args.output)!r} needs "
                                           "another suffix (or drop --to)")
+        other = GLSL_SUFFIXES if args.to == "cpp" else tuple(set(CPP_SUFFIXES) - {".h"})  # a .h may hold GLSL
+        if args.output is not None and args.output.suffix.lower() in other:
+            language = "C++" if args.to == "cpp" else "GLSL"
+            raise PresetError("--output", f"--to {args.to} writes {language}: {str(args.output)!r} names the other "
+                                          "language (change --to or the suffix)")
         code = cpp_code(scene) if args.to == "cpp" else glsl_code(scene)
         if args.output is None:
             sys.stdout.write(code)

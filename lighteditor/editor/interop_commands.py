@@ -16,7 +16,7 @@ from lighteditor.editor import dialogs
 from lighteditor.editor.commands import Command
 from lighteditor.editor.state import EditorState, Notice, _unique_name
 from lighteditor.interop.clipboard import light_from_text, light_to_text
-from lighteditor.interop.code_export import cpp_code, cpp_light, glsl_code
+from lighteditor.interop.code_export import CPP_SUFFIXES, GLSL_SUFFIXES, cpp_code, cpp_light, glsl_code
 from lighteditor.interop.gltf_export import export_gltf
 from lighteditor.interop.gltf_import import import_gltf
 from lighteditor.presets import PresetError
@@ -26,8 +26,7 @@ IMPORT_TITLE = "Import glTF"
 EXPORT_TITLE = "Export glTF"
 CODE_TITLE = "Export code"
 GLTF_SUFFIXES = (".gltf", ".glb")
-GLSL_SUFFIXES = (".glsl", ".frag", ".fs")
-CODE_SUFFIXES = (".h", ".hpp", ".cpp", ".cc", *GLSL_SUFFIXES)
+CODE_SUFFIXES = (*CPP_SUFFIXES, *GLSL_SUFFIXES)
 
 
 def set_clipboard(text: str) -> None:

@@ -46,6 +46,10 @@ class TutorialFrame:
         return (0.0 - v[0], v[1], v[2])  # 0.0 - x, not -x: no -0.0 in the output
 
 
+GLSL_SUFFIXES = (".glsl", ".frag", ".fs")  # a file of GLSL constants
+CPP_SUFFIXES = (".h", ".hpp", ".cpp", ".cc")  # C++ for the tutorial
+
+
 def float_literal(value: float, suffix: str = "f") -> str:
     """The shortest decimal that reads back to the same float32, as C++ (1.0f) or GLSL (1.0) writes it."""
     if not abs(value) <= float(np.finfo(np.float32).max):

@@ -139,6 +139,12 @@ def test_code_is_not_written_into_a_gltf_file(tmp_path: Path, capsys):
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("lighteditor: --output: --to ") and "not glTF" in err[0], err
         assert not out.exists()
+    # nor into the other language's file (C++ went into x.glsl without a word); a .h may hold either
+    for target, name in (("cpp", "x.glsl"), ("glsl", "x.cpp")):
+        assert main(["export", str(TUTORIAL), "--to", target, "-o", str(tmp_path / name)]) == 1
+        assert "names the other language" in capsys.readouterr().err
+        assert not (tmp_path / name).exists()
+    assert main(["export", str(TUTORIAL), "--to", "glsl", "-o", str(tmp_path / "x.h")]) == 0
 
 
 def test_ground_like_wins_over_our_own_files_ground(tmp_path: Path):
