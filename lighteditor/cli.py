@@ -7,6 +7,7 @@ and never a damaged output file.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import re
 import sys
 from collections.abc import Sequence
@@ -186,7 +187,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help(sys.stderr)
             return EXIT_USAGE
-        return _COMMANDS[args.command](args)
+        code = _COMMANDS[args.command](args)
+        interrupts.raise_if_heard()  # heard, but its exception lost (a ctypes callback) in a still's one frame
+        return code
     except UserError as error:
         _complain(str(error))
         return EXIT_USAGE
@@ -203,7 +206,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _complain(message: str) -> None:
-    print(f"lighteditor: {' '.join(message.split())}", file=sys.stderr)
+    with contextlib.suppress(OSError):  # a terminal closed under us (SIGHUP): the exit code still says it
+        print(f"lighteditor: {' '.join(message.split())}", file=sys.stderr)
 
 
 
@@ -320,6 +324,8 @@ def cmd_edit(args: argparse.Namespace) -> int:
     try:
         return launch(preset, args.screenshot, args.frames)
     except PresetError as error:  # the file the user named, as render and validate say
+        if str(error).startswith(str(preset)):
+            raise
         raise PresetError(str(preset), str(error)) from None
 
 

@@ -9,6 +9,7 @@ leave a flag, which the frame loops read between two frames.
 from __future__ import annotations
 
 import signal
+from collections.abc import Callable
 
 _heard: int | None = None  # the signal heard in this process, if any
 # Signals that end the run as SIGTERM does: SIGHUP is what a closed terminal or a dropped ssh session sends.
@@ -22,7 +23,7 @@ class Terminated(KeyboardInterrupt):
 def stop_here() -> None:
     """In the main process: Ctrl+C, SIGTERM and SIGHUP raise at once, and are remembered."""
     for signum in (signal.SIGINT, *ENDING):
-        signal.signal(signum, _remember_and_raise)
+        _handle(signum, _remember_and_raise)
 
 
 def stop_between_frames() -> None:
@@ -33,7 +34,13 @@ def stop_between_frames() -> None:
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for signum in ENDING:
-        signal.signal(signum, _remember)
+        _handle(signum, _remember)
+
+
+def _handle(signum: int, handler: Callable[[int, object], None]) -> None:
+    # A signal the process was started ignoring stays ignored: nohup's SIGHUP, a script's `cmd &` SIGINT.
+    if signal.getsignal(signum) is not signal.SIG_IGN:
+        signal.signal(signum, handler)
 
 
 def remember(signum: int) -> None:

@@ -159,6 +159,14 @@ def test_output_paths_that_would_lose_data(tmp_path, capsys):
     assert [p.read_bytes() for p in (tmp_path / "preset.png", tmp_path / "s_0001.png")] == [GOOD, GOOD]
     assert not (tmp_path / "s_0000.png").exists()  # refused before anything rendered
     textured_preset(tmp_path, "ground.png")
+    (tmp_path / "link.png").symlink_to("ground.png")  # an output that links to the texture
+    assert main(["render", str(preset), "-o", str(tmp_path / "link.png"), "--size", "16x10"]) == 1
+    assert "link.png is the preset's ground texture" in one_line(capsys)
+    textured_preset(tmp_path, "link.png")  # a texture named by a link: the link is what the preset reads
+    assert main(["render", str(preset), "-o", str(tmp_path / "ground.png"), "--size", "16x10"]) == 1
+    assert "ground.png is the preset's ground texture" in one_line(capsys)
+    assert (tmp_path / "link.png").is_symlink() and (tmp_path / "ground.png").read_bytes() == GOOD
+    textured_preset(tmp_path, "ground.png")
     (tmp_path / "folder.png").mkdir()
     assert main(["render", str(preset), "-o", str(tmp_path / "folder.png"), "--size", "16x10"]) == 2
     assert "it is a folder" in one_line(capsys)
@@ -210,10 +218,21 @@ def test_preset_files_that_are_not_presets(name, data, words, tmp_path, capsys):
     assert err.startswith(f"{path}: ") and words in err, err
 
 
+def test_a_percent_in_a_presets_name_fails_that_preset_in_one_line(tmp_path, capsys):
+    # --out-dir names the frames after the preset: "50%" is no frame-number pattern (it raised a traceback)
+    (tmp_path / "50%.json").write_text(json.dumps(TUTORIAL))
+    assert main(["render", str(tmp_path / "50%.json"), "--out-dir", str(tmp_path / "out"), "--frames", "2",
+                 "--size", "16x10"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "50%.png" in err and "1 of 1 presets failed" in err
+
+
 def test_preset_paths_that_are_not_files(tmp_path, capsys):
     (tmp_path / "folder.json").mkdir()
     (tmp_path / "loop.json").symlink_to("loop.json")
-    for path, words in ((tmp_path / "folder.json", "it is a folder"), (tmp_path / "loop.json", "symbolic links"),
+    # validate takes a folder as its presets, as render does: an empty one has none
+    for path, words in ((tmp_path / "folder.json", "folder has no .json presets"),
+                        (tmp_path / "loop.json", "symbolic links"),
                         (Path("/dev/zero"), "not a regular file"), (tmp_path / "absent.json", "No such file")):
         assert main(["validate", str(path)]) == 1
         assert words in one_line(capsys), path

@@ -176,6 +176,10 @@ def test_edit_of_a_broken_preset_names_the_file(tmp_path: Path):
     result = subprocess.run([sys.executable, "-m", "lighteditor.cli", "edit", str(broken)], capture_output=True,
                             text=True, env=env, cwd=tmp_path, timeout=300)
     assert_one_line_error(result, f"{broken}: preset: not valid JSON: Invalid control character at line 1 column 4")
+    missing = subprocess.run([sys.executable, "-m", "lighteditor.cli", "edit", str(tmp_path / "nope.json")],
+                             capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+    assert_one_line_error(missing, f"lighteditor: {tmp_path / 'nope.json'}: cannot read")  # named once
+    assert missing.stderr.count("nope.json") == 1
 
 
 def test_edit_screenshot_without_a_display_is_one_line_error(tmp_path: Path):

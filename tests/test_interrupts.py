@@ -22,11 +22,12 @@ TUTORIAL = default_preset()
 
 @pytest.fixture
 def handlers():
-    saved = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    signals = (signal.SIGINT, *interrupts.ENDING)
+    saved = {signum: signal.getsignal(signum) for signum in signals}
     interrupts.stop_here()
     yield
-    signal.signal(signal.SIGINT, saved[0])
-    signal.signal(signal.SIGTERM, saved[1])
+    for signum, handler in saved.items():
+        signal.signal(signum, handler)
     interrupts.forget()
 
 
@@ -63,3 +64,25 @@ def test_a_lost_signal_stops_render_with_its_exit_code(handlers, tmp_path: Path,
     assert cli.main(["render", str(TUTORIAL), "-o", str(tmp_path / "still.png"), "--size", "32x20"]) == code
     assert capsys.readouterr().err.strip().splitlines()[-1] == line
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_signal_lost_in_a_stills_one_frame_still_sets_the_exit_code(handlers, tmp_path: Path,
+                                                                       monkeypatch: pytest.MonkeyPatch,
+                                                                       capsys: pytest.CaptureFixture[str]):
+    # the frame loop reads the flag before each frame: a still's one frame (numba compiling in it) exited 0
+    from lighteditor.gpu.renderer import Renderer
+
+    draw = Renderer.draw
+    lost = []
+
+    def losing_once(self, *args, **kwargs):  # the real draw, after a SIGTERM lost as in a numba compile
+        if not lost:
+            lost.append(True)
+            with monkeypatch.context() as inner:
+                lose_in_a_ctypes_callback(signal.SIGTERM, inner)
+        return draw(self, *args, **kwargs)
+
+    monkeypatch.setattr(Renderer, "draw", losing_once)
+    assert cli.main(["render", str(TUTORIAL), "-o", str(tmp_path / "still.png"), "--size", "32x20",
+                     "--method", "forward"]) == 143
+    assert lost and capsys.readouterr().err.strip().splitlines()[-1] == "lighteditor: terminated"

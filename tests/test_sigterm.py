@@ -132,3 +132,19 @@ def test_jobs_workers_stop_when_their_parent_is_killed(tmp_path: Path):
         os.killpg(process.pid, signal.SIGKILL)  # never leave them behind, even when the test fails
     assert not orphaned, "the workers outlived their parent by a minute"
     assert 10 <= len(assert_only_complete_pngs(tmp_path, (320, 200))) < 800
+
+
+@pytest.mark.gl
+def test_a_render_started_ignoring_sighup_goes_on_after_one(tmp_path: Path):
+    # nohup's promise: the handlers must not replace a SIGHUP the process was started ignoring
+    process = subprocess.Popen([sys.executable, "-m", "lighteditor.cli", "render", str(TUTORIAL), "-o",
+                                str(tmp_path / "chase.png"), "--frames", "60", "--size", "160x100"],
+                               start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    deadline = time.monotonic() + 120
+    while len(list(tmp_path.glob("chase_*.png"))) < 3 and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.02)
+    process.send_signal(signal.SIGHUP)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    assert len(assert_only_complete_pngs(tmp_path, (160, 100))) == 60

@@ -9,7 +9,7 @@ What the asset holds:
 - the sun: a directional light whose node's -Z is the sun's direction; every enabled point light a point light
   node (conversion.point_to_gltf); a muted light is a node without a light, so no viewer lights it;
 - motion: one animation, "motion", LINEAR translation keys for every moving light, sampled at SAMPLE_RATE
-  (the tutorial's 60 frames per second, at least MIN_SAMPLES per period of the fastest, at most MAX_KEYS) over
+  (the tutorial's 60 frames per second up to SMOOTH_KEYS, at least MIN_SAMPLES per period of the fastest) over
   one period, 2 pi / speed, of the slowest moving light; node translations are the positions at t = 0;
 - lighteditor's exact values in `extras.lighteditor` (the scene: format, version and name; the camera, ground,
   sun and light nodes; the material: their preset entries verbatim), which glTF readers keep and ignore and
@@ -41,7 +41,10 @@ from lighteditor.textures import ground_image
 EXTRAS_KEY = "lighteditor"
 SAMPLE_RATE = 60.0
 MIN_SAMPLES = 32
-MAX_KEYS = 10_000  # keys a light: a slow motion's period at 60 a second made a 105 MB file, or a 2.8 GB array
+# Keys a light: 60 a second over a slow motion's period made a 105 MB file (or asked for 2.8 GB), so that rule
+# stops at SMOOTH_KEYS; more only where the fastest light needs MIN_SAMPLES a period, up to MAX_KEYS (12 MB a light).
+SMOOTH_KEYS = 10_000
+MAX_KEYS = 1_000_000
 FLOAT, UNSIGNED_SHORT = 5126, 5123
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963
 LINEAR_FILTER, CLAMP_TO_EDGE = 9729, 33071
@@ -205,8 +208,8 @@ def _motion(scene: Scene, first_node: int, document: dict[str, Any], binary: _Bi
         raise PresetError(where, f"one period of its motion ({span:.3g} s, at speed {min(speeds):.3g}) cannot be "
                                  f"sampled in at most {MAX_KEYS:,} glTF keys with {MIN_SAMPLES} a period of the "
                                  f"fastest light (speed {max(speeds):.3g}); bring the speeds closer together")
-    # 60 a second where that fits; a slow motion gets fewer, never under MIN_SAMPLES a period of the fastest
-    count = min(max(math.ceil(span * SAMPLE_RATE) + 1, least), MAX_KEYS)
+    # 60 a second up to SMOOTH_KEYS; never under MIN_SAMPLES a period of the fastest
+    count = max(min(math.ceil(span * SAMPLE_RATE) + 1, SMOOTH_KEYS), least)
     times = np.linspace(0.0, span, count)
     motions = [scene.point_lights[i].motion for i in moving]
     position = np.asarray([scene.point_lights[i].position for i in moving], dtype=np.float64)

@@ -58,7 +58,8 @@ def run_batch(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs
     finally:
         if bar is not None:
             bar.close()
-    report.left_over = left_over_frames(planned)
+    failed_outputs = {result.output for result in report.results if not result.ok}
+    report.left_over = left_over_frames(job for job in planned if job.output not in failed_outputs)
     return report
 
 

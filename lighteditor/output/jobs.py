@@ -188,7 +188,7 @@ def plan(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs: int
             line = _texture_problem(scene, output, settings_here, count)
             if line:
                 raise RenderError(line)
-        except JOB_ERRORS as error:
+        except (*JOB_ERRORS, ValueError) as error:  # ValueError: a bad %d pattern in the output's name
             failed.append(JobResult(str(preset), str(output), error=failure_line(str(preset), error)))
             continue
         text = preset.read_text(encoding="utf-8") if ship_presets else None
@@ -208,12 +208,13 @@ def _texture_problem(scene: Scene, output: Path, settings: RenderSettings, count
     texture = scene.ground.texture
     if texture in (None, CHECKER):
         return None
-    texture_path = Path(texture).resolve()
-    if texture_path.parent != output.parent.resolve():
+    texture_path = Path(texture)  # resolved as the preset loaded: a link names its target
+    if not (settings.animated and video_format(output) is None):
+        clash = output.resolve() == texture_path  # resolve(): an output that links to the texture too
+        return f"{output} is the preset's ground texture; choose another output" if clash else None
+    if output.parent.resolve() != texture_path.parent:
         return None
-    sequence = settings.animated and video_format(output) is None
-    names = [p.name for p in frame_paths(output, count)] if sequence else [output.name]
-    if texture_path.name in names:
+    if texture_path.name in {p.name for p in frame_paths(output, count)}:
         return f"{output.parent / texture_path.name} is the preset's ground texture; choose another output"
     return None
 
@@ -303,7 +304,7 @@ def run_processes(jobs: list[RenderJob], workers: int) -> Iterator[JobResult]:
     context = multiprocessing.get_context("spawn")
     stop = context.Event()
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker,
-                             initargs=(stop,)) as pool:
+                             initargs=(stop, os.getpid())) as pool:
         pending = {pool.submit(_run_in_worker, job) for job in jobs}
         try:
             while pending:
@@ -322,11 +323,12 @@ _busy = False  # in a --jobs worker process: a job is running
 PARENT_POLL_S = 0.5  # how often a --jobs worker checks that its parent is alive
 
 
-def _start_worker(stop: Any) -> None:
+def _start_worker(stop: Any, parent: int) -> None:
     global _stop
     interrupts.stop_between_frames()  # the parent decides on Ctrl+C, and says so by `stop`
     _stop = stop
-    threading.Thread(target=_exit_with_the_parent, args=(os.getppid(),), name="parent-watch", daemon=True).start()
+    # the parent's pid as it gave it: one that died while this worker started would otherwise never be missed
+    threading.Thread(target=_exit_with_the_parent, args=(parent,), name="parent-watch", daemon=True).start()
 
 
 def _run_in_worker(job: RenderJob) -> JobResult:

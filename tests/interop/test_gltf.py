@@ -15,7 +15,7 @@ from PIL import Image
 
 from lighteditor.interop.container import GltfError, parse_gltf
 from lighteditor.interop.conversion import gltf_window, point_to_gltf
-from lighteditor.interop.gltf_export import MAX_KEYS, SAMPLE_RATE, export_gltf, gltf_document
+from lighteditor.interop.gltf_export import SAMPLE_RATE, SMOOTH_KEYS, export_gltf, gltf_document
 from lighteditor.interop.gltf_import import import_gltf
 from lighteditor.presets import PresetError, dumps_preset, load_preset, save_preset
 from lighteditor.resources import presets_dir
@@ -127,16 +127,19 @@ def test_a_slow_motion_gets_at_most_max_keys_and_speeds_too_far_apart_are_refuse
             light.motion.speed = speed
         document, binary = gltf_document(scene)
         times = _read_accessor(document, binary, document["animations"][0]["samplers"][0]["input"]).ravel()
-        assert len(times) == MAX_KEYS and times[-1] == pytest.approx(2 * math.pi / speed, rel=1e-6)
+        assert len(times) == SMOOTH_KEYS and times[-1] == pytest.approx(2 * math.pi / speed, rel=1e-6)
         export_gltf(scene, tmp_path / "slow.glb")
         assert dumps_preset(import_gltf(tmp_path / "slow.glb").scene) == dumps_preset(scene)  # the extras: exact
     out = tmp_path / "apart.glb"
     out.write_bytes(b"previous")
     scene = load_preset(presets_dir() / "tutorial20.json")
-    scene.point_lights[0].motion.speed = 1e-4  # 32 keys a period of the other (1 rad/s) need 320,000
-    scene.point_lights[1].motion.speed = 1.0
+    scene.point_lights[0].motion.speed = 0.01  # a 10-minute drift beside a fast light: 32 keys a period of the
+    scene.point_lights[1].motion.speed = 5.0  # fast one need 16,001 (this exported before, and must still)
+    document, binary = gltf_document(scene)
+    assert len(_read_accessor(document, binary, document["animations"][0]["samplers"][0]["input"])) == 16_001
+    scene.point_lights[0].motion.speed = 1e-5  # 32 keys a period of the other need 16 million
     with pytest.raises(PresetError, match=r"^point_lights\[0\] \(orange\): one period of its motion .* at most "
-                                          r"10,000 glTF keys"):
+                                          r"1,000,000 glTF keys"):
         export_gltf(scene, out)
     scene.point_lights[0].motion.speed = 1e-300
     with pytest.raises(PresetError, match="past glTF's float32 key times"):
