@@ -24,6 +24,8 @@ TUTORIAL = default_preset()
 def handlers():
     signals = (signal.SIGINT, *interrupts.ENDING)
     saved = {signum: signal.getsignal(signum) for signum in signals}
+    for signum in signals:  # as a terminal starts a process, whoever started the tests (nohup ignores SIGHUP)
+        signal.signal(signum, signal.SIG_DFL)
     interrupts.stop_here()
     yield
     for signum, handler in saved.items():

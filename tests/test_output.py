@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
+from signal_children import lighteditor_command
 
 import lighteditor
 from lighteditor.gpu.options import RenderOptions
@@ -124,7 +125,7 @@ def interrupt(args: list[str], ready: Callable[[], bool]) -> subprocess.Complete
 
     As a terminal does, SIGINT goes to the whole process group (the --jobs workers too).
     """
-    process = subprocess.Popen([sys.executable, "-m", "lighteditor.cli", *args], start_new_session=True,
+    process = subprocess.Popen(lighteditor_command(*args), start_new_session=True,
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while not ready() and time.monotonic() < deadline and process.poll() is None:

@@ -6,13 +6,13 @@ import contextlib
 import os
 import signal
 import subprocess
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 from PIL import Image
+from signal_children import lighteditor_command
 
 from lighteditor.resources import default_preset, presets_dir
 
@@ -26,7 +26,7 @@ def terminate(args: list[str], ready: Callable[[], bool], group: bool) -> subpro
 
 def interrupt_with(signum: int, args: list[str], ready: Callable[[], bool],
                    group: bool = False) -> subprocess.CompletedProcess:
-    process = subprocess.Popen([sys.executable, "-m", "lighteditor.cli", *args], start_new_session=True,
+    process = subprocess.Popen(lighteditor_command(*args), start_new_session=True,
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while not ready() and time.monotonic() < deadline and process.poll() is None:
@@ -115,10 +115,11 @@ def test_sighup_stops_a_render_as_sigterm_does(tmp_path: Path):
 @pytest.mark.slow
 def test_jobs_workers_stop_when_their_parent_is_killed(tmp_path: Path):
     # SIGKILL (or the OOM killer) gives the parent no chance to tell its workers: they waited for work forever
-    process = subprocess.Popen([sys.executable, "-m", "lighteditor.cli", "render", str(TUTORIAL),
-                                str(presets_dir() / "tutorial20-elevated.json"), "--out-dir", str(tmp_path),
-                                "--frames", "400", "--size", "320x200", "--jobs", "2", "--method", "forward"],
-                               start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    command = lighteditor_command("render", str(TUTORIAL), str(presets_dir() / "tutorial20-elevated.json"),
+                                  "--out-dir", str(tmp_path), "--frames", "400", "--size", "320x200", "--jobs", "2",
+                                  "--method", "forward")
+    process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     while len(list(tmp_path.glob("*.png"))) < 10 and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.05)
@@ -137,10 +138,10 @@ def test_jobs_workers_stop_when_their_parent_is_killed(tmp_path: Path):
 @pytest.mark.gl
 def test_a_render_started_ignoring_sighup_goes_on_after_one(tmp_path: Path):
     # nohup's promise: the handlers must not replace a SIGHUP the process was started ignoring
-    process = subprocess.Popen([sys.executable, "-m", "lighteditor.cli", "render", str(TUTORIAL), "-o",
-                                str(tmp_path / "chase.png"), "--frames", "60", "--size", "160x100"],
-                               start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                               preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    command = lighteditor_command("render", str(TUTORIAL), "-o", str(tmp_path / "chase.png"), "--frames", "60",
+                                  "--size", "160x100", ignoring=("SIGHUP",))
+    process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               text=True)
     deadline = time.monotonic() + 120
     while len(list(tmp_path.glob("chase_*.png"))) < 3 and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.02)
