@@ -12,6 +12,7 @@ import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from lighteditor import cli_interop, interrupts
 from lighteditor.errors import RenderError
@@ -19,6 +20,9 @@ from lighteditor.output.batch import CLUSTERS
 from lighteditor.output.formats import FORMAT_NAMES, video_format
 from lighteditor.presets import PresetError, load_preset
 from lighteditor.resources import default_preset
+
+if TYPE_CHECKING:
+    from lighteditor.output.jobs import RenderSettings
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
@@ -196,13 +200,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (PresetError, RenderError) as error:
         _complain(str(error))
         return EXIT_FAILURE
-    except KeyboardInterrupt as stopped:
-        # a SIGTERM whose own exception was lost comes back as the frame loop's KeyboardInterrupt
-        if isinstance(stopped, interrupts.Terminated) or interrupts.terminated():
-            _complain("terminated")
-            return interrupts.exit_code()
-        _complain("interrupted")
-        return 130
+    except KeyboardInterrupt:  # Terminated too; a lost SIGTERM comes back as the frame loop's KeyboardInterrupt
+        _complain("terminated" if interrupts.terminated() else "interrupted")
+        return interrupts.exit_code()
 
 
 def _complain(message: str) -> None:
@@ -227,7 +227,7 @@ def cmd_render(args: argparse.Namespace) -> int:
                         f"frames; at most {MAX_FRAMES:,}")
     settings = RenderSettings(args.size, args.method, args.time, args.fps, args.frames, args.duration, args.loop,
                               args.verbose)
-    pairs, single = _render_pairs(args)
+    pairs, single = _render_pairs(args, settings)
     if any(video_format(output) for _, output in pairs):
         from lighteditor.output.video import require_av
 
@@ -248,7 +248,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     return EXIT_FAILURE if failures else 0
 
 
-def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bool]:
+def _render_pairs(args: argparse.Namespace, settings: RenderSettings) -> tuple[list[tuple[Path, Path]], bool]:
     """(preset, output) for each preset asked for, and whether it is the one-preset, -o form."""
     from lighteditor.output.formats import is_supported
     from lighteditor.output.jobs import duplicate_names, expand_presets, frame_paths, output_name
@@ -272,8 +272,7 @@ def _render_pairs(args: argparse.Namespace) -> tuple[list[tuple[Path, Path]], bo
             raise UserError(f"cannot write {str(output)!r}: folder {str(output.parent)!r} does not exist")
         if output.is_dir():
             raise UserError(f"cannot write {str(output)!r}: it is a folder")
-        animated = args.frames is not None or args.duration is not None or args.loop
-        if animated and not video_format(output):
+        if settings.writes_sequence(output):
             try:
                 frame_paths(output, 1)
             except ValueError as error:

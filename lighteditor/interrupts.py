@@ -1,4 +1,4 @@
-"""Ctrl+C and SIGTERM during a long render: remembered as well as raised.
+"""Ctrl+C, SIGTERM and SIGHUP during a long render: remembered as well as raised.
 
 Python raises KeyboardInterrupt in whatever Python code runs when the signal lands. Inside a ctypes
 callback (llvmlite calls one while numba compiles the light culling's kernels) the exception is
@@ -49,7 +49,7 @@ def remember(signum: int) -> None:
 
 
 def heard() -> bool:
-    """Whether Ctrl+C or SIGTERM reached this process, even where its exception was lost."""
+    """Whether Ctrl+C, SIGTERM or SIGHUP reached this process, even where its exception was lost."""
     return _heard is not None
 
 

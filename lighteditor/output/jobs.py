@@ -53,6 +53,10 @@ class RenderSettings:
     def timeline(self, scene: Scene) -> Timeline:
         return timeline(scene, self.fps, self.time, self.frames, self.duration, self.loop)
 
+    def writes_sequence(self, output: Path) -> bool:
+        """Whether `output` gets numbered PNG frames (an animation into a .png name), not one file."""
+        return self.animated and video_format(output) is None
+
     def playing_as(self, output: Path) -> RenderSettings:
         """The settings for this output: a GIF plays at 100 / gif_delay frames a second (its delays are whole
         hundredths), so its frames are timed at that rate: the clip keeps its speed, a --loop its period."""
@@ -157,7 +161,7 @@ def left_over_frames(jobs: Iterable[RenderJob]) -> list[str]:
     (a tool that assembles the sequence, ffmpeg's %04d, would take it as this run's)."""
     ends: dict[str, int] = {}
     for job in jobs:
-        if job.settings.animated and video_format(Path(job.output)) is None:
+        if job.settings.writes_sequence(Path(job.output)):
             ends[job.output] = max(ends.get(job.output, 0), job.first + job.count)
     lines = []
     for output, count in ends.items():
@@ -193,7 +197,7 @@ def plan(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs: int
             continue
         text = preset.read_text(encoding="utf-8") if ship_presets else None
         job = RenderJob(str(preset), str(output), settings_here, count=count, preset_text=text)
-        if video_format(output) is None and settings.animated and jobs > 1:
+        if settings.writes_sequence(output) and jobs > 1:
             stretch = max(8, math.ceil(count / (4 * jobs)))
             planned.extend(replace(job, first=first, count=min(stretch, count - first))
                            for first in range(0, count, stretch))
@@ -209,7 +213,7 @@ def _texture_problem(scene: Scene, output: Path, settings: RenderSettings, count
     if texture in (None, CHECKER):
         return None
     texture_path = Path(texture)  # resolved as the preset loaded: a link names its target
-    if not (settings.animated and video_format(output) is None):
+    if not settings.writes_sequence(output):
         clash = output.resolve() == texture_path  # resolve(): an output that links to the texture too
         return f"{output} is the preset's ground texture; choose another output" if clash else None
     if output.parent.resolve() != texture_path.parent:
@@ -262,7 +266,7 @@ def _render_job(job: RenderJob, progress: Callable[[int], None] | None) -> int:
         # the sink (a video's temporary file) only once GL is up: render_overlapped aborts it from its first line
         if fmt is not None:
             sink: FrameSink = VideoFile(output, fmt, settings.size, settings.fps)
-        elif settings.animated:
+        elif settings.writes_sequence(output):
             sink = PngSequence(frame_paths(output, frames.count)[job.first:job.first + count])
         else:
             sink = PngSequence([output])
@@ -352,5 +356,5 @@ def _exit_with_the_parent(parent: int) -> None:
 
 
 def _stopping() -> bool:
-    # heard(): this process's own Ctrl+C or SIGTERM, also when its exception was lost in a ctypes callback
+    # heard(): this process's own signal (or its parent's death), also when its exception was lost
     return interrupts.heard() or (_stop is not None and _stop.is_set())
