@@ -257,6 +257,9 @@ def _describe(error: jsonschema.ValidationError) -> str:
         return f"expected {wanted} values, got {len(value)}"
     if kind == "minimum":
         return f"must be >= {error.validator_value:g}, got {value}"
+    if kind == "exclusiveMinimum" and list(error.path)[-2:] == ["attenuation", "constant"]:
+        return (f"must be > 0, got {value}: the attenuation constant + linear*d + exp*d^2 would reach 0 at the "
+                "light (a division by zero)")
     if kind == "exclusiveMinimum":
         return f"must be > {error.validator_value:g}, got {value}"
     if kind == "maximum":
@@ -315,17 +318,6 @@ def _check_directions(doc: dict, _base: Path | None) -> None:
             raise PresetError(f"point_lights[{i}].motion.axis", "is zero: motion needs a direction")
 
 
-def _check_attenuation(doc: dict, _base: Path | None) -> None:
-    for i, light in enumerate(doc["point_lights"]):
-        att = light["attenuation"]
-        field = f"point_lights[{i}].attenuation"
-        if att["constant"] == att["linear"] == att["exp"] == 0:
-            raise PresetError(field, "constant, linear and exp are all 0")
-        if att["constant"] == 0:
-            raise PresetError(field, "constant is 0, so the attenuation reaches 0 at the light "
-                                     "(a division by zero); use a constant > 0")
-
-
 def _check_texture(doc: dict, base: Path | None) -> None:
     texture = doc["ground"]["texture"]
     if texture is None or texture == CHECKER:
@@ -343,7 +335,7 @@ def _check_texture(doc: dict, base: Path | None) -> None:
 
 
 _SEMANTIC_CHECKS: tuple[Callable[[dict, Path | None], None], ...] = (
-    _check_camera, _check_directions, _check_attenuation, _check_texture)
+    _check_camera, _check_directions, _check_texture)
 
 
 def _vec3(values: list[float]) -> tuple[float, float, float]:

@@ -15,6 +15,8 @@ from PIL import Image
 from lighteditor.resources import default_preset
 
 TUTORIAL = default_preset()
+ZERO_CONSTANT = ("must be > 0, got 0: the attenuation constant + linear*d + exp*d^2 would reach 0 at the light (a "
+                 "division by zero)")
 
 
 def run(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None) -> subprocess.CompletedProcess:
@@ -93,14 +95,13 @@ def test_validate_reports_each_file(tmp_path: Path):
     assert ok.returncode == 0 and "ok" in ok.stdout
     result = run("validate", str(TUTORIAL), str(bad))
     assert result.returncode == 1
-    assert result.stderr.strip() == f"{bad}: point_lights[1].attenuation: constant, linear and exp are all 0"
+    assert result.stderr.strip() == f"{bad}: point_lights[1].attenuation.constant: {ZERO_CONSTANT}"
     # folders and globs, as render takes them (it said "cannot read: it is a folder")
     folder = run("validate", str(TUTORIAL.parent), str(tmp_path / "*.json"), str(tmp_path / "none*.json"))
     assert folder.returncode == 1
     assert f"{TUTORIAL}: ok" in folder.stdout.splitlines()
     assert folder.stderr.strip().splitlines() == [f"{tmp_path / 'none*.json'}: no file matches",
-                                                  f"{bad}: point_lights[1].attenuation: constant, linear and exp are "
-                                                  "all 0"]
+                                                  f"{bad}: point_lights[1].attenuation.constant: {ZERO_CONSTANT}"]
 
 
 BAD_RENDER_ARGS = [

@@ -37,7 +37,7 @@ def test_unsaved_changes_and_the_save_problem_follow_committed_edits():
     state.touch()
     assert state.dirty  # an edit in progress counts as unsaved
     state.end_frame(interacting=False)
-    assert state.dirty and "constant is 0" in state.problem
+    assert state.dirty and "constant: must be > 0, got 0.0" in state.problem
     state.undo()
     assert not state.dirty and state.problem is None
 
@@ -124,10 +124,10 @@ def test_the_save_check_names_the_light_by_its_place_now():
     state.editable_light(1).attenuation.constant = 0.0
     state.touch()
     state.end_frame(interacting=False)
-    assert state.problem.startswith("point_lights[1].attenuation: constant is 0")
+    assert state.problem.startswith("point_lights[1].attenuation.constant: must be > 0")
     state.delete_light(0)  # the broken light moves up: the message follows it
     state.end_frame(interacting=False)
-    assert state.problem.startswith("point_lights[0].attenuation: constant is 0")
+    assert state.problem.startswith("point_lights[0].attenuation.constant: must be > 0")
     state.delete_light(0)
     state.end_frame(interacting=False)
     assert state.problem is None

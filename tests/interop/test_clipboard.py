@@ -36,7 +36,7 @@ def test_a_hand_edited_light_is_checked_like_a_preset():
     light = load_preset(presets_dir() / "tutorial20.json").point_lights[0]
     entry = json.loads(light_to_text(light))
     entry["attenuation"]["constant"] = 0
-    with pytest.raises(PresetError, match=r"^light\.attenuation: constant is 0"):
+    with pytest.raises(PresetError, match=r"^light\.attenuation\.constant: must be > 0, got 0: "):
         light_from_text(json.dumps(entry))
     entry["attenuation"]["constant"] = 2
     entry["colour"] = [1, 1, 1]
