@@ -2,22 +2,38 @@
 
 from __future__ import annotations
 
+from importlib import import_module
 from typing import TYPE_CHECKING
-
-from lighteditor.presets import PresetError, load_preset, save_preset
-from lighteditor.scene import (
-    Attenuation,
-    Camera,
-    DirectionalLight,
-    Ground,
-    Material,
-    Motion,
-    PointLight,
-    Scene,
-)
 
 if TYPE_CHECKING:
     import numpy
+
+    from lighteditor.presets import PresetError, load_preset, save_preset
+    from lighteditor.scene import (
+        Attenuation,
+        Camera,
+        DirectionalLight,
+        Ground,
+        Material,
+        Motion,
+        PointLight,
+        Scene,
+    )
+
+# The public names load on first use (PEP 562), not when any lighteditor module is imported: the command line's
+# entry (lighteditor.entry) must be running, with its Ctrl+C handling, before numpy and jsonschema load.
+_LAZY = {**dict.fromkeys(("PresetError", "load_preset", "save_preset"), "lighteditor.presets"),
+         **dict.fromkeys(("Attenuation", "Camera", "DirectionalLight", "Ground", "Material", "Motion", "PointLight",
+                          "Scene"), "lighteditor.scene")}
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        value = getattr(import_module(_LAZY[name]), name)
+        globals()[name] = value  # once: later lookups are plain attributes
+        return value
+    raise AttributeError(f"module 'lighteditor' has no attribute {name!r}")
+
 
 __version__ = "0.1.0"
 

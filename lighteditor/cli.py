@@ -7,7 +7,6 @@ and never a damaged output file.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import re
 import sys
 from collections.abc import Sequence
@@ -15,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from lighteditor import cli_interop, interrupts
-from lighteditor.errors import RenderError
+from lighteditor.errors import RenderError, complain
 from lighteditor.output.batch import CLUSTERS
 from lighteditor.output.formats import FORMAT_NAMES, video_format
 from lighteditor.presets import PresetError, load_preset
@@ -195,19 +194,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         interrupts.raise_if_heard()  # heard, but its exception lost (a ctypes callback) in a still's one frame
         return code
     except UserError as error:
-        _complain(str(error))
+        complain(str(error))
         return EXIT_USAGE
     except (PresetError, RenderError) as error:
-        _complain(str(error))
+        complain(str(error))
         return EXIT_FAILURE
     except KeyboardInterrupt:  # Terminated too; a lost SIGTERM comes back as the frame loop's KeyboardInterrupt
-        _complain("terminated" if interrupts.terminated() else "interrupted")
+        complain("terminated" if interrupts.terminated() else "interrupted")
         return interrupts.exit_code()
 
 
-def _complain(message: str) -> None:
-    with contextlib.suppress(OSError):  # a terminal closed under us (SIGHUP): the exit code still says it
-        print(f"lighteditor: {' '.join(message.split())}", file=sys.stderr)
 
 
 
@@ -239,12 +235,12 @@ def cmd_render(args: argparse.Namespace) -> int:
     report = run_batch(pairs, settings, jobs=args.jobs, cluster=args.cluster, address=args.ray_address)
     failures = report.failures
     for line in report.left_over:
-        _complain(f"note: {line}")
+        complain(f"note: {line}")
     for line in failures:
-        _complain(line)
+        complain(line)
     if failures and not single:
         rest = "nothing was written" if len(failures) == report.presets else "the others were written"
-        _complain(f"{len(failures)} of {report.presets} presets failed; {rest}")
+        complain(f"{len(failures)} of {report.presets} presets failed; {rest}")
     return EXIT_FAILURE if failures else 0
 
 
@@ -339,7 +335,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
     others = other_scenes(args.out_dir, paths)
     if others:  # the user's files: named, not deleted
         which = f"{others[0]} and {len(others) - 1} more are" if len(others) > 1 else f"{others[0]} is"
-        _complain(f"note: {which} not from this run; remove them before using {args.out_dir} as one data set")
+        complain(f"note: {which} not from this run; remove them before using {args.out_dir} as one data set")
     return 0
 
 
@@ -366,7 +362,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
                          calibrate=args.calibrate, mesh=args.mesh,
                          editor=args.editor, oracle=args.oracle)
     except BenchDependencyError as error:
-        _complain(str(error))
+        complain(str(error))
         return EXIT_FAILURE
     except OSError as error:
         raise UserError(f"cannot write to {str(args.out)!r}: {error.strerror or error}") from None

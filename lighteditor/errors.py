@@ -8,6 +8,15 @@
 
 from __future__ import annotations
 
+import contextlib
+import sys
+
 
 class RenderError(RuntimeError):
     """The scene cannot be rendered as asked; str() is one line for the user."""
+
+
+def complain(message: str) -> None:
+    """The command line's one line on stderr: `lighteditor: message`, on one line whatever the message holds."""
+    with contextlib.suppress(OSError):  # a terminal closed under us (SIGHUP): the exit code still says it
+        print(f"lighteditor: {' '.join(message.split())}", file=sys.stderr)

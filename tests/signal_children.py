@@ -14,7 +14,7 @@ _LAUNCH = ("import runpy, signal, sys\n"
            "    signal.signal(getattr(signal, name), signal.SIG_DFL)\n"
            "for name in sys.argv.pop(1).split(','):\n"
            "    if name: signal.signal(getattr(signal, name), signal.SIG_IGN)\n"
-           "runpy.run_module('lighteditor.cli', run_name='__main__')\n")
+           "runpy.run_module('lighteditor', run_name='__main__')\n")  # the command's entry
 
 
 def lighteditor_command(*args: str, ignoring: tuple[str, ...] = ()) -> list[str]:

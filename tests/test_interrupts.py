@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ctypes
 import signal
+import subprocess
 import sys
 from pathlib import Path
 
@@ -88,3 +89,24 @@ def test_a_signal_lost_in_a_stills_one_frame_still_sets_the_exit_code(handlers, 
     assert cli.main(["render", str(TUTORIAL), "-o", str(tmp_path / "still.png"), "--size", "32x20",
                      "--method", "forward"]) == 143
     assert lost and capsys.readouterr().err.strip().splitlines()[-1] == "lighteditor: terminated"
+
+
+# Before lighteditor.entry, the command's first import loaded numpy and jsonschema before any handler was
+# installed: a Ctrl+C then printed Python's traceback or killed it silently. The stop lands while numpy imports.
+_STOP_WHILE_IMPORTING = ("import os, signal, sys\n"
+                         "class StopAtNumpy:\n"
+                         "    def find_spec(self, name, path=None, target=None):\n"
+                         "        if name == 'numpy':\n"
+                         "            os.kill(os.getpid(), getattr(signal, sys.argv.pop(1)))\n"
+                         "for name in ('SIGINT', 'SIGTERM', 'SIGHUP'):\n"
+                         "    signal.signal(getattr(signal, name), signal.SIG_DFL)\n"
+                         "sys.meta_path.insert(0, StopAtNumpy())\n"
+                         "import runpy\n"
+                         "runpy.run_module('lighteditor', run_name='__main__')\n")
+
+
+@pytest.mark.parametrize(("name", "code", "word"), [("SIGINT", 130, "interrupted"), ("SIGTERM", 143, "terminated")])
+def test_a_stop_while_the_command_is_still_importing_is_one_line(name: str, code: int, word: str):
+    result = subprocess.run([sys.executable, "-c", _STOP_WHILE_IMPORTING, name, "validate", str(TUTORIAL)],
+                            capture_output=True, text=True, timeout=120)
+    assert (result.returncode, result.stderr, result.stdout) == (code, f"lighteditor: {word}\n", "")

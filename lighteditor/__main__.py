@@ -1,0 +1,7 @@
+"""`python -m lighteditor`: the `lighteditor` command."""
+
+import sys
+
+from lighteditor.entry import main
+
+sys.exit(main())
