@@ -10,7 +10,9 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import shutil
 import tempfile
+import time
 from pathlib import Path
 
 import numba
@@ -22,6 +24,9 @@ from lighteditor import falloff
 from lighteditor.config import cache_dir
 from lighteditor.falloff import ATTENUATION_FLOOR, attenuation_polynomial, lit_sum
 
+KERNEL_FOLDER_PREFIX = "budget-kernels-"
+UNUSED_DAYS = 30  # a kernel folder no process has used for this long is removed
+
 
 def _cache_folder() -> str | None:
     """Where numba keeps the compiled kernels (about 10 s of compiling saved a process): a folder named after
@@ -31,13 +36,32 @@ def _cache_folder() -> str | None:
     try:
         sources = Path(__file__).read_bytes() + Path(falloff.__file__).read_bytes() + numba.__version__.encode()
         base = Path(os.environ.get("NUMBA_CACHE_DIR") or cache_dir())
-        folder = base / f"budget-kernels-{hashlib.sha256(sources).hexdigest()[:16]}"
+        folder = base / f"{KERNEL_FOLDER_PREFIX}{hashlib.sha256(sources).hexdigest()[:16]}"
         folder.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryFile(dir=folder):
             pass
+        os.utime(folder)  # its last use, which prune_unused_kernel_folders goes by
     except (OSError, RuntimeError):  # RuntimeError: no home folder
         return None
+    prune_unused_kernel_folders(folder)
     return str(folder)
+
+
+def prune_unused_kernel_folders(current: Path, unused_days: float = UNUSED_DAYS) -> list[Path]:
+    """Remove the kernel folders beside `current` (other versions of the sources) that no process has used for
+    `unused_days` (each folder is touched when a process starts with it): without this every edit or upgrade
+    left 1.6 MB behind for good. A folder in recent use may belong to another installed lighteditor, so it stays.
+    The folders removed."""
+    cutoff = time.time() - unused_days * 86400.0
+    removed = []
+    for other in current.parent.glob(f"{KERNEL_FOLDER_PREFIX}*"):
+        try:
+            if other != current and other.is_dir() and not other.is_symlink() and other.stat().st_mtime < cutoff:
+                shutil.rmtree(other)
+                removed.append(other)
+        except OSError:  # another process removed it first, or it is not ours to remove: leave it
+            continue
+    return removed
 
 
 _FOLDER = _cache_folder()

@@ -8,7 +8,10 @@ against B / 255 directly; and the work against the per-pixel minimum.
 
 from __future__ import annotations
 
+import os
+import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -331,3 +334,19 @@ def test_the_cheapest_are_taken_first_while_their_sum_fits():
             expected[i] = True
         assert np.array_equal(chosen, expected), (trial, cost, limit)
         assert used <= limit and np.isclose(used, fits[:taken].sum(), rtol=1e-12, atol=0.0)
+
+
+def test_kernel_folders_of_other_versions_go_once_unused_for_a_month(tmp_path: Path):
+    from lighteditor.budget_kernel import KERNEL_FOLDER_PREFIX, UNUSED_DAYS, prune_unused_kernel_folders
+
+    current, recent, old = (tmp_path / f"{KERNEL_FOLDER_PREFIX}{name}" for name in ("current", "recent", "old"))
+    for folder in (current, recent, old):
+        folder.mkdir()
+        (folder / "kernel.nbi").write_bytes(b"index")
+    stranger = tmp_path / "someone-elses"
+    stranger.mkdir()
+    month_ago = time.time() - (UNUSED_DAYS + 1) * 86400.0
+    for folder in (current, old, stranger):
+        os.utime(folder, (month_ago, month_ago))
+    assert prune_unused_kernel_folders(current) == [old]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([current.name, recent.name, stranger.name])
