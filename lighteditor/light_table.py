@@ -20,6 +20,15 @@ def is_lit(light: PointLight, index: int, solo: int | None) -> bool:
     return index == solo if solo is not None else light.enabled
 
 
+def as_lit(scene: Scene, solo: int | None) -> Scene:
+    """A copy of `scene` with only its lit lights (is_lit) enabled: what the viewport draws, as a plain scene for
+    what else must see the same lights (the float64 reference, a measurement)."""
+    lit = scene.copy()
+    for index, light in enumerate(lit.point_lights):
+        light.enabled = is_lit(light, index, solo)
+    return lit
+
+
 def lit_indices(lights: list[PointLight], solo: int | None = None) -> list[int]:
     if solo is not None:
         return [solo] if 0 <= solo < len(lights) else []

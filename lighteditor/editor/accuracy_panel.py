@@ -19,6 +19,7 @@ from lighteditor.accuracy import Accuracy, compare
 from lighteditor.editor.panel import LOWER_SIDE_SPACE, Panel
 from lighteditor.editor.state import EditorState
 from lighteditor.gpu.renderer import Renderer
+from lighteditor.light_table import as_lit
 from lighteditor.reference import render_reference
 from lighteditor.scene import Scene
 
@@ -68,7 +69,7 @@ class AccuracyPanel(Panel):
         """Render the view on the GPU now; compare it with the reference in the background."""
         assert self.ctx is not None and self.renderer is not None
         size = (MEASURE_WIDTH, max(1, round(MEASURE_WIDTH / max(aspect, 1e-3))))
-        scene = state.view_scene().copy()
+        scene = as_lit(state.view_scene(), state.solo)  # the lights the viewport draws (a soloed one only)
         measurement = Measurement(state.options.label(), size, view_key(state))
         try:
             image = self.renderer.render(scene, size, state.time, state.options)

@@ -28,7 +28,7 @@ from lighteditor.gpu.evaluated import lights_per_pixel
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
 from lighteditor.inspection import Probe, difference_stats, error_map, heat_colours, probe
-from lighteditor.light_table import LightTable, is_lit
+from lighteditor.light_table import LightTable, as_lit
 from lighteditor.presets import PresetError, load_preset
 from lighteditor.reference import render_reference, to_8bit
 from lighteditor.scene import Scene
@@ -155,7 +155,7 @@ class InspectViews:
         assert self.ctx is not None and self.renderer is not None
         scene = state.view_scene().copy()
         table = LightTable.from_scene(scene, state.solo)
-        lit = _as_lit(scene.copy(), state.solo)  # what the picture lights: the reference must see the same
+        lit = as_lit(scene, state.solo)  # what the picture lights: the reference must see the same
         options, time = state.options, state.time
         view = self.state.view
         try:
@@ -192,7 +192,7 @@ class InspectViews:
             a = self.renderer.render(scene, render_size, time, FORWARD, lights=table)
         elif s.snapshot is not None:
             kept = solo if solo is not None and solo < len(s.snapshot.point_lights) else None  # A soloed alike
-            a_scene = _as_lit(dataclasses.replace(s.snapshot.copy(), camera=scene.camera), kept)  # one camera
+            a_scene = as_lit(dataclasses.replace(s.snapshot, camera=scene.camera), kept)  # one camera
             a = self.renderer.render(a_scene, render_size, time, options)
         else:
             a = b
@@ -406,13 +406,6 @@ def _one_light(key: tuple, renderer: Renderer, scene: Scene, selected: int | Non
         summary = f"only {light.name} (no sun)"
     pixels = renderer.render(alone, size, time, options, lights=lights)
     return ViewImage(key, pixels, summary=summary)
-
-
-def _as_lit(scene: Scene, solo: int | None) -> Scene:
-    """`scene` (a copy, changed in place) with only the soloed light switched on, as the viewport lights it."""
-    for index, light in enumerate(scene.point_lights):
-        light.enabled = is_lit(light, index, solo)
-    return scene
 
 
 def _error_view(key: tuple, scene: Scene, picture: np.ndarray, size: tuple[int, int], time: float) -> ViewImage:

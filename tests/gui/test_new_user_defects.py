@@ -320,6 +320,30 @@ def test_the_accuracy_result_is_whole_and_marked_stale_after_an_edit(workdir: Pa
     assert right <= window_right  # wrapped inside the window, not cut at its edge
 
 
+def test_the_accuracy_window_measures_what_the_viewport_lights_a_soloed_light_alone(workdir: Path, drive):
+    from gui_steps import wait_until
+
+    from lighteditor.gpu.options import RenderOptions
+
+    app = EditorApp(workdir / "presets" / "torches.json")
+    measured = {}
+
+    def test(ctx):
+        pause(ctx)
+        app.state.options = RenderOptions.parse("vertex:cells=1")  # two triangles: each light's error differs
+        for solo in (None, 0):
+            app.state.solo = solo
+            ctx.yield_(2)
+            ctx.set_ref("Accuracy")
+            ctx.item_click("**/Measure error")
+            assert wait_until(ctx, lambda: app.accuracy.measurement.result is not None, 2000)
+            measured[solo] = app.accuracy.measurement.result
+
+    drive(app, test)
+    # At 320x180: all eight torches 11% within a step, the first alone 46% (it measured all eight, soloed or not)
+    assert measured[0].within_one_step > measured[None].within_one_step + 0.2
+
+
 def test_the_range_field_shows_a_typed_small_value(workdir: Path, drive):
     app = EditorApp(workdir / "presets" / "torches.json")
 
