@@ -86,6 +86,23 @@ def test_the_view_camera_is_not_the_preset_until_saved():
     assert state.scene.camera == original
 
 
+def test_undo_takes_the_view_back_with_the_camera_it_undoes_while_the_view_shows_it():
+    state = fresh()  # as an import does: a new preset camera, the view reset to it
+    original, imported = state.scene.camera, orbit(state.scene.camera, 1.0, 0.3)
+    state.scene.camera = imported
+    state.touch()
+    state.reset_camera()
+    state.end_frame(interacting=False)
+    state.undo()
+    assert state.scene.camera == original and state.view_camera == original  # it kept the imported view
+    state.redo()
+    assert state.view_camera == imported
+    moved = orbit(imported, 0.2, 0.0)  # the user moved the view since: the view is theirs and stays
+    state.view_camera = moved
+    state.undo()
+    assert state.scene.camera == original and state.view_camera == moved
+
+
 def test_orbit_keeps_the_distance_and_stays_off_the_poles():
     state = fresh()
     camera = orbit(state.view_camera, 1.0, 10.0)  # far past the pole

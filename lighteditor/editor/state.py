@@ -250,6 +250,8 @@ class EditorState:
     def _restore(self, snapshot: Snapshot | None) -> None:
         if snapshot is None:
             return
+        if self.view_camera == self.scene.camera:  # the view shows the preset's camera: it follows it back
+            self.view_camera = copy.copy(snapshot.scene.camera)
         self.document.scene = share_lights(snapshot.scene)
         self._private.clear()
         lights = len(self.scene.point_lights)
