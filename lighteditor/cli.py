@@ -19,6 +19,7 @@ from lighteditor.output.batch import CLUSTERS
 from lighteditor.output.formats import FORMAT_NAMES, video_format
 from lighteditor.presets import PresetError, load_preset
 from lighteditor.resources import default_preset
+from lighteditor.scene import CHECKER
 
 if TYPE_CHECKING:
     from lighteditor.output.jobs import RenderSettings
@@ -26,6 +27,7 @@ if TYPE_CHECKING:
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
 MAX_SIZE = 16384  # a side: GL_MAX_RENDERBUFFER_SIZE on llvmpipe and most GPUs
+SCREENSHOT_FRAMES = 30  # edit --screenshot: frames drawn before the window is saved
 MAX_FRAMES = 1_000_000  # about 4.6 hours at 60 fps: more is a typo (--duration 1e9), not a clip
 MIN_VIDEO_FPS, MAX_VIDEO_FPS = 0.01, 1000.0  # a frame every 100 s (a GIF holds at most 655 s) to a millisecond
 MAX_PIXELS = 8192 * 8192  # about 1 GB while rendering (target, read-back, PNG encoding): a poster, not a bomb
@@ -148,8 +150,8 @@ def build_parser() -> argparse.ArgumentParser:
                       help="preset to open (default: the tutorial's)")
     edit.add_argument("--screenshot", type=Path, default=None, metavar="OUT.png",
                       help="draw --frames frames, save the whole window to OUT.png and exit")
-    edit.add_argument("--frames", type=_positive_int, default=30, metavar="N",
-                      help="frames to draw before --screenshot (default 30)")
+    edit.add_argument("--frames", type=_positive_int, default=None, metavar="N",
+                      help=f"with --screenshot: frames to draw before it is saved (default {SCREENSHOT_FRAMES})")
 
     generate = commands.add_parser("generate", help="write random, valid presets for data sets (reproducible)")
     generate.add_argument("--count", type=_positive_int, required=True, metavar="N", help="how many presets")
@@ -316,12 +318,28 @@ def cmd_edit(args: argparse.Namespace) -> int:
     from lighteditor.editor.launch import launch
 
     preset = args.preset or default_preset()
+    if args.screenshot is None and args.frames is not None:
+        raise UserError("--frames counts the frames drawn before --screenshot saves the window: give --screenshot "
+                        "OUT.png too (the editor itself runs until you close it)")
     try:
-        return launch(preset, args.screenshot, args.frames)
+        if args.screenshot is not None:
+            _check_screenshot(args.screenshot, preset)
+        return launch(preset, args.screenshot, args.frames or SCREENSHOT_FRAMES)
     except PresetError as error:  # the file the user named, as render and validate say
         if str(error).startswith(str(preset)):
             raise
         raise PresetError(str(preset), str(error)) from None
+
+
+def _check_screenshot(screenshot: Path, preset: Path) -> None:
+    """The screenshot is a PNG, and not the preset or its ground texture (it replaced either without a word)."""
+    if screenshot.suffix.lower() != ".png":
+        raise UserError(f"--screenshot writes a PNG: {str(screenshot)!r} needs the .png suffix")
+    if screenshot.resolve() == preset.resolve():
+        raise UserError(f"--screenshot {str(screenshot)!r} is the preset being opened; choose another file")
+    texture = load_preset(preset).ground.texture  # resolved as loaded: a link names its target
+    if texture not in (None, CHECKER) and screenshot.resolve() == Path(texture):
+        raise UserError(f"--screenshot {str(screenshot)!r} is the preset's ground texture; choose another file")
 
 
 def cmd_generate(args: argparse.Namespace) -> int:

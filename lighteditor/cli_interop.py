@@ -81,10 +81,15 @@ def cmd_export(args: argparse.Namespace) -> int:
             raise PresetError("--output", f"--to {args.to} writes code, not glTF: {str(args.output)!r} needs "
                                           "another suffix (or drop --to)")
         other = GLSL_SUFFIXES if args.to == "cpp" else tuple(set(CPP_SUFFIXES) - {".h"})  # a .h may hold GLSL
+        language = "C++" if args.to == "cpp" else "GLSL"
         if args.output is not None and args.output.suffix.lower() in other:
-            language = "C++" if args.to == "cpp" else "GLSL"
             raise PresetError("--output", f"--to {args.to} writes {language}: {str(args.output)!r} names the other "
                                           "language (change --to or the suffix)")
+        mine = CPP_SUFFIXES if args.to == "cpp" else (*GLSL_SUFFIXES, ".h")
+        if args.output is not None and args.output.suffix.lower() not in mine:
+            # any other name was written over: the preset itself, a .json beside it
+            raise PresetError("--output", f"--to {args.to} writes {language}: give a {', '.join(mine)} file, not "
+                                          f"{str(args.output)!r}")
         code = cpp_code(scene) if args.to == "cpp" else glsl_code(scene)
         if args.output is None:
             sys.stdout.write(code)
@@ -93,6 +98,8 @@ def cmd_export(args: argparse.Namespace) -> int:
         return 0
     if args.output is None or args.output.suffix.lower() not in GLTF_SUFFIXES:
         raise PresetError("--output", "give -o OUT.gltf or -o OUT.glb, or --to cpp|glsl for code")
+    if args.output.resolve() == args.preset.resolve():  # a preset named x.gltf: never written over
+        raise PresetError("--output", f"{str(args.output)!r} is the preset being exported; choose another file")
     reference = args.match_at or REFERENCE_DISTANCE
     if args.match_at is not None:  # the default's min(1, range/2) is the documented conversion: no warning
         _warn_where_the_match_moves(scene, reference)
@@ -117,7 +124,7 @@ def _warn_where_the_match_moves(scene: Scene, reference: float) -> None:
 
 
 def cmd_import(args: argparse.Namespace) -> int:
-    from lighteditor.interop.gltf_import import import_gltf
+    from lighteditor.interop.gltf_import import import_gltf, texture_beside
 
     if args.output.suffix.lower() != ".json":
         raise PresetError("--output", f"the preset must be a .json file, got {str(args.output)!r}")
@@ -126,8 +133,14 @@ def cmd_import(args: argparse.Namespace) -> int:
     for warning in result.warnings:
         _warn(warning)
     if result.texture_png is not None:
-        texture = args.output.with_name(f"{args.output.stem}.ground.png")
-        _write(texture, result.texture_png)
+        texture = texture_beside(args.output, result.texture_png)
+        if not texture.exists():
+            _write(texture, result.texture_png)
+            _note(f"the ground's embedded texture is written to {texture}")
         result.scene.ground.texture = texture.resolve()
     save_preset(result.scene, args.output)
     return 0
+
+
+def _note(message: str) -> None:
+    print(f"lighteditor: note: {' '.join(message.split())}", file=sys.stderr)

@@ -183,6 +183,27 @@ def test_edit_of_a_broken_preset_names_the_file(tmp_path: Path):
     assert missing.stderr.count("nope.json") == 1
 
 
+@pytest.mark.parametrize(("target", "extra", "words"), [
+    ("preset", [], ["--screenshot", "needs the .png suffix"]),  # it wrote PNG data over the open preset
+    ("shot.jpg", [], ["--screenshot", "needs the .png suffix"]),  # PNG data under a .jpg name
+    ("texture", [], ["--screenshot", "the preset's ground texture"]),
+    (None, ["--frames", "3"], ["--frames", "give --screenshot OUT.png too"]),  # the editor ran, --frames ignored
+])
+def test_edit_refuses_a_screenshot_that_would_replace_a_file_it_needs(tmp_path: Path, target, extra, words):
+    preset, texture = tmp_path / "p.json", tmp_path / "g.png"
+    document = json.loads(TUTORIAL.read_text())
+    document["ground"]["texture"] = "g.png"
+    preset.write_text(json.dumps(document))
+    texture.write_bytes(Path(__file__).parent.parent.joinpath("docs", "editor.png").read_bytes())
+    kept = {path: path.read_bytes() for path in (preset, texture)}
+    named = {"preset": preset, "texture": texture, None: None}.get(target, tmp_path / str(target))
+    shot = ["--screenshot", str(named)] if named is not None else []
+    result = run("edit", str(preset), *shot, *extra)  # refused before any window: the display does not matter
+    assert_one_line_error(result, *words)
+    assert result.returncode == 2 and {path: path.read_bytes() for path in kept} == kept
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["g.png", "p.json"]
+
+
 def test_edit_screenshot_without_a_display_is_one_line_error(tmp_path: Path):
     env = {key: value for key, value in os.environ.items() if key not in ("DISPLAY", "WAYLAND_DISPLAY")}
     result = subprocess.run([sys.executable, "-m", "lighteditor.cli", "edit", "--screenshot", str(tmp_path / "s.png")],

@@ -18,7 +18,7 @@ from lighteditor.editor.state import EditorState, Notice, _unique_name
 from lighteditor.interop.clipboard import light_from_text, light_to_text
 from lighteditor.interop.code_export import CPP_SUFFIXES, GLSL_SUFFIXES, cpp_code, cpp_light, glsl_code
 from lighteditor.interop.gltf_export import export_gltf
-from lighteditor.interop.gltf_import import import_gltf
+from lighteditor.interop.gltf_import import import_gltf, texture_beside
 from lighteditor.presets import PresetError
 from lighteditor.scene import PointLight, Scene
 
@@ -87,10 +87,31 @@ class InteropCommands:
         except PresetError as error:
             self.state.notice = Notice(f"Cannot import {Path(path).name}:\n{error}")
             return
+        kept = []
+        if result.texture_png is not None:  # the file's texture is gone: its embedded copy is written, as import does
+            try:
+                texture = self._keep_texture(Path(path), result.texture_png)
+            except (OSError, PresetError) as error:
+                why = error.strerror if isinstance(error, OSError) and error.strerror else error
+                self.state.notice = Notice(f"Cannot import {Path(path).name}:\nits embedded ground texture cannot "
+                                           f"be written ({why})")
+                return
+            result.scene.ground.texture = texture.resolve()
+            kept = [f"the embedded ground texture is kept as {texture}"]
         self._replace_scene(result.scene)
         self.state.reset_camera()
-        lines = [f"Imported {len(result.scene.point_lights)} lights from {Path(path).name}", *result.warnings]
+        lines = [f"Imported {len(result.scene.point_lights)} lights from {Path(path).name}", *result.warnings,
+                 *kept]
         self.state.notice = Notice("\n".join(lines), error=False, warning=bool(result.warnings))
+
+    def _keep_texture(self, source: Path, png: bytes) -> Path:
+        """Beside the open document (DOC.ground.png, as `lighteditor import` names it), or beside the imported
+        file for an untitled one; never over another file."""
+        document = self.state.document.path
+        texture = texture_beside(document if document is not None else source, png)
+        if not texture.exists():
+            write_atomically(texture, png)
+        return texture
 
     def export_dialog(self) -> None:
         def chosen(path: Path) -> None:

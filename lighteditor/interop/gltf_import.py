@@ -44,6 +44,20 @@ class ImportResult:
     scene.ground.texture is None until the caller saves these bytes and points the ground at them)."""
 
 
+def texture_beside(preset: Path, png: bytes) -> Path:
+    """Where an import's embedded ground texture goes (ImportResult.texture_png): PRESET.ground.png, or the same
+    file already there (a re-import), else the first free PRESET.ground-N.png; a file of that name with other
+    bytes is the user's and is never written over. The caller writes the bytes where the path does not exist."""
+    for n in range(1, 10_000):
+        candidate = preset.with_name(f"{preset.stem}.ground{'' if n == 1 else f'-{n}'}.png")
+        try:
+            if not candidate.exists() or (candidate.is_file() and candidate.read_bytes() == png):
+                return candidate
+        except OSError:  # unreadable: not ours to replace either
+            continue
+    raise GltfError("ground.texture", f"no free name for the ground's texture beside {str(preset)!r}")
+
+
 @dataclass(slots=True)
 class _Node:
     index: int

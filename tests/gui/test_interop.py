@@ -186,3 +186,32 @@ def test_an_imports_warnings_reach_the_status_bar(workdir: Path, drive):
     assert seen["bar"].startswith("Imported 1 lights from spot.gltf") and "(+2 more: hover)" in seen["bar"], seen
     assert seen["warning"]  # drawn in orange: something was dropped
     assert "imported as a point light" in app.state.notice.text
+
+
+def test_an_imported_files_embedded_texture_is_kept_when_its_own_is_gone(workdir: Path, drive):
+    # The editor dropped it: the ground turned plain white while the notice said the embedded copy was used.
+    document = json.loads((workdir / "presets" / "tutorial20.json").read_text())
+    document["ground"]["texture"] = "g.png"
+    source = workdir / "textured.json"
+    source.write_text(json.dumps(document))
+    picture = workdir / "g.png"
+    picture.write_bytes((Path(__file__).parents[2] / "docs" / "tutorial20.png").read_bytes())
+    glb = workdir / "textured.glb"
+    export_gltf(load_preset(source), glb)
+    picture.unlink()
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    kept = workdir / "presets" / "tutorial20.ground.png"
+    kept.write_bytes(b"the user's own file")  # never written over: the next free name is taken
+    seen = {}
+
+    def test(ctx):
+        app.interop.import_file(glb)
+        ctx.yield_(3)
+        seen["texture"] = app.state.scene.ground.texture
+        seen["notice"] = app.state.notice.text
+
+    drive(app, test)
+    written = workdir / "presets" / "tutorial20.ground-2.png"
+    assert Path(seen["texture"]) == written.resolve()
+    assert written.read_bytes() == import_gltf(glb).texture_png and kept.read_bytes() == b"the user's own file"
+    assert f"the embedded ground texture is kept as {written}" in seen["notice"]

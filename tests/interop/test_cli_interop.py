@@ -147,6 +147,26 @@ def test_code_is_not_written_into_a_gltf_file(tmp_path: Path, capsys):
     assert main(["export", str(TUTORIAL), "--to", "glsl", "-o", str(tmp_path / "x.h")]) == 0
 
 
+def test_export_never_writes_over_the_preset_or_a_file_of_another_kind(tmp_path: Path, capsys):
+    from lighteditor.cli import main
+
+    preset, other = tmp_path / "self.json", tmp_path / "keep.json"
+    preset.write_bytes(TUTORIAL.read_bytes())
+    other.write_text("{}")
+    # code went into the preset itself, or any .json, without a word; then the preset no longer loaded
+    for target, out in (("cpp", preset), ("glsl", other), ("cpp", tmp_path / "lights.txt")):
+        assert main(["export", str(preset), "--to", target, "-o", str(out)]) == 1
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"--to {target} writes" in err[0] and "give a " in err[0], err
+    assert preset.read_bytes() == TUTORIAL.read_bytes() and other.read_text() == "{}"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.json", "self.json"]
+    named_gltf = tmp_path / "scene.gltf"  # a preset may have any name; glTF export must not replace it
+    named_gltf.write_bytes(TUTORIAL.read_bytes())
+    assert main(["export", str(named_gltf), "-o", str(tmp_path / "." / "scene.gltf")]) == 1
+    assert "is the preset being exported" in capsys.readouterr().err
+    assert named_gltf.read_bytes() == TUTORIAL.read_bytes()
+
+
 def test_ground_like_wins_over_our_own_files_ground(tmp_path: Path):
     from lighteditor.cli import main
     from lighteditor.presets import load_preset
@@ -159,3 +179,32 @@ def test_ground_like_wins_over_our_own_files_ground(tmp_path: Path):
     assert back.ground == studio.ground and back.material == studio.material
     assert back.ground != load_preset(TUTORIAL).ground
     assert back.point_lights == load_preset(TUTORIAL).point_lights
+
+
+def test_import_writes_an_embedded_texture_beside_the_preset_and_never_over_a_file(tmp_path: Path, capsys):
+    import json
+
+    from lighteditor.cli import main
+    from lighteditor.presets import load_preset
+
+    folder = tmp_path / "tex"
+    folder.mkdir()
+    document = json.loads(TUTORIAL.read_text())
+    document["ground"]["texture"] = "g.png"
+    (folder / "tex.json").write_text(json.dumps(document))
+    texture = Path(__file__).parents[2] / "docs" / "tutorial20.png"
+    (folder / "g.png").write_bytes(texture.read_bytes())
+    glb = tmp_path / "tex.glb"
+    assert main(["export", str(folder / "tex.json"), "-o", str(glb)]) == 0
+    (folder / "g.png").unlink()  # gone: the import takes the copy embedded in the file
+    mine = folder / "back.ground.png"
+    mine.write_bytes(b"the user's own file")  # replaced without a word
+    for _ in range(2):  # a re-import finds its own copy and writes no third
+        capsys.readouterr()
+        assert main(["import", str(glb), "-o", str(folder / "back.json")]) == 0
+        written = folder / "back.ground-2.png"
+        assert Path(load_preset(folder / "back.json").ground.texture) == written.resolve()
+    assert mine.read_bytes() == b"the user's own file" and written.read_bytes() == texture.read_bytes()
+    assert "back.ground" not in capsys.readouterr().err  # the second time nothing was written
+    assert sorted(p.name for p in folder.iterdir()) == ["back.ground-2.png", "back.ground.png", "back.json",
+                                                        "tex.json"]
