@@ -133,7 +133,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help=f"rendering method and settings (default {DEFAULT_METHOD}: the cheapest within a "
                              "step), e.g. forward (exact), vertex:cells=32, culled:budget=0.5")
     render.add_argument("-v", "--verbose", action="store_true",
-                        help="with --method auto: say what it picked and why")
+                        help="say which method drew each preset; with auto, what it picked and why")
     render.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
                         help="render with N processes, each with its own headless OpenGL context (default 1)")
     render.add_argument("--cluster", choices=CLUSTERS, default="local",
@@ -161,7 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
     generate.add_argument("-o", "--out-dir", type=Path, required=True, metavar="DIR", help="folder to write into")
 
     bench = commands.add_parser("bench", help="measure every method's speed and accuracy")
-    bench.add_argument("--quick", action="store_true", help="a smaller run that finishes in about 2 minutes")
+    bench.add_argument("--quick", action="store_true", help="a smaller run that finishes in about 3 minutes")
     bench.add_argument("--out", type=Path, default=None, metavar="DIR",
                        help="where results.csv, results.md and speed_vs_accuracy.png go (default bench-results)")
     bench.add_argument("--tutorial", action="store_true",
@@ -345,6 +345,8 @@ def _check_screenshot(screenshot: Path, preset: Path) -> None:
 def cmd_generate(args: argparse.Namespace) -> int:
     from lighteditor.output.dataset import other_scenes, write_dataset
 
+    if args.out_dir.exists() and not args.out_dir.is_dir():  # mkdir's "File exists" did not say which
+        raise UserError(f"-o {str(args.out_dir)!r} is a file, not a folder: generate writes a folder of presets")
     try:
         paths = write_dataset(args.out_dir, args.count, args.seed, args.max_lights)
     except OSError as error:

@@ -124,6 +124,9 @@ def check_document(document: Any, base_dir: Path | None = None) -> None:
                                      f"understands (up to {VERSION}); upgrade lighteditor")
     for field, value in _walk(document, ""):
         if isinstance(value, float) and not math.isfinite(value):
+            if isinstance(value, _TooLarge):  # 1e400 parses to inf: say what the file holds
+                raise PresetError(field, f"{value.text} is out of range: numbers must be finite and fit a float32 "
+                                         "(at most 3.4e38 in size)")
             raise PresetError(field, f"{_json_number(value)} is not allowed: numbers must be finite")
     if not schema_holds_fast(document):
         error = jsonschema.exceptions.best_match(_validator().iter_errors(document), key=_error_rank)
@@ -144,7 +147,7 @@ def _parse_json(text: str) -> Any:
 
     try:
         # NaN and Infinity parse to floats here and are refused with their field's name by the walk.
-        return json.loads(text, object_pairs_hook=reject_duplicates)
+        return json.loads(text, object_pairs_hook=reject_duplicates, parse_float=_parse_float)
     except json.JSONDecodeError as error:
         raise PresetError("preset", json_problem(error)) from None
     except RecursionError:
@@ -218,6 +221,22 @@ def _child(path: str, key: str) -> str:
 def _error_rank(error: jsonschema.ValidationError) -> tuple:
     # Prefer the deepest error, then a type error over a range error: the most specific message.
     return (-len(error.absolute_path), error.validator != "type", *jsonschema.exceptions.relevance(error))
+
+
+class _TooLarge(float):
+    """A JSON number past float64 (1e400), which parses to +-inf: keeps its text for the message."""
+
+    text: str
+
+    def __new__(cls, text: str) -> _TooLarge:
+        number = super().__new__(cls, text)
+        number.text = text
+        return number
+
+
+def _parse_float(text: str) -> float:
+    number = float(text)
+    return _TooLarge(text) if math.isinf(number) else number
 
 
 def _json_number(value: float) -> str:

@@ -142,6 +142,11 @@ def test_render_method_auto_verbose_says_what_it_picked(tmp_path, config):
     assert f"{default_preset()}:" in done.stderr.splitlines()  # which preset (a batch explains each)
     assert "culled" in done.stderr  # the others it weighed
     assert "below 1 step, so" in done.stderr and " 1 steps" not in done.stderr  # said as a person would
+    pinned = subprocess.run([sys.executable, "-m", "lighteditor.cli", "render", str(default_preset()), "-o", str(out),
+                             "--size", "64x40", "--method", "vertex:cells=8", "-v"], capture_output=True, text=True,
+                            env={**os.environ, "LIGHTEDITOR_CONFIG_DIR": str(config)}, timeout=120)
+    assert pinned.returncode == 0, pinned.stderr  # it printed nothing at all: -v looked broken
+    assert f"{default_preset()}: drew with vertex:cells=8, as --method gave" in pinned.stderr
 
 
 @pytest.mark.gl

@@ -115,6 +115,7 @@ BAD_RENDER_ARGS = [
     # tracebacks before: Fraction(1, 0) for the container's rate, numpy's SeedSequence for a negative seed
     (["render", "TUTORIAL", "-o", "clip.mp4", "--frames", "2", "--fps", "1e-9"], ["--fps must be 0.01 to 1000"]),
     (["generate", "--count", "2", "--seed", "-5", "-o", "data"], ["--seed", "at least 0"]),
+    (["generate", "--count", "2", "-o", "OUT"], ["is a file, not a folder"]),  # it said "File exists"
     (["render", "TUTORIAL", "-o", "OUT", "--method", "magic"], ["--method", "method must be one of"]),
     (["render", "TUTORIAL", "-o", "OUT", "--method", "culled:eps=2"], ["eps must be a number in 0..1"]),
     (["render", "TUTORIAL", "-o", "nowhere/x.png"], ["does not exist"]),

@@ -148,14 +148,16 @@ def test_bad_input_names_the_field_and_the_problem(change, field, words, tmp_pat
     assert "\n" not in str(caught.value)
 
 
-@pytest.mark.parametrize(("literal", "shown"), [("NaN", "NaN"), ("Infinity", "Infinity"),
-                                                 ("-Infinity", "-Infinity"), ("1e400", "Infinity")])
-def test_non_finite_numbers_are_refused_with_their_field(literal, shown):
+@pytest.mark.parametrize(("literal", "said"), [
+    ("NaN", "NaN is not allowed"), ("Infinity", "Infinity is not allowed"), ("-Infinity", "-Infinity is not allowed"),
+    # past float64 they parse to inf: the message named an Infinity the file does not hold
+    ("1e400", "1e400 is out of range: numbers must be finite and fit a float32"), ("-2.5E999", "-2.5E999 is out")])
+def test_non_finite_numbers_are_refused_with_their_field(literal, said):
     text = json.dumps(TUTORIAL).replace('"diffuse_intensity": 0.01', f'"diffuse_intensity": {literal}')
     with pytest.raises(PresetError) as caught:
         parse_preset(text)
     assert caught.value.field == "sun.diffuse_intensity"
-    assert f"{shown} is not allowed" in caught.value.problem
+    assert caught.value.problem.startswith(said)
 
 
 @pytest.mark.parametrize(("text", "words"), [

@@ -280,10 +280,13 @@ def _render_job(job: RenderJob, progress: Callable[[int], None] | None) -> int:
 def _explain(preset: str, renderer: Renderer, options: RenderOptions) -> None:
     """With -v and --method auto: what auto picked for the preset and why, on stderr (a line of its own: the
     progress bar may hold the line)."""
-    if options.method == "auto":
-        choice = renderer.method("auto").last_choice
-        if choice is not None:
-            print(f"\n{preset}:\n{choice.explain()}", file=sys.stderr)
+    if options.method != "auto":  # it said nothing at all: a -v that prints nothing looks broken
+        print(f"\n{preset}: drew with {options.label()}, as --method gave (only auto picks, and -v says why)",
+              file=sys.stderr)
+        return
+    choice = renderer.method("auto").last_choice
+    if choice is not None:
+        print(f"\n{preset}:\n{choice.explain()}", file=sys.stderr)
 
 
 # --- backends -------------------------------------------------------------------------------------
