@@ -274,6 +274,9 @@ def test_a_shorter_rerun_names_the_frames_left_from_the_longer_one(tmp_path: Pat
         f"lighteditor: note: {tmp_path / 'chase_0002.png'} is left from an earlier, longer run (this one wrote 2 "
         "frames): remove it and the frames after it before assembling the sequence")
     assert (tmp_path / "chase_0002.png").exists()  # the user's file: named, never deleted
+    once = run("render", str(TUTORIAL), "-o", str(out), "--frames", "1", "--size", "16x10")
+    assert once.returncode == 0, once.stderr
+    assert "(this one wrote 1 frame): remove it" in once.stderr.strip().splitlines()[-1]  # it said "1 frames"
 
 
 @pytest.mark.gl

@@ -167,7 +167,8 @@ def left_over_frames(jobs: Iterable[RenderJob]) -> list[str]:
     for output, count in ends.items():
         after = frame_paths(Path(output), count + 1)[count]
         if after.exists():
-            lines.append(f"{after} is left from an earlier, longer run (this one wrote {count} frames): remove it "
+            lines.append(f"{after} is left from an earlier, longer run (this one wrote {count} "
+                         f"frame{'s' if count != 1 else ''}): remove it "
                          "and the frames after it before assembling the sequence")
     return lines
 
