@@ -247,7 +247,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 def _render_pairs(args: argparse.Namespace, settings: RenderSettings) -> tuple[list[tuple[Path, Path]], bool]:
     """(preset, output) for each preset asked for, and whether it is the one-preset, -o form."""
     from lighteditor.output.formats import is_supported
-    from lighteditor.output.jobs import duplicate_names, expand_presets, frame_paths, output_name
+    from lighteditor.output.jobs import duplicate_names, expand_presets, frame_paths, one_file, output_name
 
     if args.output is not None and args.out_dir is not None:
         raise UserError("give either -o/--output (one preset) or --out-dir DIR (any number), not both")
@@ -272,12 +272,16 @@ def _render_pairs(args: argparse.Namespace, settings: RenderSettings) -> tuple[l
             try:
                 frame_paths(output, 1)
             except ValueError as error:
-                raise UserError(f"{error} (%% for a literal %)") from None
-        elif re.search(r"%[-+ #0]*\d*d", output.name):
-            # the field numbers PNG frames; one file would get the pattern as its literal name
-            what = f"{output.suffix} output" if video_format(output) else "a still (no --frames, --duration or --loop)"
-            raise UserError(f"--output {output.name!r}: {what} is one file, and a %d-style field only numbers the "
-                            "PNG frames of an animation; drop the field")
+                raise UserError(f"--output {error}") from None
+        else:
+            try:
+                one_file(output)
+            except ValueError:
+                # the field numbers PNG frames; one file would get the pattern as its literal name
+                what = (f"{output.suffix} output" if video_format(output) else
+                        "a still (no --frames, --duration or --loop)")
+                raise UserError(f"--output {output.name!r}: {what} is one file, and a %d-style field only numbers "
+                                "the PNG frames of an animation; drop the field") from None
         return [(presets[0], output)], True
     clashes = duplicate_names(presets)
     if clashes:

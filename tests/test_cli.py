@@ -86,6 +86,38 @@ def test_frames_write_a_numbered_animation(tmp_path: Path):
                                          "--frames", "2").stderr
 
 
+# Python's % took these (a %c wrote a null byte, %.0s the same file for every frame, %5.2f "e 0.00.png"):
+# a sequence's name takes one %d or %0Nd field and %% only, refused before anything renders
+NOT_FRAME_FIELDS = ["e%c.png", "same%.0s.png", "pct%s.png", "pct%x.png", "e%5.2f.png", "e%-4d.png", "e% d.png",
+                    "e%4d.png", "two%d_%d.png", "50%.png", "end%"]
+
+
+@pytest.mark.parametrize("name", NOT_FRAME_FIELDS)
+def test_a_sequence_name_takes_only_a_frame_number_field_and_double_percents(name, tmp_path: Path):
+    name = name if name.endswith(".png") else name + ".png"
+    result = run("render", str(TUTORIAL), "-o", name, "--frames", "3", "--size", "32x20", cwd=tmp_path)
+    assert_one_line_error(result, f"--output {name!r}", "%d or %0Nd such as %04d", "(%% for a literal %)")
+    assert list(tmp_path.iterdir()) == []  # refused before anything rendered
+
+
+@pytest.mark.gl
+def test_double_percent_is_one_percent_in_every_output_name(tmp_path: Path):
+    # a sequence with no field: %% is one %, and the _NNNN suffix is added (it was refused as no "%d-style field")
+    sequence = run("render", str(TUTORIAL), "-o", "r%%.png", "--frames", "2", "--size", "32x20", cwd=tmp_path)
+    assert sequence.returncode == 0, sequence.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r%_0000.png", "r%_0001.png"]
+    # a still: %% is one % too (it wrote "pct%%.png"); a lone % that is no field stays literal
+    for name, written in (("pct%%.png", "pct%.png"), ("50%.png", "50%.png"), ("n%%d.png", "n%d.png")):
+        still = run("render", str(TUTORIAL), "-o", name, "--size", "32x20", cwd=tmp_path)
+        assert still.returncode == 0, still.stderr
+        assert read_png(tmp_path / written).shape == (20, 32, 3)
+    assert not (tmp_path / "pct%%.png").exists() and not (tmp_path / "n%%d.png").exists()
+    # a video is one file as a still is
+    video = run("render", str(TUTORIAL), "-o", "v%%.gif", "--frames", "2", "--size", "32x20", cwd=tmp_path)
+    assert video.returncode == 0, video.stderr
+    assert (tmp_path / "v%.gif").is_file() and not (tmp_path / "v%%.gif").exists()
+
+
 def test_validate_reports_each_file(tmp_path: Path):
     bad = tmp_path / "bad.json"
     doc = json.loads(TUTORIAL.read_text())

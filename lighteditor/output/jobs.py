@@ -10,6 +10,7 @@ from __future__ import annotations
 import glob
 import math
 import os
+import re
 import signal
 import sys
 import threading
@@ -145,15 +146,56 @@ def duplicate_names(presets: list[Path]) -> list[str]:
     return problems
 
 
+# In an output's name %% is one %. A PNG sequence's name may hold one frame-number field, %d or %0Nd (N digits:
+# %04d); any other % there is refused. One file (a still, a video) takes no field, and a lone % is literal.
+SEQUENCE_FIELD = re.compile(r"%(%|(?:0(\d+))?d)?")
+ONE_FILE_FIELD = re.compile(r"%(%|[-+ #0]*\d*d)")  # the fields refused in one file's name: those Python's % took
+MAX_FIELD_WIDTH = 255  # a file name's length on most file systems: wider would only fail once frames are written
+SEQUENCE_RULE = "use at most one frame-number field, %d or %0Nd such as %04d, and no other % (%% for a literal %)"
+
+
+def _sequence_name(name: str) -> tuple[str, int | None, str]:
+    """The name's text before and after its frame-number field, %% read as %, and the field's width (0 for %d);
+    width None when the name has no field (all its text is then `before`). ValueError for any other %."""
+    before: list[str] = []
+    after: list[str] = []
+    width: int | None = None
+    end = 0
+    for match in SEQUENCE_FIELD.finditer(name):
+        text = before if width is None else after
+        text.append(name[end:match.start()])
+        end = match.end()
+        if match.group(1) == "%":
+            text.append("%")
+        elif match.group(1) is None or width is not None:  # a % of no field, or a second field
+            raise ValueError(f"{name!r}: {SEQUENCE_RULE}")
+        elif int(match.group(2) or 0) > MAX_FIELD_WIDTH:
+            raise ValueError(f"{name!r}: a frame-number field is at most {MAX_FIELD_WIDTH} digits wide")
+        else:
+            width = int(match.group(2) or 0)
+    (before if width is None else after).append(name[end:])
+    return "".join(before), width, "".join(after)
+
+
 def frame_paths(output: Path, count: int) -> list[Path]:
-    """Frame i of an animation to OUT_iiii.png, or to the %d-style field of OUT if it has one."""
-    if "%" in output.name:
-        try:
-            return [output.with_name(output.name % i) for i in range(count)]
-        except (TypeError, ValueError):
-            raise ValueError(f"--output {output.name!r}: use one %d-style field such as %04d") from None
+    """Frame i of an animation to OUT_iiii.png, or to the %d / %0Nd field of OUT if it has one."""
+    before, width, after = _sequence_name(output.name)
+    if width is not None:
+        return [output.with_name(f"{before}{i:0{width}d}{after}") for i in range(count)]
+    plain = output.with_name(before)
     digits = max(4, len(str(count - 1)))
-    return [output.with_name(f"{output.stem}_{i:0{digits}d}{output.suffix}") for i in range(count)]
+    return [plain.with_name(f"{plain.stem}_{i:0{digits}d}{plain.suffix}") for i in range(count)]
+
+
+def one_file(output: Path) -> Path:
+    """The file a still or a video is written to: %% in its name is one %, any other % is literal. ValueError
+    for a frame-number field, which only numbers the PNG frames of an animation."""
+    def literal(match: re.Match[str]) -> str:
+        if match.group(1) != "%":
+            raise ValueError(f"{output.name!r}: a %d-style field only numbers the PNG frames of an animation")
+        return "%"
+
+    return output.with_name(ONE_FILE_FIELD.sub(literal, output.name))
 
 
 def left_over_frames(jobs: Iterable[RenderJob]) -> list[str]:
@@ -193,7 +235,7 @@ def plan(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs: int
             line = _texture_problem(scene, output, settings_here, count)
             if line:
                 raise RenderError(line)
-        except (*JOB_ERRORS, ValueError) as error:  # ValueError: a bad %d pattern in the output's name
+        except (*JOB_ERRORS, ValueError) as error:  # ValueError: a % the output's name may not hold
             failed.append(JobResult(str(preset), str(output), error=failure_line(str(preset), error)))
             continue
         text = preset.read_text(encoding="utf-8") if ship_presets else None
@@ -215,8 +257,8 @@ def _texture_problem(scene: Scene, output: Path, settings: RenderSettings, count
         return None
     texture_path = Path(texture)  # resolved as the preset loaded: a link names its target
     if not settings.writes_sequence(output):
-        clash = output.resolve() == texture_path  # resolve(): an output that links to the texture too
-        return f"{output} is the preset's ground texture; choose another output" if clash else None
+        clash = one_file(output).resolve() == texture_path  # resolve(): an output that links to the texture too
+        return f"{one_file(output)} is the preset's ground texture; choose another output" if clash else None
     if output.parent.resolve() != texture_path.parent:
         return None
     if texture_path.name in {p.name for p in frame_paths(output, count)}:
@@ -238,7 +280,7 @@ def run_job(job: RenderJob, progress: Callable[[int], None] | None = None) -> Jo
         result.frames = _render_job(job, progress)
     except JOB_ERRORS as error:
         result.error = failure_line(job.preset, error)
-    except ValueError as error:  # a bad %d pattern in --output
+    except ValueError as error:  # a % the output's name may not hold
         result.error = failure_line(job.preset, error)
     return result
 
@@ -266,11 +308,11 @@ def _render_job(job: RenderJob, progress: Callable[[int], None] | None) -> int:
     with headless() as renderer:
         # the sink (a video's temporary file) only once GL is up: render_overlapped aborts it from its first line
         if fmt is not None:
-            sink: FrameSink = VideoFile(output, fmt, settings.size, settings.fps)
+            sink: FrameSink = VideoFile(one_file(output), fmt, settings.size, settings.fps)
         elif settings.writes_sequence(output):
             sink = PngSequence(frame_paths(output, frames.count)[job.first:job.first + count])
         else:
-            sink = PngSequence([output])
+            sink = PngSequence([one_file(output)])
         render_overlapped(renderer, scene, settings.size, frames, options, sink, progress=progress,
                           first=job.first, count=count, stop=_stopping)
         if settings.verbose:
