@@ -218,13 +218,19 @@ def test_preset_files_that_are_not_presets(name, data, words, tmp_path, capsys):
     assert err.startswith(f"{path}: ") and words in err, err
 
 
-def test_a_percent_in_a_presets_name_fails_that_preset_in_one_line(tmp_path, capsys):
-    # --out-dir names the frames after the preset: "50%" is no frame-number pattern (it raised a traceback)
-    (tmp_path / "50%.json").write_text(json.dumps(TUTORIAL))
-    assert main(["render", str(tmp_path / "50%.json"), "--out-dir", str(tmp_path / "out"), "--frames", "2",
-                 "--size", "16x10"]) == 1
-    err = capsys.readouterr().err
-    assert "Traceback" not in err and "50%.png" in err and "1 of 1 presets failed" in err
+def test_a_percent_in_a_presets_name_is_literal_in_its_outputs(tmp_path, capsys):
+    # --out-dir names the outputs after the preset, as it is: a % there is no frame-number field ("50%" failed
+    # naming an --output '50%.png' never given, "a%d" wrote a0.png, a1.png)
+    for stem in ("50%", "a%d", "p%%"):
+        (tmp_path / f"{stem}.json").write_text(json.dumps(TUTORIAL))
+        assert main(["render", str(tmp_path / f"{stem}.json"), "--out-dir", str(tmp_path / "seq"), "--frames", "2",
+                     "--size", "32x20"]) == 0, capsys.readouterr().err
+        assert main(["render", str(tmp_path / f"{stem}.json"), "--out-dir", str(tmp_path / "still"),
+                     "--size", "32x20"]) == 0, capsys.readouterr().err
+    assert sorted(p.name for p in (tmp_path / "seq").iterdir()) == [
+        "50%_0000.png", "50%_0001.png", "a%d_0000.png", "a%d_0001.png", "p%%_0000.png", "p%%_0001.png"]
+    assert sorted(p.name for p in (tmp_path / "still").iterdir()) == ["50%.png", "a%d.png", "p%%.png"]
+    assert "Traceback" not in capsys.readouterr().err
 
 
 def test_preset_paths_that_are_not_files(tmp_path, capsys):

@@ -132,7 +132,9 @@ def expand_presets(inputs: Iterable[str | Path]) -> tuple[list[Path], list[str]]
 
 
 def output_name(preset: Path, fmt: str) -> str:
-    return f"{preset.stem}.{fmt}"
+    """The output named after the preset, as an output name: a % in the preset's name is written as it is
+    (%% in the name, which frame_paths and one_file read as one %), never taken as a frame-number field."""
+    return f"{preset.stem.replace('%', '%%')}.{fmt}"
 
 
 def duplicate_names(presets: list[Path]) -> list[str]:
