@@ -53,7 +53,7 @@ check_uniform says whether K cells meet E; auto weighs a uniform mesh only where
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -81,6 +81,10 @@ class AdaptiveMesh:
     depth: int  # the finest level used
     worst_steps: float  # the largest bound of any drawn triangle (module docstring), in 8-bit steps
     met: bool  # every drawn triangle's bound is within max_error
+    triangles: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 2), dtype=np.int64))  # as drawn, in
+    # finest cells of a grid x grid ground (what a re-check evaluates again)
+    cells: np.ndarray = field(default_factory=lambda: np.zeros((0, 4), dtype=np.int64))  # the leaves' rows
+    grid: int = 1
 
     @property
     def vertex_count(self) -> int:
@@ -104,6 +108,13 @@ def _lattice() -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, np.ndarra
 LATTICE_POINTS, SECOND_DIFFERENCES = _lattice()
 CORNERS = [int(np.nonzero((corner == LATTICE_POINTS).all(axis=1))[0][0]) for corner in ((0, 0), (LATTICE, 0),
                                                                                         (0, LATTICE))]
+# The check's constants as the compiled kernel takes them: each lattice point's weights of a, b, c; the corners'
+# points; and the second differences' (before, at, after, direction) rows.
+_WEIGHTS = np.stack([LATTICE - LATTICE_POINTS.sum(axis=1), LATTICE_POINTS[:, 0], LATTICE_POINTS[:, 1]],
+                    axis=1) / LATTICE
+_CORNERS = np.array(CORNERS, dtype=np.int64)
+_TRIPLES = np.concatenate([np.stack([*triple, np.full(len(triple[0]), direction)], axis=1)
+                           for direction, triple in enumerate(SECOND_DIFFERENCES)]).astype(np.int64)
 
 
 class _Lighting:
@@ -168,7 +179,7 @@ def _build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: 
         triangles, owner = _leaf_triangles(leaves, grid)
         bound = checked.bounds(leaves, triangles, owner, lighting)
         too_far = bound > limit
-        split = (too_far | _feature_split(scene, lights, time, leaves, grid)) & (leaves[:, 0] < max_depth)
+        split = (too_far | feature_split(scene, lights, time, leaves, grid)) & (leaves[:, 0] < max_depth)
         room = (max_leaves - len(leaves)) // 3  # each split adds (at least) three leaves
         if capped or room <= 0:
             break
@@ -180,9 +191,10 @@ def _build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: 
         for level, i, j, _ in leaves[split].tolist():
             step = grid >> level
             levels[i * step:(i + 1) * step, j * step:(j + 1) * step] = level + 1
+    triangles = draw_order(triangles)
     vertices, indices = _mesh_data(triangles, grid, scene.ground.size)
     return AdaptiveMesh(vertices, indices, len(leaves), int(leaves[:, 0].max(initial=0)),
-                        float(bound.max(initial=0.0)) / STEP_8BIT, not too_far.any())
+                        float(bound.max(initial=0.0)) / STEP_8BIT, not too_far.any(), triangles, leaves, grid)
 
 
 def _refine_plain(scene: Scene, lights: LightTable, time: float, limit: float, max_depth: int, max_leaves: int,
@@ -198,7 +210,7 @@ def _refine_plain(scene: Scene, lights: LightTable, time: float, limit: float, m
     count = len(cells)
     while len(cells) and level < max_depth:
         triangles, owner = _leaf_triangles(cells, grid)
-        split = (checked.bounds(cells, triangles, owner, lighting) > limit) | _feature_split(
+        split = (checked.bounds(cells, triangles, owner, lighting) > limit) | feature_split(
             scene, lights, time, cells, grid)
         if count + 3 * int(split.sum()) > max_leaves:  # the checking loop splits the worst ones at the cap
             break
@@ -241,28 +253,33 @@ class _Checked:
         return bound
 
 
-def triangle_bounds(lighting: _Lighting, triangles: np.ndarray) -> np.ndarray:
-    """The check: per drawn triangle (t x 3 x 2 vertex coordinates in finest cells of the lighting's grid), the
-    bound of the module docstring (float, 0..1 per channel). The adaptive build and check_uniform both call it."""
+def lattice_points(triangles: np.ndarray) -> np.ndarray:
+    """Each triangle's lattice points (t x p x 2), in 1/LATTICE of a finest cell: exact integers, so that shared
+    points are found (the cache here, the GPU's re-check in lighteditor.gpu.mesh_check)."""
     a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
     n = LATTICE
     j, k = LATTICE_POINTS[:, 0], LATTICE_POINTS[:, 1]
-    # Lattice points in 1/LATTICE of a finest cell: exact integers, so the cache finds shared ones.
-    points = ((n - j - k)[None, :, None] * a[:, None] + j[None, :, None] * b[:, None]
-              + k[None, :, None] * c[:, None])
-    light = lighting.at(points[..., 0], points[..., 1])  # t x p x 3
-    corners = light[:, CORNERS]  # the lattice points at a, b, c
-    w = np.stack([n - j - k, j, k], axis=1) / n
-    interpolated = np.einsum("pv,tvc->tpc", w, corners)
-    sampled = np.abs(light - interpolated).max(axis=(1, 2))
-    curvature = np.zeros(len(triangles))
-    edges = (b - a, c - a, c - b)
-    for (before, at, after), edge in zip(SECOND_DIFFERENCES, edges, strict=True):
-        second = np.abs(light[:, before] - 2 * light[:, at] + light[:, after]).max(axis=(1, 2))
-        step_squared = (edge.astype(np.float64) ** 2).sum(axis=1) / n ** 2
-        curvature = np.maximum(curvature, second / step_squared)
-    longest = np.max([(e.astype(np.float64) ** 2).sum(axis=1) for e in edges], axis=0)
-    return sampled + SAFETY * curvature * longest / n ** 2 / 8
+    return ((n - j - k)[None, :, None] * a[:, None] + j[None, :, None] * b[:, None]
+            + k[None, :, None] * c[:, None])
+
+
+def triangle_bounds(lighting: _Lighting, triangles: np.ndarray) -> np.ndarray:
+    """The check: per drawn triangle (t x 3 x 2 vertex coordinates in finest cells of the lighting's grid), the
+    bound of the module docstring (float, 0..1 per channel). The adaptive build and check_uniform both call it."""
+    points = lattice_points(triangles)
+    light = lighting.at(points[..., 0], points[..., 1]).reshape(-1, 3)
+    return bounds_from_light(light, np.arange(len(light)).reshape(points.shape[:2]), triangles)
+
+
+def bounds_from_light(light: np.ndarray, of_triangle: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """The bound of the module docstring per triangle from the light at points (P x 3) and, per triangle, which
+    points are its lattice's (t x p, in lattice_points' order): the one formula of the check, whoever evaluated
+    the light (the CPU here, the GPU in lighteditor.gpu.mesh_check). Compiled by numba (budget_kernel)."""
+    from lighteditor.budget_kernel import lattice_bounds
+
+    return lattice_bounds(np.ascontiguousarray(light, dtype=np.float64), np.ascontiguousarray(of_triangle),
+                          np.ascontiguousarray(triangles, dtype=np.int64), _WEIGHTS, _CORNERS, _TRIPLES, LATTICE,
+                          SAFETY)
 
 
 def uniform_triangles(cells: int) -> np.ndarray:
@@ -299,7 +316,7 @@ class UniformChecker:
         level = cells.bit_length() - 1
         leaves = np.stack([np.full(cells * cells, level), *np.divmod(np.arange(cells * cells), cells),
                            np.zeros(cells * cells, dtype=np.int64)], axis=1).astype(np.int64)
-        narrow = bool(_feature_split(self.scene, self.lights, self.time, leaves, cells).any())
+        narrow = bool(feature_split(self.scene, self.lights, self.time, leaves, cells).any())
         return UniformCheck(cells, bound / STEP_8BIT, narrow, bound <= max_error_steps * STEP_8BIT and not narrow)
 
 
@@ -309,7 +326,7 @@ def check_uniform(scene: Scene, lights: LightTable, time: float, cells: int,
     return UniformChecker(scene, lights, time, cells).check(cells, max_error_steps)
 
 
-def _feature_split(scene: Scene, lights: LightTable, time: float, leaves: np.ndarray, grid: int) -> np.ndarray:
+def feature_split(scene: Scene, lights: LightTable, time: float, leaves: np.ndarray, grid: int) -> np.ndarray:
     """Leaves holding a light's foot or mirror highlight and larger than the light's height."""
     if not len(lights) or not len(leaves):
         return np.zeros(len(leaves), dtype=bool)
@@ -409,9 +426,32 @@ def _leaf_triangles(leaves: np.ndarray, grid: int) -> tuple[np.ndarray, np.ndarr
     return np.concatenate(triangles), np.concatenate(owner)
 
 
+def _morton(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Interleaved bits of x and z (up to 16 each): neighbours on the ground are near in this order."""
+    def spread(v: np.ndarray) -> np.ndarray:
+        v = v.astype(np.int64) & 0xFFFF
+        for shift, mask in ((8, 0x00FF00FF), (4, 0x0F0F0F0F), (2, 0x33333333), (1, 0x55555555)):
+            v = (v | (v << shift)) & mask
+        return v
+    return spread(x) | (spread(z) << 1)
+
+
+def draw_order(triangles: np.ndarray) -> np.ndarray:
+    """The triangles in Morton order of their centroids: llvmpipe shades a vertex once while it is in its small
+    cache of recent indices, and this order keeps a vertex's triangles close (the adaptive mesh drew 23% faster
+    than in the quadtree's order on random-2, about what its vertex shading costs)."""
+    centroid = triangles.sum(axis=1) // 3
+    return triangles[np.argsort(_morton(centroid[:, 0], centroid[:, 1]), kind="stable")]
+
+
 def _mesh_data(triangles: np.ndarray, grid: int, size: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices numbered in the order the triangles first use them (so that a vertex's uses are close)."""
     keys = triangles[..., 0].astype(np.int64) * (grid + 1) + triangles[..., 1]
-    unique, inverse = np.unique(keys.ravel(), return_inverse=True)
+    _, first, inverse = np.unique(keys.ravel(), return_index=True, return_inverse=True)
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(len(first))
+    unique = keys.ravel()[np.sort(first)]
+    inverse = rank[inverse]
     gx, gz = unique // (grid + 1), unique % (grid + 1)
     vertices = np.zeros((len(unique), 8), dtype=np.float32)
     vertices[:, 0] = gx / grid * size[0]

@@ -33,6 +33,7 @@ BIG = 2000  # lights: beyond this forward and deferred are not timed (an order o
 FULL_SIZE_LIGHTS = 64  # up to this many lights the oracle measures errors at the timing size
 DEFERRED_BUDGET_LIMIT = 128  # lights: beyond this deferred under a budget is not timed
 QUICK_ROUND_S = 0.5  # a round of frames quicker than this: QUICK_ROUNDS of them (the medians steady)
+METHOD_TIME_OFFSET = 1e-3  # seconds between two methods' frames (time_together)
 QUICK_ROUNDS = 15
 
 
@@ -129,7 +130,9 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
     def frame(i: int) -> float:
         frames[i] += 1
         t0 = time.perf_counter()
-        renderer.draw(scene, target, frames[i] / 60.0, options[i], lights)
+        # Each method at times of its own: auto draws with a method that is also timed alone, and the two must not
+        # share a frame's work (a vertex mesh kept and checked for that very time cost auto nothing).
+        renderer.draw(scene, target, frames[i] / 60.0 + i * METHOD_TIME_OFFSET, options[i], lights)
         t1 = time.perf_counter()
         renderer.ctx.finish()
         cpu[i].append(1000.0 * (t1 - t0))

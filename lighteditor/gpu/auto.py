@@ -34,9 +34,11 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from lighteditor.adaptive_mesh import AdaptiveMesh
 from lighteditor.atomic import write_atomically
 from lighteditor.budget import load_kernels, pixel_minimum
 from lighteditor.config import config_dir
+from lighteditor.falloff import STEP_8BIT
 from lighteditor.gpu.culled import bound_inputs, frame_budget
 from lighteditor.gpu.frame import FrameInputs, frame_inputs
 from lighteditor.gpu.method import Method, MethodLookup
@@ -47,10 +49,10 @@ from lighteditor.reference import ground_hits
 from lighteditor.scene import Scene
 
 CALIBRATION_FILE = "auto-calibration.json"
-CALIBRATION_VERSION = 4  # 2: the GPU's share only, against ground pixels and evaluations; 3: culled reads
+CALIBRATION_VERSION = 5  # 2: the GPU's share only, against ground pixels and evaluations; 3: culled reads
 # four light indices a fetch (its evaluations cost less); 4: culled leaves out highlights (PLAIN_COST) and reads
-# short lists one light a fetch
-FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex")
+# short lists one light a fetch; 5: the adaptive mesh is its own family (drawn with its lattice's light)
+FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex", "adaptive")
 SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
 SAMPLE_POINTS = 96
 INTERIM_FORWARD_LIGHTS = 256  # beyond this, culled draws while the first pick is worked out
@@ -59,6 +61,10 @@ VERTEX_LIGHT_LIMIT = 32  # beyond this the CPU lighting that builds the adaptive
 # light is smooth enough; 128 cells' check costs 0.3 to 1 s of numpy at up to 32 lights and its 16,641 vertices
 # cost about forward's time on llvmpipe; 256's check takes 2.5 to 5 s and its drawing is dearer than forward's.
 UNIFORM_CELLS = (16, 32, 64, 128)
+CALIBRATION_CELLS = (16, 64)  # the uniform meshes the calibration times for them all (its vertices' cost)
+# A moving scene's adaptive mesh is re-checked every frame and rebuilt when the check fails: where it still holds
+# a second later it is taken to be rebuilt once in this many frames (random-2's held 5 s), else every frame.
+REBUILD_FRAMES = 60
 # What culled's evaluation of a light without its highlight costs against one with it (lighting.fs's WithSpecular
 # false: no reflection, normalisations or pow; measured on llvmpipe at field-1024, 1280x720).
 PLAIN_COST = 0.7
@@ -109,7 +115,7 @@ def candidates(max_error: float, nearest: bool = True) -> list[tuple[str, str, s
         ("culled16", RenderOptions.of("culled", budget=budget).label(), approximated),
         ("culled32", RenderOptions.of("culled", budget=budget, tile=32).label(), approximated),
         ("deferred", RenderOptions.of("deferred", budget=budget).label(), skipped),
-        ("vertex", RenderOptions.of("vertex", max_error=budget).label(),
+        ("adaptive", RenderOptions.of("vertex", max_error=budget).label(),
          f"mesh checked to {budget:g} steps on every drawn triangle (lattice and curvature bound): {held}"),
         *(("vertex", RenderOptions.of("vertex", cells=cells).label(),
            f"every drawn triangle checked within {budget:g} steps (lattice + curvature bound): {held}")
@@ -234,13 +240,17 @@ def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -
             frame = frame_inputs(scene, lights, size, 0.0)
             sample, known = SceneSample.of(scene, frame), {}
             for family, method, _ in candidates(1.0):
-                if family == "vertex" and (count > VERTEX_LIGHT_LIMIT or uniform_cells(method)):
-                    continue  # the uniform meshes: the same family, features (K + 1)^2 vertices x lights
+                if family in ("vertex", "adaptive") and count > VERTEX_LIGHT_LIMIT:
+                    continue
+                if family == "vertex" and uniform_cells(method) not in CALIBRATION_CELLS:
+                    continue  # the uniform meshes: one family, features (K + 1)^2 vertices x lights
                 options = RenderOptions.parse(method)
                 ms = _time(lambda o=options, s=scene, t=target, lt=lights: renderer.draw(s, t, 0.0, o, lt),
                            ctx, repetitions)
-                if family == "vertex":  # the mesh was built (and cached) by the frames just timed
-                    work = Workload(sample.pixels, renderer.method("vertex").last_mesh.vertex_count * (count + 1.0))
+                if family == "adaptive":  # the mesh was built (and kept) by the frames just timed
+                    work = Workload(sample.pixels, renderer.method("vertex").last_mesh.vertex_count)
+                elif family == "vertex":
+                    work = Workload(sample.pixels, (uniform_cells(method) + 1) ** 2 * (count + 1.0))
                 else:
                     work = family_workload(family, scene, frame, sample, 0.5, known)
                 rows[family].append((features(work), ms - work.cpu_ms))
@@ -288,8 +298,8 @@ def _time(draw, ctx: moderngl.Context, repetitions: int) -> float:  # noqa: ANN0
 
 # One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's quiet 2-core machine: what auto uses on a
 # GL it has not calibrated (calibrating takes seconds of rendering and would stall a first render or the window).
-FALLBACK = {"forward": [0.6082, 34.98, 10.87], "culled16": [1.423, 52.71, 9.152], "culled32": [0.8914, 51.48, 13.48],
-            "deferred": [4.255, 0.0, 205.0], "vertex": [1.797, 6.616, 118.3]}
+FALLBACK = {"forward": [0.2436, 18.13, 8.752], "culled16": [0.7014, 43.19, 10.02], "culled32": [1.438, 29.99, 7.011],
+            "deferred": [4.862, 0.0, 96.01], "vertex": [0.7054, 7.7, 35.37], "adaptive": [0.6826, 4.677, 371.6]}
 
 
 def calibration_path() -> Path:
@@ -350,8 +360,8 @@ class Choice:
 def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
            interactive: bool = False) -> Choice:
     """The cheapest candidate for this scene, view and size whose error is within max_error. interactive (the
-    editor): the view and the lights change under the user's hand, so the vertex mesh's build counts every
-    frame, moving lights or not."""
+    editor): the view and the lights change under the user's hand, so the adaptive mesh's re-check counts every
+    frame (adaptive_workload), moving lights or not."""
     nearest = rounds_to_nearest(model.renderer)
     options = candidates(max_error, nearest)
     if len(options) == 1:
@@ -372,7 +382,7 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
     for family, method, why in options:
         if uniform_cells(method):
             continue  # weighed below, against the cheapest of the others
-        if family == "vertex":
+        if family == "adaptive":
             if not 0 < n <= VERTEX_LIGHT_LIMIT:
                 considered.append(Candidate(method, None, f"left out: {n} lights (the CPU builds its mesh; at most "
                                                           f"{VERTEX_LIGHT_LIMIT})"))
@@ -388,11 +398,7 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
                                                           f"worst triangle's bound is {mesh.worst_steps:.1f} at "
                                                           "its cap)"))
                 continue
-            # Rebuilt every frame while the lights move.
-            rebuilt = scene.has_motion or interactive
-            work = Workload(sample.pixels, mesh.vertex_count * (n + 1.0), mesh_ms if rebuilt else 0.0,
-                            f"{mesh.vertex_count} vertices" + (f", rebuilt every frame ({mesh_ms:.0f} ms)"
-                                                               if rebuilt else ""))
+            work = adaptive_workload(scene, frame, sample, mesh, mesh_ms, budget, model, interactive)
         else:
             work = family_workload(family, scene, frame, sample, budget, known)
         considered.append(Candidate(method, model.predict(family, work), f"{why}; {work.note}"))
@@ -409,6 +415,37 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
         reason += "; default constants: `lighteditor bench --calibrate` measures this GL"
     return Choice(best.method, max_error, best.predicted_ms, reason, tuple(considered), model.calibrated,
                   checked if uniform_cells(best.method) else "", budget)
+
+
+def adaptive_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, mesh: AdaptiveMesh, mesh_ms: float,
+                      budget: float, model: CostModel, interactive: bool) -> Workload:
+    """The adaptive mesh's frame: drawing it (its vertices read their light), and where the lights move or the
+    view changes (the editor) its re-check every frame (lighteditor.gpu.mesh_check: the lattice's light on the
+    GPU at forward's cost per evaluation, the bound and the feature rule measured here) and a rebuild when it
+    fails: once in REBUILD_FRAMES where the mesh still holds a second later, else every frame."""
+    if not (scene.has_motion or interactive):
+        return Workload(sample.pixels, mesh.vertex_count, 0.0, f"{mesh.vertex_count} vertices, built once")
+    from lighteditor.adaptive_mesh import LATTICE, _Lighting, bounds_from_light, feature_split, triangle_bounds
+    from lighteditor.gpu.mesh_check import Lattice, moving
+    from lighteditor.gpu.vertex import frozen_lights
+
+    lattice = Lattice.of(mesh, scene.ground.size)
+    t0 = time.perf_counter()
+    bounds_from_light(np.zeros((len(lattice.local), 3)), lattice.of_triangle, mesh.triangles)
+    held = not feature_split(scene, frozen_lights(frame), 0.0, mesh.cells, mesh.grid).any()
+    check_ms = 1000.0 * (time.perf_counter() - t0)
+    evaluated = len(frame.lights) + 1.0 if interactive else float(moving(frame.lights).sum())
+    check_ms += model.constants["forward"][2] * len(lattice.local) * evaluated * 1e-6
+    later = frozen_lights(frame_inputs(scene, frame.lights, frame.size, frame.time + 1.0))
+    held = held and not feature_split(scene, later, 0.0, mesh.cells, mesh.grid).any() and float(
+        triangle_bounds(_Lighting(scene, later, 0.0, mesh.grid * LATTICE), mesh.triangles).max()) \
+        <= budget * STEP_8BIT
+    every = REBUILD_FRAMES if held else 1
+    rebuilt = (f"rebuilt about once in {every} frames ({mesh_ms:.0f} ms): it still holds a second later" if held
+               else f"rebuilt every frame ({mesh_ms:.0f} ms): it no longer holds a second later")
+    return Workload(sample.pixels, mesh.vertex_count, check_ms + mesh_ms / every,
+                    f"{mesh.vertex_count} vertices, {len(lattice.local)} lattice points re-checked every frame "
+                    f"({check_ms:.1f} ms), {rebuilt}")
 
 
 def weigh_uniform(scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float, model: CostModel,

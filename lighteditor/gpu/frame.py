@@ -6,7 +6,7 @@ world origin keeps float32's precision where the pixels are. The shader is uncha
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -25,6 +25,7 @@ class FrameInputs:
     sun_direction: np.ndarray  # unit
     lights: LightTable
     light_positions: np.ndarray  # n x 3, relative to origin
+    time: float = 0.0  # what light_positions are for (auto looks a second ahead: how long a mesh holds)
 
 
 def frame_inputs(scene: Scene, lights: LightTable, size: tuple[int, int], time: float,
@@ -42,7 +43,15 @@ def frame_inputs(scene: Scene, lights: LightTable, size: tuple[int, int], time: 
         sun_direction=np.asarray(normalized(scene.sun.direction)),
         lights=lights,
         light_positions=lights.positions_at(time) - origin,
+        time=time,
     )
+
+
+def frozen_lights(frame: FrameInputs) -> LightTable:
+    """The frame's lights at rest where they are now, in world coordinates (the CPU lighting's input)."""
+    lights = frame.lights
+    return replace(lights, position=frame.light_positions + frame.origin,
+                   motion_amplitude=np.zeros(len(lights)))
 
 
 def gl_matrix(matrix: np.ndarray) -> bytes:

@@ -43,6 +43,7 @@ class GpuResources:
         self._textures: dict[tuple, moderngl.Texture] = {}
         self._meshes: dict[tuple, tuple[moderngl.Buffer, moderngl.Buffer, int]] = {}
         self._vertex_arrays: dict[tuple, moderngl.VertexArray] = {}
+        self._parking: moderngl.Framebuffer | None = None
 
     def program(self, vertex: str, fragment: str, defines: Defines = ()) -> moderngl.Program:
         key = (vertex, fragment, defines)
@@ -101,7 +102,17 @@ class GpuResources:
             self._vertex_arrays[key] = vao
         return vao
 
+    def park(self) -> None:
+        """Bind a 1 x 1 framebuffer kept for this: moderngl restores the framebuffer it last bound after a read,
+        and binding a released one is GL_INVALID_OPERATION, so a framebuffer is released only while unbound."""
+        if self._parking is None:
+            self._parking = self.ctx.simple_framebuffer((1, 1))
+        self._parking.use()
+
     def release(self) -> None:
+        if self._parking is not None:
+            self._parking.release()
+            self._parking = None
         self.replace_programs({})
         for texture in self._textures.values():
             texture.release()

@@ -5,7 +5,8 @@ interpolated light by the texture. Cheap, and wrong wherever the light varies fa
 a light close above a coarse ground loses its highlight (tests/test_stability.py measures it).
 With `max_error=E` the mesh is lighteditor.adaptive_mesh's quadtree, refined until every drawn triangle's
 check (its docstring says exactly what it guarantees) is within E steps of the CPU's lighting (or a cap is
-reached: see `last_mesh.met`), rebuilt when the lights, the camera, the material or the time change.
+reached: see `last_mesh.met`). When the lights, the camera, the material or the time change it is checked again
+on the GPU (lighteditor.gpu.mesh_check, which also lights its vertices) and rebuilt only where that fails.
 max_error and cells are alternatives (the registry refuses both together, and max_error=0); a normalised
 RenderOptions holds max_error = 0 for "not given".
 """
@@ -13,19 +14,19 @@ RenderOptions holds max_error = 0 for "not given".
 from __future__ import annotations
 
 import hashlib
-from dataclasses import replace
 
 import moderngl
 import numpy as np
 
 from lighteditor.adaptive_mesh import AdaptiveMesh, build_mesh
 from lighteditor.gpu.forward import ForwardMethod
-from lighteditor.gpu.frame import FrameInputs
+from lighteditor.gpu.frame import FrameInputs, frozen_lights
+from lighteditor.gpu.mesh_check import ROW as LATTICE_ROW
+from lighteditor.gpu.mesh_check import MeshLighting
 from lighteditor.gpu.method import MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources, vertex_format
-from lighteditor.gpu.uniforms import GROUND_TEXTURE_UNIT, set_scene_uniforms
-from lighteditor.light_table import LightTable
+from lighteditor.gpu.uniforms import COMMON_DEFINES, GROUND_TEXTURE_UNIT, set_scene_uniforms, set_value
 from lighteditor.scene import Scene
 
 
@@ -39,6 +40,10 @@ class VertexMethod(ForwardMethod):
         self._mesh_key: str | None = None
         self._buffers: tuple[moderngl.Buffer, moderngl.Buffer] | None = None
         self._vertex_arrays: dict[int, tuple[moderngl.Program, moderngl.VertexArray]] = {}
+        self._built_for: tuple | None = None  # what a kept mesh must share with the frame (_built_for)
+        self.lighting = MeshLighting(gpu)  # the mesh's light on the GPU, and its re-check
+        self.built = 0  # meshes built, and frames drawn with a kept mesh that passed its re-check (tests, bench)
+        self.kept = 0
 
     def cells(self, options: RenderOptions) -> int:
         return options.cells
@@ -48,27 +53,50 @@ class VertexMethod(ForwardMethod):
         if options.max_error <= 0.0:
             super().draw(scene, frame, target, options)
             return
-        storage = self.storage(options, len(frame.lights))
-        program = self.program(storage, len(frame.lights))
-        storage.upload(program, frame.lights, frame.light_positions)
-        vao = self._adaptive_vertex_array(program, scene, frame, options.max_error)
+        key = mesh_key(scene, frame, options.max_error)
+        if key != self._mesh_key or self.last_mesh is None:
+            # The lights, the eye or the time changed: the kept mesh is checked again (mesh_check), rebuilt if not
+            mesh = self.last_mesh
+            if mesh is not None and mesh.met and self._built_for == _built_for(scene, options):
+                self.lighting.light(mesh, scene, frame)
+                target.use()  # another framebuffer: llvmpipe starts on the lattice while the CPU goes on
+                if self.lighting.holds_features(mesh, scene, frame) \
+                        and self.lighting.worst_steps() <= options.max_error:
+                    self._mesh_key = key
+                    self.kept += 1
+            if self._mesh_key != key or self.last_mesh is None:
+                self._build(scene, frame, options, key)
+                self.lighting.light(self.last_mesh, scene, frame)
+        self._draw_mesh(scene, frame, target)
+
+    def mesh(self, scene: Scene, frame: FrameInputs, max_error: float) -> AdaptiveMesh:
+        """The adaptive mesh built for this frame's lights and camera (as the first frame of a scene has it)."""
+        key = mesh_key(scene, frame, max_error)
+        if key != self._mesh_key or self.last_mesh is None:
+            self._build(scene, frame, RenderOptions.of("vertex", max_error=max_error), key)
+        assert self.last_mesh is not None
+        return self.last_mesh
+
+    def _build(self, scene: Scene, frame: FrameInputs, options: RenderOptions, key: str) -> None:
+        self.last_mesh = build_mesh(scene, frozen_lights(frame), 0.0, options.max_error)
+        self._mesh_key, self._built_for = key, _built_for(scene, options)
+        self.built += 1
+        self._release_buffers()
+
+    def _draw_mesh(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer) -> None:
+        program = self.gpu.program("vertex_lattice.vs", self.fragment_shader, COMMON_DEFINES)
+        self.lighting.bind(program)
+        set_value(program, "gLatticeRow", LATTICE_ROW)
+        vao = self._adaptive_vertex_array(program)
         set_scene_uniforms(program, scene, frame)
         self.gpu.ground_texture(scene.ground).use(GROUND_TEXTURE_UNIT)
         target.use()
+        target.viewport = (0, 0, *frame.size)
         vao.render(moderngl.TRIANGLES)
 
-    def mesh(self, scene: Scene, frame: FrameInputs, max_error: float) -> AdaptiveMesh:
-        """The adaptive mesh for this frame's lights and camera, rebuilt only when they change."""
-        key = mesh_key(scene, frame, max_error)
-        if key != self._mesh_key or self.last_mesh is None:
-            self.last_mesh = build_mesh(scene, frozen_lights(frame), 0.0, max_error)
-            self._mesh_key = key
-            self._release_buffers()
-        return self.last_mesh
-
-    def _adaptive_vertex_array(self, program: moderngl.Program, scene: Scene, frame: FrameInputs,
-                               max_error: float) -> moderngl.VertexArray:
-        mesh = self.mesh(scene, frame, max_error)
+    def _adaptive_vertex_array(self, program: moderngl.Program) -> moderngl.VertexArray:
+        mesh = self.last_mesh
+        assert mesh is not None
         ctx = self.gpu.ctx
         if self._buffers is None:
             self._buffers = (ctx.buffer(mesh.vertices.tobytes()), ctx.buffer(mesh.indices.tobytes()))
@@ -91,14 +119,13 @@ class VertexMethod(ForwardMethod):
 
     def release(self) -> None:
         self._release_buffers()
+        self.lighting.release()
         super().release()
 
 
-def frozen_lights(frame: FrameInputs) -> LightTable:
-    """The frame's lights at rest where they are now, in world coordinates (the CPU lighting's input)."""
-    lights = frame.lights
-    return replace(lights, position=frame.light_positions + frame.origin,
-                   motion_amplitude=np.zeros(len(lights)))
+def _built_for(scene: Scene, options: RenderOptions) -> tuple:
+    """What a mesh is made for and no re-check covers: the ground's size (its vertices) and E."""
+    return (scene.ground.size, options.max_error)
 
 
 def mesh_key(scene: Scene, frame: FrameInputs, setting: object) -> str:

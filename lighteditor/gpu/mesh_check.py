@@ -1,0 +1,228 @@
+"""`vertex:max_error=E` lights its mesh on the GPU's pixel threads and keeps it while a re-check says it holds.
+
+The adaptive mesh (lighteditor.adaptive_mesh) is built on the CPU in float64, about 70 ms for 18 lights; a scene
+whose lights moved needed one every frame. Most frames, the mesh built for an earlier frame still meets E where
+the lights are now (random-2's holds for 5 s of its motion). So when the lights, the eye or the time change,
+the mesh's drawn triangles are checked again with the same bound (adaptive_mesh.bounds_from_light at the same
+lattice points, and the same rule for a light's foot or highlight, adaptive_mesh.feature_split), and only a
+mesh that fails is rebuilt.
+
+The light at the lattice points is evaluated by lighting.fs's functions in a fragment pass, one fragment per
+point (shaders/lattice_lighting.fs), into two float32 textures: the lights that stay put (and the sun), once per
+mesh, eye and material, and the moving ones, every frame. Every vertex of the mesh is a lattice point (the
+first rows), so the mesh is drawn with those values (shaders/vertex_lattice.vs) instead of lighting each vertex
+again in the vertex shader, which llvmpipe runs on one thread: the check bounds exactly the light that is
+interpolated. What float32 itself is off from the float64 reference is forward's error, which the budget's
+FLOAT_MARGIN (lighteditor.gpu.auto) keeps back for every method; tests/test_mesh_check.py compares the GPU's
+lattice light with the float64 one.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from lighteditor.adaptive_mesh import LATTICE, AdaptiveMesh, bounds_from_light, feature_split, lattice_points
+from lighteditor.falloff import STEP_8BIT
+from lighteditor.gpu.frame import FrameInputs, frozen_lights
+from lighteditor.gpu.light_storage import STORAGES, LightStorage, block_holds
+from lighteditor.gpu.resources import GpuResources
+from lighteditor.gpu.uniforms import COMMON_DEFINES, set_scene_uniforms, set_value
+from lighteditor.light_table import LightTable
+from lighteditor.scene import Scene
+
+ROW = 256  # lattice points per row of the textures (vertex_lattice.vs reads gl_VertexID's texel)
+POINTS_UNIT, STATIC_UNIT, MOVING_UNIT = 2, 3, 4  # texture units: 0 is the ground's, 1 the light storage's
+
+
+@dataclass(frozen=True, slots=True)
+class Lattice:
+    """A mesh's lattice: the distinct points of its drawn triangles, the mesh's vertices first (in their order),
+    and per triangle which points are its lattice's."""
+
+    local: np.ndarray  # P x 2 ground-local (x, z), float64
+    of_triangle: np.ndarray  # t x p rows of `local`, in adaptive_mesh.lattice_points' order
+
+    @classmethod
+    def of(cls, mesh: AdaptiveMesh, size: tuple[float, float]) -> Lattice:
+        side = mesh.grid * LATTICE + 1
+        points = lattice_points(mesh.triangles)
+        keys = (points[..., 0] * side + points[..., 1]).ravel()
+        corners = np.zeros((mesh.vertex_count, 2), dtype=np.int64)
+        corners[mesh.indices] = mesh.triangles.reshape(-1, 2)  # each vertex's place, in finest cells
+        vertex_keys = corners[:, 0] * LATTICE * side + corners[:, 1] * LATTICE
+        ordered = np.concatenate([vertex_keys, np.setdiff1d(keys, vertex_keys)])
+        sorter = np.argsort(ordered)
+        rows = sorter[np.searchsorted(ordered, keys, sorter=sorter)]
+        gx, gz = np.divmod(ordered, side)
+        local = np.stack([gx / (side - 1) * size[0], gz / (side - 1) * size[1]], axis=1)
+        return cls(local, rows.reshape(points.shape[:2]))
+
+
+def moving(lights: LightTable) -> np.ndarray:
+    """The rows whose position changes with time."""
+    return (lights.motion_amplitude != 0.0) & (lights.motion_speed != 0.0)
+
+
+class MeshLighting:
+    """One mesh's lattice on the GPU: its light for this frame (what the mesh is drawn with) and its re-check."""
+
+    def __init__(self, gpu: GpuResources) -> None:
+        self.gpu = gpu
+        self.checks = 0  # re-checks made (tests, the bench's notes)
+        self._mesh: AdaptiveMesh | None = None
+        self._lattice: Lattice | None = None
+        self._points: moderngl.Texture | None = None
+        self._lights: dict[bool, tuple[moderngl.Texture, moderngl.Framebuffer]] = {}  # moving or not
+        self._static: tuple[str, np.ndarray | None] | None = None  # (what it depends on, its light, once read)
+        self._moved = False  # this frame's moving lights are in their texture
+        self._features_held: str | None = None  # the static key for which all lights held the rule on this mesh
+        self._storages: dict[str, LightStorage] = {}
+        self._vertex_arrays: dict[int, tuple[moderngl.Program, moderngl.VertexArray]] = {}
+
+    def light(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> None:
+        """Evaluate the light at the mesh's lattice for this frame (the part that stays put only when it changed)."""
+        self._prepare(mesh, scene)
+        rows = moving(frame.lights)
+        key = _static_key(scene, frame, ~rows)
+        if self._static is None or self._static[0] != key:
+            self._draw_lattice(scene, frame, ~rows, moved=False)
+            self._static = (key, None)
+        self._moved = bool(rows.any())
+        if self._moved:
+            self._draw_lattice(scene, frame, rows, moved=True)
+
+    def holds_features(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> bool:
+        """The rule for a light's foot or highlight, for this frame: the re-check's first part (on the CPU)."""
+        self.checks += 1
+        frozen = frozen_lights(frame)
+        rows = moving(frame.lights)
+        key = _static_key(scene, frame, ~rows)
+        if self._features_held == key:  # the lights that stay put held it, with this eye: only the moving ones
+            frozen = frozen.subset(rows)
+        held = not feature_split(scene, frozen, 0.0, mesh.cells, mesh.grid).any()
+        if held:
+            self._features_held = key
+        return held
+
+    def worst_steps(self) -> float:
+        """The largest bound of the mesh's drawn triangles for the light of the last light() call, in 8-bit
+        steps (read after the frame was issued, so that the GPU evaluated the lattice meanwhile)."""
+        assert self._lattice is not None and self._mesh is not None and self._static is not None
+        if self._static[1] is None:
+            self._static = (self._static[0], self._read(moved=False))
+        light = self._static[1] + self._read(moved=True) if self._moved else self._static[1]
+        assert light is not None
+        return float(bounds_from_light(light, self._lattice.of_triangle, self._mesh.triangles).max(initial=0.0)) \
+            / STEP_8BIT
+
+    def bind(self, program: moderngl.Program) -> None:
+        """The textures and uniforms vertex_lattice.vs reads."""
+        self._lights[False][0].use(STATIC_UNIT)
+        set_value(program, "gLatticeStatic", STATIC_UNIT)
+        if self._moved:
+            self._lights[True][0].use(MOVING_UNIT)
+        set_value(program, "gLatticeMoving", MOVING_UNIT)
+        set_value(program, "gWithMoving", self._moved)
+
+    def _prepare(self, mesh: AdaptiveMesh, scene: Scene) -> None:
+        if self._mesh is mesh:
+            return
+        self._release_textures()
+        lattice = Lattice.of(mesh, scene.ground.size)
+        count = len(lattice.local)
+        size = (ROW, max(1, -(-count // ROW)))
+        texels = np.zeros((size[0] * size[1], 2), dtype=np.float32)
+        texels[:count] = lattice.local
+        ctx = self.gpu.ctx
+        self._points = ctx.texture(size, 2, texels.tobytes(), dtype="f4")
+        for moved in (False, True):
+            texture = ctx.texture(size, 4, dtype="f4")
+            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._lights[moved] = (texture, ctx.framebuffer(color_attachments=[texture]))
+        self._mesh, self._lattice, self._static, self._features_held = mesh, lattice, None, None
+
+    def _draw_lattice(self, scene: Scene, frame: FrameInputs, rows: np.ndarray, moved: bool) -> None:
+        """The light of the table's `rows` (the sun with the lights that stay put) at the lattice's points."""
+        assert self._points is not None
+        lights = frame.lights.subset(rows)
+        count = len(lights)
+        storage = self._storage(count)
+        program = self.gpu.program("fullscreen.vs", "lattice_lighting.fs", COMMON_DEFINES + storage.defines(count))
+        storage.upload(program, lights, frame.light_positions[rows])
+        set_scene_uniforms(program, scene, frame)
+        set_value(program, "gNumPointLights", count)
+        set_value(program, "gWithSun", not moved)
+        set_value(program, "gLatticePoints", POINTS_UNIT)
+        self._points.use(POINTS_UNIT)
+        target = self._lights[moved][1]
+        target.use()
+        target.viewport = (0, 0, *target.size)
+        self._vertex_array(program).render(moderngl.TRIANGLES, vertices=3)
+
+    def _read(self, moved: bool) -> np.ndarray:
+        """A light texture at the lattice's points: P x 3, float64 of the GPU's float32."""
+        assert self._lattice is not None
+        values = np.frombuffer(self._lights[moved][1].read(components=4, dtype="f4"), dtype=np.float32)
+        return values.reshape(-1, 4)[:len(self._lattice.local), :3].astype(np.float64)
+
+    def _vertex_array(self, program: moderngl.Program) -> moderngl.VertexArray:
+        """fullscreen.vs's triangle (no buffers), per program."""
+        cached = self._vertex_arrays.get(program.glo)
+        if cached is None or cached[0] is not program:
+            cached = (program, self.gpu.ctx.vertex_array(program, []))
+            self._vertex_arrays[program.glo] = cached
+        return cached[1]
+
+    def _storage(self, count: int) -> LightStorage:
+        """The uniform block while the lights fit in it, else the texture (objects of its own: the draw's storage
+        keeps the frame's whole table)."""
+        for name in ("block", "texture"):
+            if name not in self._storages:
+                self._storages[name] = STORAGES[name](self.gpu.ctx)
+            if name == "texture" or block_holds(self._storages[name], count):
+                return self._storages[name]
+        raise AssertionError("unreachable")
+
+    def _release_textures(self) -> None:
+        if self._lights:
+            self.gpu.park()  # the light targets may be the framebuffer moderngl restores after a read
+        for texture, target in self._lights.values():
+            target.release()
+            texture.release()
+        self._lights.clear()
+        if self._points is not None:
+            self._points.release()
+        self._points, self._mesh, self._lattice, self._static = None, None, None, None
+
+    def release(self) -> None:
+        self._release_textures()
+        for storage in self._storages.values():
+            storage.release()
+        self._storages.clear()
+        for _, vao in self._vertex_arrays.values():
+            vao.release()
+        self._vertex_arrays.clear()
+
+
+def _static_key(scene: Scene, frame: FrameInputs, rows: np.ndarray) -> str:
+    """What the light of the lights that stay put depends on: they, the eye, the sun, the material, the ground."""
+    digest = hashlib.blake2b(digest_size=16)
+    lights = frame.lights.subset(rows)
+    for column in (frame.light_positions[rows], lights.color, lights.ambient_intensity, lights.diffuse_intensity,
+                   lights.constant, lights.linear, lights.exp, frame.eye, frame.origin, frame.ground_world):
+        digest.update(np.ascontiguousarray(column).tobytes())
+    digest.update(repr((scene.material, scene.sun, frame.sun_direction.tolist())).encode())
+    return digest.hexdigest()
+
+
+def worst_after_features(lighting: MeshLighting, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> float:
+    """The whole re-check at once (tests, the bench's mesh figures): inf where the feature rule fails."""
+    if not lighting.holds_features(mesh, scene, frame):
+        return math.inf
+    lighting.light(mesh, scene, frame)
+    return lighting.worst_steps()

@@ -1,0 +1,116 @@
+"""vertex:max_error=E keeps its mesh while the lights move, re-checked every frame on the GPU
+(lighteditor.gpu.mesh_check): the GPU's lattice light is the float64 one to float32, a kept mesh is within E at
+every frame, and one that fails is rebuilt."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from lighteditor.accuracy import interior
+from lighteditor.adaptive_mesh import build_mesh
+from lighteditor.generate import random_scene
+from lighteditor.gpu.frame import frame_inputs
+from lighteditor.gpu.mesh_check import Lattice, MeshLighting, moving
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.gpu.vertex import frozen_lights
+from lighteditor.light_table import LightTable
+from lighteditor.presets import load_preset
+from lighteditor.reference import render_reference, total_light
+from lighteditor.resources import presets_dir
+from lighteditor.scene import Attenuation, PointLight
+
+SIZE = (160, 100)
+pytestmark = pytest.mark.gl
+
+
+def _random(seed: int):
+    return random_scene(np.random.default_rng(1000 + seed), textured=True, max_lights=64)  # the bench's random-N
+
+
+def _over(renderer, scene, time: float, error: float) -> int:
+    """Interior pixels more than E + 1/2 steps (and float32's 0.02) from the float64 reference."""
+    reference, mask = render_reference(scene, SIZE, time)
+    picture = renderer.render(scene, SIZE, time, RenderOptions.parse(f"vertex:max_error={error:g}"))
+    return int(((np.abs(picture - np.clip(reference, 0.0, 1.0) * 255) > error + 0.52).any(axis=2)
+                & interior(mask)).sum())
+
+
+def test_the_mesh_vertices_are_the_lattices_first_points():
+    scene = _random(2)
+    mesh = build_mesh(scene, frozen_lights(frame_inputs(scene, LightTable.from_scene(scene), SIZE, 0.0)), 0.0, 0.75)
+    lattice = Lattice.of(mesh, scene.ground.size)
+    # vertex_lattice.vs reads vertex i's light at the lattice's row i
+    assert np.allclose(lattice.local[:mesh.vertex_count], mesh.vertices[:, [0, 2]], atol=1e-5)
+    assert len(np.unique(lattice.local, axis=0)) == len(lattice.local)
+    assert lattice.of_triangle.max() == len(lattice.local) - 1
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_gpus_lattice_light_is_the_float64_one(renderer, seed):
+    scene = _random(seed)
+    lights = LightTable.from_scene(scene)
+    if not len(lights):
+        pytest.skip("a scene without point lights")  # seeds 0-2 have lights: guards a change of generator
+    frame = frame_inputs(scene, lights, SIZE, 0.7)
+    mesh = build_mesh(scene, frozen_lights(frame), 0.0, 0.75)
+    lighting = MeshLighting(renderer.gpu)
+    try:
+        lighting.light(mesh, scene, frame)
+        gpu = lighting._read(moved=False) + (lighting._read(moved=True) if moving(lights).any() else 0.0)
+    finally:
+        lighting.release()
+    lattice = Lattice.of(mesh, scene.ground.size)
+    x0, y0, z0 = scene.ground.origin
+    points = np.stack([x0 + lattice.local[:, 0], np.full(len(lattice.local), y0), z0 + lattice.local[:, 1]], axis=1)
+    cpu = total_light(scene, points, 0.0, frozen_lights(frame))
+    # float32 against float64: thousandths of a step at most (FLOAT_MARGIN keeps 0.25 back for it)
+    assert np.abs(gpu - cpu).max() * 255 < 0.01
+
+
+def test_a_kept_mesh_is_rechecked_every_frame_and_stays_within_E(renderer):
+    scene = _random(2)  # 6 of its 18 lights move; its mesh held for 5 s of their motion
+    method = renderer.method("vertex")
+    built, kept = method.built, method.kept
+    times = np.arange(0.0, 7.0, 0.25)
+    for time in times:
+        assert _over(renderer, scene, float(time), 0.75) == 0, time
+    assert method.kept - kept >= len(times) // 2  # kept for most frames: the point of the re-check
+    assert 1 <= method.built - built < len(times) // 2  # and rebuilt where it failed (past 5.6 s here)
+
+
+def test_a_mesh_that_fails_its_recheck_is_rebuilt(renderer):
+    scene = load_preset(presets_dir() / "tutorial20.json")  # the chase: one light sweeps 20 units along z
+    method = renderer.method("vertex")
+    assert _over(renderer, scene, 0.0, 2.0) == 0
+    first, built = method.last_mesh, method.built
+    assert _over(renderer, scene, 4.0, 2.0) == 0
+    assert method.built == built + 1 and method.last_mesh is not first
+
+
+def test_a_kept_mesh_is_checked_for_another_scene_too(renderer):
+    """A mesh is kept across scenes with the same ground: the check decides, on the new scene's lights."""
+    first = _random(2)
+    second = replace(first.copy(), point_lights=[replace(light.copy(), position=(light.position[0] + 1.5,
+                                                                               *light.position[1:]))
+                                                 for light in first.point_lights])
+    assert _over(renderer, first, 0.5, 0.75) == 0
+    assert _over(renderer, second, 0.5, 0.75) == 0
+
+
+def test_a_kept_mesh_whose_lattice_bound_fails_is_rebuilt(renderer):
+    """The lattice bound decides here, not the rule for a light's foot: a light 3 up has moved 6 units across
+    the ground, where the mesh built for it was left coarse (26 steps over at E = 1)."""
+    def lit_at(x: float):
+        scene = load_preset(presets_dir() / "tutorial20.json")
+        scene.point_lights = [PointLight("moved", True, (1.0, 1.0, 1.0), 0.0, 5.0, (x, 3.0, 10.0),
+                                         Attenuation(1.0, 0.0, 0.3))]
+        return scene
+
+    method = renderer.method("vertex")
+    assert _over(renderer, lit_at(2.0), 0.0, 1.0) == 0
+    first, built = method.last_mesh, method.built
+    assert _over(renderer, lit_at(8.0), 0.0, 1.0) == 0
+    assert method.built == built + 1 and method.last_mesh is not first
