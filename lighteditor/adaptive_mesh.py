@@ -277,6 +277,8 @@ def bounds_from_light(light: np.ndarray, of_triangle: np.ndarray, triangles: np.
     the light (the CPU here, the GPU in lighteditor.gpu.mesh_check). Compiled by numba (budget_kernel)."""
     from lighteditor.budget_kernel import lattice_bounds
 
+    if not np.isfinite(light).all():  # the kernel's max() would drop a NaN: such a light meets nothing
+        return np.full(len(of_triangle), np.inf)
     return lattice_bounds(np.ascontiguousarray(light, dtype=np.float64), np.ascontiguousarray(of_triangle),
                           np.ascontiguousarray(triangles, dtype=np.int64), _WEIGHTS, _CORNERS, _TRIPLES, LATTICE,
                           SAFETY)

@@ -114,3 +114,50 @@ def test_a_kept_mesh_whose_lattice_bound_fails_is_rebuilt(renderer):
     first, built = method.last_mesh, method.built
     assert _over(renderer, lit_at(8.0), 0.0, 1.0) == 0
     assert method.built == built + 1 and method.last_mesh is not first
+
+
+def test_a_light_too_low_for_the_finest_cell_does_not_rebuild_every_frame(renderer):
+    """The build cannot split a leaf at its finest level, so its bound decides there; the re-check applied the
+    foot rule to those leaves too and rebuilt every frame (a dim light 2 cm above the ground)."""
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    scene.point_lights.append(PointLight("low", True, (1.0, 1.0, 1.0), 0.0, 0.01, (3.0, 0.02, 5.0),
+                                         Attenuation(1.0, 0.0, 0.0)))
+    method = renderer.method("vertex")
+    built = method.built
+    for frame in range(6):
+        assert _over(renderer, scene, frame / 60.0, 2.0) == 0
+    assert method.built - built <= 2
+
+
+def test_fewer_or_dimmer_lights_build_a_mesh_afresh(renderer):
+    """A kept mesh never coarsens: one built for 18 lights passed its re-check for one and stayed 50 times
+    finer (and dearer) than that light needs."""
+    scene = _random(2)
+    method = renderer.method("vertex")
+    assert _over(renderer, scene, 0.0, 0.75) == 0
+    many = method.last_mesh.vertex_count
+    alone = scene.copy()
+    alone.point_lights = alone.point_lights[:1]
+    assert _over(renderer, alone, 0.0, 0.75) == 0
+    assert method.last_mesh.vertex_count < many / 4
+
+
+def test_releasing_a_renderer_that_drew_a_kept_mesh_leaves_no_gl_error(gl_context):
+    from lighteditor.gpu.context import headless_current
+    from lighteditor.gpu.renderer import Renderer
+
+    with headless_current() as ctx:
+        other = Renderer(ctx)
+        other.render(_random(2), SIZE, 0.0, RenderOptions.parse("vertex:max_error=0.75"))
+        other.release()  # it released its parking framebuffer while bound: the next read or framebuffer failed
+        ctx.simple_framebuffer((2, 2)).read()
+        assert ctx.error == "GL_NO_ERROR"
+
+
+def test_a_light_that_is_not_finite_meets_no_bound():
+    from lighteditor.adaptive_mesh import bounds_from_light, lattice_points
+
+    triangles = np.array([[[0, 0], [1, 0], [0, 1]]])
+    light = np.zeros((lattice_points(triangles).shape[1], 3))
+    light[4, 1] = np.nan  # numba's max() dropped it: a float32 overflow on the GPU passed its re-check
+    assert bounds_from_light(light, np.arange(len(light))[None, :], triangles)[0] == np.inf

@@ -113,7 +113,7 @@ def oracle_methods(plan, lights: int, nearest: bool = True) -> list[str]:  # noq
 
 
 def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  # noqa: ANN001
-                  lights: LightTable) -> list:
+                  lights: LightTable, own: dict | None = None) -> list:
     """Each method's median frame time, the methods taking turns frame by frame (so that the machine's load
     drifts alike over all of them), each round starting one method later (a frame right after a CPU-heavy one,
     such as a mesh rebuilt by numpy, runs slower); more rounds where a round is quick. Frames advance time as
@@ -122,6 +122,9 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
     from lighteditor.gpu.options import RenderOptions
 
     options = [RenderOptions.parse(m) for m in methods]
+    # own: a renderer of its own for a method (auto's: it draws with a method also timed here, and one renderer's
+    # vertex method keeps one mesh, so a rebuild in one's frame made the other's next frame a cheap re-check)
+    renderers = [(own or {}).get(m, renderer) for m in methods]
     target = renderer.offscreen_target(plan.timing_size, linear=False)
     frames = [0] * len(methods)
     times: list[list[float]] = [[] for _ in methods]
@@ -130,9 +133,8 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
     def frame(i: int) -> float:
         frames[i] += 1
         t0 = time.perf_counter()
-        # Each method at times of its own: auto draws with a method that is also timed alone, and the two must not
-        # share a frame's work (a vertex mesh kept and checked for that very time cost auto nothing).
-        renderer.draw(scene, target, frames[i] / 60.0 + i * METHOD_TIME_OFFSET, options[i], lights)
+        # Each method at times of its own, as if alone: no two draw the very same frame.
+        renderers[i].draw(scene, target, frames[i] / 60.0 + i * METHOD_TIME_OFFSET, options[i], lights)
         t1 = time.perf_counter()
         renderer.ctx.finish()
         cpu[i].append(1000.0 * (t1 - t0))
@@ -160,10 +162,10 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,
                    only: list[str] | None = None) -> None:
     """bench.measure's objects and its two case functions (passed in: measure calls this, no import cycle);
     only: these scenes (`bench --oracle`), else all."""
-    from dataclasses import replace
 
     from lighteditor.gpu.auto import rounds_to_nearest
     from lighteditor.gpu.context import renderer_name
+    from lighteditor.gpu.renderer import Renderer
 
     auto_label = f"auto:max_error={plan.max_error:g}"
     nearest = rounds_to_nearest(renderer_name(renderer.ctx))  # auto's candidates on this GL
@@ -173,6 +175,17 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,
         auto_method.model()  # calibrate first (or load the cache), not inside a timing
     finally:
         auto_method.calibrate_if_missing = False  # the renderer is the process's: a later render must not stall on it
+    auto_renderer = Renderer(renderer.ctx)  # auto as if alone (time_together's `own`)
+    try:
+        _measure_scenes(renderer, auto_renderer, plan, flip, results, bar, accuracy_case, only, auto_label, nearest)
+    finally:
+        auto_renderer.release()
+
+
+def _measure_scenes(renderer, auto_renderer, plan, flip, results, bar, accuracy_case,  # noqa: ANN001
+                    only: list[str] | None, auto_label: str, nearest: bool) -> None:
+    from dataclasses import replace
+
     for name, scene in oracle_scenes(plan):
         if only is not None and name not in only:
             continue
@@ -185,7 +198,8 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,
         reference = render_reference(scene, accuracy_plan.accuracy_size)
         methods = oracle_methods(plan, len(lights), nearest)
         bar.set_postfix_str(f"oracle: {len(methods)} methods and auto on {name}")
-        *measured, auto = time_together(renderer, plan, [*methods, auto_label], name, scene, lights)
+        *measured, auto = time_together(renderer, plan, [*methods, auto_label], name, scene, lights,
+                                        own={auto_label: auto_renderer})
         for row in measured:
             results.together[(row.method, name)] = row.median_ms
             accuracy_case(renderer, accuracy_plan, row, scene, lights, reference, flip)
@@ -196,7 +210,7 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,
                 for attribute in ("accuracy_size", "rmse_steps", "max_steps", "within_one", "mean_flip",
                                   "non_finite"):
                     setattr(known, attribute, getattr(row, attribute))
-        choice = renderer.method("auto").last_choice
+        choice = auto_renderer.method("auto").last_choice
         picked = replace(auto, method=choice.method)
         accuracy_case(renderer, accuracy_plan, picked, scene, lights, reference, flip)
         auto.rmse_steps, auto.max_steps, auto.within_one = picked.rmse_steps, picked.max_steps, picked.within_one

@@ -61,7 +61,6 @@ VERTEX_LIGHT_LIMIT = 32  # beyond this the CPU lighting that builds the adaptive
 # light is smooth enough; 128 cells' check costs 0.3 to 1 s of numpy at up to 32 lights and its 16,641 vertices
 # cost about forward's time on llvmpipe; 256's check takes 2.5 to 5 s and its drawing is dearer than forward's.
 UNIFORM_CELLS = (16, 32, 64, 128)
-CALIBRATION_CELLS = (16, 64)  # the uniform meshes the calibration times for them all (its vertices' cost)
 # A moving scene's adaptive mesh is re-checked every frame and rebuilt when the check fails: where it still holds
 # a second later it is taken to be rebuilt once in this many frames (random-2's held 5 s), else every frame.
 REBUILD_FRAMES = 60
@@ -242,8 +241,8 @@ def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -
             for family, method, _ in candidates(1.0):
                 if family in ("vertex", "adaptive") and count > VERTEX_LIGHT_LIMIT:
                     continue
-                if family == "vertex" and uniform_cells(method) not in CALIBRATION_CELLS:
-                    continue  # the uniform meshes: one family, features (K + 1)^2 vertices x lights
+                if family == "vertex" and not uniform_cells(method):
+                    continue  # only the uniform meshes: one family, features (K + 1)^2 vertices x lights
                 options = RenderOptions.parse(method)
                 ms = _time(lambda o=options, s=scene, t=target, lt=lights: renderer.draw(s, t, 0.0, o, lt),
                            ctx, repetitions)
@@ -298,8 +297,9 @@ def _time(draw, ctx: moderngl.Context, repetitions: int) -> float:  # noqa: ANN0
 
 # One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's quiet 2-core machine: what auto uses on a
 # GL it has not calibrated (calibrating takes seconds of rendering and would stall a first render or the window).
-FALLBACK = {"forward": [0.2436, 18.13, 8.752], "culled16": [0.7014, 43.19, 10.02], "culled32": [1.438, 29.99, 7.011],
-            "deferred": [4.862, 0.0, 96.01], "vertex": [0.7054, 7.7, 35.37], "adaptive": [0.6826, 4.677, 371.6]}
+# vertex (now the uniform meshes only, at K = 16 to 128) and adaptive are from a later run, calibration version 5.
+FALLBACK = {"forward": [0.6082, 34.98, 10.87], "culled16": [1.423, 52.71, 9.152], "culled32": [0.8914, 51.48, 13.48],
+            "deferred": [4.255, 0.0, 205.0], "vertex": [1.241, 2.717, 43.66], "adaptive": [0.5692, 3.768, 478.8]}
 
 
 def calibration_path() -> Path:

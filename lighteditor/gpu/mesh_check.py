@@ -104,7 +104,9 @@ class MeshLighting:
         key = _static_key(scene, frame, ~rows)
         if self._features_held == key:  # the lights that stay put held it, with this eye: only the moving ones
             frozen = frozen.subset(rows)
-        held = not feature_split(scene, frozen, 0.0, mesh.cells, mesh.grid).any()
+        # as the build applies it: a leaf at the finest level cannot be split, and its triangles' bound decides
+        splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1
+        held = not (feature_split(scene, frozen, 0.0, mesh.cells, mesh.grid) & splittable).any()
         if held:
             self._features_held = key
         return held

@@ -111,6 +111,7 @@ class GpuResources:
 
     def release(self) -> None:
         if self._parking is not None:
+            self.ctx.detect_framebuffer(0).use()  # as park() says: never release the bound one
             self._parking.release()
             self._parking = None
         self.replace_programs({})

@@ -40,7 +40,7 @@ class VertexMethod(ForwardMethod):
         self._mesh_key: str | None = None
         self._buffers: tuple[moderngl.Buffer, moderngl.Buffer] | None = None
         self._vertex_arrays: dict[int, tuple[moderngl.Program, moderngl.VertexArray]] = {}
-        self._built_for: tuple | None = None  # what a kept mesh must share with the frame (_built_for)
+        self._built_for: str | None = None  # what a kept mesh must share with the frame (_built_for)
         self.lighting = MeshLighting(gpu)  # the mesh's light on the GPU, and its re-check
         self.built = 0  # meshes built, and frames drawn with a kept mesh that passed its re-check (tests, bench)
         self.kept = 0
@@ -57,7 +57,7 @@ class VertexMethod(ForwardMethod):
         if key != self._mesh_key or self.last_mesh is None:
             # The lights, the eye or the time changed: the kept mesh is checked again (mesh_check), rebuilt if not
             mesh = self.last_mesh
-            if mesh is not None and mesh.met and self._built_for == _built_for(scene, options):
+            if mesh is not None and mesh.met and self._built_for == _built_for(scene, frame, options):
                 self.lighting.light(mesh, scene, frame)
                 target.use()  # another framebuffer: llvmpipe starts on the lattice while the CPU goes on
                 if self.lighting.holds_features(mesh, scene, frame) \
@@ -69,17 +69,9 @@ class VertexMethod(ForwardMethod):
                 self.lighting.light(self.last_mesh, scene, frame)
         self._draw_mesh(scene, frame, target)
 
-    def mesh(self, scene: Scene, frame: FrameInputs, max_error: float) -> AdaptiveMesh:
-        """The adaptive mesh built for this frame's lights and camera (as the first frame of a scene has it)."""
-        key = mesh_key(scene, frame, max_error)
-        if key != self._mesh_key or self.last_mesh is None:
-            self._build(scene, frame, RenderOptions.of("vertex", max_error=max_error), key)
-        assert self.last_mesh is not None
-        return self.last_mesh
-
     def _build(self, scene: Scene, frame: FrameInputs, options: RenderOptions, key: str) -> None:
         self.last_mesh = build_mesh(scene, frozen_lights(frame), 0.0, options.max_error)
-        self._mesh_key, self._built_for = key, _built_for(scene, options)
+        self._mesh_key, self._built_for = key, _built_for(scene, frame, options)
         self.built += 1
         self._release_buffers()
 
@@ -123,9 +115,17 @@ class VertexMethod(ForwardMethod):
         super().release()
 
 
-def _built_for(scene: Scene, options: RenderOptions) -> tuple:
-    """What a mesh is made for and no re-check covers: the ground's size (its vertices) and E."""
-    return (scene.ground.size, options.max_error)
+def _built_for(scene: Scene, frame: FrameInputs, options: RenderOptions) -> str:
+    """What a kept mesh must share with the frame: the ground's size (its vertices), E, and the lights but for
+    where they are. A re-check covers motion and the eye; a mesh built for brighter or more lights would pass it
+    for fewer or dimmer ones and stay finer (dearer) than they need, so a change of those builds it afresh."""
+    digest = hashlib.blake2b(digest_size=16)
+    lights = frame.lights
+    for column in (lights.color, lights.ambient_intensity, lights.diffuse_intensity, lights.constant, lights.linear,
+                   lights.exp):
+        digest.update(np.ascontiguousarray(column).tobytes())
+    digest.update(repr((len(lights), scene.ground.size, options.max_error)).encode())
+    return digest.hexdigest()
 
 
 def mesh_key(scene: Scene, frame: FrameInputs, setting: object) -> str:
