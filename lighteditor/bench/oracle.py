@@ -32,7 +32,7 @@ EFFICIENCY_SAMPLES = 300
 BIG = 2000  # lights: beyond this forward and deferred are not timed (an order of magnitude slower than culled)
 FULL_SIZE_LIGHTS = 64  # up to this many lights the oracle measures errors at the timing size
 DEFERRED_BUDGET_LIMIT = 128  # lights: beyond this deferred under a budget is not timed
-QUICK_ROUND_S = 0.5  # a round of frames quicker than this: QUICK_ROUNDS of them (the medians steady)
+QUICK_ROUND_S = 0.5  # a round of frames quicker than this: QUICK_ROUNDS of them (the means steady)
 METHOD_TIME_OFFSET = 1e-3  # seconds between two methods' frames (time_together)
 QUICK_ROUNDS = 15
 
@@ -114,10 +114,10 @@ def oracle_methods(plan, lights: int, nearest: bool = True) -> list[str]:  # noq
 
 def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  # noqa: ANN001
                   lights: LightTable, own: dict | None = None) -> list:
-    """Each method's median frame time, the methods taking turns frame by frame (so that the machine's load
-    drifts alike over all of them), each round starting one method later (a frame right after a CPU-heavy one,
-    such as a mesh rebuilt by numpy, runs slower); more rounds where a round is quick. Frames advance time as
-    time_case's do."""
+    """Each method's mean frame time (and median CPU time), the methods taking turns frame by frame (so that the
+    machine's load drifts alike over all of them), each round starting one method later (a frame right after a
+    CPU-heavy one, such as a mesh rebuilt by numpy, runs slower); more rounds where a round is quick. Frames
+    advance time as time_case's do."""
     from lighteditor.bench.records import Row
     from lighteditor.gpu.options import RenderOptions
 
@@ -154,7 +154,9 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
         if done == 1 and time.perf_counter() - started < QUICK_ROUND_S:
             rounds = max(rounds, QUICK_ROUNDS)
     width, height = plan.timing_size
-    return [Row(o.label(), name, len(lights), f"{width}x{height}", statistics.median(t),
+    # The mean, not the median: a clip costs a frame's average, and a median hides a frame that is dear once in
+    # a few (an adaptive mesh rebuilt every 5 frames at 0.8 s each looked like its cheap frames, 9 ms).
+    return [Row(o.label(), name, len(lights), f"{width}x{height}", statistics.fmean(t),
                 statistics.median(c[plan.warmup:]), len(t)) for o, t, c in zip(options, times, cpu, strict=True)]
 
 
@@ -230,8 +232,8 @@ def _measure_scenes(renderer, auto_renderer, plan, flip, results, bar, accuracy_
 
 
 def oracle_table(rows: list[OracleRow], max_error: float) -> list[str]:
-    lines = [f"| scene | lights | oracle (fastest that met E = {max_error:g}) | ms | max | auto's pick | ms | max "
-             "| auto / oracle | predicted ms | fastest guaranteed that met E | ms | auto / it "
+    lines = [f"| scene | lights | oracle (fastest that met E = {max_error:g}) | mean ms | max | auto's pick "
+             "| mean ms | max | auto / oracle | predicted ms | fastest guaranteed that met E | ms | auto / it "
              "| culled budget: evaluations per pixel (skip-only least) | efficiency |",
              "|---|---:|---|---:|---:|---|---:|---:|---:|---:|---|---:|---:|---:|---:|"]
     for r in rows:

@@ -61,9 +61,10 @@ VERTEX_LIGHT_LIMIT = 32  # beyond this the CPU lighting that builds the adaptive
 # light is smooth enough; 128 cells' check costs 0.3 to 1 s of numpy at up to 32 lights and its 16,641 vertices
 # cost about forward's time on llvmpipe; 256's check takes 2.5 to 5 s and its drawing is dearer than forward's.
 UNIFORM_CELLS = (16, 32, 64, 128)
-# A moving scene's adaptive mesh is re-checked every frame and rebuilt when the check fails: where it still holds
-# a second later it is taken to be rebuilt once in this many frames (random-2's held 5 s), else every frame.
-REBUILD_FRAMES = 60
+# A moving scene's adaptive mesh is re-checked every frame and rebuilt when the check fails: it is checked at these
+# (seconds, frames) ahead, and taken to be rebuilt once in the frames of the last that it still meets (random-2's
+# held 5 s, random-1's a tenth of a second), else every frame.
+REBUILD_HORIZONS = ((0.1, 6), (0.5, 30), (1.0, 60))
 # What culled's evaluation of a light without its highlight costs against one with it (lighting.fs's WithSpecular
 # false: no reflection, normalisations or pow; measured on llvmpipe at field-1024, 1280x720).
 PLAIN_COST = 0.7
@@ -422,7 +423,7 @@ def adaptive_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, mes
     """The adaptive mesh's frame: drawing it (its vertices read their light), and where the lights move or the
     view changes (the editor) its re-check every frame (lighteditor.gpu.mesh_check: the lattice's light on the
     GPU at forward's cost per evaluation, the bound and the feature rule measured here) and a rebuild when it
-    fails: once in REBUILD_FRAMES where the mesh still holds a second later, else every frame."""
+    fails: once in as many frames as it still holds for, looking REBUILD_HORIZONS ahead."""
     if not (scene.has_motion or interactive):
         return Workload(sample.pixels, mesh.vertex_count, 0.0, f"{mesh.vertex_count} vertices, built once")
     from lighteditor.adaptive_mesh import LATTICE, _Lighting, bounds_from_light, feature_split, triangle_bounds
@@ -436,13 +437,17 @@ def adaptive_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, mes
     check_ms = 1000.0 * (time.perf_counter() - t0)
     evaluated = len(frame.lights) + 1.0 if interactive else float(moving(frame.lights).sum())
     check_ms += model.constants["forward"][2] * len(lattice.local) * evaluated * 1e-6
-    later = frozen_lights(frame_inputs(scene, frame.lights, frame.size, frame.time + 1.0))
-    held = held and not feature_split(scene, later, 0.0, mesh.cells, mesh.grid).any() and float(
-        triangle_bounds(_Lighting(scene, later, 0.0, mesh.grid * LATTICE), mesh.triangles).max()) \
-        <= budget * STEP_8BIT
-    every = REBUILD_FRAMES if held else 1
-    rebuilt = (f"rebuilt about once in {every} frames ({mesh_ms:.0f} ms): it still holds a second later" if held
-               else f"rebuilt every frame ({mesh_ms:.0f} ms): it no longer holds a second later")
+    every = 1
+    splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1  # the foot rule as the re-check applies it
+    for seconds, frames in REBUILD_HORIZONS if held else ():
+        later = frozen_lights(frame_inputs(scene, frame.lights, frame.size, frame.time + seconds))
+        if (feature_split(scene, later, 0.0, mesh.cells, mesh.grid) & splittable).any() or float(
+                triangle_bounds(_Lighting(scene, later, 0.0, mesh.grid * LATTICE), mesh.triangles).max()) \
+                > budget * STEP_8BIT:
+            break
+        every = frames
+    rebuilt = (f"rebuilt about once in {every} frames ({mesh_ms:.0f} ms)" if every > 1
+               else f"rebuilt every frame ({mesh_ms:.0f} ms): it no longer holds {REBUILD_HORIZONS[0][0]:g} s later")
     return Workload(sample.pixels, mesh.vertex_count, check_ms + mesh_ms / every,
                     f"{mesh.vertex_count} vertices, {len(lattice.local)} lattice points re-checked every frame "
                     f"({check_ms:.1f} ms), {rebuilt}")
