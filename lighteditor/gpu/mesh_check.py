@@ -113,7 +113,7 @@ class MeshLighting:
 
     def worst_steps(self) -> float:
         """The largest bound of the mesh's drawn triangles for the light of the last light() call, in 8-bit
-        steps (read after the frame was issued, so that the GPU evaluated the lattice meanwhile)."""
+        steps (it waits for the GPU's lattice; the caller does the CPU's part of the check first)."""
         assert self._lattice is not None and self._mesh is not None and self._static is not None
         if self._static[1] is None:
             self._static = (self._static[0], self._read(moved=False))
