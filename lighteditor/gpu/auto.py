@@ -427,19 +427,19 @@ def adaptive_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, mes
     if not (scene.has_motion or interactive):
         return Workload(sample.pixels, mesh.vertex_count, 0.0, f"{mesh.vertex_count} vertices, built once")
     from lighteditor.adaptive_mesh import LATTICE, _Lighting, bounds_from_light, feature_split, triangle_bounds
+    from lighteditor.gpu.frame import frozen_lights
     from lighteditor.gpu.mesh_check import Lattice, moving
-    from lighteditor.gpu.vertex import frozen_lights
 
     lattice = Lattice.of(mesh, scene.ground.size)
+    splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1  # the foot rule as the re-check applies it
     t0 = time.perf_counter()
     bounds_from_light(np.zeros((len(lattice.local), 3)), lattice.of_triangle, mesh.triangles)
-    held = not feature_split(scene, frozen_lights(frame), 0.0, mesh.cells, mesh.grid).any()
+    feature_split(scene, frozen_lights(frame), 0.0, mesh.cells, mesh.grid)
     check_ms = 1000.0 * (time.perf_counter() - t0)
     evaluated = len(frame.lights) + 1.0 if interactive else float(moving(frame.lights).sum())
     check_ms += model.constants["forward"][2] * len(lattice.local) * evaluated * 1e-6
     every = 1
-    splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1  # the foot rule as the re-check applies it
-    for seconds, frames in REBUILD_HORIZONS if held else ():
+    for seconds, frames in REBUILD_HORIZONS:
         later = frozen_lights(frame_inputs(scene, frame.lights, frame.size, frame.time + seconds))
         if (feature_split(scene, later, 0.0, mesh.cells, mesh.grid) & splittable).any() or float(
                 triangle_bounds(_Lighting(scene, later, 0.0, mesh.grid * LATTICE), mesh.triangles).max()) \
