@@ -9,16 +9,7 @@ if TYPE_CHECKING:
     import numpy
 
     from lighteditor.presets import PresetError, load_preset, save_preset
-    from lighteditor.scene import (
-        Attenuation,
-        Camera,
-        DirectionalLight,
-        Ground,
-        Material,
-        Motion,
-        PointLight,
-        Scene,
-    )
+    from lighteditor.scene import Attenuation, Camera, DirectionalLight, Ground, Material, Motion, PointLight, Scene
 
 # The public names load on first use (PEP 562), not when any lighteditor module is imported: the command line's
 # entry (lighteditor.entry) must be running, with its Ctrl+C handling, before numpy and jsonschema load.

@@ -19,7 +19,6 @@ from lighteditor.output.batch import CLUSTERS
 from lighteditor.output.formats import FORMAT_NAMES, video_format
 from lighteditor.presets import PresetError, load_preset
 from lighteditor.resources import default_preset
-from lighteditor.scene import CHECKER
 
 if TYPE_CHECKING:
     from lighteditor.output.jobs import RenderSettings
@@ -341,8 +340,9 @@ def _check_screenshot(screenshot: Path, preset: Path) -> None:
         raise UserError(f"--screenshot writes a PNG: {str(screenshot)!r} needs the .png suffix")
     if screenshot.resolve() == preset.resolve():
         raise UserError(f"--screenshot {str(screenshot)!r} is the preset being opened; choose another file")
-    texture = load_preset(preset).ground.texture  # resolved as loaded: a link names its target
-    if texture not in (None, CHECKER) and screenshot.resolve() == Path(texture):
+    from lighteditor.output.jobs import is_ground_texture
+
+    if is_ground_texture(load_preset(preset).ground, screenshot):
         raise UserError(f"--screenshot {str(screenshot)!r} is the preset's ground texture; choose another file")
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from lighteditor.atomic import write_atomically
+from lighteditor.errors import complain
 from lighteditor.presets import PresetError, load_preset, save_preset
 from lighteditor.scene import Scene
 
@@ -47,8 +48,6 @@ def _positive_float(text: str) -> float:
     return value
 
 
-def _warn(message: str) -> None:
-    print(f"lighteditor: warning: {' '.join(message.split())}", file=sys.stderr)
 
 
 def _write(path: Path, data: bytes) -> None:
@@ -131,16 +130,13 @@ def cmd_import(args: argparse.Namespace) -> int:
     ground_like = _load(args.ground_like) if args.ground_like is not None else None
     result = import_gltf(args.scene, ground_like)
     for warning in result.warnings:
-        _warn(warning)
+        complain(f"warning: {warning}")
     if result.texture_png is not None:
         texture = texture_beside(args.output, result.texture_png)
         if not texture.exists():
             _write(texture, result.texture_png)
-            _note(f"the ground's embedded texture is written to {texture}")
+            complain(f"note: the ground's embedded texture is written to {texture}")
         result.scene.ground.texture = texture.resolve()
     save_preset(result.scene, args.output)
     return 0
 
-
-def _note(message: str) -> None:
-    print(f"lighteditor: note: {' '.join(message.split())}", file=sys.stderr)

@@ -97,11 +97,13 @@ class MeshLighting:
             self._draw_lattice(scene, frame, rows, moved=True)
 
     def holds_features(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> bool:
-        """The rule for a light's foot or highlight, for this frame: the re-check's first part (on the CPU)."""
+        """The rule for a light's foot or highlight, for the frame light() was just called for: the re-check's
+        CPU part."""
+        assert self._mesh is mesh and self._static is not None
         self.checks += 1
         frozen = frozen_lights(frame)
         rows = moving(frame.lights)
-        key = _static_key(scene, frame, ~rows)
+        key = self._static[0]  # light()'s: what the lights that stay put, the eye and the material are
         if self._features_held == key:  # the lights that stay put held it, with this eye: only the moving ones
             frozen = frozen.subset(rows)
         # as the build applies it: a leaf at the finest level cannot be split, and its triangles' bound decides
@@ -224,7 +226,5 @@ def _static_key(scene: Scene, frame: FrameInputs, rows: np.ndarray) -> str:
 
 def worst_after_features(lighting: MeshLighting, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> float:
     """The whole re-check at once (tests, the bench's mesh figures): inf where the feature rule fails."""
-    if not lighting.holds_features(mesh, scene, frame):
-        return math.inf
     lighting.light(mesh, scene, frame)
-    return lighting.worst_steps()
+    return lighting.worst_steps() if lighting.holds_features(mesh, scene, frame) else math.inf

@@ -25,7 +25,7 @@ from lighteditor.errors import RenderError
 from lighteditor.output.formats import check_size, gif_delay, video_format
 from lighteditor.output.timeline import LoopError, Timeline, timeline
 from lighteditor.presets import PresetError, load_preset, parse_preset
-from lighteditor.scene import CHECKER, Scene
+from lighteditor.scene import CHECKER, Ground, Scene
 
 if TYPE_CHECKING:
     from lighteditor.gpu.options import RenderOptions
@@ -251,16 +251,23 @@ def plan(pairs: Iterable[tuple[Path, Path]], settings: RenderSettings, jobs: int
     return planned, failed
 
 
+def is_ground_texture(ground: Ground, path: Path) -> bool:
+    """Whether writing `path` writes over the ground's texture file (which every later render reads); a path that
+    links to it counts (the texture is resolved as the preset loaded, the path here)."""
+    return ground.texture not in (None, CHECKER) and path.resolve() == Path(ground.texture)
+
+
 def _texture_problem(scene: Scene, output: Path, settings: RenderSettings, count: int) -> str | None:
     """An output (or a frame of a sequence) that is the preset's own ground texture: writing it would lose
     the texture, which every later render reads."""
     texture = scene.ground.texture
     if texture in (None, CHECKER):
         return None
-    texture_path = Path(texture)  # resolved as the preset loaded: a link names its target
     if not settings.writes_sequence(output):
-        clash = one_file(output).resolve() == texture_path  # resolve(): an output that links to the texture too
-        return f"{one_file(output)} is the preset's ground texture; choose another output" if clash else None
+        written = one_file(output)
+        return f"{written} is the preset's ground texture; choose another output" \
+            if is_ground_texture(scene.ground, written) else None
+    texture_path = Path(texture)
     if output.parent.resolve() != texture_path.parent:
         return None
     if texture_path.name in {p.name for p in frame_paths(output, count)}:
