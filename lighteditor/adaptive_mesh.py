@@ -110,10 +110,10 @@ CORNERS = [int(np.nonzero((corner == LATTICE_POINTS).all(axis=1))[0][0]) for cor
                                                                                         (0, LATTICE))]
 # The check's constants as the compiled kernel takes them: each lattice point's weights of a, b, c; the corners'
 # points; and the second differences' (before, at, after, direction) rows.
-_WEIGHTS = np.stack([LATTICE - LATTICE_POINTS.sum(axis=1), LATTICE_POINTS[:, 0], LATTICE_POINTS[:, 1]],
+WEIGHTS = np.stack([LATTICE - LATTICE_POINTS.sum(axis=1), LATTICE_POINTS[:, 0], LATTICE_POINTS[:, 1]],
                     axis=1) / LATTICE
-_CORNERS = np.array(CORNERS, dtype=np.int64)
-_TRIPLES = np.concatenate([np.stack([*triple, np.full(len(triple[0]), direction)], axis=1)
+CORNER_POINTS = np.array(CORNERS, dtype=np.int64)
+TRIPLES = np.concatenate([np.stack([*triple, np.full(len(triple[0]), direction)], axis=1)
                            for direction, triple in enumerate(SECOND_DIFFERENCES)]).astype(np.int64)
 
 
@@ -273,15 +273,24 @@ def triangle_bounds(lighting: _Lighting, triangles: np.ndarray) -> np.ndarray:
 
 def bounds_from_light(light: np.ndarray, of_triangle: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """The bound of the module docstring per triangle from the light at points (P x 3) and, per triangle, which
-    points are its lattice's (t x p, in lattice_points' order): the one formula of the check, whoever evaluated
-    the light (the CPU here, the GPU in lighteditor.gpu.mesh_check). Compiled by numba (budget_kernel)."""
+    points are its lattice's (t x p, in lattice_points' order): the one formula of the check on the CPU, whoever
+    evaluated the light (compiled by numba: budget_kernel; the GPU's re-check has its copy in
+    shaders/lattice_bounds.fs)."""
     from lighteditor.budget_kernel import lattice_bounds
 
     if not np.isfinite(light).all():  # the kernel's max() would drop a NaN: such a light meets nothing
         return np.full(len(of_triangle), np.inf)
     return lattice_bounds(np.ascontiguousarray(light, dtype=np.float64), np.ascontiguousarray(of_triangle),
-                          np.ascontiguousarray(triangles, dtype=np.int64), _WEIGHTS, _CORNERS, _TRIPLES, LATTICE,
-                          SAFETY)
+                          lattice_steps(triangles), WEIGHTS, CORNER_POINTS, TRIPLES, SAFETY)
+
+
+def lattice_steps(triangles: np.ndarray) -> np.ndarray:
+    """Per triangle, the squared length of its lattice's step along b - a, c - a and c - b (the directions of
+    SECOND_DIFFERENCES), and the longest of the three: t x 4, in finest cells squared."""
+    a, b, c = (triangles[:, k].astype(np.float64) for k in range(3))
+    steps = np.stack([((b - a) ** 2).sum(axis=1), ((c - a) ** 2).sum(axis=1), ((c - b) ** 2).sum(axis=1)],
+                     axis=1) / LATTICE ** 2
+    return np.ascontiguousarray(np.concatenate([steps, steps.max(axis=1, keepdims=True)], axis=1))
 
 
 def uniform_triangles(cells: int) -> np.ndarray:
@@ -342,20 +351,20 @@ def feature_split(scene: Scene, lights: LightTable, time: float, leaves: np.ndar
         # Where the ray from the eye to the light's mirror image meets the plane: the highlight's centre.
         t = (eye[1] - y0) / (eye[1] - y0 + np.maximum(height, 0.0))
         points.append(eye[[0, 2]] + t[:, None] * (positions[:, [0, 2]] - eye[[0, 2]]))
-    split = np.zeros(len(leaves), dtype=bool)
-    for foot in points:
-        # clipped before the cast: a light 1e30 away has no int64 cell (numpy warned); -1 and grid are outside
-        gx = np.clip(np.floor((foot[:, 0] - x0) / w * grid), -1, grid).astype(np.int64)
-        gz = np.clip(np.floor((foot[:, 1] - z0) / d * grid), -1, grid).astype(np.int64)
-        inside = (height > 0.0) & (gx >= 0) & (gx < grid) & (gz >= 0) & (gz < grid)
-        for level in np.unique(leaves[:, 0]).tolist():
-            step = grid >> level
-            near = inside & (max(w, d) * step / grid > height)
-            mine = leaves[:, 0] == level
-            holds = np.isin((leaves[mine, 1].astype(np.int64) << 20) | leaves[mine, 2],
-                            ((gx[near] // step) << 20) | (gz[near] // step))
-            split[np.nonzero(mine)[0][holds]] = True
-    return split
+    feet = np.concatenate(points)
+    heights = np.concatenate([height] * len(points))
+    # clipped before the cast: a light 1e30 away has no int64 cell (numpy warned); -1 and grid are outside
+    gx = np.clip(np.floor((feet[:, 0] - x0) / w * grid), -1, grid).astype(np.int64)
+    gz = np.clip(np.floor((feet[:, 1] - z0) / d * grid), -1, grid).astype(np.int64)
+    inside = (heights > 0.0) & (gx >= 0) & (gx < grid) & (gz >= 0) & (gz < grid)
+    gx, gz, heights = gx[inside], gz[inside], heights[inside]
+    # Per level that leaves have, the cells at that level holding a point whose light is lower than the cell is wide
+    levels = np.unique(leaves[:, 0]).astype(np.int64)[:, None]
+    steps = grid >> levels
+    near = max(w, d) * steps / grid > heights[None, :]
+    wanted = ((levels << 40) | ((gx // steps) << 20) | (gz // steps))[near]
+    return np.isin((leaves[:, 0].astype(np.int64) << 40) | (leaves[:, 1].astype(np.int64) << 20) | leaves[:, 2],
+                   wanted)
 
 
 def _balance(levels: np.ndarray, max_depth: int) -> np.ndarray:

@@ -455,21 +455,15 @@ def plane_boxes(corners: np.ndarray, plane_y: float, rect: np.ndarray) -> tuple[
 
 
 @njit(cache=CACHE, error_model="numpy")
-def lattice_bounds(light: np.ndarray, of_triangle: np.ndarray, triangles: np.ndarray, weights: np.ndarray,
-                   corners: np.ndarray, triples: np.ndarray, order: int, safety: float) -> np.ndarray:
+def lattice_bounds(light: np.ndarray, of_triangle: np.ndarray, steps: np.ndarray, weights: np.ndarray,
+                   corners: np.ndarray, triples: np.ndarray, safety: float) -> np.ndarray:
     """The vertex mesh's check per drawn triangle (lighteditor.adaptive_mesh.bounds_from_light gives the
     arrays' meaning): the largest gap between the light and its interpolation at the lattice points, plus
-    safety x the largest second difference per unit length squared x (longest edge / order)^2 / 8."""
+    safety x the largest second difference per unit length squared x (longest edge / order)^2 / 8. Its GPU copy,
+    for the re-check, is shaders/lattice_bounds.fs (tests/test_mesh_check.py holds the two together)."""
     count, points = of_triangle.shape
     out = np.empty(count)
-    step_squared = np.empty(3)
     for t in range(count):
-        a0, a1 = triangles[t, 0, 0], triangles[t, 0, 1]
-        b0, b1 = triangles[t, 1, 0], triangles[t, 1, 1]
-        c0, c1 = triangles[t, 2, 0], triangles[t, 2, 1]
-        step_squared[0] = ((b0 - a0) ** 2 + (b1 - a1) ** 2) / order ** 2  # along b - a, c - a, c - b
-        step_squared[1] = ((c0 - a0) ** 2 + (c1 - a1) ** 2) / order ** 2
-        step_squared[2] = ((c0 - b0) ** 2 + (c1 - b1) ** 2) / order ** 2
         sampled = 0.0
         for q in range(points):
             row = of_triangle[t, q]
@@ -484,9 +478,8 @@ def lattice_bounds(light: np.ndarray, of_triangle: np.ndarray, triangles: np.nda
             after = of_triangle[t, triples[m, 2]]
             for channel in range(3):
                 second = abs(light[before, channel] - 2.0 * light[at, channel] + light[after, channel])
-                curvature = max(curvature, second / step_squared[triples[m, 3]])
-        longest = max(step_squared[0], step_squared[1], step_squared[2])  # already over order^2
-        out[t] = sampled + safety * curvature * longest / 8.0
+                curvature = max(curvature, second / steps[t, triples[m, 3]])
+        out[t] = sampled + safety * curvature * steps[t, 3] / 8.0
     return out
 
 
@@ -506,5 +499,5 @@ def warm() -> None:
     highlight_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0)
     farthest_reach(lights, boxes, index, np.ones(1, np.int64), index, 1)
     plane_boxes(np.zeros((1, 1, 2, 2, 2, 3)), 0.0, np.zeros(4))
-    lattice_bounds(np.zeros((3, 3)), np.zeros((1, 3), np.int64), np.array([[[0, 0], [1, 0], [0, 1]]]),
-                   np.eye(3), np.arange(3), np.array([[0, 1, 2, 0]]), 1, 1.0)
+    lattice_bounds(np.zeros((3, 3)), np.zeros((1, 3), np.int64), np.ones((1, 4)), np.eye(3), np.arange(3),
+                   np.array([[0, 1, 2, 0]]), 1.0)

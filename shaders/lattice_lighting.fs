@@ -5,7 +5,12 @@
 
 uniform sampler2D gLatticePoints;  // RG32F: ground-local (x, z) of one lattice point per texel
 uniform mat4 gWorld;
-uniform bool gWithSun;  // false: the point lights only (the lights that stay put are evaluated once)
+// Two passes, by define. WITH_SUN: the sun and the lights that stay put, made once per eye (a define, not a
+// uniform: llvmpipe evaluated the sun under a false uniform too). ADD_STATIC: the moving lights, every frame, added
+// to what the first pass left in gLatticeStatic, so that the mesh and its bound read one texture.
+#ifdef ADD_STATIC
+uniform sampler2D gLatticeStatic;
+#endif
 
 out vec4 FragColor;
 
@@ -19,7 +24,13 @@ void main()
     vec2 Point = texelFetch(gLatticePoints, ivec2(gl_FragCoord.xy), 0).xy;
     WorldPos0 = (gWorld * vec4(Point.x, 0.0, Point.y, 1.0)).xyz;
     vec3 Normal0 = normalize((gWorld * vec4(0.0, 1.0, 0.0, 0.0)).xyz);
-    vec4 TotalLight = gWithSun ? CalcDirectionalLight(Normal0) : vec4(0.0);
+#if defined(WITH_SUN)
+    vec4 TotalLight = CalcDirectionalLight(Normal0);
+#elif defined(ADD_STATIC)
+    vec4 TotalLight = texelFetch(gLatticeStatic, ivec2(gl_FragCoord.xy), 0);
+#else
+    vec4 TotalLight = vec4(0.0);
+#endif
     for (int i = 0 ; i < gNumPointLights ; i++) {
         TotalLight += CalcPointLight(i, Normal0);
     }

@@ -8,9 +8,7 @@ layout (location = 1) in vec2 TexCoord;
 
 uniform mat4 gWVP;
 uniform int gLatticeRow;  // lattice points per texture row
-uniform sampler2D gLatticeStatic;  // the sun and the lights that stay put
-uniform sampler2D gLatticeMoving;  // the moving lights, this frame
-uniform bool gWithMoving;
+uniform sampler2D gLatticeLight;  // this frame's light at the lattice points
 
 out vec2 TexCoord0;
 out vec4 Light0;
@@ -20,8 +18,5 @@ void main()
     gl_Position = gWVP * vec4(Position, 1.0);
     TexCoord0   = TexCoord;
     ivec2 Texel = ivec2(gl_VertexID % gLatticeRow, gl_VertexID / gLatticeRow);  // indexed: the vertex's number
-    Light0 = texelFetch(gLatticeStatic, Texel, 0);
-    if (gWithMoving) {
-        Light0 += texelFetch(gLatticeMoving, Texel, 0);
-    }
+    Light0 = texelFetch(gLatticeLight, Texel, 0);
 }

@@ -4,6 +4,7 @@ every frame, and one that fails is rebuilt."""
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import replace
 
 import numpy as np
@@ -13,7 +14,7 @@ from lighteditor.accuracy import interior
 from lighteditor.adaptive_mesh import build_mesh
 from lighteditor.generate import random_scene
 from lighteditor.gpu.frame import frame_inputs
-from lighteditor.gpu.mesh_check import Lattice, MeshLighting, moving
+from lighteditor.gpu.mesh_check import Lattice, MeshLighting
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.vertex import frozen_lights
 from lighteditor.light_table import LightTable
@@ -59,7 +60,7 @@ def test_the_gpus_lattice_light_is_the_float64_one(renderer, seed):
     lighting = MeshLighting(renderer.gpu)
     try:
         lighting.light(mesh, scene, frame)
-        gpu = lighting._read(moved=False) + (lighting._read(moved=True) if moving(lights).any() else 0.0)
+        gpu = lighting.lattice_light()
     finally:
         lighting.release()
     lattice = Lattice.of(mesh, scene.ground.size)
@@ -68,6 +69,47 @@ def test_the_gpus_lattice_light_is_the_float64_one(renderer, seed):
     cpu = total_light(scene, points, 0.0, frozen_lights(frame))
     # float32 against float64: thousandths of a step at most (FLOAT_MARGIN keeps 0.25 back for it)
     assert np.abs(gpu - cpu).max() * 255 < 0.01
+
+
+@contextmanager
+def _lit(renderer, seed: int, time: float):
+    """The bench's random-N at `time`, its mesh and the mesh's lattice lit and bounded on the GPU."""
+    scene = _random(seed)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), SIZE, time)
+    mesh = build_mesh(scene, frozen_lights(frame), 0.0, 0.75)
+    lighting = MeshLighting(renderer.gpu)
+    try:
+        lighting.light(mesh, scene, frame)
+        lighting.queue_bounds()
+        yield scene, mesh, lighting
+    finally:
+        lighting.release()
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_the_gpus_triangle_bounds_are_the_cpus_formula(renderer, seed):
+    """lattice_bounds.fs is the GPU's copy of budget_kernel.lattice_bounds: on the same lattice light, every
+    triangle's bound is the CPU's to float32, and never below it."""
+    from lighteditor.adaptive_mesh import bounds_from_light
+
+    with _lit(renderer, seed, 0.7) as (scene, mesh, lighting):
+        gpu = lighting.bounds()
+        cpu = bounds_from_light(lighting.lattice_light(), Lattice.of(mesh, scene.ground.size).of_triangle,
+                                mesh.triangles)
+    assert len(gpu) == len(mesh.triangles) > 100
+    assert (gpu >= cpu).all()  # its allowance for float32's rounding covers it
+    assert np.abs(gpu - cpu).max() * 255 < 0.01
+    assert gpu.max() * 255 > 0.3  # bounds of a mesh built for 0.75 steps, not zeros
+
+
+def test_a_lattice_light_that_is_not_finite_fails_the_gpus_bound(renderer):
+    with _lit(renderer, 2, 0.0) as (_, _, lighting):
+        assert lighting.worst_steps() <= 0.75
+        texture = lighting._lights[True][0]  # this frame's light (6 lights move), as a float32 overflow leaves it
+        for value in (np.inf, np.nan):
+            texture.write(np.array([value, 0.0, 0.0, 0.0], dtype=np.float32).tobytes(), viewport=(5, 0, 1, 1))
+            lighting.queue_bounds()
+            assert lighting.worst_steps() == np.inf
 
 
 def test_a_kept_mesh_is_rechecked_every_frame_and_stays_within_E(renderer):

@@ -26,7 +26,17 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from lighteditor.adaptive_mesh import LATTICE, AdaptiveMesh, bounds_from_light, feature_split, lattice_points
+from lighteditor.adaptive_mesh import (
+    CORNER_POINTS,
+    LATTICE,
+    SAFETY,
+    TRIPLES,
+    WEIGHTS,
+    AdaptiveMesh,
+    feature_split,
+    lattice_points,
+    lattice_steps,
+)
 from lighteditor.falloff import STEP_8BIT
 from lighteditor.gpu.frame import FrameInputs, frozen_lights
 from lighteditor.gpu.light_storage import STORAGES, LightStorage, block_holds
@@ -36,7 +46,9 @@ from lighteditor.light_table import LightTable
 from lighteditor.scene import Scene
 
 ROW = 256  # lattice points per row of the textures (vertex_lattice.vs reads gl_VertexID's texel)
-POINTS_UNIT, STATIC_UNIT, MOVING_UNIT = 2, 3, 4  # texture units: 0 is the ground's, 1 the light storage's
+# texture units: 0 is the ground's, 1 the light storage's
+POINTS_UNIT, STATIC_UNIT, LIGHT_UNIT, TRIANGLE_POINTS_UNIT, TRIANGLE_STEPS_UNIT = 2, 3, 4, 5, 6
+NOT_FINITE = 1e30  # lattice_bounds.fs's bound for a light that is not finite
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,7 +90,9 @@ class MeshLighting:
         self._lattice: Lattice | None = None
         self._points: moderngl.Texture | None = None
         self._lights: dict[bool, tuple[moderngl.Texture, moderngl.Framebuffer]] = {}  # moving or not
-        self._static: tuple[str, np.ndarray | None] | None = None  # (what it depends on, its light, once read)
+        self._triangles: tuple[moderngl.Texture, moderngl.Texture] | None = None  # lattice rows, steps
+        self._bounds: tuple[moderngl.Texture, moderngl.Framebuffer] | None = None  # one bound per triangle
+        self._static_key: str | None = None  # what the light in the static texture depends on (_static_key)
         self._moved = False  # this frame's moving lights are in their texture
         self._features_held: str | None = None  # the static key for which all lights held the rule on this mesh
         self._storages: dict[str, LightStorage] = {}
@@ -89,66 +103,96 @@ class MeshLighting:
         self._prepare(mesh, scene)
         rows = moving(frame.lights)
         key = _static_key(scene, frame, ~rows)
-        if self._static is None or self._static[0] != key:
+        if self._static_key != key:
             self._draw_lattice(scene, frame, ~rows, moved=False)
-            self._static = (key, None)
+            self._static_key = key
         self._moved = bool(rows.any())
         if self._moved:
             self._draw_lattice(scene, frame, rows, moved=True)
+        self.gpu.start_queued()  # llvmpipe lights the lattice while the CPU goes on (the feature rule)
+
+    def queue_bounds(self) -> None:
+        """Queue the bound of every drawn triangle for the light of the last light() call (worst_steps reads it):
+        lattice_bounds.fs, one fragment per triangle, and have the GPU start on it. On llvmpipe this call waits
+        for the lattice's passes (a draw that samples a texture waits for the draws into it)."""
+        assert self._triangles is not None and self._bounds is not None and self._mesh is not None
+        program = self.gpu.program("fullscreen.vs", "lattice_bounds.fs", _LATTICE_DEFINES)
+        points, steps = self._triangles
+        points.use(TRIANGLE_POINTS_UNIT)
+        steps.use(TRIANGLE_STEPS_UNIT)
+        for name, value in (("gTrianglePoints", TRIANGLE_POINTS_UNIT), ("gTriangleSteps", TRIANGLE_STEPS_UNIT),
+                            ("gTriangleRow", ROW), ("gNumTriangles", len(self._mesh.triangles)),
+                            ("gLatticeRow", ROW), ("gSafety", SAFETY)):
+            set_value(program, name, value)
+        self._bind_light(program)
+        target = self._bounds[1]
+        target.use()
+        target.viewport = (0, 0, *target.size)
+        self._vertex_array(program).render(moderngl.TRIANGLES, vertices=3)
+        self.gpu.start_queued()  # the bounds are worked out while the CPU goes on (the mesh's draw call)
 
     def holds_features(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> bool:
         """The rule for a light's foot or highlight, for the frame light() was just called for: the re-check's
         CPU part."""
-        assert self._mesh is mesh and self._static is not None
+        assert self._mesh is mesh and self._static_key is not None
         self.checks += 1
         frozen = frozen_lights(frame)
         rows = moving(frame.lights)
-        key = self._static[0]  # light()'s: what the lights that stay put, the eye and the material are
-        if self._features_held == key:  # the lights that stay put held it, with this eye: only the moving ones
+        if self._features_held == self._static_key:  # the lights that stay put held it, with this eye
             frozen = frozen.subset(rows)
         # as the build applies it: a leaf at the finest level cannot be split, and its triangles' bound decides
         splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1
         held = not (feature_split(scene, frozen, 0.0, mesh.cells, mesh.grid) & splittable).any()
         if held:
-            self._features_held = key
+            self._features_held = self._static_key
         return held
 
     def worst_steps(self) -> float:
         """The largest bound of the mesh's drawn triangles for the light of the last light() call, in 8-bit
-        steps (it waits for the GPU's lattice; the caller does the CPU's part of the check first)."""
-        assert self._lattice is not None and self._mesh is not None and self._static is not None
-        if self._static[1] is None:
-            self._static = (self._static[0], self._read(moved=False))
-        light = self._static[1] + self._read(moved=True) if self._moved else self._static[1]
-        assert light is not None
-        return float(bounds_from_light(light, self._lattice.of_triangle, self._mesh.triangles).max(initial=0.0)) \
-            / STEP_8BIT
+        steps, from queue_bounds' pass (it waits for the GPU: the caller does the CPU's part of the check first)."""
+        return float(self.bounds().max(initial=0.0)) / STEP_8BIT
+
+    def bounds(self) -> np.ndarray:
+        """queue_bounds' bound per drawn triangle, in light units (inf for a light that is not finite)."""
+        assert self._bounds is not None and self._mesh is not None
+        values = np.frombuffer(self._bounds[1].read(components=1, dtype="f4"), dtype=np.float32)
+        bounds = values[:len(self._mesh.triangles)].astype(np.float64)
+        return np.where(np.isfinite(bounds) & (bounds < NOT_FINITE), bounds, np.inf)
+
+    def lattice_light(self) -> np.ndarray:
+        """The light of the last light() call at the lattice's points, read back: P x 3 float64 (tests)."""
+        return self._read(moved=self._moved)
 
     def bind(self, program: moderngl.Program) -> None:
         """The textures and uniforms vertex_lattice.vs reads."""
-        self._lights[False][0].use(STATIC_UNIT)
-        set_value(program, "gLatticeStatic", STATIC_UNIT)
-        if self._moved:
-            self._lights[True][0].use(MOVING_UNIT)
-        set_value(program, "gLatticeMoving", MOVING_UNIT)
-        set_value(program, "gWithMoving", self._moved)
+        self._bind_light(program)
+
+    def _bind_light(self, program: moderngl.Program) -> None:
+        """This frame's light: the static pass's where no light moves, else the moving pass's (it added it)."""
+        self._lights[self._moved][0].use(LIGHT_UNIT)
+        set_value(program, "gLatticeLight", LIGHT_UNIT)
 
     def _prepare(self, mesh: AdaptiveMesh, scene: Scene) -> None:
         if self._mesh is mesh:
             return
         self._release_textures()
         lattice = Lattice.of(mesh, scene.ground.size)
-        count = len(lattice.local)
-        size = (ROW, max(1, -(-count // ROW)))
-        texels = np.zeros((size[0] * size[1], 2), dtype=np.float32)
-        texels[:count] = lattice.local
         ctx = self.gpu.ctx
-        self._points = ctx.texture(size, 2, texels.tobytes(), dtype="f4")
+        count = len(lattice.local)
+        texels = np.zeros((_rows(count) * ROW, 2), dtype=np.float32)
+        texels[:count] = lattice.local
+        self._points = ctx.texture((ROW, _rows(count)), 2, texels.tobytes(), dtype="f4")
         for moved in (False, True):
-            texture = ctx.texture(size, 4, dtype="f4")
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            self._lights[moved] = (texture, ctx.framebuffer(color_attachments=[texture]))
-        self._mesh, self._lattice, self._static, self._features_held = mesh, lattice, None, None
+            self._lights[moved] = _target(ctx, (ROW, _rows(count)), 4)
+        triangles = len(mesh.triangles)
+        rows = np.zeros((_rows(triangles) * ROW, 12), dtype=np.int32)  # three RGBA texels a triangle
+        rows[:triangles, :lattice.of_triangle.shape[1]] = lattice.of_triangle
+        steps = np.zeros((_rows(triangles) * ROW, 4), dtype=np.float32)
+        steps[:triangles] = lattice_steps(mesh.triangles)
+        self._triangles = (ctx.texture((3 * ROW, _rows(triangles)), 4, rows.tobytes(), dtype="i4"),
+                           ctx.texture((ROW, _rows(triangles)), 4, steps.tobytes(), dtype="f4"))
+        self._bounds = _target(ctx, (ROW, _rows(triangles)), 1)
+        self._mesh, self._lattice, self._static_key, self._features_held = mesh, lattice, None, None
 
     def _draw_lattice(self, scene: Scene, frame: FrameInputs, rows: np.ndarray, moved: bool) -> None:
         """The light of the table's `rows` (the sun with the lights that stay put) at the lattice's points."""
@@ -156,11 +200,15 @@ class MeshLighting:
         lights = frame.lights.subset(rows)
         count = len(lights)
         storage = self._storage(count)
-        program = self.gpu.program("fullscreen.vs", "lattice_lighting.fs", COMMON_DEFINES + storage.defines(count))
+        pass_define = (("ADD_STATIC", "1"),) if moved else (("WITH_SUN", "1"),)
+        program = self.gpu.program("fullscreen.vs", "lattice_lighting.fs",
+                                   COMMON_DEFINES + pass_define + storage.defines(count))
+        if moved:
+            self._lights[False][0].use(STATIC_UNIT)
+            set_value(program, "gLatticeStatic", STATIC_UNIT)
         storage.upload(program, lights, frame.light_positions[rows])
         set_scene_uniforms(program, scene, frame)
         set_value(program, "gNumPointLights", count)
-        set_value(program, "gWithSun", not moved)
         set_value(program, "gLatticePoints", POINTS_UNIT)
         self._points.use(POINTS_UNIT)
         target = self._lights[moved][1]
@@ -194,14 +242,17 @@ class MeshLighting:
 
     def _release_textures(self) -> None:
         if self._lights:
-            self.gpu.park()  # the light targets may be the framebuffer moderngl restores after a read
-        for texture, target in self._lights.values():
+            self.gpu.park()  # the targets may be the framebuffer moderngl restores after a read
+        targets = [*self._lights.values(), *([self._bounds] if self._bounds is not None else [])]
+        for texture, target in targets:
             target.release()
             texture.release()
         self._lights.clear()
-        if self._points is not None:
-            self._points.release()
-        self._points, self._mesh, self._lattice, self._static = None, None, None, None
+        for texture in (self._points, *(self._triangles or ())):
+            if texture is not None:
+                texture.release()
+        self._points, self._triangles, self._bounds = None, None, None
+        self._mesh, self._lattice, self._static_key = None, None, None
 
     def release(self) -> None:
         self._release_textures()
@@ -224,7 +275,31 @@ def _static_key(scene: Scene, frame: FrameInputs, rows: np.ndarray) -> str:
     return digest.hexdigest()
 
 
+def _rows(count: int) -> int:
+    """Texture rows for `count` items, ROW a row."""
+    return max(1, -(-count // ROW))
+
+
+def _target(ctx: moderngl.Context, size: tuple[int, int], components: int) -> tuple[moderngl.Texture,
+                                                                                      moderngl.Framebuffer]:
+    texture = ctx.texture(size, components, dtype="f4")
+    texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    return texture, ctx.framebuffer(color_attachments=[texture])
+
+
+def _glsl_list(rows: np.ndarray, kind: str) -> str:
+    return ", ".join(f"{kind}({', '.join(repr(v) for v in row.tolist())})" for row in np.atleast_2d(rows))
+
+
+# The lattice as lattice_bounds.fs takes it (adaptive_mesh's constants, the one copy)
+_LATTICE_DEFINES = (("LATTICE_POINTS", str(len(WEIGHTS))), ("LATTICE_WEIGHTS", _glsl_list(WEIGHTS, "vec3")),
+                    ("LATTICE_CORNERS", ", ".join(str(c) for c in CORNER_POINTS.tolist())),
+                    ("SECOND_DIFFERENCES", str(len(TRIPLES))),
+                    ("SECOND_DIFFERENCE_ROWS", _glsl_list(TRIPLES, "ivec4")))
+
+
 def worst_after_features(lighting: MeshLighting, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> float:
     """The whole re-check at once (tests, the bench's mesh figures): inf where the feature rule fails."""
     lighting.light(mesh, scene, frame)
+    lighting.queue_bounds()
     return lighting.worst_steps() if lighting.holds_features(mesh, scene, frame) else math.inf

@@ -14,11 +14,9 @@ from lighteditor.gpu.method import Method
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import ShaderError, compile_program
 from lighteditor.gpu.registry import method_spec
-from lighteditor.gpu.resources import GpuResources
+from lighteditor.gpu.resources import CLEAR_COLOR, GpuResources
 from lighteditor.light_table import LightTable
 from lighteditor.scene import Scene
-
-CLEAR_COLOR = (0.0, 0.0, 0.0, 0.0)  # the tutorial clears to black
 
 
 class Renderer:

@@ -12,6 +12,8 @@ from lighteditor.gpu.programs import Defines, ShaderLibrary, compile_program
 from lighteditor.scene import CHECKER, Ground
 from lighteditor.textures import TextureError, ground_image
 
+CLEAR_COLOR = (0.0, 0.0, 0.0, 0.0)  # the tutorial clears to black (the renderer before every frame)
+
 
 def ground_mesh_data(size: tuple[float, float], cells: int) -> tuple[np.ndarray, np.ndarray]:
     """The ground in its own frame (x 0..w, z 0..d, y 0) as cells x cells quads.
@@ -108,6 +110,14 @@ class GpuResources:
         if self._parking is None:
             self._parking = self.ctx.simple_framebuffer((1, 1))
         self._parking.use()
+
+    def start_queued(self) -> None:
+        """Have the GL start on the draws queued so far, while the CPU goes on. llvmpipe rasterises a framebuffer's
+        draws only when a later operation finds another framebuffer bound (binding it alone does not), and
+        moderngl has no glFlush: a clear of the 1 x 1 parking framebuffer is that operation."""
+        self.park()
+        assert self._parking is not None
+        self._parking.clear()
 
     def release(self) -> None:
         if self._parking is not None:

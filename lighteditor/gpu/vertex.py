@@ -25,7 +25,7 @@ from lighteditor.gpu.mesh_check import ROW as LATTICE_ROW
 from lighteditor.gpu.mesh_check import MeshLighting
 from lighteditor.gpu.method import MethodLookup
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.gpu.resources import GpuResources, vertex_format
+from lighteditor.gpu.resources import CLEAR_COLOR, GpuResources, vertex_format
 from lighteditor.gpu.uniforms import COMMON_DEFINES, GROUND_TEXTURE_UNIT, set_scene_uniforms, set_value
 from lighteditor.scene import Scene
 
@@ -54,20 +54,33 @@ class VertexMethod(ForwardMethod):
             super().draw(scene, frame, target, options)
             return
         key = mesh_key(scene, frame, options.max_error)
-        if key != self._mesh_key or self.last_mesh is None:
-            # The lights, the eye or the time changed: the kept mesh is checked again (mesh_check), rebuilt if not
-            mesh = self.last_mesh
-            if mesh is not None and mesh.met and self._built_for == _built_for(scene, frame, options):
-                self.lighting.light(mesh, scene, frame)
-                target.use()  # another framebuffer: llvmpipe starts on the lattice while the CPU goes on
-                if self.lighting.holds_features(mesh, scene, frame) \
-                        and self.lighting.worst_steps() <= options.max_error:
-                    self._mesh_key = key
-                    self.kept += 1
-            if self._mesh_key != key or self.last_mesh is None:
-                self._build(scene, frame, options, key)
-                self.lighting.light(self.last_mesh, scene, frame)
+        if key == self._mesh_key and self.last_mesh is not None:
+            self._draw_mesh(scene, frame, target)
+            return
+        # The lights, the eye or the time changed: the kept mesh is checked again (mesh_check), rebuilt if not
+        mesh = self.last_mesh
+        if mesh is not None and mesh.met and self._built_for == _built_for(scene, frame, options):
+            if self._drawn_if_held(mesh, scene, frame, target, options.max_error):
+                self._mesh_key = key
+                self.kept += 1
+                return
+            target.clear(*CLEAR_COLOR)  # the frame drawn while the check ran is not one to show
+        self._build(scene, frame, options, key)
+        assert self.last_mesh is not None
+        self.lighting.light(self.last_mesh, scene, frame)
         self._draw_mesh(scene, frame, target)
+
+    def _drawn_if_held(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
+                       max_error: float) -> bool:
+        """The re-check, with the frame drawn while the GPU checks it: whether the mesh still holds (the frame is
+        then drawn in `target`; else `target` holds a frame the caller must not show). The CPU's part (the
+        feature rule, the draw call) runs while the GPU lights the lattice and bounds its triangles."""
+        self.lighting.light(mesh, scene, frame)
+        if not self.lighting.holds_features(mesh, scene, frame):
+            return False
+        self.lighting.queue_bounds()
+        self._draw_mesh(scene, frame, target)
+        return self.lighting.worst_steps() <= max_error  # waits for the GPU
 
     def _build(self, scene: Scene, frame: FrameInputs, options: RenderOptions, key: str) -> None:
         self.last_mesh = build_mesh(scene, frozen_lights(frame), 0.0, options.max_error)
