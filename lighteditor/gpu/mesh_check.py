@@ -95,6 +95,7 @@ class MeshLighting:
         self._static_key: str | None = None  # what the light in the static texture depends on (_static_key)
         self._moved = False  # this frame's moving lights are in their texture
         self._features_held: str | None = None  # the static key for which all lights held the rule on this mesh
+        self._keyed: tuple[FrameInputs, str] | None = None  # the last frame's static key
         self._storages: dict[str, LightStorage] = {}
         self._vertex_arrays: dict[int, tuple[moderngl.Program, moderngl.VertexArray]] = {}
 
@@ -102,14 +103,14 @@ class MeshLighting:
         """Evaluate the light at the mesh's lattice for this frame (the part that stays put only when it changed)."""
         self._prepare(mesh, scene)
         rows = moving(frame.lights)
-        key = _static_key(scene, frame, ~rows)
+        key = self._frame_static_key(scene, frame)
         if self._static_key != key:
             self._draw_lattice(scene, frame, ~rows, moved=False)
             self._static_key = key
         self._moved = bool(rows.any())
         if self._moved:
             self._draw_lattice(scene, frame, rows, moved=True)
-        self.gpu.start_queued()  # llvmpipe lights the lattice while the CPU goes on (the feature rule)
+        self.gpu.start_queued()  # llvmpipe lights the lattice while the CPU queues the next passes
 
     def queue_bounds(self) -> None:
         """Queue the bound of every drawn triangle for the light of the last light() call (worst_steps reads it):
@@ -132,20 +133,27 @@ class MeshLighting:
         self.gpu.start_queued()  # the bounds are worked out while the CPU goes on (the mesh's draw call)
 
     def holds_features(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> bool:
-        """The rule for a light's foot or highlight, for the frame light() was just called for: the re-check's
-        CPU part."""
-        assert self._mesh is mesh and self._static_key is not None
+        """The rule for a light's foot or highlight for this frame: the re-check's CPU part. Best called before
+        light(): on llvmpipe the CPU's work while the GPU's threads run costs several times as long (2 cores)."""
+        self._prepare(mesh, scene)
         self.checks += 1
         frozen = frozen_lights(frame)
         rows = moving(frame.lights)
-        if self._features_held == self._static_key:  # the lights that stay put held it, with this eye
+        key = self._frame_static_key(scene, frame)
+        if self._features_held == key:  # the lights that stay put held it, with this eye: only the moving ones
             frozen = frozen.subset(rows)
         # as the build applies it: a leaf at the finest level cannot be split, and its triangles' bound decides
         splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1
         held = not (feature_split(scene, frozen, 0.0, mesh.cells, mesh.grid) & splittable).any()
         if held:
-            self._features_held = self._static_key
+            self._features_held = key
         return held
+
+    def _frame_static_key(self, scene: Scene, frame: FrameInputs) -> str:
+        """_static_key for this frame, hashed once (light() and holds_features() both need it)."""
+        if self._keyed is None or self._keyed[0] is not frame:
+            self._keyed = (frame, _static_key(scene, frame, ~moving(frame.lights)))
+        return self._keyed[1]
 
     def worst_steps(self) -> float:
         """The largest bound of the mesh's drawn triangles for the light of the last light() call, in 8-bit

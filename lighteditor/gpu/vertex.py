@@ -73,11 +73,10 @@ class VertexMethod(ForwardMethod):
     def _drawn_if_held(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
                        max_error: float) -> bool:
         """The re-check, with the frame drawn while the GPU checks it: whether the mesh still holds (the frame is
-        then drawn in `target`; else `target` holds a frame the caller must not show). The CPU's part (the
-        feature rule, the draw call) runs while the GPU lights the lattice and bounds its triangles."""
-        self.lighting.light(mesh, scene, frame)
-        if not self.lighting.holds_features(mesh, scene, frame):
+        then drawn in `target`; else `target` holds a frame the caller must not show)."""
+        if not self.lighting.holds_features(mesh, scene, frame):  # before the GPU's threads start: see there
             return False
+        self.lighting.light(mesh, scene, frame)
         self.lighting.queue_bounds()
         self._draw_mesh(scene, frame, target)
         return self.lighting.worst_steps() <= max_error  # waits for the GPU
