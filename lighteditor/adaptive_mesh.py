@@ -108,8 +108,8 @@ def _lattice() -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, np.ndarra
 LATTICE_POINTS, SECOND_DIFFERENCES = _lattice()
 CORNERS = [int(np.nonzero((corner == LATTICE_POINTS).all(axis=1))[0][0]) for corner in ((0, 0), (LATTICE, 0),
                                                                                         (0, LATTICE))]
-# The check's constants as the compiled kernel takes them: each lattice point's weights of a, b, c; the corners'
-# points; and the second differences' (before, at, after, direction) rows.
+# The check's constants as the compiled kernel and lattice_bounds.fs take them: each lattice point's weights of a,
+# b, c; the corners' points; and the second differences' (before, at, after, direction) rows.
 WEIGHTS = np.stack([LATTICE - LATTICE_POINTS.sum(axis=1), LATTICE_POINTS[:, 0], LATTICE_POINTS[:, 1]],
                     axis=1) / LATTICE
 CORNER_POINTS = np.array(CORNERS, dtype=np.int64)

@@ -68,6 +68,9 @@ REBUILD_HORIZONS = ((0.1, 6), (0.5, 30), (1.0, 60))
 # What culled's evaluation of a light without its highlight costs against one with it (lighting.fs's WithSpecular
 # false: no reflection, normalisations or pow; measured on llvmpipe at field-1024, 1280x720).
 PLAIN_COST = 0.7
+# What lattice_bounds.fs costs a triangle, in forward's evaluations (llvmpipe: 50 to 95 ns a triangle against
+# about 8 ns an evaluation, on random-1, random-2 and studio's meshes).
+BOUND_EVALUATIONS = 10
 FLOAT_MARGIN = 0.25  # steps kept back from a whole step for the GPU's float32 sums (far less in practice)
 
 
@@ -421,23 +424,24 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
 def adaptive_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, mesh: AdaptiveMesh, mesh_ms: float,
                       budget: float, model: CostModel, interactive: bool) -> Workload:
     """The adaptive mesh's frame: drawing it (its vertices read their light), and where the lights move or the
-    view changes (the editor) its re-check every frame (lighteditor.gpu.mesh_check: the lattice's light on the
-    GPU at forward's cost per evaluation, the bound and the feature rule measured here) and a rebuild when it
-    fails: once in as many frames as it still holds for, looking REBUILD_HORIZONS ahead."""
+    view changes (the editor) its re-check every frame (lighteditor.gpu.mesh_check: the lattice's light and the
+    triangles' bounds on the GPU, at forward's cost per evaluation, BOUND_EVALUATIONS a triangle; the feature
+    rule measured here) and a rebuild when it fails: once in as many frames as it still holds for, looking
+    REBUILD_HORIZONS ahead."""
     if not (scene.has_motion or interactive):
         return Workload(sample.pixels, mesh.vertex_count, 0.0, f"{mesh.vertex_count} vertices, built once")
-    from lighteditor.adaptive_mesh import LATTICE, _Lighting, bounds_from_light, feature_split, triangle_bounds
+    from lighteditor.adaptive_mesh import LATTICE, _Lighting, feature_split, triangle_bounds
     from lighteditor.gpu.frame import frozen_lights
     from lighteditor.gpu.mesh_check import Lattice, moving
 
     lattice = Lattice.of(mesh, scene.ground.size)
     splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1  # the foot rule as the re-check applies it
     t0 = time.perf_counter()
-    bounds_from_light(np.zeros((len(lattice.local), 3)), lattice.of_triangle, mesh.triangles)
     feature_split(scene, frozen_lights(frame), 0.0, mesh.cells, mesh.grid)
     check_ms = 1000.0 * (time.perf_counter() - t0)
     evaluated = len(frame.lights) + 1.0 if interactive else float(moving(frame.lights).sum())
-    check_ms += model.constants["forward"][2] * len(lattice.local) * evaluated * 1e-6
+    check_ms += model.constants["forward"][2] * 1e-6 * (len(lattice.local) * evaluated
+                                                         + len(mesh.triangles) * BOUND_EVALUATIONS)
     every = 1
     for seconds, frames in REBUILD_HORIZONS:
         later = frozen_lights(frame_inputs(scene, frame.lights, frame.size, frame.time + seconds))

@@ -3,18 +3,25 @@
 The adaptive mesh (lighteditor.adaptive_mesh) is built on the CPU in float64, about 70 ms for 18 lights; a scene
 whose lights moved needed one every frame. Most frames, the mesh built for an earlier frame still meets E where
 the lights are now (random-2's holds for 5 s of its motion). So when the lights, the eye or the time change,
-the mesh's drawn triangles are checked again with the same bound (adaptive_mesh.bounds_from_light at the same
-lattice points, and the same rule for a light's foot or highlight, adaptive_mesh.feature_split), and only a
-mesh that fails is rebuilt.
+the mesh's drawn triangles are checked again with the same bound at the same lattice points (the formula of
+adaptive_mesh.bounds_from_light) and the same rule for a light's foot or highlight (adaptive_mesh.feature_split),
+and only a mesh that fails is rebuilt.
 
 The light at the lattice points is evaluated by lighting.fs's functions in a fragment pass, one fragment per
-point (shaders/lattice_lighting.fs), into two float32 textures: the lights that stay put (and the sun), once per
-mesh, eye and material, and the moving ones, every frame. Every vertex of the mesh is a lattice point (the
-first rows), so the mesh is drawn with those values (shaders/vertex_lattice.vs) instead of lighting each vertex
-again in the vertex shader, which llvmpipe runs on one thread: the check bounds exactly the light that is
-interpolated. What float32 itself is off from the float64 reference is forward's error, which the budget's
-FLOAT_MARGIN (lighteditor.gpu.auto) keeps back for every method; tests/test_mesh_check.py compares the GPU's
-lattice light with the float64 one.
+point (shaders/lattice_lighting.fs), into float32 textures: the lights that stay put (and the sun), once per
+mesh, eye and material, and the moving ones every frame, added to the first. Every vertex of the mesh is a
+lattice point (the first rows), so the mesh is drawn with those values (shaders/vertex_lattice.vs) instead of
+lighting each vertex again in the vertex shader, which llvmpipe runs on one thread: the check bounds exactly the
+light that is interpolated. The bound itself is a second pass, one fragment per drawn triangle
+(shaders/lattice_bounds.fs, the GPU's copy of the CPU's formula, with an allowance for its float32 rounding), so
+that one float per triangle is read back. What float32 itself is off from the float64 reference is forward's
+error, which the budget's FLOAT_MARGIN (lighteditor.gpu.auto) keeps back for every method; tests/test_mesh_check.py
+compares the GPU's lattice light with the float64 one and its bounds with the CPU's.
+
+On llvmpipe a draw that samples a texture waits for the draws into it, and the CPU's work while the GPU's two
+threads run takes several times as long on this project's 2 cores: the re-check's CPU part runs first, then the
+passes are queued in the order they depend on each other (lattice, bounds, the mesh), and only then is the bound
+read back.
 """
 
 from __future__ import annotations
