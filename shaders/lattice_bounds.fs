@@ -3,8 +3,9 @@
 // one drawn triangle per fragment, from the light lattice_lighting.fs evaluated at its lattice, so that what is
 // read back is one float per triangle, not the lattice's light. The CPU's copy of this formula is
 // budget_kernel.lattice_bounds (the build's); tests/test_mesh_check.py holds the two together.
-// The renderer defines the lattice: LATTICE_POINTS, LATTICE_WEIGHTS (each point's weights of the corners a, b, c),
-// LATTICE_CORNERS (the corners' points), SECOND_DIFFERENCES and their (before, at, after, direction) rows.
+// mesh_check._LATTICE_DEFINES defines the lattice (adaptive_mesh's constants): LATTICE_POINTS, LATTICE_WEIGHTS
+// (each point's weights of the corners a, b, c), LATTICE_CORNERS (the corners' points), SECOND_DIFFERENCES and
+// their (before, at, after, direction) rows, SECOND_DIFFERENCE_ROWS.
 
 uniform isampler2D gTrianglePoints;  // RGBA32I: per triangle, three texels holding its points' lattice rows
 uniform sampler2D gTriangleSteps;  // RGBA32F: per triangle, its squared lattice steps per direction, the longest
@@ -61,8 +62,8 @@ void main()
         vec3 Second = abs(Light[Triple.x] - 2.0 * Light[Triple.y] + Light[Triple.z]);
         Curvature = max(Curvature, Largest(Second) / Steps[Triple.w]);
     }
-    // float32's rounding in the sums above is a few units in the last place of the brightest light's value:
-    // 1e-6 of it (16 units) covers them, so the bound stays one.
-    float Bound = Sampled + gSafety * Curvature * Steps.w / 8.0 + 1e-6 * Brightest;
+    // float32's rounding in the sums above: at most about 23 units in the last place (2^-24 each) of the
+    // brightest value, 1.4e-6 of it (interpolation 5, curvature term 13, the sums 5); 4e-6 of it covers them.
+    float Bound = Sampled + gSafety * Curvature * Steps.w / 8.0 + 4e-6 * Brightest;
     FragColor = vec4(Finite ? Bound : 1e30, 0.0, 0.0, 0.0);
 }

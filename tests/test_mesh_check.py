@@ -14,7 +14,7 @@ from lighteditor.accuracy import interior
 from lighteditor.adaptive_mesh import build_mesh
 from lighteditor.generate import random_scene
 from lighteditor.gpu.frame import frame_inputs
-from lighteditor.gpu.mesh_check import Lattice, MeshLighting
+from lighteditor.gpu.mesh_check import Lattice, MeshLighting, moving
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.vertex import frozen_lights
 from lighteditor.light_table import LightTable
@@ -123,6 +123,41 @@ def test_a_kept_mesh_is_rechecked_every_frame_and_stays_within_E(renderer):
     assert 1 <= method.built - built < len(times) // 2  # and rebuilt where it failed (past 5.6 s here)
 
 
+def test_a_kept_mesh_stays_within_E_while_lights_stop_and_start_moving(renderer):
+    """The frame's light is the static pass's where no light moves, else the moving pass's: which lights move
+    changes what each pass holds."""
+    def stopped(scene, time: float):
+        """The scene with its lights held where they are at `time`."""
+        still = scene.copy()
+        for light in still.point_lights:
+            light.position, light.motion = tuple(light.position_at(time)), None
+        return still
+
+    scene = _random(2)
+    method = renderer.method("vertex")
+    kept = method.kept
+    for frame in range(5):
+        time = 0.5 + 0.02 * frame
+        assert _over(renderer, scene if frame % 2 == 0 else stopped(scene, time), time, 0.75) == 0, frame
+        assert renderer.ctx.error == "GL_NO_ERROR"
+    assert method.kept - kept >= 3
+
+
+def test_a_kept_mesh_is_rechecked_for_another_eye(renderer):
+    """No light moves: the static pass alone is the frame's light, checked again for the new eye."""
+    scene = load_preset(presets_dir() / "studio.json")
+    assert not moving(LightTable.from_scene(scene)).any()
+    method = renderer.method("vertex")
+    assert _over(renderer, scene, 0.0, 0.75) == 0
+    kept, checks = method.kept, method.lighting.checks
+    moved = scene.copy()
+    x, y, z = moved.camera.position
+    moved.camera = replace(moved.camera, position=(x + 0.01, y, z))
+    assert _over(renderer, moved, 0.0, 0.75) == 0
+    assert method.lighting.checks == checks + 1
+    assert method.kept == kept + 1
+
+
 def test_a_mesh_that_fails_its_recheck_is_rebuilt(renderer):
     scene = load_preset(presets_dir() / "tutorial20.json")  # the chase: one light sweeps 20 units along z
     method = renderer.method("vertex")
@@ -190,7 +225,9 @@ def test_releasing_a_renderer_that_drew_a_kept_mesh_leaves_no_gl_error(gl_contex
 
     with headless_current() as ctx:
         other = Renderer(ctx)
-        other.render(_random(2), SIZE, 0.0, RenderOptions.parse("vertex:max_error=0.75"))
+        for time in (0.0, 0.1):  # the second frame keeps the mesh: its re-check's textures and targets too
+            other.render(_random(2), SIZE, time, RenderOptions.parse("vertex:max_error=0.75"))
+        assert other.method("vertex").kept == 1
         other.release()  # it released its parking framebuffer while bound: the next read or framebuffer failed
         ctx.simple_framebuffer((2, 2)).read()
         assert ctx.error == "GL_NO_ERROR"

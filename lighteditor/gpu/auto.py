@@ -70,7 +70,7 @@ REBUILD_HORIZONS = ((0.1, 6), (0.5, 30), (1.0, 60))
 PLAIN_COST = 0.7
 # What lattice_bounds.fs costs a triangle, in forward's evaluations (llvmpipe: 50 to 95 ns a triangle against
 # about 8 ns an evaluation, on random-1, random-2 and studio's meshes).
-BOUND_EVALUATIONS = 10
+BOUND_EVALUATIONS = 12
 FLOAT_MARGIN = 0.25  # steps kept back from a whole step for the GPU's float32 sums (far less in practice)
 
 

@@ -27,7 +27,6 @@ read back.
 from __future__ import annotations
 
 import hashlib
-import math
 from dataclasses import dataclass
 
 import moderngl
@@ -102,7 +101,7 @@ class MeshLighting:
         self._static_key: str | None = None  # what the light in the static texture depends on (_static_key)
         self._moved = False  # this frame's moving lights are in their texture
         self._features_held: str | None = None  # the static key for which all lights held the rule on this mesh
-        self._keyed: tuple[FrameInputs, str] | None = None  # the last frame's static key
+        self._keyed: tuple[FrameInputs, Scene, str] | None = None  # the last frame's static key
         self._storages: dict[str, LightStorage] = {}
         self._vertex_arrays: dict[int, tuple[moderngl.Program, moderngl.VertexArray]] = {}
 
@@ -158,9 +157,9 @@ class MeshLighting:
 
     def _frame_static_key(self, scene: Scene, frame: FrameInputs) -> str:
         """_static_key for this frame, hashed once (light() and holds_features() both need it)."""
-        if self._keyed is None or self._keyed[0] is not frame:
-            self._keyed = (frame, _static_key(scene, frame, ~moving(frame.lights)))
-        return self._keyed[1]
+        if self._keyed is None or self._keyed[0] is not frame or self._keyed[1] is not scene:
+            self._keyed = (frame, scene, _static_key(scene, frame, ~moving(frame.lights)))
+        return self._keyed[2]
 
     def worst_steps(self) -> float:
         """The largest bound of the mesh's drawn triangles for the light of the last light() call, in 8-bit
@@ -206,6 +205,8 @@ class MeshLighting:
         steps[:triangles] = lattice_steps(mesh.triangles)
         self._triangles = (ctx.texture((3 * ROW, _rows(triangles)), 4, rows.tobytes(), dtype="i4"),
                            ctx.texture((ROW, _rows(triangles)), 4, steps.tobytes(), dtype="f4"))
+        for texture in self._triangles:
+            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)  # read by texelFetch; integer ones need it
         self._bounds = _target(ctx, (ROW, _rows(triangles)), 1)
         self._mesh, self._lattice, self._static_key, self._features_held = mesh, lattice, None, None
 
@@ -311,10 +312,3 @@ _LATTICE_DEFINES = (("LATTICE_POINTS", str(len(WEIGHTS))), ("LATTICE_WEIGHTS", _
                     ("LATTICE_CORNERS", ", ".join(str(c) for c in CORNER_POINTS.tolist())),
                     ("SECOND_DIFFERENCES", str(len(TRIPLES))),
                     ("SECOND_DIFFERENCE_ROWS", _glsl_list(TRIPLES, "ivec4")))
-
-
-def worst_after_features(lighting: MeshLighting, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> float:
-    """The whole re-check at once (tests, the bench's mesh figures): inf where the feature rule fails."""
-    lighting.light(mesh, scene, frame)
-    lighting.queue_bounds()
-    return lighting.worst_steps() if lighting.holds_features(mesh, scene, frame) else math.inf

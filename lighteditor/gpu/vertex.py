@@ -59,12 +59,11 @@ class VertexMethod(ForwardMethod):
             return
         # The lights, the eye or the time changed: the kept mesh is checked again (mesh_check), rebuilt if not
         mesh = self.last_mesh
-        if mesh is not None and mesh.met and self._built_for == _built_for(scene, frame, options):
-            if self._drawn_if_held(mesh, scene, frame, target, options.max_error):
-                self._mesh_key = key
-                self.kept += 1
-                return
-            target.clear(*CLEAR_COLOR)  # the frame drawn while the check ran is not one to show
+        if mesh is not None and mesh.met and self._built_for == _built_for(scene, frame, options) \
+                and self._drawn_if_held(mesh, scene, frame, target, options.max_error):
+            self._mesh_key = key
+            self.kept += 1
+            return
         self._build(scene, frame, options, key)
         assert self.last_mesh is not None
         self.lighting.light(self.last_mesh, scene, frame)
@@ -72,14 +71,17 @@ class VertexMethod(ForwardMethod):
 
     def _drawn_if_held(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
                        max_error: float) -> bool:
-        """The re-check, with the frame drawn while the GPU checks it: whether the mesh still holds (the frame is
-        then drawn in `target`; else `target` holds a frame the caller must not show)."""
+        """The re-check, with the frame drawn while the GPU bounds the mesh's triangles: whether the mesh still
+        holds (the frame is then drawn in `target`; else `target` is as the renderer cleared it)."""
         if not self.lighting.holds_features(mesh, scene, frame):  # before the GPU's threads start: see there
             return False
         self.lighting.light(mesh, scene, frame)
         self.lighting.queue_bounds()
         self._draw_mesh(scene, frame, target)
-        return self.lighting.worst_steps() <= max_error  # waits for the GPU
+        if self.lighting.worst_steps() <= max_error:  # waits for the GPU
+            return True
+        target.clear(*CLEAR_COLOR)  # the frame drawn while the check ran is not one to show
+        return False
 
     def _build(self, scene: Scene, frame: FrameInputs, options: RenderOptions, key: str) -> None:
         self.last_mesh = build_mesh(scene, frozen_lights(frame), 0.0, options.max_error)
