@@ -29,6 +29,7 @@ import statistics
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from pathlib import Path
 
 import moderngl
@@ -514,6 +515,12 @@ def _choose_safely(scene: Scene, frame: FrameInputs, max_error: float, model: Co
                       calibrated=model.calibrated)
 
 
+@lru_cache(maxsize=64)
+def _options(method: str, camera_relative: bool) -> RenderOptions:
+    """A pick's options, parsed once (auto draws with them every frame)."""
+    return replace(RenderOptions.parse(method), camera_relative=camera_relative)
+
+
 def choice_key(scene: Scene, frame: FrameInputs, max_error: float) -> str:
     """What a choice depends on: not where the lights are (moving lights keep the pick), but how many, how
     bright and how far they reach, and the view, the material and the size."""
@@ -608,9 +615,8 @@ class AutoMethod(Method):
         target.use()  # a first calibration drew elsewhere
         target.viewport = (0, 0, *frame.size)
         method = self.interim(len(frame.lights), options.max_error) if choice is None else choice.method
-        picked = replace(RenderOptions.parse(method), camera_relative=options.camera_relative)
-        safe = replace(RenderOptions.parse(self.interim(len(frame.lights), options.max_error)),
-                       camera_relative=options.camera_relative)
+        picked = _options(method, options.camera_relative)
+        safe = _options(self.interim(len(frame.lights), options.max_error), options.camera_relative)
         self.fell_back = False
         if choice is not None and uniform_cells(method) and not self._uniform_holds(scene, frame, choice):
             # The lights, the time or the eye moved where the checked uniform mesh misses E: this frame with what

@@ -101,15 +101,16 @@ class MeshLighting:
         self._static_key: str | None = None  # what the light in the static texture depends on (_static_key)
         self._moved = False  # this frame's moving lights are in their texture
         self._features_held: str | None = None  # the static key for which all lights held the rule on this mesh
-        self._keyed: tuple[FrameInputs, Scene, str] | None = None  # the last frame's static key
+        self._keyed: tuple[FrameInputs, Scene, np.ndarray, str] | None = None  # the last frame's moving, static key
+        self._splittable: np.ndarray | None = None  # the mesh's leaves the build could still split
+        self._bounds_set_for: tuple[moderngl.Program, AdaptiveMesh] | None = None  # queue_bounds' constant uniforms
         self._storages: dict[str, LightStorage] = {}
         self._vertex_arrays: dict[int, tuple[moderngl.Program, moderngl.VertexArray]] = {}
 
     def light(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> None:
         """Evaluate the light at the mesh's lattice for this frame (the part that stays put only when it changed)."""
         self._prepare(mesh, scene)
-        rows = moving(frame.lights)
-        key = self._frame_static_key(scene, frame)
+        rows, key = self._frame_facts(scene, frame)
         if self._static_key != key:
             self._draw_lattice(scene, frame, ~rows, moved=False)
             self._static_key = key
@@ -127,10 +128,13 @@ class MeshLighting:
         points, steps = self._triangles
         points.use(TRIANGLE_POINTS_UNIT)
         steps.use(TRIANGLE_STEPS_UNIT)
-        for name, value in (("gTrianglePoints", TRIANGLE_POINTS_UNIT), ("gTriangleSteps", TRIANGLE_STEPS_UNIT),
-                            ("gTriangleRow", ROW), ("gNumTriangles", len(self._mesh.triangles)),
-                            ("gLatticeRow", ROW), ("gSafety", SAFETY)):
-            set_value(program, name, value)
+        done = self._bounds_set_for
+        if done is None or done[0] is not program or done[1] is not self._mesh:  # the same every frame for a mesh
+            for name, value in (("gTrianglePoints", TRIANGLE_POINTS_UNIT), ("gTriangleSteps", TRIANGLE_STEPS_UNIT),
+                                ("gTriangleRow", ROW), ("gNumTriangles", len(self._mesh.triangles)),
+                                ("gLatticeRow", ROW), ("gSafety", SAFETY)):
+                set_value(program, name, value)
+            self._bounds_set_for = (program, self._mesh)
         self._bind_light(program)
         target = self._bounds[1]
         target.use()
@@ -144,22 +148,21 @@ class MeshLighting:
         self._prepare(mesh, scene)
         self.checks += 1
         frozen = frozen_lights(frame)
-        rows = moving(frame.lights)
-        key = self._frame_static_key(scene, frame)
+        rows, key = self._frame_facts(scene, frame)
         if self._features_held == key:  # the lights that stay put held it, with this eye: only the moving ones
             frozen = frozen.subset(rows)
-        # as the build applies it: a leaf at the finest level cannot be split, and its triangles' bound decides
-        splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1
-        held = not (feature_split(scene, frozen, 0.0, mesh.cells, mesh.grid) & splittable).any()
+        assert self._splittable is not None
+        held = not (feature_split(scene, frozen, 0.0, mesh.cells, mesh.grid) & self._splittable).any()
         if held:
             self._features_held = key
         return held
 
-    def _frame_static_key(self, scene: Scene, frame: FrameInputs) -> str:
-        """_static_key for this frame, hashed once (light() and holds_features() both need it)."""
+    def _frame_facts(self, scene: Scene, frame: FrameInputs) -> tuple[np.ndarray, str]:
+        """This frame's moving rows and _static_key, worked out once (light() and holds_features() need both)."""
         if self._keyed is None or self._keyed[0] is not frame or self._keyed[1] is not scene:
-            self._keyed = (frame, scene, _static_key(scene, frame, ~moving(frame.lights)))
-        return self._keyed[2]
+            rows = moving(frame.lights)
+            self._keyed = (frame, scene, rows, _static_key(scene, frame, ~rows))
+        return self._keyed[2], self._keyed[3]
 
     def worst_steps(self) -> float:
         """The largest bound of the mesh's drawn triangles for the light of the last light() call, in 8-bit
@@ -209,6 +212,8 @@ class MeshLighting:
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)  # read by texelFetch; integer ones need it
         self._bounds = _target(ctx, (ROW, _rows(triangles)), 1)
         self._mesh, self._lattice, self._static_key, self._features_held = mesh, lattice, None, None
+        # as the build applies the foot rule: a leaf at the finest level cannot be split, its triangles' bound decides
+        self._splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1
 
     def _draw_lattice(self, scene: Scene, frame: FrameInputs, rows: np.ndarray, moved: bool) -> None:
         """The light of the table's `rows` (the sun with the lights that stay put) at the lattice's points."""
