@@ -216,7 +216,8 @@ class MeshLighting:
         self._splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1
 
     def _draw_lattice(self, scene: Scene, frame: FrameInputs, rows: np.ndarray, moved: bool) -> None:
-        """The light of the table's `rows` (the sun with the lights that stay put) at the lattice's points."""
+        """The light of the table's `rows` at the lattice's points: the sun with the lights that stay put, or the
+        moving lights added to what that pass left (moved)."""
         assert self._points is not None
         lights = frame.lights.subset(rows)
         count = len(lights)
@@ -272,7 +273,7 @@ class MeshLighting:
         for texture in (self._points, *(self._triangles or ())):
             if texture is not None:
                 texture.release()
-        self._points, self._triangles, self._bounds = None, None, None
+        self._points, self._triangles, self._bounds, self._bounds_set_for = None, None, None, None
         self._mesh, self._lattice, self._static_key = None, None, None
 
     def release(self) -> None:
