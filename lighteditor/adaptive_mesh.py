@@ -87,6 +87,12 @@ class AdaptiveMesh:
     grid: int = 1
 
     @property
+    def splittable(self) -> np.ndarray:
+        """The leaves the build could still split (not at the finest level): where the foot rule applies, as the
+        build applies it (a finest leaf's triangles' bound decides there)."""
+        return self.cells[:, 0] < self.grid.bit_length() - 1
+
+    @property
     def vertex_count(self) -> int:
         return len(self.vertices)
 

@@ -6,6 +6,8 @@ that per-frame work is a few vectorised operations whatever the light count.
 
 from __future__ import annotations
 
+import hashlib
+from collections.abc import Iterable
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -87,6 +89,10 @@ class LightTable:
         """The table of the given rows (indices or a boolean mask), in that order."""
         return LightTable(**{f.name: getattr(self, f.name)[rows] for f in fields(self)})
 
+    def shading(self) -> tuple[np.ndarray, ...]:
+        """The columns a light's shading depends on besides where it is: colour, intensities, attenuation."""
+        return (self.color, self.ambient_intensity, self.diffuse_intensity, self.constant, self.linear, self.exp)
+
     def positions_at(self, time: float) -> np.ndarray:
         return motion_positions(self.position, self.motion_axis, self.motion_amplitude,
                                 self.motion_speed, self.motion_phase, time)
@@ -96,3 +102,12 @@ class LightTable:
         peak = peak_intensity(self.color.max(axis=1, initial=0.0), self.ambient_intensity,
                               self.diffuse_intensity, specular_intensity)
         return effective_radius(peak, self.constant, self.linear, self.exp, threshold)
+
+
+def digest(arrays: Iterable[np.ndarray], extra: object) -> str:
+    """A short hash of the arrays' values and repr(extra): the keys that tell whether a frame's result can be kept."""
+    hashed = hashlib.blake2b(digest_size=16)
+    for array in arrays:
+        hashed.update(np.ascontiguousarray(array).tobytes())
+    hashed.update(repr(extra).encode())
+    return hashed.hexdigest()

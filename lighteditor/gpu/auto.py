@@ -22,7 +22,6 @@ the previous pick meanwhile).
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import statistics
@@ -45,7 +44,7 @@ from lighteditor.gpu.frame import FrameInputs, frame_inputs
 from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources
-from lighteditor.light_table import LightTable
+from lighteditor.light_table import LightTable, digest
 from lighteditor.reference import ground_hits
 from lighteditor.scene import Scene
 
@@ -436,7 +435,7 @@ def adaptive_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, mes
     from lighteditor.gpu.mesh_check import Lattice, moving
 
     lattice = Lattice.of(mesh, scene.ground.size)
-    splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1  # the foot rule as the re-check applies it
+    splittable = mesh.splittable
     t0 = time.perf_counter()
     feature_split(scene, frozen_lights(frame), 0.0, mesh.cells, mesh.grid)
     check_ms = 1000.0 * (time.perf_counter() - t0)
@@ -524,14 +523,8 @@ def _options(method: str, camera_relative: bool) -> RenderOptions:
 def choice_key(scene: Scene, frame: FrameInputs, max_error: float) -> str:
     """What a choice depends on: not where the lights are (moving lights keep the pick), but how many, how
     bright and how far they reach, and the view, the material and the size."""
-    digest = hashlib.blake2b(digest_size=16)
-    lights = frame.lights
-    for column in (lights.color, lights.ambient_intensity, lights.diffuse_intensity, lights.constant,
-                   lights.linear, lights.exp):
-        digest.update(np.ascontiguousarray(column).tobytes())
-    digest.update(repr((frame.size, max_error, scene.camera, scene.material, scene.ground.origin,
-                        scene.ground.size, scene.has_motion)).encode())
-    return digest.hexdigest()
+    return digest(frame.lights.shading(), (frame.size, max_error, scene.camera, scene.material, scene.ground.origin,
+                                           scene.ground.size, scene.has_motion))
 
 
 class AutoMethod(Method):

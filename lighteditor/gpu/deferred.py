@@ -32,7 +32,7 @@ from lighteditor.gpu.light_storage import LightTexture
 from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import Defines
-from lighteditor.gpu.resources import GpuResources
+from lighteditor.gpu.resources import GpuResources, nearest_texture
 from lighteditor.gpu.uniforms import COMMON_DEFINES, set_scene_uniforms, set_value
 from lighteditor.light_table import LightTable
 from lighteditor.scene import Scene
@@ -124,15 +124,15 @@ class GBuffer:
     def __init__(self, ctx: moderngl.Context, size: tuple[int, int], normals: str, position: str) -> None:
         self.key = (size, normals, position)
         dtype = TEXTURE_DTYPES[normals]
-        self.albedo = _texture(ctx, size, dtype)
-        self.normal = _texture(ctx, size, dtype)
-        self.position = _texture(ctx, size, TEXTURE_DTYPES[position]) if position != "depth" else None
+        self.albedo = nearest_texture(ctx, size, 4, dtype)
+        self.normal = nearest_texture(ctx, size, 4, dtype)
+        self.position = nearest_texture(ctx, size, 4, TEXTURE_DTYPES[position]) if position != "depth" else None
         self.depth = ctx.depth_texture(size)
         self.depth.compare_func = ""  # read as a value, not compared
         self.depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
         colors = [self.albedo, self.normal] + ([self.position] if self.position is not None else [])
         self.geometry = ctx.framebuffer(color_attachments=colors, depth_attachment=self.depth)
-        self.light = _texture(ctx, size, "f4")
+        self.light = nearest_texture(ctx, size, 4)
         # The geometry pass's depth, for the volumes' depth test (never written here).
         self.accumulate = ctx.framebuffer(color_attachments=[self.light], depth_attachment=self.depth)
         self.accumulate.depth_mask = False
@@ -149,12 +149,6 @@ class GBuffer:
         for texture in (self.albedo, self.normal, self.position, self.depth, self.light):
             if texture is not None:
                 texture.release()
-
-
-def _texture(ctx: moderngl.Context, size: tuple[int, int], dtype: str) -> moderngl.Texture:
-    texture = ctx.texture(size, 4, dtype=dtype)
-    texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-    return texture
 
 
 class InstanceBuffer:

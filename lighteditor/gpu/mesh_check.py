@@ -26,7 +26,6 @@ read back.
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 
 import moderngl
@@ -46,9 +45,9 @@ from lighteditor.adaptive_mesh import (
 from lighteditor.falloff import STEP_8BIT
 from lighteditor.gpu.frame import FrameInputs, frozen_lights
 from lighteditor.gpu.light_storage import STORAGES, LightStorage, block_holds
-from lighteditor.gpu.resources import GpuResources
+from lighteditor.gpu.resources import GpuResources, nearest_texture
 from lighteditor.gpu.uniforms import COMMON_DEFINES, set_scene_uniforms, set_value
-from lighteditor.light_table import LightTable
+from lighteditor.light_table import LightTable, digest
 from lighteditor.scene import Scene
 
 ROW = 256  # lattice points per row of the textures (vertex_lattice.vs reads gl_VertexID's texel)
@@ -105,7 +104,6 @@ class MeshLighting:
         self._splittable: np.ndarray | None = None  # the mesh's leaves the build could still split
         self._bounds_set_for: tuple[moderngl.Program, AdaptiveMesh] | None = None  # queue_bounds' constant uniforms
         self._storages: dict[str, LightStorage] = {}
-        self._vertex_arrays: dict[int, tuple[moderngl.Program, moderngl.VertexArray]] = {}
 
     def light(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> None:
         """Evaluate the light at the mesh's lattice for this frame (the part that stays put only when it changed)."""
@@ -135,11 +133,11 @@ class MeshLighting:
                                 ("gLatticeRow", ROW), ("gSafety", SAFETY)):
                 set_value(program, name, value)
             self._bounds_set_for = (program, self._mesh)
-        self._bind_light(program)
+        self.bind(program)
         target = self._bounds[1]
         target.use()
         target.viewport = (0, 0, *target.size)
-        self._vertex_array(program).render(moderngl.TRIANGLES, vertices=3)
+        self.gpu.fullscreen_array(program).render(moderngl.TRIANGLES, vertices=3)
         self.gpu.start_queued()  # the bounds are worked out while the CPU goes on (the mesh's draw call)
 
     def holds_features(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs) -> bool:
@@ -181,11 +179,8 @@ class MeshLighting:
         return self._read(moved=self._moved)
 
     def bind(self, program: moderngl.Program) -> None:
-        """The textures and uniforms vertex_lattice.vs reads."""
-        self._bind_light(program)
-
-    def _bind_light(self, program: moderngl.Program) -> None:
-        """This frame's light: the static pass's where no light moves, else the moving pass's (it added it)."""
+        """This frame's light, as vertex_lattice.vs and lattice_bounds.fs read it: the static pass's where no
+        light moves, else the moving pass's (it added the static light)."""
         self._lights[self._moved][0].use(LIGHT_UNIT)
         set_value(program, "gLatticeLight", LIGHT_UNIT)
 
@@ -198,7 +193,7 @@ class MeshLighting:
         count = len(lattice.local)
         texels = np.zeros((_rows(count) * ROW, 2), dtype=np.float32)
         texels[:count] = lattice.local
-        self._points = ctx.texture((ROW, _rows(count)), 2, texels.tobytes(), dtype="f4")
+        self._points = nearest_texture(ctx, (ROW, _rows(count)), 2, data=texels.tobytes())
         for moved in (False, True):
             self._lights[moved] = _target(ctx, (ROW, _rows(count)), 4)
         triangles = len(mesh.triangles)
@@ -206,14 +201,11 @@ class MeshLighting:
         rows[:triangles, :lattice.of_triangle.shape[1]] = lattice.of_triangle
         steps = np.zeros((_rows(triangles) * ROW, 4), dtype=np.float32)
         steps[:triangles] = lattice_steps(mesh.triangles)
-        self._triangles = (ctx.texture((3 * ROW, _rows(triangles)), 4, rows.tobytes(), dtype="i4"),
-                           ctx.texture((ROW, _rows(triangles)), 4, steps.tobytes(), dtype="f4"))
-        for texture in self._triangles:
-            texture.filter = (moderngl.NEAREST, moderngl.NEAREST)  # read by texelFetch; integer ones need it
+        self._triangles = (nearest_texture(ctx, (3 * ROW, _rows(triangles)), 4, "i4", rows.tobytes()),
+                           nearest_texture(ctx, (ROW, _rows(triangles)), 4, data=steps.tobytes()))
         self._bounds = _target(ctx, (ROW, _rows(triangles)), 1)
         self._mesh, self._lattice, self._static_key, self._features_held = mesh, lattice, None, None
-        # as the build applies the foot rule: a leaf at the finest level cannot be split, its triangles' bound decides
-        self._splittable = mesh.cells[:, 0] < mesh.grid.bit_length() - 1
+        self._splittable = mesh.splittable
 
     def _draw_lattice(self, scene: Scene, frame: FrameInputs, rows: np.ndarray, moved: bool) -> None:
         """The light of the table's `rows` at the lattice's points: the sun with the lights that stay put, or the
@@ -236,21 +228,13 @@ class MeshLighting:
         target = self._lights[moved][1]
         target.use()
         target.viewport = (0, 0, *target.size)
-        self._vertex_array(program).render(moderngl.TRIANGLES, vertices=3)
+        self.gpu.fullscreen_array(program).render(moderngl.TRIANGLES, vertices=3)
 
     def _read(self, moved: bool) -> np.ndarray:
         """A light texture at the lattice's points: P x 3, float64 of the GPU's float32."""
         assert self._lattice is not None
         values = np.frombuffer(self._lights[moved][1].read(components=4, dtype="f4"), dtype=np.float32)
         return values.reshape(-1, 4)[:len(self._lattice.local), :3].astype(np.float64)
-
-    def _vertex_array(self, program: moderngl.Program) -> moderngl.VertexArray:
-        """fullscreen.vs's triangle (no buffers), per program."""
-        cached = self._vertex_arrays.get(program.glo)
-        if cached is None or cached[0] is not program:
-            cached = (program, self.gpu.ctx.vertex_array(program, []))
-            self._vertex_arrays[program.glo] = cached
-        return cached[1]
 
     def _storage(self, count: int) -> LightStorage:
         """The uniform block while the lights fit in it, else the texture (objects of its own: the draw's storage
@@ -281,20 +265,12 @@ class MeshLighting:
         for storage in self._storages.values():
             storage.release()
         self._storages.clear()
-        for _, vao in self._vertex_arrays.values():
-            vao.release()
-        self._vertex_arrays.clear()
 
 
 def _static_key(scene: Scene, frame: FrameInputs, rows: np.ndarray) -> str:
     """What the light of the lights that stay put depends on: they, the eye, the sun, the material, the ground."""
-    digest = hashlib.blake2b(digest_size=16)
-    lights = frame.lights.subset(rows)
-    for column in (frame.light_positions[rows], lights.color, lights.ambient_intensity, lights.diffuse_intensity,
-                   lights.constant, lights.linear, lights.exp, frame.eye, frame.origin, frame.ground_world):
-        digest.update(np.ascontiguousarray(column).tobytes())
-    digest.update(repr((scene.material, scene.sun, frame.sun_direction.tolist())).encode())
-    return digest.hexdigest()
+    return digest((frame.light_positions[rows], *frame.lights.subset(rows).shading(), frame.eye, frame.origin,
+                   frame.ground_world), (scene.material, scene.sun, frame.sun_direction.tolist()))
 
 
 def _rows(count: int) -> int:
@@ -304,8 +280,7 @@ def _rows(count: int) -> int:
 
 def _target(ctx: moderngl.Context, size: tuple[int, int], components: int) -> tuple[moderngl.Texture,
                                                                                       moderngl.Framebuffer]:
-    texture = ctx.texture(size, components, dtype="f4")
-    texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    texture = nearest_texture(ctx, size, components)
     return texture, ctx.framebuffer(color_attachments=[texture])
 
 

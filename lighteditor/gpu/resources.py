@@ -15,6 +15,14 @@ from lighteditor.textures import TextureError, ground_image
 CLEAR_COLOR = (0.0, 0.0, 0.0, 0.0)  # the tutorial clears to black (the renderer before every frame)
 
 
+def nearest_texture(ctx: moderngl.Context, size: tuple[int, int], components: int, dtype: str = "f4",
+                    data: bytes | None = None) -> moderngl.Texture:
+    """A texture that is read texel by texel (texelFetch) or drawn into, never filtered (an integer one cannot be)."""
+    texture = ctx.texture(size, components, data, dtype=dtype)
+    texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    return texture
+
+
 def ground_mesh_data(size: tuple[float, float], cells: int) -> tuple[np.ndarray, np.ndarray]:
     """The ground in its own frame (x 0..w, z 0..d, y 0) as cells x cells quads.
 
@@ -102,6 +110,14 @@ class GpuResources:
             layout = [(vbo, *vertex_format(program))]
             vao = self.ctx.vertex_array(program, layout, index_buffer=ibo, index_element_size=4)
             self._vertex_arrays[key] = vao
+        return vao
+
+    def fullscreen_array(self, program: moderngl.Program) -> moderngl.VertexArray:
+        """fullscreen.vs's triangle for `program` (no buffers: it comes from gl_VertexID), made once."""
+        key = (program.glo, "fullscreen")
+        vao = self._vertex_arrays.get(key)
+        if vao is None:
+            vao = self._vertex_arrays[key] = self.ctx.vertex_array(program, [])
         return vao
 
     def park(self) -> None:

@@ -13,10 +13,7 @@ RenderOptions holds max_error = 0 for "not given".
 
 from __future__ import annotations
 
-import hashlib
-
 import moderngl
-import numpy as np
 
 from lighteditor.adaptive_mesh import AdaptiveMesh, build_mesh
 from lighteditor.gpu.forward import ForwardMethod
@@ -27,6 +24,7 @@ from lighteditor.gpu.method import MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import CLEAR_COLOR, GpuResources, vertex_format
 from lighteditor.gpu.uniforms import COMMON_DEFINES, GROUND_TEXTURE_UNIT, set_scene_uniforms, set_value
+from lighteditor.light_table import digest
 from lighteditor.scene import Scene
 
 
@@ -133,23 +131,11 @@ def _built_for(scene: Scene, frame: FrameInputs, options: RenderOptions) -> str:
     """What a kept mesh must share with the frame: the ground's size (its vertices), E, and the lights but for
     where they are. A re-check covers motion and the eye; a mesh built for brighter or more lights would pass it
     for fewer or dimmer ones and stay finer (dearer) than they need, so a change of those builds it afresh."""
-    digest = hashlib.blake2b(digest_size=16)
-    lights = frame.lights
-    for column in (lights.color, lights.ambient_intensity, lights.diffuse_intensity, lights.constant, lights.linear,
-                   lights.exp):
-        digest.update(np.ascontiguousarray(column).tobytes())
-    digest.update(repr((len(lights), scene.ground.size, options.max_error)).encode())
-    return digest.hexdigest()
+    return digest(frame.lights.shading(), (len(frame.lights), scene.ground.size, options.max_error))
 
 
 def mesh_key(scene: Scene, frame: FrameInputs, setting: object) -> str:
     """What a mesh and its check depend on: the lights where they are (so the time), the eye (highlights), the
     material, sun, ground; and the setting (max_error, or auto's uniform mesh and budget)."""
-    digest = hashlib.blake2b(digest_size=16)
-    lights = frame.lights
-    for column in (frame.light_positions + frame.origin, lights.color, lights.ambient_intensity,
-                   lights.diffuse_intensity, lights.constant, lights.linear, lights.exp):
-        digest.update(np.ascontiguousarray(column).tobytes())
-    digest.update(repr((scene.camera.position, scene.material, scene.sun, scene.ground.origin,
-                        scene.ground.size, setting)).encode())
-    return digest.hexdigest()
+    return digest((frame.light_positions + frame.origin, *frame.lights.shading()),
+                  (scene.camera.position, scene.material, scene.sun, scene.ground.origin, scene.ground.size, setting))
