@@ -347,6 +347,24 @@ def feature_split(scene: Scene, lights: LightTable, time: float, leaves: np.ndar
     """Leaves holding a light's foot or mirror highlight and larger than the light's height."""
     if not len(lights) or not len(leaves):
         return np.zeros(len(leaves), dtype=bool)
+    return np.isin(leaf_keys(leaves), feature_cells(scene, lights, time, leaf_levels(leaves), grid))
+
+
+def leaf_keys(leaves: np.ndarray) -> np.ndarray:
+    """Each leaf (level, x, z) as one int64, as feature_cells gives the cells."""
+    return (leaves[:, 0].astype(np.int64) << 40) | (leaves[:, 1].astype(np.int64) << 20) | leaves[:, 2]
+
+
+def leaf_levels(leaves: np.ndarray) -> np.ndarray:
+    """The levels that leaves have, as feature_cells takes them."""
+    return np.unique(leaves[:, 0]).astype(np.int64)
+
+
+def feature_cells(scene: Scene, lights: LightTable, time: float, levels: np.ndarray, grid: int) -> np.ndarray:
+    """feature_split's rule as leaf_keys of the cells it splits, at each of `levels` (a mesh's re-check asks
+    this of a few moving lights every frame: no pass over the leaves)."""
+    if not len(lights) or not len(levels):
+        return np.zeros(0, dtype=np.int64)
     x0, y0, z0 = scene.ground.origin
     w, d = scene.ground.size
     positions = lights.positions_at(time)
@@ -365,12 +383,10 @@ def feature_split(scene: Scene, lights: LightTable, time: float, leaves: np.ndar
     inside = (heights > 0.0) & (gx >= 0) & (gx < grid) & (gz >= 0) & (gz < grid)
     gx, gz, heights = gx[inside], gz[inside], heights[inside]
     # Per level that leaves have, the cells at that level holding a point whose light is lower than the cell is wide
-    levels = np.unique(leaves[:, 0]).astype(np.int64)[:, None]
-    steps = grid >> levels
+    at = levels[:, None]
+    steps = grid >> at
     near = max(w, d) * steps / grid > heights[None, :]
-    wanted = ((levels << 40) | ((gx // steps) << 20) | (gz // steps))[near]
-    return np.isin((leaves[:, 0].astype(np.int64) << 40) | (leaves[:, 1].astype(np.int64) << 20) | leaves[:, 2],
-                   wanted)
+    return ((at << 40) | ((gx // steps) << 20) | (gz // steps))[near]
 
 
 def _balance(levels: np.ndarray, max_depth: int) -> np.ndarray:

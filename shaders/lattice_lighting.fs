@@ -7,7 +7,8 @@ uniform sampler2D gLatticePoints;  // RG32F: ground-local (x, z) of one lattice 
 uniform mat4 gWorld;
 // Two passes, by define. WITH_SUN: the sun and the lights that stay put, made once per eye (a define, not a
 // uniform: llvmpipe evaluated the sun under a false uniform too). ADD_STATIC: the moving lights, every frame, added
-// to what the first pass left in gLatticeStatic, so that the mesh and its bound read one texture.
+// to what the first pass left in gLatticeStatic, so that the mesh and its bound read one texture. HIGHLIGHTS: true
+// or false, whether the material has a highlight.
 #ifdef ADD_STATIC
 uniform sampler2D gLatticeStatic;
 #endif
@@ -32,7 +33,9 @@ void main()
     vec4 TotalLight = vec4(0.0);
 #endif
     for (int i = 0 ; i < gNumPointLights ; i++) {
-        TotalLight += CalcPointLight(i, Normal0);
+        // HIGHLIGHTS is false where the material's Ks is 0, whose highlight is then exactly 0: llvmpipe worked it
+        // out all the same under the uniform, a third of this pass.
+        TotalLight += CalcPointLight(i, Normal0, HIGHLIGHTS);
     }
     FragColor = TotalLight;
 }

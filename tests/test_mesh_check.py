@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from lighteditor.accuracy import interior
-from lighteditor.adaptive_mesh import build_mesh
+from lighteditor.adaptive_mesh import build_mesh, feature_split
 from lighteditor.generate import random_scene
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.mesh_check import Lattice, MeshLighting, moving
@@ -69,6 +69,27 @@ def test_the_gpus_lattice_light_is_the_float64_one(renderer, seed):
     cpu = total_light(scene, points, 0.0, frozen_lights(frame))
     # float32 against float64: thousandths of a step at most (FLOAT_MARGIN keeps 0.25 back for it)
     assert np.abs(gpu - cpu).max() * 255 < 0.01
+
+
+def test_the_rechecks_foot_rule_is_the_builds(renderer):
+    """holds_features looks the rule's cells up among the splittable leaves (adaptive_mesh.feature_cells), the
+    moving lights only once the others held: it answers as the build's feature_split over every leaf does."""
+    answers = set()
+    for seed in range(8):
+        scene = _random(seed)
+        lights = LightTable.from_scene(scene)
+        mesh = build_mesh(scene, frozen_lights(frame_inputs(scene, lights, SIZE, 0.0)), 0.0, 0.75)
+        lighting = MeshLighting(renderer.gpu)
+        try:
+            for time in np.linspace(0.0, 8.0, 25):
+                frame = frame_inputs(scene, lights, SIZE, float(time))
+                split = feature_split(scene, frozen_lights(frame), 0.0, mesh.cells, mesh.grid) & mesh.splittable
+                held = lighting.holds_features(mesh, scene, frame)
+                assert held == (not split.any()), (seed, time)
+                answers.add(held)
+        finally:
+            lighting.release()
+    assert answers == {True, False}  # both outcomes were asked of it
 
 
 @contextmanager

@@ -425,22 +425,26 @@ def adaptive_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, mes
                       budget: float, model: CostModel, interactive: bool) -> Workload:
     """The adaptive mesh's frame: drawing it (its vertices read their light), and where the lights move or the
     view changes (the editor) its re-check every frame (lighteditor.gpu.mesh_check: the lattice's light and the
-    triangles' bounds on the GPU, at forward's cost per evaluation, BOUND_EVALUATIONS a triangle; the feature
-    rule measured here) and a rebuild when it fails: once in as many frames as it still holds for, looking
-    REBUILD_HORIZONS ahead."""
+    triangles' bounds on the GPU, at forward's cost per evaluation (PLAIN_COST of it for a material without a
+    highlight), BOUND_EVALUATIONS a triangle; the feature rule measured here) and a rebuild when it fails: once
+    in as many frames as it still holds for, looking REBUILD_HORIZONS ahead."""
     if not (scene.has_motion or interactive):
         return Workload(sample.pixels, mesh.vertex_count, 0.0, f"{mesh.vertex_count} vertices, built once")
-    from lighteditor.adaptive_mesh import LATTICE, _Lighting, feature_split, triangle_bounds
+    from lighteditor.adaptive_mesh import LATTICE, _Lighting, feature_cells, feature_split, leaf_levels, triangle_bounds
     from lighteditor.gpu.frame import frozen_lights
     from lighteditor.gpu.mesh_check import Lattice, moving
 
     lattice = Lattice.of(mesh, scene.ground.size)
     splittable = mesh.splittable
+    rows = moving(frame.lights)
+    checked = frozen_lights(frame) if interactive else frozen_lights(frame).subset(rows)
     t0 = time.perf_counter()
-    feature_split(scene, frozen_lights(frame), 0.0, mesh.cells, mesh.grid)
+    feature_cells(scene, checked, 0.0, leaf_levels(mesh.cells), mesh.grid)  # as MeshLighting.holds_features
     check_ms = 1000.0 * (time.perf_counter() - t0)
-    evaluated = len(frame.lights) + 1.0 if interactive else float(moving(frame.lights).sum())
-    check_ms += model.constants["forward"][2] * 1e-6 * (len(lattice.local) * evaluated
+    evaluated = len(frame.lights) + 1.0 if interactive else float(rows.sum())
+    # the lattice's passes leave out the highlight where Ks = 0, as culled's evaluations without one
+    highlight = 1.0 if scene.material.specular_intensity != 0.0 else PLAIN_COST
+    check_ms += model.constants["forward"][2] * 1e-6 * (len(lattice.local) * evaluated * highlight
                                                          + len(mesh.triangles) * BOUND_EVALUATIONS)
     every = 1
     for seconds, frames in REBUILD_HORIZONS:

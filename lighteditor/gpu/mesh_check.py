@@ -4,18 +4,20 @@ The adaptive mesh (lighteditor.adaptive_mesh) is built on the CPU in float64, ab
 whose lights moved needed one every frame. Most frames, the mesh built for an earlier frame still meets E where
 the lights are now (random-2's holds for 5 s of its motion). So when the lights, the eye or the time change,
 the mesh's drawn triangles are checked again with the same bound at the same lattice points (the formula of
-adaptive_mesh.bounds_from_light) and the same rule for a light's foot or highlight (adaptive_mesh.feature_split),
+adaptive_mesh.bounds_from_light) and the same rule for a light's foot or highlight (adaptive_mesh.feature_split's,
+as feature_cells),
 and only a mesh that fails is rebuilt.
 
-The light at the lattice points is evaluated by lighting.fs's functions in a fragment pass, one fragment per
-point (shaders/lattice_lighting.fs), into float32 textures: the lights that stay put (and the sun), once per
-mesh, eye and material, and the moving ones every frame, added to the first. Every vertex of the mesh is a
-lattice point (the first rows), so the mesh is drawn with those values (shaders/vertex_lattice.vs) instead of
-lighting each vertex again in the vertex shader, which llvmpipe runs on one thread: the check bounds exactly the
-light that is interpolated. The bound itself is a second pass, one fragment per drawn triangle
+The light at the lattice points is evaluated by lighting.fs's functions in a fragment pass, one fragment per point
+(shaders/lattice_lighting.fs), into float32 textures: the lights that stay put (and the sun), once per mesh, eye and
+material, and the moving ones every frame, added to the first (without the highlight, by define, where the
+material's Ks is 0 and it is exactly 0: llvmpipe spent a third of the pass on it under the uniform). Every vertex of
+the mesh is a lattice point (the first rows), so the mesh is drawn with those values (shaders/vertex_lattice.vs)
+instead of lighting each vertex again in the vertex shader, which llvmpipe runs on one thread: the check bounds
+exactly the light that is interpolated. The bound itself is a second pass, one fragment per drawn triangle
 (shaders/lattice_bounds.fs, the GPU's copy of the CPU's formula, with an allowance for its float32 rounding), so
-that one float per triangle is read back. What float32 itself is off from the float64 reference is forward's
-error, which the budget's FLOAT_MARGIN (lighteditor.gpu.auto) keeps back for every method; tests/test_mesh_check.py
+that one float per triangle is read back. What float32 itself is off from the float64 reference is forward's error,
+which the budget's FLOAT_MARGIN (lighteditor.gpu.auto) keeps back for every method; tests/test_mesh_check.py
 compares the GPU's lattice light with the float64 one and its bounds with the CPU's.
 
 On llvmpipe a draw that samples a texture waits for the draws into it, and the CPU's work while the GPU's two
@@ -38,9 +40,11 @@ from lighteditor.adaptive_mesh import (
     TRIPLES,
     WEIGHTS,
     AdaptiveMesh,
-    feature_split,
+    feature_cells,
     lattice_points,
     lattice_steps,
+    leaf_keys,
+    leaf_levels,
 )
 from lighteditor.falloff import STEP_8BIT
 from lighteditor.gpu.frame import FrameInputs, frozen_lights
@@ -101,7 +105,8 @@ class MeshLighting:
         self._moved = False  # this frame's moving lights are in their texture
         self._features_held: str | None = None  # the static key for which all lights held the rule on this mesh
         self._keyed: tuple[FrameInputs, Scene, np.ndarray, str] | None = None  # the last frame's moving, static key
-        self._splittable: np.ndarray | None = None  # the mesh's leaves the build could still split
+        self._splittable: np.ndarray | None = None  # leaf_keys of the leaves the build could still split, sorted
+        self._levels: np.ndarray | None = None  # the levels the mesh's leaves have
         self._bounds_set_for: tuple[moderngl.Program, AdaptiveMesh] | None = None  # queue_bounds' constant uniforms
         self._storages: dict[str, LightStorage] = {}
 
@@ -149,8 +154,10 @@ class MeshLighting:
         rows, key = self._frame_facts(scene, frame)
         if self._features_held == key:  # the lights that stay put held it, with this eye: only the moving ones
             frozen = frozen.subset(rows)
-        assert self._splittable is not None
-        held = not (feature_split(scene, frozen, 0.0, mesh.cells, mesh.grid) & self._splittable).any()
+        assert self._splittable is not None and self._levels is not None
+        cells = feature_cells(scene, frozen, 0.0, self._levels, mesh.grid)
+        at = np.minimum(np.searchsorted(self._splittable, cells), len(self._splittable) - 1)
+        held = not len(self._splittable) or not (self._splittable[at] == cells).any()
         if held:
             self._features_held = key
         return held
@@ -205,7 +212,8 @@ class MeshLighting:
                            nearest_texture(ctx, (ROW, _rows(triangles)), 4, data=steps.tobytes()))
         self._bounds = _target(ctx, (ROW, _rows(triangles)), 1)
         self._mesh, self._lattice, self._static_key, self._features_held = mesh, lattice, None, None
-        self._splittable = mesh.splittable
+        self._splittable = np.sort(leaf_keys(mesh.cells[mesh.splittable]))
+        self._levels = leaf_levels(mesh.cells)
 
     def _draw_lattice(self, scene: Scene, frame: FrameInputs, rows: np.ndarray, moved: bool) -> None:
         """The light of the table's `rows` at the lattice's points: the sun with the lights that stay put, or the
@@ -214,7 +222,8 @@ class MeshLighting:
         lights = frame.lights.subset(rows)
         count = len(lights)
         storage = self._storage(count)
-        pass_define = (("ADD_STATIC", "1"),) if moved else (("WITH_SUN", "1"),)
+        pass_define = ((("ADD_STATIC", "1"),) if moved else (("WITH_SUN", "1"),)) + (
+            ("HIGHLIGHTS", "true" if scene.material.specular_intensity != 0.0 else "false"),)
         program = self.gpu.program("fullscreen.vs", "lattice_lighting.fs",
                                    COMMON_DEFINES + pass_define + storage.defines(count))
         if moved:
