@@ -371,7 +371,7 @@ def feature_cells(scene: Scene, lights: LightTable, time: float, levels: np.ndar
     height = positions[:, 1] - y0
     eye = np.asarray(scene.camera.position, dtype=np.float64)
     points = [positions[:, [0, 2]]]
-    if scene.material.specular_intensity > 0.0 and eye[1] > y0:
+    if scene.material.has_highlight and eye[1] > y0:
         # Where the ray from the eye to the light's mirror image meets the plane: the highlight's centre.
         t = (eye[1] - y0) / (eye[1] - y0 + np.maximum(height, 0.0))
         points.append(eye[[0, 2]] + t[:, None] * (positions[:, [0, 2]] - eye[[0, 2]]))

@@ -48,6 +48,11 @@ class Material:
     specular_intensity: float = 0.0
     specular_power: float = 0.0
 
+    @property
+    def has_highlight(self) -> bool:
+        """Whether the highlight term can be nonzero (Ks is at least 0: validated)."""
+        return self.specular_intensity > 0.0
+
 
 @dataclass(slots=True)
 class DirectionalLight:

@@ -8,7 +8,7 @@ uniform mat4 gWorld;
 // Two passes, by define. WITH_SUN: the sun and the lights that stay put, made once per eye (a define, not a
 // uniform: llvmpipe evaluated the sun under a false uniform too). ADD_STATIC: the moving lights, every frame, added
 // to what the first pass left in gLatticeStatic, so that the mesh and its bound read one texture. HIGHLIGHTS: true
-// or false, whether the material has a highlight.
+// or false, whether the point lights' highlight is evaluated (the sun keeps the tutorial's call).
 #ifdef ADD_STATIC
 uniform sampler2D gLatticeStatic;
 #endif

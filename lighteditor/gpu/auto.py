@@ -66,7 +66,8 @@ UNIFORM_CELLS = (16, 32, 64, 128)
 # held 5 s, random-1's a tenth of a second), else every frame.
 REBUILD_HORIZONS = ((0.1, 6), (0.5, 30), (1.0, 60))
 # What culled's evaluation of a light without its highlight costs against one with it (lighting.fs's WithSpecular
-# false: no reflection, normalisations or pow; measured on llvmpipe at field-1024, 1280x720).
+# false: no reflection, normalisations or pow; measured on llvmpipe at field-1024, 1280x720); the mesh re-check's
+# lattice passes evaluate so for a material without a highlight (0.70 of the pass measured on random-2).
 PLAIN_COST = 0.7
 # What lattice_bounds.fs costs a triangle, in forward's evaluations (llvmpipe: 50 to 95 ns a triangle against
 # about 8 ns an evaluation, on random-1, random-2 and studio's meshes).
@@ -438,13 +439,14 @@ def adaptive_workload(scene: Scene, frame: FrameInputs, sample: SceneSample, mes
     splittable = mesh.splittable
     rows = moving(frame.lights)
     checked = frozen_lights(frame) if interactive else frozen_lights(frame).subset(rows)
+    levels = leaf_levels(mesh.cells)  # once per mesh in the re-check
     t0 = time.perf_counter()
-    feature_cells(scene, checked, 0.0, leaf_levels(mesh.cells), mesh.grid)  # as MeshLighting.holds_features
+    feature_cells(scene, checked, 0.0, levels, mesh.grid)  # as MeshLighting.holds_features, a frame
     check_ms = 1000.0 * (time.perf_counter() - t0)
-    evaluated = len(frame.lights) + 1.0 if interactive else float(rows.sum())
-    # the lattice's passes leave out the highlight where Ks = 0, as culled's evaluations without one
-    highlight = 1.0 if scene.material.specular_intensity != 0.0 else PLAIN_COST
-    check_ms += model.constants["forward"][2] * 1e-6 * (len(lattice.local) * evaluated * highlight
+    # the lattice's passes leave out the point lights' highlight where there is none (the sun keeps its own)
+    highlight = 1.0 if scene.material.has_highlight else PLAIN_COST
+    evaluated = len(frame.lights) * highlight + 1.0 if interactive else float(rows.sum()) * highlight
+    check_ms += model.constants["forward"][2] * 1e-6 * (len(lattice.local) * evaluated
                                                          + len(mesh.triangles) * BOUND_EVALUATIONS)
     every = 1
     for seconds, frames in REBUILD_HORIZONS:

@@ -5,20 +5,19 @@ whose lights moved needed one every frame. Most frames, the mesh built for an ea
 the lights are now (random-2's holds for 5 s of its motion). So when the lights, the eye or the time change,
 the mesh's drawn triangles are checked again with the same bound at the same lattice points (the formula of
 adaptive_mesh.bounds_from_light) and the same rule for a light's foot or highlight (adaptive_mesh.feature_split's,
-as feature_cells),
-and only a mesh that fails is rebuilt.
+as feature_cells), and only a mesh that fails is rebuilt.
 
 The light at the lattice points is evaluated by lighting.fs's functions in a fragment pass, one fragment per point
 (shaders/lattice_lighting.fs), into float32 textures: the lights that stay put (and the sun), once per mesh, eye and
-material, and the moving ones every frame, added to the first (without the highlight, by define, where the
-material's Ks is 0 and it is exactly 0: llvmpipe spent a third of the pass on it under the uniform). Every vertex of
-the mesh is a lattice point (the first rows), so the mesh is drawn with those values (shaders/vertex_lattice.vs)
-instead of lighting each vertex again in the vertex shader, which llvmpipe runs on one thread: the check bounds
-exactly the light that is interpolated. The bound itself is a second pass, one fragment per drawn triangle
-(shaders/lattice_bounds.fs, the GPU's copy of the CPU's formula, with an allowance for its float32 rounding), so
-that one float per triangle is read back. What float32 itself is off from the float64 reference is forward's error,
-which the budget's FLOAT_MARGIN (lighteditor.gpu.auto) keeps back for every method; tests/test_mesh_check.py
-compares the GPU's lattice light with the float64 one and its bounds with the CPU's.
+material, and the moving ones every frame, added to the first (without the point lights' highlight where the
+material has none: see lattice_lighting.fs). Every vertex of the mesh is a lattice point (the first rows), so the
+mesh is drawn with those values (shaders/vertex_lattice.vs) instead of lighting each vertex again in the vertex
+shader, which llvmpipe runs on one thread: the check bounds exactly the light that is interpolated. The bound itself
+is a second pass, one fragment per drawn triangle (shaders/lattice_bounds.fs, the GPU's copy of the CPU's formula,
+with an allowance for its float32 rounding), so that one float per triangle is read back. What float32 itself is off
+from the float64 reference is forward's error, which the budget's FLOAT_MARGIN (lighteditor.gpu.auto) keeps back for
+every method; tests/test_mesh_check.py compares the GPU's lattice light with the float64 one and its bounds with the
+CPU's.
 
 On llvmpipe a draw that samples a texture waits for the draws into it, and the CPU's work while the GPU's two
 threads run takes several times as long on this project's 2 cores: the re-check's CPU part runs first, then the
@@ -223,7 +222,7 @@ class MeshLighting:
         count = len(lights)
         storage = self._storage(count)
         pass_define = ((("ADD_STATIC", "1"),) if moved else (("WITH_SUN", "1"),)) + (
-            ("HIGHLIGHTS", "true" if scene.material.specular_intensity != 0.0 else "false"),)
+            ("HIGHLIGHTS", "true" if scene.material.has_highlight else "false"),)
         program = self.gpu.program("fullscreen.vs", "lattice_lighting.fs",
                                    COMMON_DEFINES + pass_define + storage.defines(count))
         if moved:
