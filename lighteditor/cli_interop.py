@@ -48,8 +48,6 @@ def _positive_float(text: str) -> float:
     return value
 
 
-
-
 def _write(path: Path, data: bytes) -> None:
     try:
         write_atomically(path, data)
