@@ -299,6 +299,31 @@ def lattice_steps(triangles: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.concatenate([steps, steps.max(axis=1, keepdims=True)], axis=1))
 
 
+def holds_for(scene: Scene, lights: LightTable, mesh: AdaptiveMesh, max_error_steps: float) -> bool:
+    """Whether a built mesh still meets max_error_steps for these lights (at rest where they are): the foot rule on
+    the leaves it can still split, and every drawn triangle's bound (auto asks it of a moving scene's lights
+    later on, to say how long a mesh holds)."""
+    if (feature_split(scene, lights, 0.0, mesh.cells, mesh.grid) & mesh.splittable).any():
+        return False
+    lighting = _Lighting(scene, lights, 0.0, mesh.grid * LATTICE)
+    return float(triangle_bounds(lighting, mesh.triangles).max(initial=0.0)) <= max_error_steps * STEP_8BIT
+
+
+def least_leaves(scene: Scene, lights: LightTable) -> int:
+    """A floor on the leaves of any mesh the build makes for these lights, from the foot rule alone: the first
+    MIN_DEPTH levels, and the chain of splits down to the level where a cell is no wider than the lowest light
+    is high above its foot (each split adds three leaves)."""
+    (x0, y0, z0), (w, d) = scene.ground.origin, scene.ground.size
+    positions = lights.positions_at(0.0)
+    heights = positions[:, 1] - y0
+    over = (heights > 0.0) & (positions[:, 0] >= x0) & (positions[:, 0] <= x0 + w) & (positions[:, 2] >= z0) \
+        & (positions[:, 2] <= z0 + d)
+    lowest = float(heights[over].min(initial=np.inf))
+    level = MIN_DEPTH if not np.isfinite(lowest) else min(MAX_DEPTH, max(MIN_DEPTH, int(np.ceil(np.log2(
+        max(w, d) / lowest)))))
+    return 4 ** MIN_DEPTH + 3 * (level - MIN_DEPTH)
+
+
 def uniform_triangles(cells: int) -> np.ndarray:
     """The uniform mesh's triangles exactly as lighteditor.gpu.resources.ground_mesh_data draws them (it takes
     its indices from here): (a, c, b), (b, c, d) per cell, cells in rows of constant z. t x 3 x 2 (x, z) vertex

@@ -22,9 +22,8 @@ import stat
 from collections.abc import Callable, Iterator
 from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import jsonschema
 import jsonschema_rs
 
 from lighteditor.atomic import write_atomically
@@ -40,6 +39,9 @@ from lighteditor.scene import (
     PointLight,
     Scene,
 )
+
+if TYPE_CHECKING:
+    import jsonschema
 
 FORMAT = "lighteditor-preset"
 VERSION = 1
@@ -129,6 +131,8 @@ def check_document(document: Any, base_dir: Path | None = None) -> None:
                                          "(at most 3.4e38 in size)")
             raise PresetError(field, f"{_json_number(value)} is not allowed: numbers must be finite")
     if not schema_holds_fast(document):
+        import jsonschema  # only for a document jsonschema-rs refuses: its message (a third of a second to import)
+
         error = jsonschema.exceptions.best_match(_validator().iter_errors(document), key=_error_rank)
         if error is not None:
             raise PresetError(_json_path(error.absolute_path), _describe(error))
@@ -180,6 +184,8 @@ def _schema() -> dict:
 
 @cache
 def _validator() -> jsonschema.protocols.Validator:
+    import jsonschema
+
     cls = jsonschema.validators.validator_for(_schema())
     cls.check_schema(_schema())
     return cls(_schema())
@@ -220,6 +226,8 @@ def _child(path: str, key: str) -> str:
 
 def _error_rank(error: jsonschema.ValidationError) -> tuple:
     # Prefer the deepest error, then a type error over a range error: the most specific message.
+    import jsonschema
+
     return (-len(error.absolute_path), error.validator != "type", *jsonschema.exceptions.relevance(error))
 
 

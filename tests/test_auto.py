@@ -60,8 +60,10 @@ def test_auto_picks_the_cheapest_by_the_model_and_says_why():
     assert "off by at most 0.75 steps" in cheap_culled.explain() and "forward" in cheap_culled.explain()
     cheap_forward = auto.choose(scene, frame, 1.0, _model(forward=0.001, culled=1.0))
     assert cheap_forward.method == "forward"
-    assert cheap_forward.predicted_ms < min(c.predicted_ms for c in cheap_forward.considered
-                                            if c.predicted_ms is not None and c.method != "forward")
+    # nothing could beat forward's whole job, so nothing was prepared: each says what it would have cost at least
+    assert cheap_forward.prepared_kinds == () and cheap_forward.spent_ms == 0.0
+    weighed = [c for c in cheap_forward.considered[1:] if "left out: 128 lights" not in c.error]
+    assert weighed and all("not prepared: its whole job is at least" in c.error for c in weighed)
 
 
 def test_the_model_is_cached_per_gl_renderer(config):
@@ -140,8 +142,10 @@ def test_render_method_auto_verbose_says_what_it_picked(tmp_path, config):
     assert out.is_file()
     assert "auto:max_error=1 picked forward" in done.stderr
     assert f"{default_preset()}:" in done.stderr.splitlines()  # which preset (a batch explains each)
-    assert "culled" in done.stderr  # the others it weighed
-    assert "below 1 step, so" in done.stderr and " 1 steps" not in done.stderr  # said as a person would
+    assert "culled" in done.stderr and "not prepared: its whole job is at least" in done.stderr  # the others
+    assert "for a still" in done.stderr and "prepare" in done.stderr and "whole job" in done.stderr  # the job
+    assert "prepared while choosing: nothing" in done.stderr  # forward's job could not be beaten: nothing spent
+    assert " 1 steps" not in done.stderr  # said as a person would
     pinned = subprocess.run([sys.executable, "-m", "lighteditor.cli", "render", str(default_preset()), "-o", str(out),
                              "--size", "64x40", "--method", "vertex:cells=8", "-v"], capture_output=True, text=True,
                             env={**os.environ, "LIGHTEDITOR_CONFIG_DIR": str(config)}, timeout=120)
@@ -178,16 +182,19 @@ def test_a_fractional_error_is_held_in_whole_steps():
     assert [m for _, m, _ in auto.candidates(1.5)][1] == CULLED
 
 
-def test_in_the_editor_a_mesh_rebuilt_on_every_view_change_counts_its_build():
-    scene = light_field(16)  # static lights: outside the editor its mesh is built once
+def test_in_the_editor_a_mesh_re_checked_on_every_view_change_counts_its_check():
+    scene = light_field(16)  # static lights: outside the editor its mesh is built once and never checked again
     frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
     model = _model(forward=1e4, culled=1e4)
-    model.constants["vertex"] = [0.0, 0.0, 0.0]
+    model.constants["vertex"] = model.constants["adaptive"] = [0.0, 0.0, 0.0]
     still = auto.choose(scene, frame, 1.0, model)
     editing = auto.choose(scene, frame, 1.0, model, interactive=True)
     cost = {c.method: c.predicted_ms for c in still.considered}
     cost_editing = {c.method: c.predicted_ms for c in editing.considered}
-    assert cost_editing["vertex:max_error=0.75"] > cost["vertex:max_error=0.75"] + 10.0  # the build, ms
+    assert still.method == "vertex:max_error=0.75" and editing.frames == auto.EDITOR_HORIZON_FRAMES
+    assert cost["vertex:max_error=0.75"] < 1.0  # drawn from the mesh built once
+    assert cost_editing["vertex:max_error=0.75"] > 10.0  # the re-check a frame, ms
+    assert "re-checked every frame" in editing.explain() and "built once" in still.explain()
 
 
 def _vertex_cheap(name: str = "llvmpipe (a test's constants)") -> auto.CostModel:
@@ -200,17 +207,16 @@ def _vertex_cheap(name: str = "llvmpipe (a test's constants)") -> auto.CostModel
 
 @pytest.fixture
 def dear_adaptive_build(monkeypatch):
-    """The adaptive mesh's build 0.1 s dearer. A uniform pick wins on measured CPU time (its check, a few ms,
-    against the build, about 20 ms): a stall of 15 ms on a busy machine flipped it; now one of 0.1 s would."""
-    from lighteditor import adaptive_mesh
+    """The adaptive mesh's build predicted 0.1 s dearer than it is: a uniform pick wins on its predicted check (a few
+    ms) against a rebuild, whatever the machine's load (no clock decides)."""
+    from lighteditor.gpu.choosing import cost_model
 
-    build = adaptive_mesh.build_mesh
+    prepare = cost_model.CostModel.prepare
 
-    def slower(*args, **kwargs):
-        time.sleep(0.1)
-        return build(*args, **kwargs)
+    def dearer(self, kind, inputs=None):
+        return prepare(self, kind, inputs) + (100.0 if kind == "build" else 0.0)
 
-    monkeypatch.setattr(adaptive_mesh, "build_mesh", slower)
+    monkeypatch.setattr(cost_model.CostModel, "prepare", dearer)
 
 
 def test_auto_weighs_the_coarsest_uniform_mesh_whose_check_passes_and_says_so(high_light, dear_adaptive_build):
@@ -226,8 +232,8 @@ def test_auto_weighs_the_coarsest_uniform_mesh_whose_check_passes_and_says_so(hi
     frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
     choice = auto.choose(scene, frame, 1.0, _vertex_cheap())
     assert choice.method == "vertex:cells=16" and choice.checked
-    assert "picked vertex:cells=16: every drawn triangle checked within 0.75 steps (lattice + curvature bound)" \
-        in choice.explain()
+    assert "picked vertex:cells=16 for a still: every drawn triangle checked within 0.75 steps (lattice + curvature " \
+        "bound)" in choice.explain()
     crowded = light_field(64)
     frame = frame_inputs(crowded, LightTable.from_scene(crowded), (320, 180), 0.0)
     left_out = {c.method: c for c in auto.choose(crowded, frame, 1.0, _vertex_cheap()).considered}

@@ -22,6 +22,7 @@ from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources
 from lighteditor.gpu.uniforms import COMMON_DEFINES, set_value
+from lighteditor.light_table import digest
 from lighteditor.scene import Scene
 
 INDEX_ROW = 4096  # light indices per row of the index texture
@@ -41,6 +42,15 @@ def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions) -> tupl
         return eps_bins(scene, frame, options.eps, options.tile), None
     budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True)
     return budget.bins, budget.far_light
+
+
+def bins_key(scene: Scene, frame: FrameInputs, options: RenderOptions) -> str:
+    """What a frame's binning depends on: the lights where they are, the view, the size, the material (highlights)
+    and the ground, and the budget or eps and tile."""
+    return digest((frame.light_positions + frame.origin, frame.view_projection, frame.eye + frame.origin,
+                   *frame.lights.shading()),
+                  (frame.size, scene.material, scene.ground.origin, scene.ground.size, options.budget, options.eps,
+                   options.tile))
 
 
 def eps_bins(scene: Scene, frame: FrameInputs, eps: float, tile: int) -> TileBins:
@@ -102,10 +112,23 @@ class CulledMethod(Method):
         self.indices = DataTexture(gpu.ctx, 4)  # four indices a texel: lighting.fs can fetch them four at once
         self.far_lights = DataTexture(gpu.ctx, 4, "f4")
         self.last_bins: TileBins | None = None  # what the last frame evaluated, for tests and the editor
+        self._binned: tuple[str, TileBins, np.ndarray | None] | None = None  # the last frame's bins, by bins_key
+        self.binned = 0  # frames binned here (not kept, not adopted): tests count it
+
+    def adopt(self, key: str, budget: BudgetBins) -> None:
+        """Bins made elsewhere for the frame of bins_key `key` (auto's choice made them): drawn instead of binning
+        that frame again."""
+        self._binned = (key, budget.bins, budget.far_light)
 
     def draw(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
              options: RenderOptions) -> None:
-        bins, far_lights = frame_bins(scene, frame, options)
+        key = bins_key(scene, frame, options)
+        if self._binned is not None and self._binned[0] == key:
+            bins, far_lights = self._binned[1:]  # the same lights, view and size: the same bins
+        else:
+            bins, far_lights = frame_bins(scene, frame, options)
+            self.binned += 1
+            self._binned = (key, bins, far_lights)
         self.last_bins = bins
         kept = np.flatnonzero(bins.kept)
         # Only the lights that reach a tile go to the GPU, renumbered in the scene's order.

@@ -40,6 +40,7 @@ class VertexMethod(ForwardMethod):
         self._vertex_arrays: dict[int, tuple[moderngl.Program, moderngl.VertexArray]] = {}
         self._built_for: str | None = None  # what a kept mesh must share with the frame (_built_for)
         self.lighting = MeshLighting(gpu)  # the mesh's light on the GPU, and its re-check
+        self._unlit = False  # an adopted mesh whose lattice the GPU has not lit yet
         self.built = 0  # meshes built, and frames drawn with a kept mesh that passed its re-check (tests, bench)
         self.kept = 0
 
@@ -53,9 +54,14 @@ class VertexMethod(ForwardMethod):
             return
         key = mesh_key(scene, frame, options.max_error)
         if key == self._mesh_key and self.last_mesh is not None:
+            if self._unlit:  # adopted: its lattice has not been lit yet
+                self.lighting.light(self.last_mesh, scene, frame)
+                self._unlit = False
             self._draw_mesh(scene, frame, target)
             return
-        # The lights, the eye or the time changed: the kept mesh is checked again (mesh_check), rebuilt if not
+        # The lights, the eye or the time changed: the kept mesh is checked again (mesh_check), rebuilt if not;
+        # either lights the lattice
+        self._unlit = False
         mesh = self.last_mesh
         if mesh is not None and mesh.met and self._built_for == _built_for(scene, frame, options) \
                 and self._drawn_if_held(mesh, scene, frame, target, options.max_error):
@@ -81,10 +87,19 @@ class VertexMethod(ForwardMethod):
         target.clear(*CLEAR_COLOR)  # the frame drawn while the check ran is not one to show
         return False
 
+    def adopt(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs, options: RenderOptions) -> None:
+        """A mesh built elsewhere for this frame and options.max_error (auto's choice built it): drawn as if built
+        here, and kept and re-checked as such."""
+        self._keep(mesh, scene, frame, options, mesh_key(scene, frame, options.max_error))
+        self._unlit = True
+
     def _build(self, scene: Scene, frame: FrameInputs, options: RenderOptions, key: str) -> None:
-        self.last_mesh = build_mesh(scene, frozen_lights(frame), 0.0, options.max_error)
-        self._mesh_key, self._built_for = key, _built_for(scene, frame, options)
+        self._keep(build_mesh(scene, frozen_lights(frame), 0.0, options.max_error), scene, frame, options, key)
         self.built += 1
+
+    def _keep(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs, options: RenderOptions, key: str) -> None:
+        self.last_mesh = mesh
+        self._mesh_key, self._built_for = key, _built_for(scene, frame, options)
         self._release_buffers()
 
     def _draw_mesh(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer) -> None:

@@ -35,6 +35,8 @@ def render_overlapped(renderer: Renderer, scene: Scene, size: tuple[int, int], t
     except BaseException:
         sink.abort()
         raise
+    if options.method == "auto":  # auto weighs its candidates over the whole job
+        renderer.method("auto").horizon = count
     with pipeline:
         for i in range(count):
             if stop is not None and stop():

@@ -1,0 +1,397 @@
+"""auto's choice for a whole job: the candidate whose preparation plus frames x frame time is least, preparing only
+what can pay for itself.
+
+A job is the frames that the pick will draw: 1 for a still, N for a sequence or a clip, EDITOR_HORIZON_FRAMES in
+the editor (a choice there lasts until the view or the lights change). Forward needs no preparation and its frame
+is predicted from the light count alone. Every other candidate has a floor, predicted before anything is spent on
+it (its preparation at the least it can be, the GPU's share at the least its frame can evaluate: the sun alone, a
+mesh as coarse as the foot rule allows). A candidate is prepared (binned, built, checked) only where its floor beats
+the best whole job known so far and, with what was spent preparing the others, still beats forward's: so what
+choosing spends is at most what the pick saves against forward, as predicted. Once prepared, its frame is predicted
+from what the preparation found (the lights each pixel evaluates, the mesh's vertices) and its preparation from
+the calibrated models (cost_model), never from a clock: the same inputs and calibration file give the same pick on
+every run. What was prepared for the pick (culled's bins, the adaptive mesh) is handed to the render
+(Choice.prepared), which draws its first frame with it instead of doing the work again.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lighteditor.budget import load_kernels, pixel_minimum
+from lighteditor.gpu.choosing.cost_model import (
+    BOUND_EVALUATIONS,
+    PLAIN_COST,
+    CostModel,
+    SceneSample,
+    Workload,
+    binning_features,
+    build_features,
+    lattice_features,
+    uniform_lattice_points,
+)
+from lighteditor.gpu.choosing.guarantees import (
+    VERTEX_LIGHT_LIMIT,
+    candidates,
+    counted,
+    is_llvmpipe,
+    rounds_to_nearest,
+    uniform_cells,
+    whole_budget,
+)
+from lighteditor.gpu.culled import bound_inputs, frame_budget
+from lighteditor.gpu.frame import FrameInputs, frame_inputs, frozen_lights
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.scene import Scene
+
+EDITOR_HORIZON_FRAMES = 60  # the frames an editor's choice is weighed over: a second or two of work at a view
+INTERIM_FORWARD_LIGHTS = 256  # beyond this, culled draws while the first pick is worked out
+# A moving scene's adaptive mesh is re-checked every frame and rebuilt when the check fails: it is checked at these
+# (seconds, frames) ahead, and taken to be rebuilt once in the frames of the last that it still meets, else every
+# frame.
+REBUILD_HORIZONS = ((0.1, 6), (0.5, 30), (1.0, 60))
+
+
+def interim(lights: int, max_error: float = 1.0) -> str:
+    """What draws while the first pick is worked out, and where choosing cannot: forward (exact) for a few hundred
+    lights, beyond that culled under the budget (within E too, where forward would take seconds a frame; the budget
+    that holds on any GL, since this is also the pick where the GL is unknown)."""
+    if lights <= INTERIM_FORWARD_LIGHTS or max_error < 1.0:
+        return "forward"
+    return RenderOptions.of("culled", budget=whole_budget(max_error, nearest=False)).label()
+
+
+@dataclass(frozen=True, slots=True)
+class Candidate:
+    method: str
+    predicted_ms: float | None  # a frame's time; None where it does not qualify or was not prepared
+    error: str  # why its error is within E, or why it was left out
+    prepare_ms: float = 0.0  # its preparation, predicted (or its floor, where it was not prepared)
+    job_ms: float | None = None  # preparation + frames x frame, where it was weighed
+
+
+@dataclass(frozen=True, slots=True)
+class Prepared:
+    """What the choice prepared for its pick, for the render's first frame (lighteditor.gpu.auto hands it on)."""
+
+    method: str
+    frame_key: str  # the frame it was prepared for (culled.bins_key, vertex.mesh_key)
+    bins: object = None  # culled: its frame_budget
+    mesh: object = None  # the adaptive mesh
+
+
+@dataclass(frozen=True, slots=True)
+class Choice:
+    method: str
+    max_error: float
+    predicted_ms: float  # the pick's frame
+    reason: str
+    considered: tuple[Candidate, ...] = field(default=())
+    calibrated: bool = True  # False: picked with FALLBACK's constants (or without a model: see reason)
+    checked: str = ""  # a uniform mesh's pick: the vertex.mesh_key of the frame its check passed for
+    budget: float = 0.0  # the budget its guarantee was worked out with (whole_budget)
+    frames: int = 1  # the job it was weighed for
+    prepared_kinds: tuple[str, ...] = ()  # what choosing prepared, in order ("binning at 16 pixels", ...)
+    spent_ms: float = 0.0  # the predicted preparation of the candidates it did not pick
+    prepared: Prepared | None = field(default=None, compare=False, repr=False)
+
+    def explain(self) -> str:
+        job = "a still" if self.frames == 1 else f"a job of {self.frames} frames"
+        lines = [f"auto:max_error={self.max_error:g} picked {self.method} for {job}: {self.reason}",
+                 f"  {'candidate':<34} {'prepare':>9} {'a frame':>9} {'whole job':>10}"]
+        for c in self.considered:
+            frame = "-" if c.predicted_ms is None else f"{c.predicted_ms:.1f} ms"
+            job_ms = "-" if c.job_ms is None else f"{c.job_ms:.0f} ms"
+            lines.append(f"  {c.method:<34} {c.prepare_ms:>6.0f} ms {frame:>9} {job_ms:>10}  {c.error}")
+        prepared = ", ".join(self.prepared_kinds) or "nothing"
+        lines.append(f"  prepared while choosing: {prepared}; predicted {self.spent_ms:.0f} ms on candidates not "
+                     "picked")
+        return "\n".join(lines)
+
+
+@dataclass(slots=True)
+class _Option:
+    """A candidate being weighed: its floor until prepared, then its predicted preparation and frame."""
+
+    family: str
+    method: str
+    why: str
+    order: int
+    prepare_ms: float = 0.0
+    frame_ms: float = math.inf
+    note: str = ""
+    done: bool = False  # prepared (weighed) or left out
+    left_out: str = ""
+    prepared: Prepared | None = None
+
+    def job(self, frames: int) -> float:
+        return self.prepare_ms + frames * self.frame_ms
+
+
+class _Weighing:
+    """One choice's state: the frame's inputs, what has been prepared and paid for, and the options."""
+
+    def __init__(self, scene: Scene, frame: FrameInputs, budget: float, model: CostModel, frames: int,
+                 interactive: bool) -> None:
+        self.scene, self.frame, self.budget, self.model, self.frames = scene, frame, budget, model, frames
+        self.interactive = interactive
+        self.moving = scene.has_motion or interactive  # work redone every frame rather than once
+        self.sample = SceneSample.of(scene, frame)
+        self.n = len(frame.lights)
+        self.kernels_paid = False
+        self.prepared_kinds: list[str] = []
+        self.checked_key = ""
+        self.uniform_passed = 0
+        self._checker = None
+
+    # --- floors: what a candidate costs at the least, before anything is spent on it -----------------------
+
+    def kernels_ms(self) -> float:
+        return 0.0 if self.kernels_paid else self.model.prepare("kernels")
+
+    def gpu_ms(self, family: str, evaluations: float) -> float:
+        return self.model.predict(family, Workload(self.sample.pixels, evaluations))
+
+    def binning_ms(self, tile: int) -> float:
+        return self.model.prepare(f"binning{tile}", binning_features(self.n, self.frame.size, tile))
+
+    def floor(self, option: _Option) -> tuple[float, float]:
+        """(preparation, frame) at the least, in ms."""
+        pixels = self.sample.pixels
+        if option.family in ("culled16", "culled32"):
+            binning = self.binning_ms(16 if option.family == "culled16" else 32)
+            prepare, per_frame = (0.0, binning) if self.moving else (binning, 0.0)
+            return self.kernels_ms() + prepare, per_frame + self.gpu_ms(option.family, pixels)
+        if option.family == "deferred":
+            return self.kernels_ms(), self.binning_ms(16) + self.gpu_ms("deferred", pixels)
+        if option.family == "adaptive":
+            from lighteditor.adaptive_mesh import least_leaves
+
+            leaves = least_leaves(self.scene, self.frame.lights)
+            check = self.model.prepare("feature_rule") if self.moving else 0.0
+            build = self.model.prepare("build", build_features(self.n, leaves))
+            return self.kernels_ms() + build, check + self.gpu_ms("adaptive", leaves)
+        cells = uniform_cells(option.method)
+        check = self.model.prepare("lattice", lattice_features(self.n, uniform_lattice_points(cells)))
+        draw = self.gpu_ms("vertex", (cells + 1) ** 2 * (self.n + 1.0))
+        return self.kernels_ms() + check, draw + (check if self.moving else 0.0)
+
+    # --- preparing: the real work, priced by the models -------------------------------------------------------
+
+    def prepare(self, option: _Option) -> None:
+        option.done = True
+        kernels = self.kernels_ms()
+        load_kernels()
+        self.kernels_paid = True
+        if option.family in ("culled16", "culled32"):
+            self._culled(option, kernels)
+        elif option.family == "deferred":
+            self._deferred(option, kernels)
+        elif option.family == "adaptive":
+            self._adaptive(option, kernels)
+        else:
+            self._uniform(option, kernels)
+
+    def _culled(self, option: _Option, kernels: float) -> None:
+        from lighteditor.gpu.culled import bins_key
+
+        tile = 16 if option.family == "culled16" else 32
+        budget = frame_budget(self.scene, self.frame, self.budget, tile, approximate=True)
+        self.prepared_kinds.append(f"binning at {tile} pixels")
+        evaluations, mean, plain_mean = culled_evaluations(budget, self.sample, self.frame.size)
+        binning = self.binning_ms(tile)
+        option.prepare_ms = kernels + (0.0 if self.moving else binning)
+        option.frame_ms = self.model.predict(option.family, Workload(self.sample.pixels, evaluations,
+                                                                     binning if self.moving else 0.0))
+        option.note = (f"about {counted(mean, 'light')} a ground pixel ({plain_mean:.0f} without highlight), "
+                       f"binning {binning:.0f} ms {'a frame' if self.moving else 'once'}")
+        options = RenderOptions.parse(option.method)
+        option.prepared = Prepared(option.method, bins_key(self.scene, self.frame, options), bins=budget)
+
+    def _deferred(self, option: _Option, kernels: float) -> None:
+        evaluations, least = deferred_evaluations(self.scene, self.frame, self.sample, self.budget)
+        self.prepared_kinds.append("the fewest lights a pixel needs, at sampled points")
+        option.prepare_ms = kernels
+        option.frame_ms = self.model.predict("deferred", Workload(self.sample.pixels, evaluations,
+                                                                  self.binning_ms(16)))
+        option.note = f"at least {least:.0f} lights a ground pixel"
+
+    def _adaptive(self, option: _Option, kernels: float) -> None:
+        from lighteditor.adaptive_mesh import build_mesh
+        from lighteditor.gpu.vertex import mesh_key
+
+        mesh = build_mesh(self.scene, frozen_lights(self.frame), 0.0, self.budget)
+        self.prepared_kinds.append("the adaptive mesh")
+        build = self.model.prepare("build", build_features(self.n, mesh.leaves))
+        option.prepare_ms = kernels + build
+        if not mesh.met:
+            option.left_out = (f"left out: its mesh cannot meet {self.budget:g} steps (its worst triangle's bound "
+                               f"is {mesh.worst_steps:.1f} at its cap)")
+            return
+        work, ahead = self._adaptive_frame(mesh, build)
+        option.prepare_ms += ahead
+        option.frame_ms = self.model.predict("adaptive", work)
+        option.note = work.note
+        options = RenderOptions.parse(option.method)
+        option.prepared = Prepared(option.method, mesh_key(self.scene, self.frame, options.max_error), mesh=mesh)
+
+    def _adaptive_frame(self, mesh: object, build_ms: float) -> tuple[Workload, float]:
+        """The adaptive mesh's frame: drawing it (its vertices read their light), and where the lights move or the
+        view changes (the editor) its re-check every frame (lighteditor.gpu.mesh_check: the lattice's light and the
+        triangles' bounds on the GPU, at forward's cost per evaluation, PLAIN_COST of it for a material without a
+        highlight, BOUND_EVALUATIONS a triangle; the foot rule on the CPU) and a rebuild when it fails: once in as
+        many frames as it still holds for, looking REBUILD_HORIZONS ahead. Also what looking ahead costs."""
+        from lighteditor.adaptive_mesh import holds_for
+        from lighteditor.gpu.mesh_check import Lattice, moving
+
+        pixels = self.sample.pixels
+        if not self.moving:
+            return Workload(pixels, mesh.vertex_count, 0.0, f"{mesh.vertex_count} vertices, built once"), 0.0
+        frame, scene = self.frame, self.scene
+        lattice = Lattice.of(mesh, scene.ground.size)
+        rows = moving(frame.lights)
+        highlight = 1.0 if scene.material.has_highlight else PLAIN_COST
+        evaluated = self.n * highlight + 1.0 if self.interactive else float(rows.sum()) * highlight
+        check_ms = self.model.prepare("feature_rule") + self.model.constants["forward"][2] * 1e-6 * (
+            len(lattice.local) * evaluated + len(mesh.triangles) * BOUND_EVALUATIONS)
+        every, ahead = 1, 0.0
+        for seconds, frames in REBUILD_HORIZONS:
+            later = frozen_lights(frame_inputs(scene, frame.lights, frame.size, frame.time + seconds))
+            ahead += self.model.prepare("lattice", lattice_features(self.n, len(lattice.local)))
+            if not holds_for(scene, later, mesh, self.budget):
+                break
+            every = frames
+        rebuilt = (f"rebuilt about once in {every} frames ({build_ms:.0f} ms)" if every > 1
+                   else f"rebuilt every frame ({build_ms:.0f} ms): it no longer holds {REBUILD_HORIZONS[0][0]:g} s "
+                        "later")
+        return Workload(pixels, mesh.vertex_count, check_ms + build_ms / every,
+                        f"{mesh.vertex_count} vertices, {len(lattice.local)} lattice points re-checked every frame "
+                        f"({check_ms:.1f} ms), {rebuilt}"), ahead
+
+    def _uniform(self, option: _Option, kernels: float) -> None:
+        from lighteditor.adaptive_mesh import UniformChecker
+        from lighteditor.gpu.choosing.guarantees import UNIFORM_CELLS
+        from lighteditor.gpu.vertex import mesh_key
+
+        cells = uniform_cells(option.method)
+        if self._checker is None:
+            self._checker = UniformChecker(self.scene, frozen_lights(self.frame), 0.0, max(UNIFORM_CELLS))
+        check = self._checker.check(cells, self.budget)
+        self.prepared_kinds.append(f"the check of {cells} x {cells} cells")
+        check_ms = self.model.prepare("lattice", lattice_features(self.n, uniform_lattice_points(cells)))
+        option.prepare_ms = kernels + check_ms  # a moving scene's first frame uses this check too
+        if not check.met:
+            failed = ("a cell holding a light's foot or highlight is wider than the light is high" if check.narrow
+                      else f"its worst drawn triangle's bound is {check.worst_steps:.2f} steps")
+            option.left_out = f"left out: {failed} (over {self.budget:g})"
+            return
+        self.uniform_passed = cells
+        self.checked_key = mesh_key(self.scene, self.frame, ("cells", cells, self.budget))
+        option.frame_ms = self.model.predict("vertex", Workload(self.sample.pixels, (cells + 1) ** 2 * (self.n + 1.0),
+                                                                check_ms if self.moving else 0.0))
+        when = f"re-checked every frame ({check_ms:.0f} ms)" if self.moving else f"checked once ({check_ms:.0f} ms)"
+        option.why = f"{option.why}: worst {check.worst_steps:.2f}; {(cells + 1) ** 2} vertices, {when}"
+
+
+def culled_evaluations(budget: object, sample: SceneSample, size: tuple[int, int]) -> tuple[float, float, float]:
+    """culled's evaluations a frame from its bins (budget: a BudgetBins), in evaluations with the highlight's cost,
+    sun included; and the mean lights a ground pixel evaluates, and of those without their highlight."""
+    if len(sample.rows):
+        per_pixel = budget.bins.lights_per_pixel(size)[sample.rows, sample.columns]
+        plain = budget.bins.plain_per_pixel(size)[sample.rows, sample.columns]
+    else:
+        per_pixel = plain = np.zeros(1)
+    mean, plain_mean = float(per_pixel.mean()), float(plain.mean())
+    return sample.pixels * (mean - (1.0 - PLAIN_COST) * plain_mean + 1.0), mean, plain_mean
+
+
+def deferred_evaluations(scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float) -> tuple[float, float]:
+    """Deferred skips what it leaves out (its budget has no far-light term): each pixel evaluates at least the
+    fewest lights skipping allows there (sampled). Its evaluations a frame, sun included, and that mean."""
+    least = 0.0
+    if len(frame.lights) and len(sample.points):
+        least = float(pixel_minimum(bound_inputs(scene, frame), sample.points, budget).mean())
+    return sample.pixels * (least + 1.0), least
+
+
+def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel, interactive: bool = False,
+           frames: int | None = None) -> Choice:
+    """The candidate with the least predicted whole job (preparation + frames x frame) whose error is within
+    max_error. frames: the job's length (1 for a still; None: 1, or EDITOR_HORIZON_FRAMES when interactive).
+    interactive (the editor): the view and the lights change under the user's hand, so a mesh's re-check counts
+    every frame, moving lights or not."""
+    frames = max(1, frames if frames is not None else EDITOR_HORIZON_FRAMES if interactive else 1)
+    nearest = rounds_to_nearest(model.renderer)
+    options = candidates(max_error, nearest)
+    if len(options) == 1:
+        _, method, why = options[0]
+        return Choice(method, max_error, 0.0, why, (Candidate(method, None, why),), frames=frames)
+    if not model.calibrated and not is_llvmpipe(model.renderer):
+        # FALLBACK's constants are llvmpipe's: on another GL they would weigh CPU binning against a far faster GPU
+        method = interim(len(frame.lights), max_error)
+        why = (f"not calibrated on this GL ({model.renderer}): {method}, the safe choice for "
+               f"{len(frame.lights)} lights; `lighteditor bench --calibrate` measures this GL")
+        return Choice(method, max_error, 0.0, why, (Candidate(method, None, why),), calibrated=False, frames=frames)
+    weighing = _Weighing(scene, frame, whole_budget(max_error, nearest), model, frames, interactive)
+    return _weigh(weighing, [_Option(f, m, w, i) for i, (f, m, w) in enumerate(options)], max_error)
+
+
+def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
+    n = w.n
+    forward = options[0]
+    forward.frame_ms = w.model.predict("forward", Workload(w.sample.pixels, w.sample.pixels * (n + 1.0)))
+    forward.note, forward.done = f"{counted(n, 'light')} at every ground pixel", True
+    for option in options[1:]:
+        if option.family in ("adaptive", "vertex") and not 0 < n <= VERTEX_LIGHT_LIMIT:
+            option.done = True
+            option.left_out = (f"left out: {n} lights (the CPU {'builds' if option.family == 'adaptive' else 'checks'}"
+                               f" its mesh; at most {VERTEX_LIGHT_LIMIT})")
+    best, forward_job, spent = forward, forward.job(w.frames), 0.0
+    while True:
+        waiting = [o for o in options if not o.done]
+        if not waiting:
+            break
+        floors = {id(o): w.floor(o) for o in waiting}
+        option = min(waiting, key=lambda o: (floors[id(o)][0] + w.frames * floors[id(o)][1], o.order))
+        prepare, frame = floors[id(option)]
+        floor_job = prepare + w.frames * frame
+        if w.uniform_passed and option.family == "vertex":
+            option.done, option.left_out = True, f"not checked: cells={w.uniform_passed} passed, and finer costs more"
+            continue
+        if floor_job >= best.job(w.frames) or spent + floor_job >= forward_job:
+            # Every candidate still waiting costs at least as much: none is prepared.
+            for o in waiting:
+                o_prepare, o_frame = floors[id(o)]
+                o.done, o.prepare_ms = True, o_prepare
+                o.left_out = (f"not prepared: its whole job is at least {o_prepare + w.frames * o_frame:.0f} ms "
+                              f"({o_prepare:.0f} ms to prepare, {o_frame:.1f} ms a frame) against {best.method}'s "
+                              f"{best.job(w.frames):.0f} ms")
+            break
+        w.prepare(option)
+        if not option.left_out and option.job(w.frames) < best.job(w.frames):
+            spent += best.prepare_ms if best is not forward else 0.0
+            best = option
+        else:
+            spent += option.prepare_ms
+    considered = tuple(_candidate(o, w.frames) for o in options)
+    others = sorted(o.job(w.frames) for o in options if not o.left_out and o is not best)
+    margin = f"; next {others[0]:.0f} ms" if others else ""
+    job = "" if w.frames == 1 else f", {best.job(w.frames):.0f} ms for {w.frames} frames"
+    reason = (f"{best.why}; predicted {best.frame_ms:.1f} ms a frame{job}{margin} ({n} lights, "
+              f"{w.sample.pixels / 1e3:.0f}k ground pixels)")
+    if not w.model.calibrated:
+        reason += "; default constants: `lighteditor bench --calibrate` measures this GL"
+    return Choice(best.method, max_error, best.frame_ms, reason, considered, w.model.calibrated,
+                  w.checked_key if uniform_cells(best.method) else "", w.budget, w.frames, tuple(w.prepared_kinds),
+                  spent, best.prepared)
+
+
+def _candidate(option: _Option, frames: int) -> Candidate:
+    if option.left_out:
+        return Candidate(option.method, None, option.left_out, option.prepare_ms)
+    why = f"{option.why}; {option.note}" if option.note else option.why
+    return Candidate(option.method, option.frame_ms, why, option.prepare_ms, option.job(frames))
+

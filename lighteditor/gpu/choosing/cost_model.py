@@ -1,0 +1,180 @@
+"""What a candidate costs: a frame, from ms = a + b * ground pixels + c * evaluations (millions) per family, and its
+preparation (binning, a mesh's build, a mesh's check, numba's kernels), each from a linear model of what it works
+on. Both are calibrated on this GL (lighteditor.gpu.choosing.calibration), cached per GL renderer string in the
+config folder; a GL without a calibration uses FALLBACK's and PREPARATION_FALLBACK's (this project's machine's).
+
+Nothing here is timed: a choice made from these is a function of the scene, view, size, frame count, E and the
+calibration file alone, the same on every run whatever else the machine is doing.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from lighteditor.atomic import write_atomically
+from lighteditor.config import config_dir
+from lighteditor.gpu.frame import FrameInputs
+from lighteditor.reference import ground_hits
+from lighteditor.scene import Scene
+
+CALIBRATION_FILE = "auto-calibration.json"
+CALIBRATION_VERSION = 6  # 6: preparations are predicted from calibrated models, no longer timed while choosing
+FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex", "adaptive")
+# What each preparation's model takes (a constant first): kernels, numba's import and its cached kernels' load
+# (once a process); binning, a frame's binning at a tile size (lights, lights x tiles); build, the adaptive mesh
+# (lights x leaves); lattice, the float64 light and its bound at a mesh's lattice points (a uniform mesh's check,
+# a moving mesh's look ahead: lights x points); feature_rule, the adaptive mesh's foot rule in a re-check.
+PREPARATIONS = {"kernels": 1, "binning16": 3, "binning32": 3, "build": 2, "lattice": 2, "feature_rule": 1}
+SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
+SAMPLE_POINTS = 96
+# What culled's evaluation of a light without its highlight costs against one with it (lighting.fs's WithSpecular
+# false: no reflection, normalisations or pow; measured on llvmpipe at field-1024, 1280x720); the mesh re-check's
+# lattice passes evaluate so for a material without a highlight (0.70 of the pass measured on random-2).
+PLAIN_COST = 0.7
+# What lattice_bounds.fs costs a triangle, in forward's evaluations (llvmpipe: 50 to 95 ns a triangle against
+# about 8 ns an evaluation, on random-1, random-2 and studio's meshes).
+BOUND_EVALUATIONS = 12
+
+
+@dataclass(frozen=True, slots=True)
+class Workload:
+    """What one candidate's frame costs at this scene, view and size."""
+
+    pixels: float  # ground pixels at the output size
+    evaluations: float  # light evaluations a frame does: per ground pixel (per vertex for vertex), sun included
+    cpu_ms: float = 0.0  # CPU work a frame does before drawing, predicted (culled's binning; a moving mesh's check)
+    note: str = ""  # what auto says of it
+
+
+@dataclass(frozen=True, slots=True)
+class SceneSample:
+    """The ground's coverage at the output size and sampled ground points (frame coordinates, pixel positions)."""
+
+    pixels: float
+    points: np.ndarray  # k x 3
+    columns: np.ndarray  # k: the output pixel each point stands for
+    rows: np.ndarray  # k, top row first
+
+    @classmethod
+    def of(cls, scene: Scene, frame: FrameInputs) -> SceneSample:
+        hits = ground_hits(scene, SAMPLE_SIZE)
+        pixels = float(hits.mask.mean() * frame.size[0] * frame.size[1])
+        ys, xs = np.nonzero(hits.mask)
+        pick = np.linspace(0, len(ys) - 1, min(SAMPLE_POINTS, len(ys))).astype(int) if len(ys) else ys
+        scale_x, scale_y = frame.size[0] / SAMPLE_SIZE[0], frame.size[1] / SAMPLE_SIZE[1]
+        columns = np.minimum(((xs[pick] + 0.5) * scale_x).astype(int), frame.size[0] - 1)
+        rows = np.minimum(((ys[pick] + 0.5) * scale_y).astype(int), frame.size[1] - 1)
+        return cls(pixels, hits.points[pick] - frame.origin, columns, rows)
+
+
+def features(workload: Workload) -> np.ndarray:
+    """The frame model's inputs (a constant first), in millions so that the constants read as ms per million."""
+    return np.array([1.0, workload.pixels * 1e-6, workload.evaluations * 1e-6])
+
+
+def tiles(size: tuple[int, int], tile: int) -> int:
+    return math.ceil(size[0] / tile) * math.ceil(size[1] / tile)
+
+
+def binning_features(lights: int, size: tuple[int, int], tile: int) -> np.ndarray:
+    return np.array([1.0, lights * 1e-3, lights * tiles(size, tile) * 1e-6])
+
+
+def build_features(lights: int, leaves: float) -> np.ndarray:
+    return np.array([1.0, (lights + 1.0) * leaves * 1e-3])
+
+
+def lattice_features(lights: int, points: float) -> np.ndarray:
+    return np.array([1.0, (lights + 1.0) * points * 1e-6])
+
+
+def uniform_lattice_points(cells: int) -> int:
+    """The points a uniform mesh's check evaluates: its order-3 lattice over cells x cells (adaptive_mesh.LATTICE)."""
+    return (3 * cells + 1) ** 2
+
+
+@dataclass(slots=True)
+class CostModel:
+    renderer: str
+    constants: dict[str, list[float]]  # per family: the frame's GPU share (features())
+    seconds: float = 0.0  # what the calibration took
+    calibrated: bool = True  # False: FALLBACK's constants, not this GL's
+    preparation: dict[str, list[float]] = field(
+        default_factory=lambda: {k: list(v) for k, v in PREPARATION_FALLBACK.items()})
+
+    def predict(self, family: str, workload: Workload) -> float:
+        """The frame's time: its CPU work plus the GPU's share from this family's constants."""
+        return max(workload.cpu_ms + float(np.dot(self.constants[family], features(workload))), 0.01)
+
+    def prepare(self, kind: str, inputs: np.ndarray | None = None) -> float:
+        """A preparation's predicted ms (PREPARATIONS says what `inputs` holds; None for a constant's)."""
+        values = np.ones(1) if inputs is None else inputs
+        return max(float(np.dot(self.preparation[kind], values)), 0.0)
+
+
+def fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
+    """Least squares of the relative error (a choice compares ratios), every constant >= 0: a negative one is
+    dropped and the rest refitted."""
+    x = np.array([r[0] for r in rows], dtype=float)
+    y = np.array([max(r[1], 0.05) for r in rows])
+    x, y = x / y[:, None], np.ones(len(y))
+    active = np.ones(x.shape[1], dtype=bool) & (np.abs(x).max(axis=0) > 0)
+    coefficients = np.zeros(x.shape[1])
+    while active.any():
+        solution, *_ = np.linalg.lstsq(x[:, active], y, rcond=None)
+        if (solution >= 0).all():
+            coefficients[active] = solution
+            break
+        active[np.flatnonzero(active)[np.argmin(solution)]] = False
+    return coefficients.tolist()
+
+
+# One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's 2-core machine: what auto uses on a GL it
+# has not calibrated (calibrating takes seconds of rendering and would stall a first render or the window).
+FALLBACK = {"forward": [0.6082, 34.98, 10.87], "culled16": [1.423, 52.71, 9.152], "culled32": [0.8914, 51.48, 13.48],
+            "deferred": [4.255, 0.0, 205.0], "vertex": [1.241, 2.717, 43.66], "adaptive": [0.5692, 3.768, 478.8]}
+PREPARATION_FALLBACK = {"kernels": [450.0], "binning16": [1.5, 2.0, 5.0], "binning32": [1.0, 2.0, 5.0],
+                        "build": [20.0, 4.0], "lattice": [3.0, 30.0], "feature_rule": [0.15]}
+
+
+def calibration_path() -> Path:
+    return config_dir() / CALIBRATION_FILE
+
+
+def load_model(renderer_name: str) -> CostModel | None:
+    """The cached constants for this GL renderer, or None (missing, damaged, older or another GL's)."""
+    try:
+        data = json.loads(calibration_path().read_text())
+        entry = data["renderers"][renderer_name]
+        if data.get("version") != CALIBRATION_VERSION or set(entry["constants"]) != set(FAMILIES) \
+                or set(entry["preparation"]) != set(PREPARATIONS):
+            return None
+        preparation = {k: [float(v) for v in entry["preparation"][k]] for k in PREPARATIONS}
+        if any(len(preparation[k]) != n for k, n in PREPARATIONS.items()):
+            return None
+        return CostModel(renderer_name, {k: [float(v) for v in entry["constants"][k]] for k in FAMILIES},
+                         float(entry.get("seconds", 0.0)), preparation=preparation)
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def save_model(model: CostModel) -> None:
+    path = calibration_path()
+    try:
+        data = json.loads(path.read_text())
+        if data.get("version") != CALIBRATION_VERSION:
+            raise ValueError
+    except (OSError, ValueError):
+        data = {"version": CALIBRATION_VERSION, "renderers": {}}
+    data["renderers"][model.renderer] = {"constants": model.constants, "preparation": model.preparation,
+                                         "seconds": round(model.seconds, 2)}
+    write_atomically(path, (json.dumps(data, indent=2) + "\n").encode())
+
+
+def fallback_model(renderer_name: str) -> CostModel:
+    return CostModel(renderer_name, {k: list(v) for k, v in FALLBACK.items()}, calibrated=False)
