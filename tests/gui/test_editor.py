@@ -566,7 +566,8 @@ def test_switching_the_method_live(workdir: Path, drive):
     drive(app, test)
     assert "auto -> " in kept["status"], kept["status"]
     picked = kept["status"].split("auto -> ")[1].split()[0]
-    assert kept["why"].startswith(f"auto:max_error=1 picked {picked}: ") and "forward" in kept["why"]
+    assert kept["why"].startswith(f"auto:max_error=1 picked {picked} for a job of 60 frames: ")  # the editor's horizon
+    assert "forward" in kept["why"]
     difference = np.abs(kept["culled"].astype(int) - kept["forward"].astype(int))
     assert difference.max() <= 1  # culled within its budget of half a step holds one step on grid64
     assert np.abs(kept["vertex"].astype(int) - kept["forward"].astype(int)).max() > 10  # 2x2 cells cannot

@@ -150,7 +150,9 @@ class _Weighing:
     # --- floors: what a candidate costs at the least, before anything is spent on it -----------------------
 
     def kernels_ms(self) -> float:
-        return 0.0 if self.kernels_paid else self.model.prepare("kernels")
+        """numba's kernels, once a process: every candidate but forward needs them, so each one's job counts them
+        (all alike), and what choosing spent counts them once, where forward is picked after all."""
+        return self.model.prepare("kernels")
 
     def gpu_ms(self, family: str, evaluations: float) -> float:
         return self.model.predict(family, Workload(self.sample.pixels, evaluations))
@@ -349,7 +351,7 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
             option.done = True
             option.left_out = (f"left out: {n} lights (the CPU {'builds' if option.family == 'adaptive' else 'checks'}"
                                f" its mesh; at most {VERTEX_LIGHT_LIMIT})")
-    best, forward_job, spent = forward, forward.job(w.frames), 0.0
+    best, forward_job, spent = forward, forward.job(w.frames), 0.0  # spent: the losers' own work, kernels apart
     while True:
         waiting = [o for o in options if not o.done]
         if not waiting:
@@ -372,10 +374,12 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
             break
         w.prepare(option)
         if not option.left_out and option.job(w.frames) < best.job(w.frames):
-            spent += best.prepare_ms if best is not forward else 0.0
+            spent += best.prepare_ms - w.kernels_ms() if best is not forward else 0.0
             best = option
         else:
-            spent += option.prepare_ms
+            spent += option.prepare_ms - w.kernels_ms()
+    if best is forward and w.kernels_paid:
+        spent += w.kernels_ms()
     considered = tuple(_candidate(o, w.frames) for o in options)
     others = sorted(o.job(w.frames) for o in options if not o.left_out and o is not best)
     margin = f"; next {others[0]:.0f} ms" if others else ""
