@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from lighteditor.gpu.choosing.cost_model import CostModel
 
 
 def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, editor: bool = False,
@@ -38,9 +42,18 @@ def _calibrate() -> int:
     model = calibrate(ctx, renderer_name(ctx))
     save_model(model)
     print(f"auto's cost model for {model.renderer} ({model.seconds:.1f} s), written to {calibration_path()}:")
+    print("  a frame's GPU share (ms per frame, per million pixels, per million evaluations) and its worst miss:")
     for family, constants in model.constants.items():
-        print(f"  {family:<9} " + "  ".join(f"{c:10.4g}" for c in constants))
+        print(f"  {family:<12} " + "  ".join(f"{c:10.4g}" for c in constants) + f"   {_miss(model, family)}")
+    print("  preparations (cost_model.PREPARATIONS: ms, then per unit of each input) and their worst miss:")
+    for kind, constants in model.preparation.items():
+        print(f"  {kind:<12} " + "  ".join(f"{c:10.4g}" for c in constants) + f"   {_miss(model, kind)}")
     return 0
+
+
+def _miss(model: CostModel, name: str) -> str:
+    miss = model.misses.get(name)
+    return "" if miss is None else f"off by at most {100 * miss:.0f}%"
 
 
 def _run(quick: bool, out: Path, tutorial_only: bool, smoke: bool) -> int:

@@ -29,6 +29,7 @@ from lighteditor.gpu.choosing.cost_model import (
     fit,
     lattice_features,
     uniform_lattice_points,
+    worst_miss,
 )
 from lighteditor.gpu.choosing.guarantees import VERTEX_LIGHT_LIMIT, candidates, uniform_cells
 from lighteditor.gpu.frame import FrameInputs, frame_inputs, frozen_lights
@@ -155,5 +156,7 @@ def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -
         preparation["kernels"] = [kernel_load_ms()]
     finally:
         renderer.release()
-    return CostModel(renderer_name, {f: fit(rows[f]) for f in FAMILIES}, time.perf_counter() - started,
-                     preparation=preparation)
+    constants = {f: fit(rows[f]) for f in FAMILIES}
+    misses = {f: worst_miss(rows[f], constants[f]) for f in FAMILIES}
+    misses.update({k: worst_miss(v, preparation[k]) for k, v in preparing.items() if v})
+    return CostModel(renderer_name, constants, time.perf_counter() - started, preparation=preparation, misses=misses)

@@ -27,9 +27,9 @@ CALIBRATION_VERSION = 6  # 6: preparations are predicted from calibrated models,
 FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex", "adaptive")
 # What each preparation's model takes (a constant first): kernels, numba's import and its cached kernels' load
 # (once a process); binning, a frame's binning at a tile size (lights, lights x tiles); build, the adaptive mesh
-# (lights x leaves); lattice, the float64 light and its bound at a mesh's lattice points (a uniform mesh's check,
-# a moving mesh's look ahead: lights x points); feature_rule, the adaptive mesh's foot rule in a re-check.
-PREPARATIONS = {"kernels": 1, "binning16": 3, "binning32": 3, "build": 2, "lattice": 2, "feature_rule": 1}
+# (leaves, lights x leaves); lattice, the float64 light and its bound at a mesh's lattice points (a uniform mesh's
+# check, a moving mesh's look ahead: lights x points); feature_rule, the adaptive mesh's foot rule in a re-check.
+PREPARATIONS = {"kernels": 1, "binning16": 3, "binning32": 3, "build": 3, "lattice": 2, "feature_rule": 1}
 SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
 SAMPLE_POINTS = 96
 # What culled's evaluation of a light without its highlight costs against one with it (lighting.fs's WithSpecular
@@ -86,7 +86,8 @@ def binning_features(lights: int, size: tuple[int, int], tile: int) -> np.ndarra
 
 
 def build_features(lights: int, leaves: float) -> np.ndarray:
-    return np.array([1.0, (lights + 1.0) * leaves * 1e-3])
+    # a leaf costs its bound's work whatever the lights, and each light's evaluation at its lattice on top
+    return np.array([1.0, leaves * 1e-3, (lights + 1.0) * leaves * 1e-6])
 
 
 def lattice_features(lights: int, points: float) -> np.ndarray:
@@ -106,6 +107,8 @@ class CostModel:
     calibrated: bool = True  # False: FALLBACK's constants, not this GL's
     preparation: dict[str, list[float]] = field(
         default_factory=lambda: {k: list(v) for k, v in PREPARATION_FALLBACK.items()})
+    # from a calibration: each model's worst relative miss on the cases it was fitted to (not saved)
+    misses: dict[str, float] = field(default_factory=dict, compare=False)
 
     def predict(self, family: str, workload: Workload) -> float:
         """The frame's time: its CPU work plus the GPU's share from this family's constants."""
@@ -115,6 +118,11 @@ class CostModel:
         """A preparation's predicted ms (PREPARATIONS says what `inputs` holds; None for a constant's)."""
         values = np.ones(1) if inputs is None else inputs
         return max(float(np.dot(self.preparation[kind], values)), 0.0)
+
+
+def worst_miss(rows: list[tuple[np.ndarray, float]], coefficients: list[float]) -> float:
+    """The fitted model's worst relative miss, |predicted - measured| / measured, over the rows it was fitted to."""
+    return max((abs(float(np.dot(coefficients, x)) - ms) / max(ms, 0.05) for x, ms in rows), default=0.0)
 
 
 def fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
@@ -139,7 +147,7 @@ def fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
 FALLBACK = {"forward": [0.6082, 34.98, 10.87], "culled16": [1.423, 52.71, 9.152], "culled32": [0.8914, 51.48, 13.48],
             "deferred": [4.255, 0.0, 205.0], "vertex": [1.241, 2.717, 43.66], "adaptive": [0.5692, 3.768, 478.8]}
 PREPARATION_FALLBACK = {"kernels": [450.0], "binning16": [1.5, 2.0, 5.0], "binning32": [1.0, 2.0, 5.0],
-                        "build": [20.0, 4.0], "lattice": [3.0, 30.0], "feature_rule": [0.15]}
+                        "build": [250.0, 400.0, 10.0], "lattice": [3.0, 30.0], "feature_rule": [0.15]}
 
 
 def calibration_path() -> Path:
