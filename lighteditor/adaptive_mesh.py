@@ -355,11 +355,17 @@ class UniformChecker:
         if cells <= 0 or cells & (cells - 1) or self.finest % cells:
             raise ValueError(f"cells={cells}: the check takes powers of two up to {self.finest}")
         bound = float(triangle_bounds(self.lighting, uniform_triangles(cells) * (self.finest // cells)).max())
-        level = cells.bit_length() - 1
-        leaves = np.stack([np.full(cells * cells, level), *np.divmod(np.arange(cells * cells), cells),
-                           np.zeros(cells * cells, dtype=np.int64)], axis=1).astype(np.int64)
-        narrow = bool(feature_split(self.scene, self.lights, self.time, leaves, cells).any())
+        narrow = uniform_narrow(self.scene, self.lights, self.time, cells)
         return UniformCheck(cells, bound / STEP_8BIT, narrow, bound <= max_error_steps * STEP_8BIT and not narrow)
+
+
+def uniform_narrow(scene: Scene, lights: LightTable, time: float, cells: int) -> bool:
+    """Whether a uniform mesh of cells x cells has a cell holding a light's foot or highlight wider than the light
+    is high (the check fails it whatever the bound: numpy alone, so auto asks it before pricing the check)."""
+    level = cells.bit_length() - 1
+    leaves = np.stack([np.full(cells * cells, level), *np.divmod(np.arange(cells * cells), cells),
+                       np.zeros(cells * cells, dtype=np.int64)], axis=1).astype(np.int64)
+    return bool(feature_split(scene, lights, time, leaves, cells).any())
 
 
 def check_uniform(scene: Scene, lights: LightTable, time: float, cells: int,

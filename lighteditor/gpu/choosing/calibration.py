@@ -110,6 +110,7 @@ def _time_preparations(scene: Scene, frame: FrameInputs, repetitions: int,
     if count <= VERTEX_LIGHT_LIMIT:
         frozen = frozen_lights(frame)
         mesh = build_mesh(scene, frozen, 0.0, 0.75)
+        preparing["leaves"].append((np.array([1.0, count]), float(mesh.leaves)))
         preparing["build"].append((build_features(count, mesh.leaves),
                                    timed(lambda: build_mesh(scene, frozen, 0.0, 0.75), repetitions)))
         for cells in CHECKED_CELLS:

@@ -47,6 +47,9 @@ from lighteditor.gpu.frame import FrameInputs, frame_inputs, frozen_lights
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.scene import Scene
 
+# What choosing may lose against forward's whole job where a preparation does not pay (its candidate fails its
+# check or is dearer than its floor): a tenth, unless what the candidate can save at its floor outweighs the loss.
+REGRET = 0.1
 EDITOR_HORIZON_FRAMES = 60  # the frames an editor's choice is weighed over: a second or two of work at a view
 INTERIM_FORWARD_LIGHTS = 256  # beyond this, culled draws while the first pick is worked out
 # A moving scene's adaptive mesh is re-checked every frame and rebuilt when the check fails: it is checked at these
@@ -145,7 +148,11 @@ class _Weighing:
         self.prepared_kinds: list[str] = []
         self.checked_key = ""
         self.uniform_passed = 0
-        self._checker = None
+
+    def narrow(self, cells: int) -> bool:
+        from lighteditor.adaptive_mesh import uniform_narrow
+
+        return uniform_narrow(self.scene, frozen_lights(self.frame), 0.0, cells)
 
     # --- floors: what a candidate costs at the least, before anything is spent on it -----------------------
 
@@ -162,7 +169,7 @@ class _Weighing:
 
     def floor(self, option: _Option) -> tuple[float, float]:
         """(preparation, frame) at the least, in ms."""
-        pixels = self.sample.pixels
+        pixels, n = self.sample.pixels, self.n
         if option.family in ("culled16", "culled32"):
             binning = self.binning_ms(16 if option.family == "culled16" else 32)
             prepare, per_frame = (0.0, binning) if self.moving else (binning, 0.0)
@@ -172,7 +179,8 @@ class _Weighing:
         if option.family == "adaptive":
             from lighteditor.adaptive_mesh import least_leaves
 
-            leaves = least_leaves(self.scene, self.frame.lights)
+            # the leaves expected of this light count (calibrated), never fewer than the foot rule needs
+            leaves = max(least_leaves(self.scene, self.frame.lights), self.model.prepare("leaves", np.array([1.0, n])))
             check = self.model.prepare("feature_rule") if self.moving else 0.0
             build = self.model.prepare("build", build_features(self.n, leaves))
             return self.kernels_ms() + build, check + self.gpu_ms("adaptive", leaves)
@@ -183,7 +191,8 @@ class _Weighing:
 
     # --- preparing: the real work, priced by the models -------------------------------------------------------
 
-    def prepare(self, option: _Option) -> None:
+    def prepare(self, option: _Option, best_job: float) -> None:
+        """Prepare `option`, where it can still beat best_job (a mesh's build stops at the leaves it can afford)."""
         option.done = True
         kernels = self.kernels_ms()
         load_kernels()
@@ -193,7 +202,7 @@ class _Weighing:
         elif option.family == "deferred":
             self._deferred(option, kernels)
         elif option.family == "adaptive":
-            self._adaptive(option, kernels)
+            self._adaptive(option, kernels, best_job)
         else:
             self._uniform(option, kernels)
 
@@ -221,17 +230,19 @@ class _Weighing:
                                                                   self.binning_ms(16)))
         option.note = f"at least {least:.0f} lights a ground pixel"
 
-    def _adaptive(self, option: _Option, kernels: float) -> None:
-        from lighteditor.adaptive_mesh import build_mesh
+    def _adaptive(self, option: _Option, kernels: float, best_job: float) -> None:
+        from lighteditor.adaptive_mesh import MAX_LEAVES, build_mesh
         from lighteditor.gpu.vertex import mesh_key
 
-        mesh = build_mesh(self.scene, frozen_lights(self.frame), 0.0, self.budget)
-        self.prepared_kinds.append("the adaptive mesh")
+        cap = self.affordable_leaves(kernels, best_job)
+        mesh = build_mesh(self.scene, frozen_lights(self.frame), 0.0, self.budget, max_leaves=cap)
+        self.prepared_kinds.append("the adaptive mesh" + ("" if cap == MAX_LEAVES else f" (to {cap} leaves)"))
         build = self.model.prepare("build", build_features(self.n, mesh.leaves))
         option.prepare_ms = kernels + build
         if not mesh.met:
-            option.left_out = (f"left out: its mesh cannot meet {self.budget:g} steps (its worst triangle's bound "
-                               f"is {mesh.worst_steps:.1f} at its cap)")
+            option.left_out = (f"left out: its mesh cannot meet {self.budget:g} steps within {cap} leaves (its worst "
+                               f"triangle's bound is {mesh.worst_steps:.1f})" + (
+                                   "" if cap == MAX_LEAVES else ": more would cost more than the best job so far"))
             return
         work, ahead = self._adaptive_frame(mesh, build)
         option.prepare_ms += ahead
@@ -239,6 +250,24 @@ class _Weighing:
         option.note = work.note
         options = RenderOptions.parse(option.method)
         option.prepared = Prepared(option.method, mesh_key(self.scene, self.frame, options.max_error), mesh=mesh)
+
+    def affordable_leaves(self, kernels: float, best_job: float) -> int:
+        """The most leaves at which the mesh pays for finding out: its build costs no more than what its job (build
+        and frames, a vertex a leaf about) would save against best_job. The build stops there, so a mesh that
+        cannot win loses at most what one that could would have saved."""
+        from lighteditor.adaptive_mesh import MAX_LEAVES
+
+        def job(leaves: int) -> float:
+            build = kernels + self.model.prepare("build", build_features(self.n, leaves))
+            return 2.0 * build + self.frames * self.gpu_ms("adaptive", leaves)
+
+        low, high = 1, MAX_LEAVES
+        if job(high) < best_job:
+            return high
+        while high - low > 1:
+            middle = (low + high) // 2
+            low, high = (middle, high) if job(middle) < best_job else (low, middle)
+        return low
 
     def _adaptive_frame(self, mesh: object, build_ms: float) -> tuple[Workload, float]:
         """The adaptive mesh's frame: drawing it (its vertices read their light), and where the lights move or the
@@ -275,13 +304,11 @@ class _Weighing:
 
     def _uniform(self, option: _Option, kernels: float) -> None:
         from lighteditor.adaptive_mesh import UniformChecker
-        from lighteditor.gpu.choosing.guarantees import UNIFORM_CELLS
         from lighteditor.gpu.vertex import mesh_key
 
         cells = uniform_cells(option.method)
-        if self._checker is None:
-            self._checker = UniformChecker(self.scene, frozen_lights(self.frame), 0.0, max(UNIFORM_CELLS))
-        check = self._checker.check(cells, self.budget)
+        # its own lattice (what the model prices): the coarsest that passes is the pick, finer ones are not checked
+        check = UniformChecker(self.scene, frozen_lights(self.frame), 0.0, cells).check(cells, self.budget)
         self.prepared_kinds.append(f"the check of {cells} x {cells} cells")
         check_ms = self.model.prepare("lattice", lattice_features(self.n, uniform_lattice_points(cells)))
         option.prepare_ms = kernels + check_ms  # a moving scene's first frame uses this check too
@@ -351,6 +378,10 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
             option.done = True
             option.left_out = (f"left out: {n} lights (the CPU {'builds' if option.family == 'adaptive' else 'checks'}"
                                f" its mesh; at most {VERTEX_LIGHT_LIMIT})")
+        elif option.family == "vertex" and w.narrow(uniform_cells(option.method)):
+            option.done = True
+            option.left_out = ("left out before its check: a cell holding a light's foot or highlight is wider than "
+                               "the light is high")
     best, forward_job, spent = forward, forward.job(w.frames), 0.0  # spent: the losers' own work, kernels apart
     while True:
         waiting = [o for o in options if not o.done]
@@ -363,7 +394,9 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
         if w.uniform_passed and option.family == "vertex":
             option.done, option.left_out = True, f"not checked: cells={w.uniform_passed} passed, and finer costs more"
             continue
-        if floor_job >= best.job(w.frames) or spent + floor_job >= forward_job:
+        risked = spent + prepare - w.kernels_ms() + (0.0 if w.kernels_paid else w.kernels_ms())
+        if floor_job >= best.job(w.frames) or spent + floor_job >= forward_job or (
+                risked > REGRET * forward_job and best.job(w.frames) - floor_job < risked):
             # Every candidate still waiting costs at least as much: none is prepared.
             for o in waiting:
                 o_prepare, o_frame = floors[id(o)]
@@ -372,7 +405,7 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
                               f"({o_prepare:.0f} ms to prepare, {o_frame:.1f} ms a frame) against {best.method}'s "
                               f"{best.job(w.frames):.0f} ms")
             break
-        w.prepare(option)
+        w.prepare(option, best.job(w.frames))
         if not option.left_out and option.job(w.frames) < best.job(w.frames):
             spent += best.prepare_ms - w.kernels_ms() if best is not forward else 0.0
             best = option

@@ -29,7 +29,9 @@ FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex", "adaptive")
 # (once a process); binning, a frame's binning at a tile size (lights, lights x tiles); build, the adaptive mesh
 # (leaves, lights x leaves); lattice, the float64 light and its bound at a mesh's lattice points (a uniform mesh's
 # check, a moving mesh's look ahead: lights x points); feature_rule, the adaptive mesh's foot rule in a re-check.
-PREPARATIONS = {"kernels": 1, "binning16": 3, "binning32": 3, "build": 3, "lattice": 2, "feature_rule": 1}
+# leaves (a count, not ms): the adaptive mesh's leaves expected for a light count, to price its build before it.
+PREPARATIONS = {"kernels": 1, "binning16": 3, "binning32": 3, "build": 3, "lattice": 2, "feature_rule": 1,
+                "leaves": 2}
 SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
 SAMPLE_POINTS = 96
 # What culled's evaluation of a light without its highlight costs against one with it (lighting.fs's WithSpecular
@@ -147,7 +149,8 @@ def fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
 FALLBACK = {"forward": [0.6082, 34.98, 10.87], "culled16": [1.423, 52.71, 9.152], "culled32": [0.8914, 51.48, 13.48],
             "deferred": [4.255, 0.0, 205.0], "vertex": [1.241, 2.717, 43.66], "adaptive": [0.5692, 3.768, 478.8]}
 PREPARATION_FALLBACK = {"kernels": [450.0], "binning16": [1.5, 2.0, 5.0], "binning32": [1.0, 2.0, 5.0],
-                        "build": [250.0, 400.0, 10.0], "lattice": [3.0, 30.0], "feature_rule": [0.15]}
+                        "build": [250.0, 400.0, 10.0], "lattice": [3.0, 30.0], "feature_rule": [0.15],
+                        "leaves": [400.0, 190.0]}
 
 
 def calibration_path() -> Path:
