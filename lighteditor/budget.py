@@ -57,11 +57,20 @@ HIGHLIGHT_SHARE = 0.1
 PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
 
 
-@functools.cache
+_kernels_loaded = False
+
+
 def load_kernels() -> None:
-    """Every kernel compiled or loaded from numba's cache, once a process: about half a second the first time,
-    which a binning that is timed (auto weighs culled by its binning time) should not count."""
-    _kernel().warm()
+    """Every kernel compiled or loaded from numba's cache, once a process (about half a second, the first time)."""
+    global _kernels_loaded
+    if not _kernels_loaded:
+        _kernel().warm()
+        _kernels_loaded = True
+
+
+def kernels_loaded() -> bool:
+    """Whether this process has loaded the kernels already (auto then charges no candidate for them)."""
+    return _kernels_loaded
 
 
 @dataclass(frozen=True, slots=True)

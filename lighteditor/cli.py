@@ -177,6 +177,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--oracle", metavar="SCENES", type=_scene_names,
                        help="only auto against the oracle on these bench scenes (comma-separated, e.g. "
                             "random-2,tutorial20): its table, printed")
+    bench.add_argument("--choice", action="store_true",
+                       help="auto's whole job, choosing included, against the best pinned method's, for jobs of 1, "
+                            "60 and 600 frames on the bench's scenes: its table, printed")
     bench.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)  # a few-second run, for the tests
 
     cli_interop.add_parsers(commands)
@@ -371,6 +374,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from lighteditor.output.bench import run_output_bench
 
         return run_output_bench(smoke=args.smoke)
+    if args.choice:
+        from lighteditor.bench.choice import run_choice_bench
+
+        return run_choice_bench()
 
     if args.oracle and args.out is not None:
         raise UserError("bench --oracle prints its table and writes no files: leave out --out (the full bench "

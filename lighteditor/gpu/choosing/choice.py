@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lighteditor.budget import load_kernels, pixel_minimum
+from lighteditor.budget import kernels_loaded, load_kernels, pixel_minimum
 from lighteditor.gpu.choosing.cost_model import (
     BOUND_EVALUATIONS,
     PLAIN_COST,
@@ -145,6 +145,7 @@ class _Weighing:
         self.sample = SceneSample.of(scene, frame)
         self.n = len(frame.lights)
         self.kernels_paid = False
+        self.kernels_before = 0.0 if kernels_loaded() else model.prepare("kernels")
         self.prepared_kinds: list[str] = []
         self.checked_key = ""
         self.uniform_passed = 0
@@ -158,8 +159,9 @@ class _Weighing:
 
     def kernels_ms(self) -> float:
         """numba's kernels, once a process: every candidate but forward needs them, so each one's job counts them
-        (all alike), and what choosing spent counts them once, where forward is picked after all."""
-        return self.model.prepare("kernels")
+        (all alike), and what choosing spent counts them once, where forward is picked after all; nothing where
+        the process has them already (the editor after its first choice, a batch after its first still)."""
+        return self.kernels_before
 
     def gpu_ms(self, family: str, evaluations: float) -> float:
         return self.model.predict(family, Workload(self.sample.pixels, evaluations))
@@ -378,10 +380,6 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
             option.done = True
             option.left_out = (f"left out: {n} lights (the CPU {'builds' if option.family == 'adaptive' else 'checks'}"
                                f" its mesh; at most {VERTEX_LIGHT_LIMIT})")
-        elif option.family == "vertex" and w.narrow(uniform_cells(option.method)):
-            option.done = True
-            option.left_out = ("left out before its check: a cell holding a light's foot or highlight is wider than "
-                               "the light is high")
     best, forward_job, spent = forward, forward.job(w.frames), 0.0  # spent: the losers' own work, kernels apart
     while True:
         waiting = [o for o in options if not o.done]
@@ -405,6 +403,11 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
                               f"({o_prepare:.0f} ms to prepare, {o_frame:.1f} ms a frame) against {best.method}'s "
                               f"{best.job(w.frames):.0f} ms")
             break
+        if option.family == "vertex" and w.narrow(uniform_cells(option.method)):
+            option.done = True  # the foot rule fails it whatever its check would find: nothing spent
+            option.left_out = ("left out before its check: a cell holding a light's foot or highlight is wider than "
+                               "the light is high")
+            continue
         w.prepare(option, best.job(w.frames))
         if not option.left_out and option.job(w.frames) < best.job(w.frames):
             spent += best.prepare_ms - w.kernels_ms() if best is not forward else 0.0

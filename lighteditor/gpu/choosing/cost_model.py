@@ -146,11 +146,12 @@ def fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
 
 # One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's 2-core machine: what auto uses on a GL it
 # has not calibrated (calibrating takes seconds of rendering and would stall a first render or the window).
-FALLBACK = {"forward": [0.6082, 34.98, 10.87], "culled16": [1.423, 52.71, 9.152], "culled32": [0.8914, 51.48, 13.48],
-            "deferred": [4.255, 0.0, 205.0], "vertex": [1.241, 2.717, 43.66], "adaptive": [0.5692, 3.768, 478.8]}
-PREPARATION_FALLBACK = {"kernels": [450.0], "binning16": [1.5, 2.0, 5.0], "binning32": [1.0, 2.0, 5.0],
-                        "build": [250.0, 400.0, 10.0], "lattice": [3.0, 30.0], "feature_rule": [0.15],
-                        "leaves": [400.0, 190.0]}
+FALLBACK = {"forward": [0.171, 16.6, 17.33], "culled16": [1.826, 45.51, 25.56], "culled32": [4.72, 54.48, 18.64],
+            "deferred": [5.966, 0, 353.7], "vertex": [0.4065, 16.65, 61.78],
+            "adaptive": [0.3679, 14.12, 622.1]}
+PREPARATION_FALLBACK = {"kernels": [810.9], "binning16": [2.191, 10.16, 1.852], "binning32": [1.129, 0, 39.25],
+                        "build": [376, 75.76, 3719], "lattice": [1.85, 187.3],
+                        "feature_rule": [0.06473], "leaves": [402, 190.5]}
 
 
 def calibration_path() -> Path:

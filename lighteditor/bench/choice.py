@@ -1,0 +1,178 @@
+"""`lighteditor bench --choice`: auto's whole job, choosing included, against the best pinned method's, for jobs of
+1, 60 and 600 frames on the bench's scenes, all measured in one run.
+
+A job's time is its first frame (the preparation: a binning, a mesh build, auto's choice) plus the frames after it
+at their steady time: first + (N - 1) x steady, each measured on a renderer that has drawn nothing of that scene
+(its programs compiled beforehand on another scene, as a process's first frame has them after its start). The
+pinned methods are auto's candidates whose error is within E by their guarantee (for a uniform mesh: where its
+check passes on the scene, as auto would check it); the best is the least whole job among them at each N. auto is
+measured afresh for each N: the frame count is part of its choice. numba's kernels are loaded before anything is
+timed (a process pays them once; auto's model charges them to every candidate alike, see gpu/choosing).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass
+
+import moderngl
+
+from lighteditor.generate import light_field, random_scene
+from lighteditor.presets import load_preset
+from lighteditor.resources import presets_dir
+from lighteditor.scene import Scene
+
+JOBS = (1, 60, 600)
+SIZE = (960, 600)
+STEADY_FRAMES = 3
+TARGET = 1.1  # auto's whole job at most this much of the best pinned one's (issue 20)
+PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
+FIELDS = (16, 128, 1024)
+FPS = 30.0  # a frame's step in scene time: moving lights move as in a clip
+
+
+@dataclass(frozen=True, slots=True)
+class JobTime:
+    first_ms: float
+    steady_ms: float
+
+    def job(self, frames: int) -> float:
+        return self.first_ms + (frames - 1) * self.steady_ms
+
+
+@dataclass(frozen=True, slots=True)
+class ChoiceRow:
+    scene: str
+    lights: int
+    frames: int
+    auto_pick: str
+    auto_ms: float
+    best: str
+    best_ms: float
+    prepared: str
+
+    @property
+    def ratio(self) -> float:
+        return self.auto_ms / self.best_ms
+
+
+def choice_scenes() -> list[tuple[str, Scene]]:
+    import numpy as np
+
+    scenes = [(name, load_preset(presets_dir() / f"{name}.json")) for name in PRESETS]
+    scenes += [(f"field-{n}", light_field(n)) for n in FIELDS]
+    scenes.append(("random-0", random_scene(np.random.default_rng(1000), textured=True, max_lights=64)))
+    return scenes
+
+
+def _fresh_renderer(ctx: moderngl.Context, methods: list[str]):  # noqa: ANN202 - a Renderer
+    """A renderer whose programs are compiled (each method drew a small other scene) and whose caches hold
+    nothing of the scenes timed."""
+    from lighteditor.gpu.options import RenderOptions
+    from lighteditor.gpu.renderer import Renderer
+
+    renderer = Renderer(ctx)
+    warm = light_field(2)
+    for method in methods:
+        renderer.render(warm, (32, 18), 0.0, RenderOptions.parse(method))
+    return renderer
+
+
+def _time_job(renderer, scene: Scene, method: str) -> JobTime:  # noqa: ANN001 - a Renderer
+    from lighteditor.gpu.options import RenderOptions
+
+    options = RenderOptions.parse(method)
+    t0 = time.perf_counter()
+    renderer.render(scene, SIZE, 0.0, options)
+    first = 1000.0 * (time.perf_counter() - t0)
+    steady = []
+    for i in range(1, STEADY_FRAMES + 1):
+        t0 = time.perf_counter()
+        renderer.render(scene, SIZE, i / FPS, options)
+        steady.append(1000.0 * (time.perf_counter() - t0))
+    return JobTime(first, statistics.median(steady))
+
+
+def _pinned(scene: Scene, max_error: float) -> list[str]:
+    """auto's candidates that hold E on this scene: by their guarantee, a uniform mesh where its check passes."""
+    from lighteditor.adaptive_mesh import check_uniform
+    from lighteditor.gpu.choosing.guarantees import VERTEX_LIGHT_LIMIT, candidates, uniform_cells, whole_budget
+    from lighteditor.light_table import LightTable
+
+    lights = LightTable.from_scene(scene)
+    out = []
+    for family, method, _ in candidates(max_error):
+        if family in ("vertex", "adaptive") and not 0 < len(lights) <= VERTEX_LIGHT_LIMIT:
+            continue
+        if family == "deferred" and len(lights) > 128:
+            continue  # minutes a frame on llvmpipe under a budget (bench.oracle's DEFERRED_BUDGET_LIMIT)
+        cells = uniform_cells(method)
+        if cells and not check_uniform(scene, lights, 0.0, cells, whole_budget(max_error)).met:
+            continue
+        out.append(method)
+    return out
+
+
+def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print) -> list[ChoiceRow]:  # noqa: ANN001
+    from lighteditor.budget import load_kernels
+    from lighteditor.gpu.choosing.guarantees import candidates
+
+    load_kernels()
+    everything = ["auto", *(m for _, m, _ in candidates(max_error))]
+    rows = []
+    for name, scene in choice_scenes():
+        pinned = _pinned(scene, max_error)
+        times = {}
+        for method in pinned:
+            renderer = _fresh_renderer(ctx, everything)
+            try:
+                times[method] = _time_job(renderer, scene, method)
+            finally:
+                renderer.release()
+        for frames in JOBS:
+            renderer = _fresh_renderer(ctx, everything)
+            try:
+                auto = renderer.method("auto")
+                auto.forget()
+                auto.horizon = frames
+                auto_time = _time_job(renderer, scene, f"auto:max_error={max_error:g}")
+                choice = auto.last_choice
+            finally:
+                renderer.release()
+            best = min(pinned, key=lambda m, n=frames: times[m].job(n))
+            row = ChoiceRow(name, len(scene.point_lights), frames, choice.method if choice else "?",
+                            auto_time.job(frames), best, times[best].job(frames),
+                            ", ".join(choice.prepared_kinds) if choice else "")
+            rows.append(row)
+            progress(f"  {name} x{frames}: auto -> {row.auto_pick} {row.auto_ms:.0f} ms, best {best} "
+                     f"{row.best_ms:.0f} ms ({row.ratio:.2f}x)")
+    return rows
+
+
+def choice_table(rows: list[ChoiceRow]) -> str:
+    lines = [f"auto's whole job (choosing included) against the best pinned method's, {SIZE[0]}x{SIZE[1]}, one run:",
+             "",
+             "| scene | lights | frames | auto picked | auto's job | best pinned | its job | ratio |",
+             "|---|---:|---:|---|---:|---|---:|---:|"]
+    for r in rows:
+        lines.append(f"| {r.scene} | {r.lights} | {r.frames} | {r.auto_pick} | {r.auto_ms:.0f} ms | {r.best} | "
+                     f"{r.best_ms:.0f} ms | {r.ratio:.2f}x |")
+    for frames in JOBS:
+        worst = max((r for r in rows if r.frames == frames), key=lambda r: r.ratio, default=None)
+        if worst is not None:
+            met = "met" if worst.ratio <= TARGET else "NOT met"
+            lines.append(f"\njobs of {frames} frame{'s' if frames > 1 else ''}: worst {worst.ratio:.2f}x "
+                         f"({worst.scene}), target {TARGET}x: {met}")
+    return "\n".join(lines)
+
+
+def run_choice_bench() -> int:
+    import sys
+
+    from lighteditor.gpu.context import headless_current
+
+    with headless_current() as ctx:
+        rows = measure_choice(ctx, progress=lambda line: print(line, file=sys.stderr, flush=True))
+    print(choice_table(rows))
+    return 0
