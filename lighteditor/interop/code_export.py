@@ -156,6 +156,21 @@ def cpp_light(scene: Scene, index: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+TUTORIAL_MAX_POINT_LIGHTS = 2
+"""lighting_technique.h's LightingTechnique::MAX_POINT_LIGHTS and lighting.fs's MAX_POINT_LIGHTS in tutorial 20."""
+
+
+def _max_lights_lines(count: int) -> list[str]:
+    """The compiler checks the tutorial's array is large enough: more lights than it holds do not build."""
+    lines = []
+    if count > TUTORIAL_MAX_POINT_LIGHTS:
+        lines.append(f"// The tutorial holds {TUTORIAL_MAX_POINT_LIGHTS} point lights: set MAX_POINT_LIGHTS = {count} "
+                     "in lighting_technique.h and in lighting.fs.")
+    lines.append(f'static_assert(LightingTechnique::MAX_POINT_LIGHTS >= NUM_POINT_LIGHTS, "this preset has {count} '
+                 f'point lights: set MAX_POINT_LIGHTS = {count} in lighting_technique.h and lighting.fs");')
+    return lines
+
+
 def cpp_code(scene: Scene) -> str:
     """C++ for tutorial20.cpp; needs lighting_technique.h (Vector3f, DirectionalLight, PointLight) and <cmath>."""
     frame = TutorialFrame.of(scene)
@@ -166,8 +181,8 @@ def cpp_code(scene: Scene) -> str:
     if muted:
         lines.append(f"// {muted} muted light(s) left out.")
     lines += [
-        f"const unsigned int NUM_POINT_LIGHTS = {len(lights)};  // MAX_POINT_LIGHTS (C++ and lighting.fs) must "
-        "be at least this",
+        f"const unsigned int NUM_POINT_LIGHTS = {len(lights)};",
+        *_max_lights_lines(len(lights)),
         "",
         *_camera_lines(scene.camera, frame, "f", "Vector3f", "const"),
         f"const float MatSpecularIntensity = {float_literal(material.specular_intensity)};  "

@@ -75,6 +75,10 @@ struct PointLight : public BaseLight
         Attenuation.Exp = 0.0f;
     }
 };
+struct LightingTechnique
+{
+    static const unsigned int MAX_POINT_LIGHTS = MAX_LIGHTS;  // the tutorial's 2, or raised as the code asks
+};
 """
 
 PRINTER = """
@@ -164,14 +168,38 @@ def test_cpp_compiles_against_the_tutorials_structs_and_holds_every_value(tmp_pa
         source += [f"namespace {ns} {{", cpp_code(scene), "}"]
     source.append(cpp_main(scenes))
     (tmp_path / "lights.cpp").write_text("\n".join(source))
-    build = subprocess.run([compiler, "-std=c++11", "-Wall", "-Wextra", "-Werror", "-o", str(tmp_path / "lights"),
-                            str(tmp_path / "lights.cpp")], capture_output=True, text=True, timeout=300)
+    most = max(sum(light.enabled for light in scene.point_lights) for _, scene in scenes)
+    build = _compile(tmp_path / "lights.cpp", most)  # MAX_POINT_LIGHTS raised as the code asks
     assert build.returncode == 0, build.stderr
     run = subprocess.run([str(tmp_path / "lights")], capture_output=True, text=True, timeout=60, check=True)
     expected = {}
     for ns, scene in scenes:
         expected.update(expected_values(scene, f"{ns}."))
     assert_same(parse_printed(run.stdout), expected)
+
+
+def _compile(source: Path, max_lights: int) -> subprocess.CompletedProcess:
+    compiler = shutil.which("g++")
+    assert compiler, "g++ is needed for this test (Debian: apt-get install g++); scripts/test checks for it"
+    flags = ["-std=c++11", "-Wall", "-Wextra", "-pedantic", "-Werror", f"-DMAX_LIGHTS={max_lights}"]
+    return subprocess.run([compiler, *flags, "-o", str(source.with_suffix("")), str(source)],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_more_lights_than_the_tutorials_two_do_not_build_until_max_point_lights_is_raised(tmp_path: Path):
+    scene = load_preset(presets_dir() / "studio.json")
+    lit = sum(light.enabled for light in scene.point_lights)
+    assert lit > 2
+    code = cpp_code(scene)
+    assert f"set MAX_POINT_LIGHTS = {lit} in lighting_technique.h and in lighting.fs" in code
+    source = tmp_path / "studio.cpp"
+    source.write_text("\n".join([TUTORIAL_HEADER, code, "int main() { return 0; }"]))
+    refused = _compile(source, 2)  # the tutorial's own header
+    assert refused.returncode != 0 and f"this preset has {lit} point lights" in refused.stderr
+    assert _compile(source, lit).returncode == 0
+    two = load_preset(presets_dir() / "tutorial20.json")
+    source.write_text("\n".join([TUTORIAL_HEADER, cpp_code(two), "int main() { return 0; }"]))
+    assert _compile(source, 2).returncode == 0 and "The tutorial holds" not in cpp_code(two)
 
 
 def test_cpp_reads_like_the_tutorial():
