@@ -19,8 +19,9 @@ Sun: a directional light, color = C / max(C), illuminance (lux) = pi * max(C) * 
 
 Import (glTF -> tutorial), for a light without lighteditor's extras:
 - point and spot lights: the physical law with a 0.1-unit core, Kc = CORE_CONSTANT = 0.01, Kl = 0, Ke = 1, Ka = 0,
-  Kd = (I / pi) * W(d_ref) * (Kc + d_ref^2) / d_ref^2, so T(d_ref) = G(d_ref) and T(d) = G(d) within 1%
-  for every d >= 1 up to where the window starts to bite; export(import(light)) gives back I * W(1)/W'(1);
+  Kd = (I / pi) * W(d_m) * (Kc + d_m^2) / d_m^2 at export's match distance d_m = min(d_ref, range/2), so
+  T(d_m) = G(d_m) (a range <= 2 units is matched inside it, never where its window is 0) and T(d) = G(d)
+  within 1% for every d >= max(d_m, 1) up to where the window starts to bite;
 - directional: Kd = lux / pi, Ka = 0.
 
 What no conversion keeps (lighteditor's extras carry the exact values for its own files):
@@ -116,9 +117,10 @@ def sun_to_gltf(sun: DirectionalLight) -> GltfLight:
 
 def point_from_gltf(light: GltfLight, name: str, position: Vec3,
                     reference: float = REFERENCE_DISTANCE) -> PointLight:
+    """Matched at export's distance, match_distance(range): at 1 unit the window of a range <= 1 is 0 (black)."""
     constant = CORE_CONSTANT
-    diffuse = light.intensity / math.pi * gltf_window(reference, light.range) \
-        * (constant + reference * reference) / (reference * reference)
+    d = match_distance(light.range, reference)
+    diffuse = light.intensity / math.pi * gltf_window(d, light.range) * (constant + d * d) / (d * d)
     return PointLight(name=name, color=light.color, ambient_intensity=0.0, diffuse_intensity=diffuse,
                       position=position, attenuation=Attenuation(constant, 0.0, 1.0), motion=None)
 

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from lighteditor.falloff import STEP_8BIT, light_radius
+from lighteditor.falloff import STEP_8BIT, attenuation_for_range, light_radius
 from lighteditor.interop.conversion import (
     BLENDER_CANDELA_PER_WATT,
     GltfLight,
@@ -95,6 +95,30 @@ def test_import_with_a_range_matches_at_one_unit():
     light = point_from_gltf(gltf, "short", (0.0, 0.0, 0.0))
     assert tutorial_falloff(light, 1.0) == pytest.approx(gltf_falloff(gltf, 1.0))
     assert tutorial_falloff(light, 3.0) > 0.0 == gltf_falloff(gltf, 3.0)  # the window is not kept
+
+
+RANGES = [0.1, 0.3, 0.5, 1.0, 1.2, 2.0, 3.0, 10.0, 100.0, 1000.0]
+
+
+@pytest.mark.parametrize("light_range", RANGES)
+def test_a_foreign_light_of_any_range_is_matched_where_export_matches(light_range):
+    """At 1 unit the window of a range <= 1 is 0: the light came in black (range 1.2 at half strength)."""
+    gltf = GltfLight((1.0, 0.8, 0.6), intensity=4.0, range=light_range)
+    light = point_from_gltf(gltf, "foreign", (0.0, 0.0, 0.0))
+    d = min(1.0, light_range / 2)
+    assert gltf_falloff(gltf, d) > 0.0
+    assert tutorial_falloff(light, d) == pytest.approx(gltf_falloff(gltf, d), rel=1e-9)
+
+
+@pytest.mark.parametrize("reach", RANGES)
+def test_export_then_import_of_any_reach_agrees_at_the_match_distance(reach):
+    original = PointLight(diffuse_intensity=0.8, attenuation=attenuation_for_range(reach))
+    exported = point_to_gltf(original, Material())
+    assert exported.range is not None
+    back = point_from_gltf(exported, "back", (0.0, 0.0, 0.0))
+    d = min(1.0, exported.range / 2)
+    assert tutorial_falloff(back, d) == pytest.approx(tutorial_falloff(original, d), rel=1e-9)
+    assert point_to_gltf(back, Material()).intensity > 0.0
 
 
 def test_sun_both_ways():
