@@ -100,8 +100,8 @@ class InteropCommands:
             kept = [f"the embedded ground texture is kept as {texture}"]
         self._replace_scene(result.scene)
         self.state.reset_camera()
-        lines = [f"Imported {len(result.scene.point_lights)} lights from {Path(path).name}", *result.warnings,
-                 *kept]
+        lines = [f"Imported {len(result.scene.point_lights)} lights from {Path(path).name}", *result.notes,
+                 *result.warnings, *kept]
         self.state.notice = Notice("\n".join(lines), error=False, warning=bool(result.warnings))
 
     def _keep_texture(self, source: Path, png: bytes) -> Path:

@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+from urllib.parse import unquote
 
 from lighteditor.presets import PresetError, json_problem
 
@@ -61,15 +62,26 @@ def pack_glb(document: dict[str, Any], binary: bytes) -> bytes:
 
 
 def read_gltf(path: Path) -> GltfFile:
-    """Parse a .gltf or .glb file; GltfError names the file and the first problem."""
+    """Parse a .gltf or .glb file; GltfError names the file and the first problem. Buffers in files beside it
+    (gltf-transform copy x.glb y.gltf writes y.bin) are read where they are there."""
     try:
         data = path.read_bytes()
     except OSError as error:
         raise GltfError(path.name, f"cannot read: {error.strerror or error}") from None
-    return parse_gltf(data, path.name)
+    return parse_gltf(data, path.name, path.parent)
 
 
-def parse_gltf(data: bytes, name: str) -> GltfFile:
+def data_uri_bytes(uri: str) -> bytes | None:
+    """The bytes of a base64 data URI; None for any other URI or bad base64."""
+    if not (uri.startswith("data:") and ";base64," in uri):
+        return None
+    try:
+        return base64.b64decode(uri.split(";base64,", 1)[1], validate=True)
+    except ValueError:
+        return None
+
+
+def parse_gltf(data: bytes, name: str, base_dir: Path | None = None) -> GltfFile:
     if data[:4] == GLB_MAGIC:
         document, binary = _unpack_glb(data, name)
     elif name.lower().endswith(".glb"):
@@ -77,7 +89,7 @@ def parse_gltf(data: bytes, name: str) -> GltfFile:
     else:
         document, binary = _parse_json(data, name), None
     _check_gltf(document, name)
-    return GltfFile(document, _buffers(document, binary, name))
+    return GltfFile(document, _buffers(document, binary, name, base_dir))
 
 
 def _unpack_glb(data: bytes, name: str) -> tuple[dict[str, Any], bytes | None]:
@@ -142,7 +154,8 @@ def _check_gltf(document: Any, name: str) -> None:
             raise GltfError(f"{name}: {field}", f"{word} is not a number (JSON has no {word})")
 
 
-def _buffers(document: dict[str, Any], binary: bytes | None, name: str) -> list[bytes | None]:
+def _buffers(document: dict[str, Any], binary: bytes | None, name: str,
+             base_dir: Path | None) -> list[bytes | None]:
     buffers = document.get("buffers", [])
     if not isinstance(buffers, list):
         raise GltfError(f"{name}: buffers", "must be a list")
@@ -156,6 +169,16 @@ def _buffers(document: dict[str, Any], binary: bytes | None, name: str) -> list[
                 out.append(base64.b64decode(uri.split(";base64,", 1)[1], validate=True))
             except ValueError:
                 raise GltfError(f"{name}: buffers[{i}].uri", "is not valid base64") from None
+        elif isinstance(uri, str) and base_dir is not None and not uri.startswith("data:"):
+            out.append(_beside(base_dir, uri))
         else:
-            out.append(None)  # an external file: lights, cameras and nodes do not need it
+            out.append(None)  # lights, cameras and nodes do not need it
     return out
+
+
+def _beside(base_dir: Path, uri: str) -> bytes | None:
+    """An external buffer's bytes (a relative URI, percent-encoded); None where it is not there."""
+    try:
+        return (base_dir / unquote(uri)).read_bytes()
+    except (OSError, ValueError):
+        return None

@@ -6,14 +6,18 @@ What the asset holds:
   a material with metallic 0 and the roughness conversion.roughness_from_power gives;
 - the camera: a perspective camera node (yfov, znear, zfar; no aspect ratio, the viewer's own) placed by the
   preset's look-at;
-- the sun: a directional light whose node's -Z is the sun's direction; every enabled point light a point light
-  node (conversion.point_to_gltf); a muted light is a node without a light, so no viewer lights it;
+- the sun: a directional light whose node's -Z is the sun's direction; every point light a point light node
+  (conversion.point_to_gltf); a muted light is a point light of intensity 0, so no viewer lights it and no tool
+  deletes its node as unused (gltf-transform prune removes a node with neither mesh, camera, light nor child);
+- intensities: the tutorial's factors through conversion's mapping, divided by `intensity_scale` (the exposure
+  an import chose, to give a file its own units back); the scene's extras state it, and an import that has to
+  fall back to the glTF lights multiplies by it, so export then import gives back the same preset exactly;
 - motion: one animation, "motion", LINEAR translation keys for every moving light, sampled at SAMPLE_RATE
   (the tutorial's 60 frames per second up to SMOOTH_KEYS, at least MIN_SAMPLES per period of the fastest) over
   one period, 2 pi / speed, of the slowest moving light; node translations are the positions at t = 0;
-- lighteditor's exact values in `extras.lighteditor` (the scene: format, version and name; the camera, ground,
-  sun and light nodes; the material: their preset entries verbatim), which glTF readers keep and ignore and
-  gltf_import reads back to an equal scene.
+- lighteditor's exact values in `extras.lighteditor` (the scene: format, version, name and intensity_scale; the
+  camera, ground, sun and light nodes; the material: their preset entries, less null members, which tools such
+  as pygltflib drop), which glTF readers keep and ignore and gltf_import reads back to an equal scene.
 
 Why hand-written JSON and numpy buffers rather than pygltflib: the asset is small and fixed (one mesh, one
 image, one animation), pygltflib would add a dependency and still leave the layout and the checks to us, and
@@ -35,7 +39,7 @@ from lighteditor.interop.container import FLOAT32_MAX, GltfError, pack_glb, pack
 from lighteditor.interop.conversion import REFERENCE_DISTANCE, point_to_gltf, roughness_from_power, sun_to_gltf
 from lighteditor.interop.transforms import quaternion_from_matrix, rotation_looking_along
 from lighteditor.presets import PresetError, scene_to_document, validate_scene
-from lighteditor.scene import Scene, motion_positions, normalized
+from lighteditor.scene import Camera, Scene, motion_positions, normalized
 from lighteditor.textures import ground_image
 
 EXTRAS_KEY = "lighteditor"
@@ -81,7 +85,31 @@ class _Binary:
 
 
 def _extras(value: Any) -> dict[str, Any]:
-    return {EXTRAS_KEY: value}
+    return {EXTRAS_KEY: without_nulls(value)}
+
+
+def without_nulls(value: Any) -> Any:
+    """The entry less its null members (a plain white ground's texture): gltf_import puts them back."""
+    if isinstance(value, dict):
+        return {key: without_nulls(item) for key, item in value.items() if item is not None}
+    if isinstance(value, list):
+        return [without_nulls(item) for item in value]
+    return value
+
+
+def camera_placement(camera: Camera) -> tuple[list[float], list[float]]:
+    """The camera node's translation and rotation: at the eye, -Z towards the target, +Y up."""
+    forward = tuple(t - p for t, p in zip(camera.target, camera.position, strict=True))
+    return list(camera.position), _rotation(forward, camera.up)  # type: ignore[arg-type]
+
+
+def sun_placement(scene: Scene) -> tuple[list[float], list[float]]:
+    """The sun node's translation (above the ground's centre, where a viewer draws its icon; a sun has no
+    position) and rotation (-Z along the sun's direction)."""
+    ground = scene.ground
+    above = [ground.origin[0] + ground.size[0] / 2, ground.origin[1] + max(ground.size) / 2,
+             ground.origin[2] + ground.size[1] / 2]
+    return above, _rotation(normalized(scene.sun.direction), (0.0, 1.0, 0.0))
 
 
 def _png(pixels: np.ndarray) -> bytes:
@@ -92,17 +120,21 @@ def _png(pixels: np.ndarray) -> bytes:
     return out.getvalue()
 
 
-def gltf_document(scene: Scene, base_dir: Path | None = None,
-                  reference: float = REFERENCE_DISTANCE) -> tuple[dict[str, Any], bytes]:
-    """The glTF JSON (without `buffers`) and its one binary buffer. base_dir: where a texture path is relative to."""
+def gltf_document(scene: Scene, base_dir: Path | None = None, reference: float = REFERENCE_DISTANCE,
+                  intensity_scale: float = 1.0) -> tuple[dict[str, Any], bytes]:
+    """The glTF JSON (without `buffers`) and its one binary buffer. base_dir: where a texture path is relative to;
+    intensity_scale: glTF intensities are the converted ones divided by it."""
     validate_scene(scene, base_dir)
+    if not 0.0 < intensity_scale < math.inf:
+        raise PresetError("intensity_scale", f"must be a finite number > 0, got {intensity_scale!r}")
     preset = scene_to_document(scene, base_dir)
     document: dict[str, Any] = {
         "asset": {"version": "2.0", "generator": f"lighteditor {lighteditor.__version__}"},
         "extensionsUsed": ["KHR_lights_punctual"],
         "scene": 0,
         "scenes": [{"name": scene.name, "nodes": [], "extras": _extras(
-            {"format": preset["format"], "version": preset["version"], "name": preset["name"]})}],
+            {"format": preset["format"], "version": preset["version"], "name": preset["name"],
+             "intensity_scale": intensity_scale})}],
         "nodes": [],
     }
     binary = _Binary(document)
@@ -110,20 +142,20 @@ def gltf_document(scene: Scene, base_dir: Path | None = None,
     nodes: list[dict[str, Any]] = document["nodes"]
     nodes.append(_ground(scene, preset, document, binary))
     nodes.append(_camera(scene, preset, document))
-    nodes.append(_sun(scene, preset, lights))
+    nodes.append(_sun(scene, preset, lights, intensity_scale))
     first_light = len(nodes)
     for i, (light, entry) in enumerate(zip(scene.point_lights, preset["point_lights"], strict=True)):
         node: dict[str, Any] = {"name": light.name, "translation": list(light.position_at(0.0)),
                                 "extras": _extras(entry)}
-        if light.enabled:
-            converted = point_to_gltf(light, scene.material, reference)
-            _fits_float32(f"point_lights[{i}] ({light.name})", converted.intensity)
-            definition: dict[str, Any] = {"name": light.name, "type": "point", "color": list(converted.color),
-                                          "intensity": converted.intensity}
-            if converted.range is not None:
-                definition["range"] = converted.range
-            lights.append(definition)
-            node["extensions"] = {"KHR_lights_punctual": {"light": len(lights) - 1}}
+        converted = point_to_gltf(light, scene.material, reference)
+        intensity = converted.intensity / intensity_scale if light.enabled else 0.0
+        _fits_float32(f"point_lights[{i}] ({light.name})", intensity)
+        definition: dict[str, Any] = {"name": light.name, "type": "point", "color": list(converted.color),
+                                      "intensity": intensity}
+        if converted.range is not None:
+            definition["range"] = converted.range
+        lights.append(definition)
+        node["extensions"] = {"KHR_lights_punctual": {"light": len(lights) - 1}}
         nodes.append(node)
     document["extensions"] = {"KHR_lights_punctual": {"lights": lights}}
     _motion(scene, first_light, document, binary)
@@ -166,9 +198,9 @@ def _camera(scene: Scene, preset: dict[str, Any], document: dict[str, Any]) -> d
     cam = scene.camera
     document["cameras"] = [{"name": "camera", "type": "perspective", "perspective": {
         "yfov": math.radians(cam.fov_y), "znear": cam.near, "zfar": cam.far}}]
-    forward = tuple(t - p for t, p in zip(cam.target, cam.position, strict=True))
-    return {"name": "camera", "camera": 0, "translation": list(cam.position),
-            "rotation": _rotation(forward, cam.up), "extras": _extras(preset["camera"])}  # type: ignore[arg-type]
+    translation, rotation = camera_placement(cam)
+    return {"name": "camera", "camera": 0, "translation": translation, "rotation": rotation,
+            "extras": _extras(preset["camera"])}
 
 
 def _fits_float32(where: str, intensity: float) -> None:
@@ -178,16 +210,13 @@ def _fits_float32(where: str, intensity: float) -> None:
                                  f"({FLOAT32_MAX:.4g}); lower its intensities")
 
 
-def _sun(scene: Scene, preset: dict[str, Any], lights: list[dict[str, Any]]) -> dict[str, Any]:
+def _sun(scene: Scene, preset: dict[str, Any], lights: list[dict[str, Any]], intensity_scale: float) -> dict[str, Any]:
     converted = sun_to_gltf(scene.sun)
-    _fits_float32("sun", converted.intensity)
-    lights.append({"name": "sun", "type": "directional", "color": list(converted.color),
-                   "intensity": converted.intensity})
-    ground = scene.ground
-    above = (ground.origin[0] + ground.size[0] / 2, ground.origin[1] + max(ground.size) / 2,
-             ground.origin[2] + ground.size[1] / 2)  # where a viewer draws its icon; a sun has no position
-    return {"name": "sun", "translation": list(above), "rotation": _rotation(normalized(scene.sun.direction),
-                                                                              (0.0, 1.0, 0.0)),
+    intensity = converted.intensity / intensity_scale
+    _fits_float32("sun", intensity)
+    lights.append({"name": "sun", "type": "directional", "color": list(converted.color), "intensity": intensity})
+    translation, rotation = sun_placement(scene)
+    return {"name": "sun", "translation": translation, "rotation": rotation,
             "extensions": {"KHR_lights_punctual": {"light": len(lights) - 1}}, "extras": _extras(preset["sun"])}
 
 
@@ -226,13 +255,14 @@ def _motion(scene: Scene, first_node: int, document: dict[str, Any], binary: _Bi
     document["animations"] = [{"name": "motion", "samplers": samplers, "channels": channels}]
 
 
-def export_gltf(scene: Scene, path: str | Path, reference: float = REFERENCE_DISTANCE) -> None:
+def export_gltf(scene: Scene, path: str | Path, reference: float = REFERENCE_DISTANCE,
+                intensity_scale: float = 1.0) -> None:
     """Write OUT.gltf or OUT.glb atomically (the previous file survives any failure)."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".gltf", ".glb"):
         raise GltfError(str(path), "the output must end in .gltf or .glb")
-    document, binary = gltf_document(scene, path.parent, reference)
+    document, binary = gltf_document(scene, path.parent, reference, intensity_scale)
     data = pack_glb(document, binary) if suffix == ".glb" else pack_gltf(document, binary)
     try:
         write_atomically(path, data)

@@ -1,15 +1,23 @@
 """glTF 2.0 (.gltf or .glb) with KHR_lights_punctual -> Scene; no GL, no UI.
 
-- lighteditor's own files: the preset entries in `extras.lighteditor` give back an equal scene, exactly. A
-  light node moved since (its translation at t = 0 no longer where the extras put it) keeps the node's place.
+- lighteditor's own files: the preset entries in `extras.lighteditor` give back an equal scene, exactly. One
+  rule for every part (lights, ground, camera, sun): a node that no longer stands where our export put it (a
+  tool added a parent, a user moved it) moves its part with it, with a warning. A part whose entry a tool
+  dropped comes from the glTF data as a foreign file's would (its intensities times the intensity_scale the
+  export stated), with a warning; the rest keeps its entries. Null members our export leaves out come back.
   `ground_like` still replaces their ground and material (asked for, it wins over the extras).
 - any other file: the scene's nodes are walked from its roots with their transforms (matrix or TRS, nested
   parents, scale) applied. Point lights become point lights (conversion.point_from_gltf), spot lights too with
   a warning (the cone is dropped); the first directional light is the sun (conversion.sun_from_gltf; a later
   one is dropped with a warning naming it; no directional light: the sun is off); the first camera node the
   camera (position, -Z as the view, +Y as up; no zfar: far = 1000 * znear); the ground and the material from
-  `ground_like` or, without it, a checker quad 1 unit below the lowest light, 5 units beyond the lights each
-  way. Meshes, materials and animations are not read.
+  `ground_like`, else the ground from the file's meshes' bounds (module geometry: accessor min/max, no buffer
+  read), else `fallback_ground`'s, else a checker quad 1 unit below the lowest light, 5 units beyond the lights
+  each way (a note says which); a camera in or below the ground's plane is warned of. One exposure scales all
+  the file's intensities (module exposure; `intensity_scale` sets it). A light under a node that
+  KHR_node_visibility hides comes in muted (a note names it). Materials and animations are not read.
+- extensions: KHR_lights_punctual and KHR_node_visibility are read; any other in extensionsRequired refuses the
+  file in one line naming it; the optional ones ignored are named in one warning line.
 Every problem raises GltfError (a PresetError): `FILE: where: problem`, one line.
 """
 
@@ -20,19 +28,22 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+from urllib.parse import unquote
 
 import numpy as np
 
-from lighteditor.interop.container import FLOAT32_MAX, GltfError, GltfFile, read_gltf
+from lighteditor.interop.container import FLOAT32_MAX, GltfError, GltfFile, data_uri_bytes, read_gltf
 from lighteditor.interop.conversion import GltfLight, point_from_gltf, sun_from_gltf
-from lighteditor.interop.gltf_export import EXTRAS_KEY
+from lighteditor.interop.exposure import EXPOSURE_TARGET, exposure_for, scale_intensities
+from lighteditor.interop.geometry import GeometryGround, ground_from_geometry, mesh_boxes
+from lighteditor.interop.gltf_export import EXTRAS_KEY, camera_placement, sun_placement
 from lighteditor.interop.transforms import trs_matrix
-from lighteditor.presets import FORMAT, PresetError, parse_preset, validate_scene
+from lighteditor.presets import FORMAT, VERSION, PresetError, parse_preset, scene_to_document, validate_scene
 from lighteditor.scene import CHECKER, Camera, DirectionalLight, Ground, Material, PointLight, Scene
 
 FAR_PER_NEAR = 1000.0
 GROUND_MARGIN = 5.0
-MOVED_TOLERANCE = 1e-6
+MOVED_TOLERANCE = 1e-5  # float32 rounding by a tool that rewrites the file is no move
 
 
 @dataclass(slots=True)
@@ -40,8 +51,12 @@ class ImportResult:
     scene: Scene
     warnings: list[str] = field(default_factory=list)
     texture_png: bytes | None = None
-    """The embedded ground image when lighteditor's extras name a texture file that is not there (then
+    """The file's copy of the ground image when lighteditor's extras name a texture file that is not there (then
     scene.ground.texture is None until the caller saves these bytes and points the ground at them)."""
+    notes: list[str] = field(default_factory=list)
+    """What the import did that the user should know and that is not a loss: the exposure, hidden lights."""
+    intensity_scale: float | None = None
+    """The factor the file's glTF intensities were multiplied by; None where every light came from our extras."""
 
 
 def texture_beside(preset: Path, png: bytes) -> Path:
@@ -63,22 +78,48 @@ class _Node:
     index: int
     world: np.ndarray
     data: dict[str, Any]
+    visible: bool = True
+    """False under a node that KHR_node_visibility hides (it hides its descendants too)."""
 
 
-def import_gltf(path: str | Path, ground_like: Scene | None = None,
-                fallback_ground: Scene | None = None) -> ImportResult:
+def import_gltf(path: str | Path, ground_like: Scene | None = None, fallback_ground: Scene | None = None,
+                intensity_scale: float | None = None) -> ImportResult:
     """`ground_like` gives the ground and material to every file; `fallback_ground` only to files without our
-    extras (the editor keeps the open scene's ground for a foreign file, and our own file's ground otherwise)."""
+    extras (the editor keeps the open scene's ground for a foreign file, and our own file's ground otherwise).
+    intensity_scale: the factor for the file's glTF intensities; None chooses one (module exposure) for a
+    foreign file, and takes the one our export stated for what our extras lost."""
     path = Path(path)
+    if intensity_scale is not None and not 0.0 < intensity_scale < math.inf:
+        raise GltfError("--intensity-scale", f"must be a finite number > 0, got {intensity_scale!r}")
     gltf = read_gltf(path)
+    warnings: list[str] = []
+    _check_extensions(gltf.document, path.name, warnings)
     nodes = _walk_scene(gltf.document, path.name)
-    if _own_extras(gltf.document) is not None:
-        result = _import_own(gltf, nodes, path)
+    if _own_extras(gltf.document) is not None or any(_own_kind(_entry(node.data)) for node in nodes):
+        result = _import_own(gltf, nodes, path, intensity_scale)
         if ground_like is not None:  # asked for on the command line: it wins over the file's own ground
             result.scene.ground, result.scene.material = ground_like.ground, ground_like.material
             result.texture_png = None
-        return result
-    return _import_foreign(gltf.document, nodes, path, ground_like or fallback_ground)
+    else:
+        result = _import_foreign(gltf.document, nodes, path, ground_like, fallback_ground, intensity_scale)
+    result.warnings[:0] = warnings
+    return result
+
+
+HONOURED_EXTENSIONS = ("KHR_lights_punctual", "KHR_node_visibility")
+"""What import reads; every other extension is ignored (refused where the file requires it)."""
+
+
+def _check_extensions(document: dict[str, Any], name: str, warnings: list[str]) -> None:
+    required = [e for e in _list(document, "extensionsRequired", name) if e not in HONOURED_EXTENSIONS]
+    if required:
+        raise GltfError(f"{name}: extensionsRequired", f"{', '.join(map(repr, required))} "
+                        f"{'is' if len(required) == 1 else 'are'} required, and lighteditor cannot honour "
+                        f"{'it' if len(required) == 1 else 'them'} (it reads {', '.join(HONOURED_EXTENSIONS)})")
+    ignored = [e for e in _list(document, "extensionsUsed", name) if e not in HONOURED_EXTENSIONS]
+    if ignored:
+        warnings.append(f"{name}: extensions ignored (optional, not read by lighteditor): "
+                        f"{', '.join(map(str, ignored))}")
 
 
 # ------------------------------------------------------------------------------------ the node tree
@@ -126,7 +167,7 @@ def _walk_scene(document: dict[str, Any], name: str) -> list[_Node]:
     out: list[_Node] = []
     seen: set[int] = set()
 
-    def visit(index: Any, parent: np.ndarray, where: str) -> None:
+    def visit(index: Any, parent: np.ndarray, shown: bool, where: str) -> None:
         if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < len(nodes):
             raise GltfError(f"{name}: {where}", f"{index!r} is not a node index (0..{len(nodes) - 1})")
         if index in seen:
@@ -136,12 +177,13 @@ def _walk_scene(document: dict[str, Any], name: str) -> list[_Node]:
         if not isinstance(node, dict):
             raise GltfError(f"{name}: nodes[{index}]", "must be an object")
         world = parent @ _local_matrix(node, f"{name}: nodes[{index}]")
-        out.append(_Node(index, world, node))
+        visible = shown and _member(node, "extensions", "KHR_node_visibility", "visible") is not False
+        out.append(_Node(index, world, node, visible))
         for k, child in enumerate(_numbers_list(node.get("children", []), f"{name}: nodes[{index}].children")):
-            visit(child, world, f"nodes[{index}].children[{k}]")
+            visit(child, world, visible, f"nodes[{index}].children[{k}]")
 
     for k, root in enumerate(roots):
-        visit(root, np.identity(4), f"scenes[{scene_index}].nodes[{k}]")
+        visit(root, np.identity(4), True, f"scenes[{scene_index}].nodes[{k}]")
     return out
 
 
@@ -215,53 +257,233 @@ def _own_kind(entry: Any) -> str | None:
     return None
 
 
-def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path) -> ImportResult:
+def _stated_scale(stated: dict[str, Any], name: str) -> float:
+    """The intensity_scale our export states (1 where the file is older than it, or the entry is lost)."""
+    scale = stated.get("intensity_scale", 1.0)
+    if not isinstance(scale, (int, float)) or isinstance(scale, bool) or not 0.0 < scale < math.inf:
+        raise GltfError(f"{name}: scenes[0].extras.{EXTRAS_KEY}.intensity_scale",
+                        f"must be a finite number > 0, got {scale!r}")
+    return float(scale)
+
+
+@dataclass(slots=True)
+class _GltfPart:
+    """A light, sun or camera node whose entry in our extras is lost: it comes from the glTF data."""
+
+    node: _Node
+    light: GltfLight | None = None
+    label: str = ""
+
+
+def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path, intensity_scale: float | None) -> ImportResult:
     document, name = gltf.document, path.name
+    stated = _own_extras(document)
+    scale = intensity_scale if intensity_scale is not None else _stated_scale(stated or {}, name)
+    warnings: list[str] = []
     # Each node's entry says what it is by its keys (names are the user's: a light may be called "sun").
-    pieces: dict[str, Any] = {"camera": None, "ground": None, "sun": None}
-    lights = []
+    pieces: dict[str, tuple[dict[str, Any], _Node] | None] = {"camera": None, "ground": None, "sun": None}
+    lights: list[tuple[dict[str, Any], _Node] | _GltfPart] = []
+    lost_sun: _GltfPart | None = None
+    lost_camera: _Node | None = None
     for node in nodes:
-        _node_gltf_light(document, node, name)  # the glTF's own light data must hold up, whatever the extras say
-        entry = _entry(node.data)
+        checked = _node_gltf_light(document, node, name)  # the glTF's own light data must hold up, whatever
+        entry = _entry(node.data)                          # the extras say
         kind = _own_kind(entry)
         if kind == "light":
             lights.append((entry, node))
-        elif kind is not None and pieces[kind] is None:
-            pieces[kind] = entry
+        elif kind is not None:
+            if pieces[kind] is None:
+                pieces[kind] = (entry, node)
+        elif checked is not None:
+            label = str(_light_label(document, node, len(lights)))
+            if checked[0] != "directional":
+                lights.append(_GltfPart(node, checked[1], label))
+            elif lost_sun is None:
+                lost_sun = _GltfPart(node, checked[1], label)
+        elif "camera" in node.data and lost_camera is None:
+            lost_camera = node
     materials = _list(document, "materials", name)
     material = _entry(materials[0]) if materials and isinstance(materials[0], dict) else None
-    missing = [key for key, value in {**pieces, "material": material}.items() if value is None]
-    if missing:
-        raise GltfError(name, f"lighteditor's extras are incomplete: no {missing[0]} entry")
-    warnings: list[str] = []
-    preset = {**_own_extras(document), **pieces, "material": material,  # type: ignore[dict-item]
-              "point_lights": [entry for entry, _ in lights]}
+    placeholder = scene_to_document(Scene(point_lights=[_lost_light(part, scale) for part in lights
+                                                        if isinstance(part, _GltfPart)]))
+    lost = [key for key, value in {**pieces, "material": material}.items() if value is None]
+    ground_entry = pieces["ground"]
+    preset = {"format": FORMAT, "version": (stated or {}).get("version", VERSION),
+              "name": (stated or {}).get("name", _scene_name(document) or path.stem),
+              **{key: placeholder[key] if value is None else value[0] for key, value in pieces.items()},
+              "material": placeholder["material"] if material is None else material}
+    if ground_entry is not None:  # our export leaves out null members (a plain white ground's texture)
+        preset["ground"] = {"texture": None, **ground_entry[0]}
+    lost_lights = iter(placeholder["point_lights"])
+    preset["point_lights"] = [next(lost_lights) if isinstance(part, _GltfPart) else part[0] for part in lights]
     result = ImportResult(Scene(), warnings)
-    texture = pieces["ground"].get("texture")  # type: ignore[union-attr]
+    texture = preset["ground"].get("texture") if isinstance(preset["ground"], dict) else None
     if isinstance(texture, str) and texture != CHECKER and not (path.parent / texture).is_file():
-        warnings.append(f"{name}: the ground's texture {texture!r} is not there; its embedded copy is used")
-        result.texture_png = _embedded_image(gltf, name)
-        preset["ground"] = {**pieces["ground"], "texture": None}  # type: ignore[dict-item]
+        result.texture_png = _file_image(gltf, path)
+        preset["ground"] = {**preset["ground"], "texture": None}
+        warnings.append(f"{name}: the ground's texture {texture!r} is not there; " + (
+            "the copy in the glTF file is used" if result.texture_png is not None else
+            "the glTF file holds no copy of it either: the ground is plain white"))
     try:
         scene = parse_preset(json.dumps(preset), base_dir=path.parent, default_name=path.stem)
     except PresetError as error:
         raise GltfError(f"{name}: extras.{EXTRAS_KEY}", str(error)) from None
-    for light, (_, node) in zip(scene.point_lights, lights, strict=True):
-        moved = _position(node)
-        if max(abs(a - b) for a, b in zip(moved, light.position_at(0.0), strict=True)) > MOVED_TOLERANCE:
-            shift = [m - p for m, p in zip(moved, light.position_at(0.0), strict=True)]
-            light.position = tuple(p + s for p, s in zip(light.position, shift, strict=True))  # type: ignore[assignment]
-            warnings.append(f"{name}: light {light.name!r} was moved since lighteditor wrote it; "
-                            "its position is the node's")
+    if stated is None:
+        warnings.append(f"{name}: the scene's lighteditor entry is lost: the name is the file's")
+    _moved(scene, pieces, [part for part in lights if not isinstance(part, _GltfPart)], name, warnings)
+    _fill_lost(scene, lost, document, nodes, lost_sun, lost_camera, scale, name, warnings)
+    from_gltf = [part.label for part in lights if isinstance(part, _GltfPart)]
+    if from_gltf:
+        warnings.append(f"{name}: lighteditor's entries of {len(from_gltf)} light(s) are lost: "
+                        f"{', '.join(map(repr, from_gltf))} come from their glTF lights (intensities x {scale:g})")
+    if from_gltf or "sun" in lost:
+        result.intensity_scale = scale
+    _mute_hidden(scene, [part.node if isinstance(part, _GltfPart) else part[1] for part in lights], name,
+                 result.notes)
+    _check_camera(scene, name, warnings)
     result.scene = scene
     return result
 
 
-def _embedded_image(gltf: GltfFile, name: str) -> bytes | None:
-    images = _list(gltf.document, "images", name)
-    views = _list(gltf.document, "bufferViews", name)
+def _light_label(document: dict[str, Any], node: _Node, count: int) -> Any:
+    found = _node_light(document, node, "")
+    definition = found[0] if found is not None else {}
+    return definition.get("name") or node.data.get("name") or f"light {count}"
+
+
+def _lost_light(part: _GltfPart, scale: float) -> PointLight:
+    assert part.light is not None
+    light = point_from_gltf(part.light, part.label, _position(part.node))
+    light.enabled = part.light.intensity > 0.0  # our export writes a muted light as intensity 0
+    light.diffuse_intensity *= scale
+    return light
+
+
+def _fill_lost(scene: Scene, lost: list[str], document: dict[str, Any], nodes: list[_Node],
+               lost_sun: _GltfPart | None, lost_camera: _Node | None, scale: float, name: str,
+               warnings: list[str]) -> None:
+    """The parts whose entries a tool dropped, from the glTF data as a foreign file's are."""
+    if "ground" in lost:
+        found = _file_ground(document, nodes, scene.point_lights)
+        scene.ground = found.ground if found else _ground(scene.point_lights)
+        warnings.append(f"{name}: lighteditor's ground entry is lost: the ground is "
+                        f"{found.how if found else 'made around the lights'}, with the checker")
+    if "material" in lost:
+        scene.material = Material()
+        warnings.append(f"{name}: lighteditor's material entry is lost: the material has no highlight")
+    if "sun" in lost:
+        if lost_sun is not None and lost_sun.light is not None:
+            scene.sun = sun_from_gltf(lost_sun.light, _axis(lost_sun.node, (0.0, 0.0, -1.0), name))
+            scale_intensities(Scene(sun=scene.sun), scale)
+            warnings.append(f"{name}: lighteditor's sun entry is lost: the sun is the directional light "
+                            f"{lost_sun.label!r}")
+        else:
+            scene.sun = _no_sun()
+            warnings.append(f"{name}: lighteditor's sun entry and the directional light are lost: the sun is off")
+    if "camera" in lost:
+        if lost_camera is not None:
+            scene.camera = _camera(document, lost_camera, name, warnings)
+            warnings.append(f"{name}: lighteditor's camera entry is lost: the camera is the glTF camera node")
+        else:
+            scene.camera = _default_camera(scene.ground)
+            warnings.append(f"{name}: lighteditor's camera entry and the camera node are lost: the camera "
+                            "looks at the ground's centre from above its front edge")
+
+
+def _expected_placements(scene: Scene, lights: list[tuple[dict[str, Any], _Node]]) -> dict[str, np.ndarray]:
+    """Where our export put each part's node (its matrix), from the scene the extras describe."""
+    unit = np.array([0.0, 0.0, 0.0, 1.0])
+    placed = {"ground": trs_matrix(np.asarray(scene.ground.origin), unit, np.ones(3)),
+              "camera": trs_matrix(*map(np.asarray, camera_placement(scene.camera)), np.ones(3)),
+              "sun": trs_matrix(*map(np.asarray, sun_placement(scene)), np.ones(3))}
+    for i, light in enumerate(scene.point_lights[:len(lights)]):
+        placed[f"light {i}"] = trs_matrix(np.asarray(light.position_at(0.0)), unit, np.ones(3))
+    return placed
+
+
+def _moved(scene: Scene, pieces: dict[str, tuple[dict[str, Any], _Node] | None],
+           lights: list[tuple[dict[str, Any], _Node]], name: str, warnings: list[str]) -> None:
+    """One rule for every part of our file: where its node no longer stands where our export put it (a tool
+    added a parent, a user moved it), the part goes where the node is, moved as the node moved."""
+    expected = _expected_placements(scene, lights)
+    light_of = {id(node): i for i, (_, node) in enumerate(lights)}
+    nodes = {key: value[1] for key, value in pieces.items() if value is not None}
+    for i, (_, node) in enumerate(lights):
+        nodes[f"light {i}"] = node
+    moved, kept = [], []
+    for key, node in nodes.items():
+        delta = node.world @ np.linalg.inv(expected[key])
+        size = max(1.0, float(np.abs(expected[key][:3, 3]).max()), float(np.abs(node.world[:3, 3]).max()))
+        if np.allclose(delta[:3, :3], np.identity(3), atol=MOVED_TOLERANCE) and \
+                np.allclose(delta[:3, 3], 0.0, atol=MOVED_TOLERANCE * size):
+            continue
+        linear = delta[:3, :3]
+        shifted_only = np.allclose(linear, np.identity(3), atol=MOVED_TOLERANCE)
+        if key == "ground":
+            if not shifted_only:
+                kept.append("the ground (its node is turned or scaled, and lighteditor's ground is a level, "
+                            "axis-aligned quad: it stays where the extras put it)")
+                continue
+            scene.ground.origin = _moved_point(delta, scene.ground.origin)
+            moved.append("the ground")
+        elif key == "camera":
+            cam = scene.camera
+            cam.position, cam.target = _moved_point(delta, cam.position), _moved_point(delta, cam.target)
+            cam.up = _unit(linear @ np.asarray(cam.up))
+            moved.append("the camera")
+        elif key == "sun":
+            scene.sun.direction = _unit(linear @ np.asarray(scene.sun.direction))
+            moved.append("the sun")
+        else:
+            light = scene.point_lights[light_of[id(node)]]
+            light.position = _moved_point(delta, light.position)
+            if light.motion is not None and not shifted_only:
+                axis = linear @ np.asarray(light.motion.axis)
+                stretch = float(np.linalg.norm(axis) / np.linalg.norm(light.motion.axis))
+                light.motion.axis, light.motion.amplitude = _unit(axis), light.motion.amplitude * stretch
+            moved.append(f"light {light.name!r}")
+    if moved:
+        warnings.append(f"{name}: moved since lighteditor wrote it, so placed where its node is now: "
+                        f"{', '.join(moved)}")
+    for why in kept:
+        warnings.append(f"{name}: not moved with its node: {why}")
+
+
+def _moved_point(delta: np.ndarray, point: tuple[float, float, float]) -> tuple[float, float, float]:
+    p = delta @ np.array([*point, 1.0])
+    return (float(p[0]), float(p[1]), float(p[2]))
+
+
+def _unit(v: np.ndarray) -> tuple[float, float, float]:
+    v = v / np.linalg.norm(v)
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _mute_hidden(scene: Scene, light_nodes: list[_Node], name: str, notes: list[str]) -> None:
+    hidden = [light for light, node in zip(scene.point_lights, light_nodes, strict=True)
+              if not node.visible and light.enabled]
+    for light in hidden:
+        light.enabled = False
+    if hidden:
+        notes.append(f"{name}: hidden by KHR_node_visibility, so imported muted: "
+                     f"{', '.join(repr(light.name) for light in hidden)}")
+
+
+def _file_image(gltf: GltfFile, path: Path) -> bytes | None:
+    """The first image's bytes: in a buffer, a data URI, or a file beside the .gltf (gltf-transform copy)."""
+    images = _list(gltf.document, "images", path.name)
+    image = images[0] if images and isinstance(images[0], dict) else {}
+    uri = image.get("uri")
+    if isinstance(uri, str):
+        if uri.startswith("data:"):
+            return data_uri_bytes(uri)
+        try:
+            return (path.parent / unquote(uri)).read_bytes()
+        except OSError:
+            return None
+    views = _list(gltf.document, "bufferViews", path.name)
     try:
-        view = views[images[0]["bufferView"]]
+        view = views[image["bufferView"]]
         data = gltf.buffers[view.get("buffer", 0)]
         start = view.get("byteOffset", 0)
         return None if data is None else data[start:start + view["byteLength"]]
@@ -305,56 +527,118 @@ def _node_gltf_light(document: dict[str, Any], node: _Node, name: str) -> tuple[
     return kind, converted, where
 
 
-def _import_foreign(document: dict[str, Any], nodes: list[_Node], path: Path,
-                    ground_like: Scene | None) -> ImportResult:
+def _import_foreign(document: dict[str, Any], nodes: list[_Node], path: Path, ground_like: Scene | None,
+                    fallback_ground: Scene | None, intensity_scale: float | None) -> ImportResult:
     name = path.name
     extensions = document.get("extensions")
     if not isinstance(extensions, dict) or "KHR_lights_punctual" not in extensions:
         raise GltfError(name, "no lights: the file does not use the KHR_lights_punctual extension")
-    warnings: list[str] = []
+    result = ImportResult(Scene())
+    warnings, notes = result.warnings, result.notes
     sun: DirectionalLight | None = None
     lights: list[PointLight] = []
+    light_nodes: list[_Node] = []
+    sources: list[str] = []
     camera: Camera | None = None
     for node in nodes:
-        found = _node_light(document, node, name)
         checked = _node_gltf_light(document, node, name)
-        if found is not None and checked is not None:
-            definition = found[0]
+        if checked is not None:
             kind, converted, where = checked
-            label = definition.get("name") or node.data.get("name") or f"light {len(lights)}"
+            label = _light_label(document, node, len(lights))
             if kind == "directional":
-                if sun is None:
+                if not node.visible:
+                    notes.append(f"{name}: directional light {label!r} is hidden by KHR_node_visibility: "
+                                 "not the sun")
+                elif sun is None:
                     sun = sun_from_gltf(converted, _axis(node, (0.0, 0.0, -1.0), where))
                 else:
                     warnings.append(f"{name}: directional light {label!r} dropped: lighteditor has one sun")
-            elif kind in ("point", "spot"):
+            else:
                 if kind == "spot":
                     warnings.append(f"{name}: spot light {label!r} imported as a point light (its cone is dropped)")
                 lights.append(point_from_gltf(converted, str(label), _position(node)))
-                if not lights[-1].diffuse_intensity <= FLOAT32_MAX:
-                    raise GltfError(f"{where}.intensity", f"{converted.intensity:g} is too large for lighteditor "
-                                    f"(its diffuse intensity would pass {FLOAT32_MAX:g})")
+                light_nodes.append(node)
+                sources.append(where)
         if camera is None and "camera" in node.data:
             camera = _camera(document, node, name, warnings)
     if not lights and sun is None:
         raise GltfError(name, "no lights: no node of the scene uses a KHR_lights_punctual light")
     if sun is None:
         warnings.append(f"{name}: no directional light: the sun is off")
-        sun = DirectionalLight(color=(1.0, 1.0, 1.0), ambient_intensity=0.0, diffuse_intensity=0.0,
-                               direction=(0.0, -1.0, 0.0))
+        sun = _no_sun()
     if document.get("animations"):
         warnings.append(f"{name}: animations are not imported (lights stand at their rest positions)")
-    ground, material = (ground_like.ground, ground_like.material) if ground_like else (_ground(lights), Material())
+    found = None if ground_like else _file_ground(document, nodes, lights)
+    if ground_like:
+        ground, material = ground_like.ground, ground_like.material
+    elif found:  # the file's own floor wins over the open scene's (fallback_ground): it is where its lights are
+        ground, material = found.ground, fallback_ground.material if fallback_ground else Material()
+        notes.append(f"{name}: the ground is {found.how}")
+    elif fallback_ground:
+        ground, material = fallback_ground.ground, fallback_ground.material
+        notes.append(f"{name}: no mesh with bounds: the open scene's ground is kept")
+    else:
+        ground, material = _ground(lights), Material()
+        notes.append(f"{name}: no mesh with bounds: the ground is a checker 1 unit below the lowest light, "
+                     f"{GROUND_MARGIN:g} units beyond the lights")
     if camera is None:
-        camera = ground_like.camera if ground_like else _default_camera(ground)
-    scene_name = _scene_name(document) or path.stem
-    scene = Scene(name=scene_name, camera=camera, ground=ground, material=material, sun=sun, point_lights=lights)
+        given = ground_like or (None if found else fallback_ground)  # its camera looks at its own ground
+        camera = given.camera if given else _default_camera(ground)
+    scene = Scene(name=_scene_name(document) or path.stem, camera=camera, ground=ground, material=material,
+                  sun=sun, point_lights=lights)
+    _mute_hidden(scene, light_nodes, name, notes)
+    _expose(scene, intensity_scale, name, result)
+    for light, where in zip(lights, sources, strict=True):
+        if not light.diffuse_intensity <= FLOAT32_MAX:
+            raise GltfError(f"{where}.intensity", f"is too large for lighteditor (its diffuse intensity "
+                            f"{light.diffuse_intensity:g} would pass {FLOAT32_MAX:g})")
+    _check_camera(scene, name, warnings)
     try:
         validate_scene(scene)
     except PresetError as error:  # e.g. lights so far out that the ground made around them has no size in floats
-        hint = "" if ground_like else "; give the ground and camera with --ground-like PRESET"
+        hint = "" if ground_like or fallback_ground else "; give the ground and camera with --ground-like PRESET"
         raise GltfError(name, f"the scene made from it is not a valid preset ({error}){hint}") from None
-    return ImportResult(scene, warnings)
+    result.scene = scene
+    return result
+
+
+def _expose(scene: Scene, intensity_scale: float | None, name: str, result: ImportResult) -> None:
+    """One factor for all the file's intensities (module exposure), or the one asked for."""
+    if intensity_scale is not None:
+        factor = intensity_scale
+        result.notes.append(f"{name}: intensities x {factor:g} (--intensity-scale)")
+    else:
+        chosen = exposure_for(scene)
+        factor = 1.0 if chosen is None else chosen
+        result.notes.append(
+            f"{name}: exposure: the file's intensities x {factor:.3g}, which brings the brightest point of the "
+            f"ground to a summed light of {EXPOSURE_TARGET:g} (--intensity-scale S sets it; 1 keeps the file's "
+            "numbers)" if chosen is not None else
+            f"{name}: exposure: no light reaches the ground: the file's intensities are kept (x 1)")
+    scale_intensities(scene, factor)
+    result.intensity_scale = factor
+
+
+def _file_ground(document: dict[str, Any], nodes: list[_Node], lights: list[PointLight]) -> GeometryGround | None:
+    """The ground from the file's visible meshes' bounds (module geometry)."""
+    boxes = mesh_boxes(document, [(node.world, node.data) for node in nodes if node.visible])
+    points = np.asarray([light.position for light in lights], dtype=np.float64).reshape(-1, 3)
+    return ground_from_geometry(boxes, points, GROUND_MARGIN)
+
+
+def _check_camera(scene: Scene, name: str, warnings: list[str]) -> None:
+    """A camera in or below the ground's plane sees it edge-on or from behind: a black picture."""
+    height = scene.camera.position[1] - scene.ground.origin[1]
+    if height <= MOVED_TOLERANCE * max(1.0, abs(scene.ground.origin[1])):
+        where = "in" if abs(height) <= MOVED_TOLERANCE * max(1.0, abs(scene.ground.origin[1])) else "below"
+        warnings.append(f"{name}: the camera is {where} the ground's plane (camera y = "
+                        f"{scene.camera.position[1]:g}, ground y = {scene.ground.origin[1]:g}): "
+                        "the ground is not seen from above; move the camera up")
+
+
+def _no_sun() -> DirectionalLight:
+    return DirectionalLight(color=(1.0, 1.0, 1.0), ambient_intensity=0.0, diffuse_intensity=0.0,
+                            direction=(0.0, -1.0, 0.0))
 
 
 def _scene_name(document: dict[str, Any]) -> str | None:

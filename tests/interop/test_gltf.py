@@ -152,8 +152,11 @@ def test_a_muted_light_is_kept_but_lights_nothing(tmp_path: Path):
     scene.point_lights[1].enabled = False
     document, _ = gltf_document(scene)
     node = document["nodes"][3 + 1]
-    assert "extensions" not in node and node["name"] == scene.point_lights[1].name
-    assert len(document["extensions"]["KHR_lights_punctual"]["lights"]) == 1 + 2
+    assert node["name"] == scene.point_lights[1].name
+    # a light of intensity 0, not a node without one: gltf-transform prune deletes an empty node
+    light = document["extensions"]["KHR_lights_punctual"]["lights"][node["extensions"]["KHR_lights_punctual"]["light"]]
+    assert light["intensity"] == 0.0
+    assert len(document["extensions"]["KHR_lights_punctual"]["lights"]) == 1 + 3
     export_gltf(scene, tmp_path / "muted.glb")
     assert import_gltf(tmp_path / "muted.glb").scene == scene
 
@@ -170,7 +173,7 @@ def test_a_textured_ground_keeps_its_reference_or_its_embedded_copy(tmp_path: Pa
     assert import_gltf(out).scene == scene
     (tmp_path / "tiles.png").unlink()
     result = import_gltf(out)
-    assert "embedded copy" in result.warnings[0]
+    assert "the copy in the glTF file is used" in result.warnings[0]
     assert result.scene.ground.texture is None
     from io import BytesIO
 
@@ -232,7 +235,7 @@ def test_three_js_loads_our_export_and_plays_the_chase(name: str, suffix: str, t
 @pytest.mark.parametrize("suffix", [".gltf", ".glb"])
 def test_three_js_files_import_with_the_stated_conversion(three_files: Path, suffix: str):
     expected = json.loads((three_files / "expected.json").read_text())
-    result = import_gltf(three_files / f"three{suffix}")
+    result = import_gltf(three_files / f"three{suffix}", intensity_scale=1.0)  # the conversion, no exposure
     scene = result.scene
     assert [light.name for light in scene.point_lights] == ["bulb", "spot", "lamp"]
     for light in scene.point_lights:
@@ -257,13 +260,14 @@ def test_three_js_files_import_with_the_stated_conversion(three_files: Path, suf
     assert (scene.camera.fov_y, scene.camera.near, scene.camera.far) == pytest.approx((50.0, 0.1, 200.0))
     assert any("spot light 'spot'" in w for w in result.warnings)
     assert any("directional light 'fill' dropped" in w for w in result.warnings)
-    # a quad under the lights
-    assert scene.ground.origin[1] == pytest.approx(min(p.position[1] for p in scene.point_lights) - 1.0)
+    # the ground is the top of the file's 20 x 0.1 x 20 floor box, from its accessor's bounds
+    assert scene.ground.origin == pytest.approx((-10.0, 0.05, -10.0))
+    assert scene.ground.size == pytest.approx((20.0, 20.0))
 
 
 def test_three_js_import_saves_a_valid_preset_and_takes_a_ground(three_files: Path, tmp_path: Path):
     like = load_preset(presets_dir() / "studio.json")
-    result = import_gltf(three_files / "three.glb", ground_like=like)
+    result = import_gltf(three_files / "three.glb", ground_like=like, intensity_scale=1.0)
     assert result.scene.ground == like.ground and result.scene.material == like.material
     save_preset(result.scene, tmp_path / "three.json")
     assert load_preset(tmp_path / "three.json") == result.scene
