@@ -31,11 +31,18 @@ def add_parsers(commands: Any) -> None:
                         help="C++ setting tutorial 20's own variables, or a block of GLSL constants")
     export.add_argument("--match-at", type=_positive_float, default=None, metavar="D",
                         help="glTF: the distance where point light intensities match the tutorial's (default 1)")
+    export.add_argument("--intensity-scale", type=_positive_float, default=None, metavar="S",
+                        help="glTF: write intensities divided by S, the exposure `lighteditor import` printed, to "
+                             "give a file its own units back (default 1); the file states S, so an import gives "
+                             "the same preset back")
     imported = commands.add_parser("import", help="read a glTF 2.0 file's KHR_lights_punctual lights into a preset")
     imported.add_argument("scene", type=Path, metavar="SCENE", help="SCENE.gltf or SCENE.glb")
     imported.add_argument("-o", "--output", type=Path, required=True, metavar="PRESET.json")
     imported.add_argument("--ground-like", type=Path, default=None, metavar="PRESET",
                           help="take the ground, the material (and the camera if the file has none) from this preset")
+    imported.add_argument("--intensity-scale", type=_positive_float, default=None, metavar="S",
+                          help="multiply the file's glTF intensities by S (1 keeps the file's numbers); default: "
+                               "the exposure that brings the brightest point of the ground to a summed light of 1")
 
 
 def _positive_float(text: str) -> float:
@@ -72,8 +79,9 @@ def cmd_export(args: argparse.Namespace) -> int:
 
     scene = _load(args.preset)
     if args.to is not None:
-        if args.match_at is not None:
-            raise PresetError("--match-at", "applies to glTF only, not to --to code")
+        for given, flag in ((args.match_at, "--match-at"), (args.intensity_scale, "--intensity-scale")):
+            if given is not None:
+                raise PresetError(flag, "applies to glTF only, not to --to code")
         if args.output is not None and args.output.suffix.lower() in GLTF_SUFFIXES:
             raise PresetError("--output", f"--to {args.to} writes code, not glTF: {str(args.output)!r} needs "
                                           "another suffix (or drop --to)")
@@ -100,7 +108,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     reference = args.match_at or REFERENCE_DISTANCE
     if args.match_at is not None:  # the default's min(1, range/2) is the documented conversion: no warning
         _warn_where_the_match_moves(scene, reference)
-    export_gltf(scene, args.output, reference)
+    export_gltf(scene, args.output, reference, args.intensity_scale or 1.0)
     return 0
 
 
@@ -126,7 +134,9 @@ def cmd_import(args: argparse.Namespace) -> int:
     if args.output.suffix.lower() != ".json":
         raise PresetError("--output", f"the preset must be a .json file, got {str(args.output)!r}")
     ground_like = _load(args.ground_like) if args.ground_like is not None else None
-    result = import_gltf(args.scene, ground_like)
+    result = import_gltf(args.scene, ground_like, intensity_scale=args.intensity_scale)
+    for note in result.notes:
+        complain(f"note: {note}")
     for warning in result.warnings:
         complain(f"warning: {warning}")
     if result.texture_png is not None:

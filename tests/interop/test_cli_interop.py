@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from lighteditor.interop.figures import main as figures_main
+from lighteditor.presets import load_preset
 from lighteditor.resources import default_preset, presets_dir
 
 TUTORIAL = default_preset()
@@ -71,9 +75,31 @@ def test_import_warns_in_lines_and_takes_a_ground(three_files: Path, tmp_path: P
                  "--ground-like", str(presets_dir() / "studio.json"))
     assert result.returncode == 0, result.stderr
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 2 and all(line.startswith("lighteditor: warning: ") for line in lines)
+    assert len(lines) == 3 and lines[0].startswith("lighteditor: note: three.glb: exposure: the file's "
+                                                   "intensities x ")
+    assert all(line.startswith("lighteditor: warning: ") for line in lines[1:])
     assert '"texture": null' in out.read_text()  # studio's white floor
     assert run("validate", str(out)).returncode == 0
+
+
+def test_intensity_scale_sets_the_exposure_and_export_states_the_inverse(three_files: Path, tmp_path: Path):
+    kept = tmp_path / "kept.json"
+    result = run("import", str(three_files / "three.glb"), "-o", str(kept), "--intensity-scale", "1")
+    assert result.returncode == 0 and "intensities x 1 (--intensity-scale)" in result.stderr, result.stderr
+    doubled = tmp_path / "doubled.json"
+    assert run("import", str(three_files / "three.glb"), "-o", str(doubled), "--intensity-scale", "2").returncode == 0
+    one, two = load_preset(kept), load_preset(doubled)
+    assert [light.diffuse_intensity * 2 for light in one.point_lights] == \
+        pytest.approx([light.diffuse_intensity for light in two.point_lights])
+    # export divided by 2: the glTF holds the file's own numbers again, and import still gives the preset back
+    out = tmp_path / "back.gltf"
+    assert run("export", str(doubled), "-o", str(out), "--intensity-scale", "2").returncode == 0
+    lights = json.loads(out.read_text())["extensions"]["KHR_lights_punctual"]["lights"]
+    assert lights[1]["intensity"] == pytest.approx(10.0, rel=1e-3)  # three.js's bulb: 10 cd
+    again = tmp_path / "again.json"
+    assert run("import", str(out), "-o", str(again)).returncode == 0
+    assert again.read_text() == doubled.read_text()
+    assert_one_line_error(run("import", str(out), "-o", str(again), "--intensity-scale", "0"), "--intensity-scale")
 
 
 def test_errors_are_one_line_and_keep_the_old_file(tmp_path: Path):
