@@ -15,9 +15,10 @@ What the asset holds:
 - motion: one animation, "motion", LINEAR translation keys for every moving light, sampled at SAMPLE_RATE
   (the tutorial's 60 frames per second up to SMOOTH_KEYS, at least MIN_SAMPLES per period of the fastest) over
   one period, 2 pi / speed, of the slowest moving light; node translations are the positions at t = 0;
-- lighteditor's exact values in `extras.lighteditor` (the scene: format, version, name and intensity_scale; the
-  camera, ground, sun and light nodes; the material: their preset entries, less null members, which tools such
-  as pygltflib drop), which glTF readers keep and ignore and gltf_import reads back to an equal scene.
+- lighteditor's exact values in `extras.lighteditor` (the scene: format, version, name and intensity_scale, and
+  copies of the camera's and material's entries; the camera, ground, sun and light nodes; the material: their
+  preset entries, less null members, which tools such as pygltflib drop), which glTF readers keep and ignore
+  and gltf_import reads back to an equal scene.
 
 Why hand-written JSON and numpy buffers rather than pygltflib: the asset is small and fixed (one mesh, one
 image, one animation), pygltflib would add a dependency and still leave the layout and the checks to us, and
@@ -134,7 +135,10 @@ def gltf_document(scene: Scene, base_dir: Path | None = None, reference: float =
         "scene": 0,
         "scenes": [{"name": scene.name, "nodes": [], "extras": _extras(
             {"format": preset["format"], "version": preset["version"], "name": preset["name"],
-             "intensity_scale": intensity_scale})}],
+             "intensity_scale": intensity_scale,
+             # copies for tools that drop the camera node or rewrite the materials (trimesh does both) and
+             # keep the scene's extras: import uses them only where the node's or material's entry is gone
+             "camera": preset["camera"], "material": preset["material"]})}],
         "nodes": [],
     }
     binary = _Binary(document)

@@ -280,8 +280,9 @@ def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path, intensity_scale:
     stated = _own_extras(document)
     scale = intensity_scale if intensity_scale is not None else _stated_scale(stated or {}, name)
     warnings: list[str] = []
+    notes: list[str] = []
     # Each node's entry says what it is by its keys (names are the user's: a light may be called "sun").
-    pieces: dict[str, tuple[dict[str, Any], _Node] | None] = {"camera": None, "ground": None, "sun": None}
+    pieces: dict[str, tuple[dict[str, Any], _Node | None] | None] = {"camera": None, "ground": None, "sun": None}
     lights: list[tuple[dict[str, Any], _Node] | _GltfPart] = []
     lost_sun: _GltfPart | None = None
     lost_camera: _Node | None = None
@@ -306,6 +307,14 @@ def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path, intensity_scale:
     material = _entry(materials[0]) if materials and isinstance(materials[0], dict) else None
     placeholder = scene_to_document(Scene(point_lights=[_lost_light(part, scale) for part in lights
                                                         if isinstance(part, _GltfPart)]))
+    kept = stated or {}
+    if material is None and isinstance(kept.get("material"), dict):
+        material = kept["material"]  # the scene's copy: a tool rewrote the materials (trimesh)
+    camera_copy = kept.get("camera") if pieces["camera"] is None and lost_camera is None else None
+    if isinstance(camera_copy, dict):  # the camera node is gone (trimesh drops it): the scene's copy
+        pieces["camera"] = (camera_copy, None)
+        notes.append(f"{name}: the camera node is gone (a tool dropped it): the camera is the copy in the "
+                     "scene's lighteditor entry")
     lost = [key for key, value in {**pieces, "material": material}.items() if value is None]
     ground_entry = pieces["ground"]
     preset = {"format": FORMAT, "version": (stated or {}).get("version", VERSION),
@@ -316,14 +325,14 @@ def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path, intensity_scale:
         preset["ground"] = {"texture": None, **ground_entry[0]}
     lost_lights = iter(placeholder["point_lights"])
     preset["point_lights"] = [next(lost_lights) if isinstance(part, _GltfPart) else part[0] for part in lights]
-    result = ImportResult(Scene(), warnings)
+    result = ImportResult(Scene(), warnings, notes=notes)
     texture = preset["ground"].get("texture") if isinstance(preset["ground"], dict) else None
     if isinstance(texture, str) and texture != CHECKER and not (path.parent / texture).is_file():
-        result.texture_png = _file_image(gltf, path)
+        result.texture_png, source = _file_image(gltf, path)
         preset["ground"] = {**preset["ground"], "texture": None}
         warnings.append(f"{name}: the ground's texture {texture!r} is not there; " + (
-            "the copy in the glTF file is used" if result.texture_png is not None else
-            "the glTF file holds no copy of it either: the ground is plain white"))
+            f"the glTF file's copy ({source}) is used" if result.texture_png is not None else
+            f"the glTF file's copy is not there either ({source}): the ground is plain white"))
     try:
         scene = parse_preset(json.dumps(preset), base_dir=path.parent, default_name=path.stem)
     except PresetError as error:
@@ -401,13 +410,13 @@ def _expected_placements(scene: Scene, lights: list[tuple[dict[str, Any], _Node]
     return placed
 
 
-def _moved(scene: Scene, pieces: dict[str, tuple[dict[str, Any], _Node] | None],
+def _moved(scene: Scene, pieces: dict[str, tuple[dict[str, Any], _Node | None] | None],
            lights: list[tuple[dict[str, Any], _Node]], name: str, warnings: list[str]) -> None:
     """One rule for every part of our file: where its node no longer stands where our export put it (a tool
     added a parent, a user moved it), the part goes where the node is, moved as the node moved."""
     expected = _expected_placements(scene, lights)
     light_of = {id(node): i for i, (_, node) in enumerate(lights)}
-    nodes = {key: value[1] for key, value in pieces.items() if value is not None}
+    nodes = {key: value[1] for key, value in pieces.items() if value is not None and value[1] is not None}
     for i, (_, node) in enumerate(lights):
         nodes[f"light {i}"] = node
     moved, kept = [], []
@@ -432,6 +441,8 @@ def _moved(scene: Scene, pieces: dict[str, tuple[dict[str, Any], _Node] | None],
             cam.up = _unit(linear @ np.asarray(cam.up))
             moved.append("the camera")
         elif key == "sun":
+            if shifted_only:  # a sun has no position: only a turn changes it
+                continue
             scene.sun.direction = _unit(linear @ np.asarray(scene.sun.direction))
             moved.append("the sun")
         else:
@@ -469,26 +480,27 @@ def _mute_hidden(scene: Scene, light_nodes: list[_Node], name: str, notes: list[
                      f"{', '.join(repr(light.name) for light in hidden)}")
 
 
-def _file_image(gltf: GltfFile, path: Path) -> bytes | None:
-    """The first image's bytes: in a buffer, a data URI, or a file beside the .gltf (gltf-transform copy)."""
+def _file_image(gltf: GltfFile, path: Path) -> tuple[bytes | None, str]:
+    """The first image's bytes, in a buffer, a data URI or a file beside the .gltf (gltf-transform copy writes
+    it there), and where they were looked for, for the warning."""
     images = _list(gltf.document, "images", path.name)
     image = images[0] if images and isinstance(images[0], dict) else {}
     uri = image.get("uri")
     if isinstance(uri, str):
         if uri.startswith("data:"):
-            return data_uri_bytes(uri)
+            return data_uri_bytes(uri), "a data URI"
         try:
-            return (path.parent / unquote(uri)).read_bytes()
-        except OSError:
-            return None
+            return (path.parent / unquote(uri)).read_bytes(), f"the image {uri!r} beside it"
+        except (OSError, ValueError):
+            return None, f"the image {uri!r} beside it"
     views = _list(gltf.document, "bufferViews", path.name)
     try:
         view = views[image["bufferView"]]
         data = gltf.buffers[view.get("buffer", 0)]
         start = view.get("byteOffset", 0)
-        return None if data is None else data[start:start + view["byteLength"]]
-    except (IndexError, KeyError, TypeError):
-        return None
+        return (None if data is None else data[start:start + view["byteLength"]]), "embedded in its buffer"
+    except (IndexError, KeyError, TypeError, AttributeError):
+        return None, "no image in the file"
 
 
 # ------------------------------------------------------------------------------- any other writer

@@ -173,7 +173,7 @@ def test_a_textured_ground_keeps_its_reference_or_its_embedded_copy(tmp_path: Pa
     assert import_gltf(out).scene == scene
     (tmp_path / "tiles.png").unlink()
     result = import_gltf(out)
-    assert "the copy in the glTF file is used" in result.warnings[0]
+    assert "the glTF file's copy (embedded in its buffer) is used" in result.warnings[0]
     assert result.scene.ground.texture is None
     from io import BytesIO
 
