@@ -44,6 +44,8 @@ from lighteditor.scene import Camera, Scene, motion_positions, normalized
 from lighteditor.textures import ground_image
 
 EXTRAS_KEY = "lighteditor"
+ORDER_KEY = "lighteditor_index"
+"""Beside a light node's entry: its place in the preset's list, which tools that reorder nodes (trimesh) lose."""
 SAMPLE_RATE = 60.0
 MIN_SAMPLES = 32
 # Keys a light: 60 a second over a slow motion's period made a 105 MB file (or asked for 2.8 GB), so that rule
@@ -150,7 +152,7 @@ def gltf_document(scene: Scene, base_dir: Path | None = None, reference: float =
     first_light = len(nodes)
     for i, (light, entry) in enumerate(zip(scene.point_lights, preset["point_lights"], strict=True)):
         node: dict[str, Any] = {"name": light.name, "translation": list(light.position_at(0.0)),
-                                "extras": _extras(entry)}
+                                "extras": {**_extras(entry), ORDER_KEY: i}}
         converted = point_to_gltf(light, scene.material, reference)
         intensity = converted.intensity / intensity_scale if light.enabled else 0.0
         _fits_float32(f"point_lights[{i}] ({light.name})", intensity)

@@ -36,7 +36,7 @@ from lighteditor.interop.container import FLOAT32_MAX, GltfError, GltfFile, data
 from lighteditor.interop.conversion import GltfLight, point_from_gltf, sun_from_gltf
 from lighteditor.interop.exposure import EXPOSURE_TARGET, exposure_for, scale_intensities
 from lighteditor.interop.geometry import GeometryGround, ground_from_geometry, mesh_boxes
-from lighteditor.interop.gltf_export import EXTRAS_KEY, camera_placement, sun_placement
+from lighteditor.interop.gltf_export import EXTRAS_KEY, ORDER_KEY, camera_placement, sun_placement
 from lighteditor.interop.transforms import trs_matrix
 from lighteditor.presets import FORMAT, VERSION, PresetError, parse_preset, scene_to_document, validate_scene
 from lighteditor.scene import CHECKER, Camera, DirectionalLight, Ground, Material, PointLight, Scene
@@ -303,6 +303,9 @@ def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path, intensity_scale:
                 lost_sun = _GltfPart(node, checked[1], label)
         elif "camera" in node.data and lost_camera is None:
             lost_camera = node
+    # The preset's order, which a tool may not keep (trimesh writes the nodes in another order).
+    walk = {id(part): k for k, part in enumerate(lights)}
+    lights.sort(key=lambda part: _light_order(part.node if isinstance(part, _GltfPart) else part[1], walk[id(part)]))
     materials = _list(document, "materials", name)
     material = _entry(materials[0]) if materials and isinstance(materials[0], dict) else None
     placeholder = scene_to_document(Scene(point_lights=[_lost_light(part, scale) for part in lights
@@ -339,7 +342,8 @@ def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path, intensity_scale:
         raise GltfError(f"{name}: extras.{EXTRAS_KEY}", str(error)) from None
     if stated is None:
         warnings.append(f"{name}: the scene's lighteditor entry is lost: the name is the file's")
-    _moved(scene, pieces, [part for part in lights if not isinstance(part, _GltfPart)], name, warnings)
+    _moved(scene, pieces, [(i, part[1]) for i, part in enumerate(lights) if not isinstance(part, _GltfPart)],
+           name, warnings)
     _fill_lost(scene, lost, document, nodes, lost_sun, lost_camera, scale, name, warnings)
     from_gltf = [part.label for part in lights if isinstance(part, _GltfPart)]
     if from_gltf:
@@ -399,25 +403,33 @@ def _fill_lost(scene: Scene, lost: list[str], document: dict[str, Any], nodes: l
                             "looks at the ground's centre from above its front edge")
 
 
-def _expected_placements(scene: Scene, lights: list[tuple[dict[str, Any], _Node]]) -> dict[str, np.ndarray]:
-    """Where our export put each part's node (its matrix), from the scene the extras describe."""
+def _light_order(node: _Node, walked: int) -> int:
+    """The light's place in the preset, as our export states it beside the entry; else its place in the walk."""
+    extras = node.data.get("extras")
+    index = extras.get(ORDER_KEY) if isinstance(extras, dict) else None
+    return index if isinstance(index, int) and not isinstance(index, bool) else walked
+
+
+def _expected_placements(scene: Scene, lights: list[tuple[int, _Node]]) -> dict[str, np.ndarray]:
+    """Where our export put each part's node (its matrix), from the scene the extras describe; lights: (index in
+    scene.point_lights, node) of the lights whose entries are there."""
     unit = np.array([0.0, 0.0, 0.0, 1.0])
     placed = {"ground": trs_matrix(np.asarray(scene.ground.origin), unit, np.ones(3)),
               "camera": trs_matrix(*map(np.asarray, camera_placement(scene.camera)), np.ones(3)),
               "sun": trs_matrix(*map(np.asarray, sun_placement(scene)), np.ones(3))}
-    for i, light in enumerate(scene.point_lights[:len(lights)]):
-        placed[f"light {i}"] = trs_matrix(np.asarray(light.position_at(0.0)), unit, np.ones(3))
+    for i, _ in lights:
+        placed[f"light {i}"] = trs_matrix(np.asarray(scene.point_lights[i].position_at(0.0)), unit, np.ones(3))
     return placed
 
 
 def _moved(scene: Scene, pieces: dict[str, tuple[dict[str, Any], _Node | None] | None],
-           lights: list[tuple[dict[str, Any], _Node]], name: str, warnings: list[str]) -> None:
+           lights: list[tuple[int, _Node]], name: str, warnings: list[str]) -> None:
     """One rule for every part of our file: where its node no longer stands where our export put it (a tool
     added a parent, a user moved it), the part goes where the node is, moved as the node moved."""
     expected = _expected_placements(scene, lights)
-    light_of = {id(node): i for i, (_, node) in enumerate(lights)}
+    light_of = {id(node): i for i, node in lights}
     nodes = {key: value[1] for key, value in pieces.items() if value is not None and value[1] is not None}
-    for i, (_, node) in enumerate(lights):
+    for i, node in lights:
         nodes[f"light {i}"] = node
     moved, kept = [], []
     for key, node in nodes.items():

@@ -15,7 +15,7 @@ NODE_DIR = Path(__file__).resolve().parent.parent / "node"
 def node_tools() -> Path:
     if shutil.which("node") is None:
         pytest.fail("node is not installed: the interop tests need node and npm (Debian: apt-get install nodejs npm)")
-    for package in ("gltf-validator", "three"):
+    for package in ("gltf-validator", "three", "@gltf-transform/core", "@gltf-transform/functions"):
         if not (NODE_DIR / "node_modules" / package).is_dir():
             pytest.fail(f"tests/node/node_modules/{package} is missing: run bash scripts/test "
                         "(or: npm ci --prefix tests/node)")
