@@ -233,12 +233,17 @@ def _axis(node: _Node, local: tuple[float, float, float], where: str) -> tuple[f
 # --------------------------------------------------------------------------------- lighteditor's own
 
 def _own_extras(document: dict[str, Any]) -> dict[str, Any] | None:
+    """The scene's lighteditor entry: on the scene, or on a node (three.js's GLTFExporter writes the scene it
+    loaded as a root node carrying the scene's extras)."""
     scenes = document.get("scenes")
-    if not isinstance(scenes, list) or not scenes or not isinstance(scenes[0], dict):
-        return None
-    extras = scenes[0].get("extras")
-    own = extras.get(EXTRAS_KEY) if isinstance(extras, dict) else None
-    return own if isinstance(own, dict) and own.get("format") == FORMAT else None
+    nodes = document.get("nodes")
+    holders = [scenes[0]] if isinstance(scenes, list) and scenes else []
+    holders += nodes if isinstance(nodes, list) else []
+    for holder in holders:
+        own = _entry(holder) if isinstance(holder, dict) else None
+        if isinstance(own, dict) and own.get("format") == FORMAT:
+            return own
+    return None
 
 
 def _entry(data: dict[str, Any]) -> Any:

@@ -183,9 +183,12 @@ def test_an_imports_warnings_reach_the_status_bar(workdir: Path, drive):
         seen["warning"] = app.state.notice.warning
 
     drive(app, test)
-    assert seen["bar"].startswith("Imported 1 lights from spot.gltf") and "(+2 more: hover)" in seen["bar"], seen
+    # two notes (the open scene's ground is kept: the file has no mesh; the exposure chosen), two warnings
+    assert seen["bar"].startswith("Imported 1 lights from spot.gltf") and "(+4 more: hover)" in seen["bar"], seen
     assert seen["warning"]  # drawn in orange: something was dropped
     assert "imported as a point light" in app.state.notice.text
+    assert "the open scene's ground is kept" in app.state.notice.text
+    assert "exposure: the file's intensities x " in app.state.notice.text
 
 
 def test_an_imported_files_embedded_texture_is_kept_when_its_own_is_gone(workdir: Path, drive):

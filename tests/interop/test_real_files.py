@@ -337,3 +337,59 @@ def test_a_file_that_lost_some_entries_falls_back_per_part(tmp_path: Path):
     assert got.camera.position == pytest.approx(scene.camera.position)
     assert any("entries of 1 light(s) are lost: 'key'" in w for w in result.warnings)
     assert any("camera entry is lost" in w for w in result.warnings)
+
+
+@pytest.mark.parametrize("suffix", [".gltf", ".glb"])
+def test_three_js_load_and_export_keeps_our_file_exact(suffix: str, tmp_path: Path):
+    scene = load_preset(presets_dir() / "tutorial20.json")  # moving lights: an animation three.js writes back
+    scene.point_lights[1].enabled = False
+    export_gltf(scene, tmp_path / "ours.glb")
+    run_node("three_rewrite.mjs", str(tmp_path / "ours.glb"), str(tmp_path / f"three{suffix}"))
+    result = import_gltf(tmp_path / f"three{suffix}")  # the scene's entry is on the root node three.js adds
+    assert (result.scene, result.warnings) == (scene, [])
+
+
+def test_the_printed_exposure_given_back_gives_the_same_preset(three_files: Path, transform_files: Path,
+                                                              pygltflib_file: Path):
+    for path in (three_files / "three.glb", transform_files / "transform.glb", pygltflib_file):
+        chosen = import_gltf(path)
+        again = import_gltf(path, intensity_scale=float(f"{chosen.intensity_scale:.3g}"))  # as the note prints it
+        assert again.scene == chosen.scene, path.name
+
+
+def _floor_file(path: Path, camera_y: float, with_mesh: bool = True) -> None:
+    """A floor mesh (bounds only: an accessor without a buffer reads as zeros, and import needs only min/max)
+    at y = 0, a lamp 3 above it and a camera at camera_y."""
+    document = {
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1, 2] if with_mesh else [1, 2]}],
+        "nodes": [{"name": "floor", "mesh": 0},
+                  {"name": "lamp", "translation": [0, 3, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+                  {"name": "eye", "camera": 0, "translation": [0, camera_y, 8]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [{"componentType": 5126, "count": 3, "type": "VEC3", "min": [-5, 0, -5], "max": [5, 0, 5]}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}],
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 20, "range": 10}]}},
+    }
+    path.write_text(json.dumps(document))
+
+
+@pytest.mark.parametrize(("camera_y", "where"), [(0.0, "in"), (-1.0, "below"), (2.0, None)])
+def test_a_camera_in_or_below_the_files_floor_is_reported(camera_y: float, where: str | None, tmp_path: Path):
+    _floor_file(tmp_path / "floor.gltf", camera_y)
+    result = import_gltf(tmp_path / "floor.gltf")
+    assert result.scene.ground.origin == (-5.0, 0.0, -5.0) and result.scene.ground.size == (10.0, 10.0)
+    said = [w for w in result.warnings if "the camera is" in w]
+    if where is None:
+        assert said == []
+    else:
+        assert said == [f"floor.gltf: the camera is {where} the ground's plane (camera y = {camera_y:g}, ground "
+                        "y = 0): the ground is not seen from above; move the camera up"]
+
+
+def test_without_geometry_the_ground_is_made_under_the_lights_with_a_note(tmp_path: Path):
+    _floor_file(tmp_path / "bare.gltf", 2.0, with_mesh=False)
+    result = import_gltf(tmp_path / "bare.gltf")
+    assert result.scene.ground.origin[1] == 2.0  # 1 unit below the lamp
+    assert any("no mesh with bounds: the ground is a checker 1 unit below the lowest light" in n
+               for n in result.notes)
