@@ -247,8 +247,11 @@ def test_pygltflib_load_and_save_keeps_our_file_exact(tmp_path: Path):
         ours, theirs = tmp_path / f"ours{suffix}", tmp_path / f"theirs{suffix}"
         export_gltf(scene, ours)
         pygltflib.GLTF2().load(str(ours)).save(str(theirs))
-        result = import_gltf(theirs)
+        result = import_gltf(theirs)  # import puts back what pygltflib dropped, had there been anything
         assert (result.scene, result.warnings) == (scene, [])
+    document = json.loads((tmp_path / "ours.gltf").read_text())
+    holders = [*document["scenes"], *document["nodes"], *document["materials"]]
+    assert "null" not in json.dumps([holder.get("extras") for holder in holders])  # nothing for a tool to drop
 
 
 def test_gltf_transform_prune_keeps_the_muted_light(tmp_path: Path):
