@@ -356,6 +356,9 @@ def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path, intensity_scale:
                         f"{', '.join(map(repr, from_gltf))} come from their glTF lights (intensities x {scale:g})")
     if from_gltf or "sun" in lost:
         result.intensity_scale = scale
+    elif intensity_scale is not None:  # said, so that the flag is not thought to have done something
+        notes.append(f"{name}: --intensity-scale is not applied: lighteditor's entries hold the preset's own "
+                     "intensities (it applies to lights whose entries a tool dropped)")
     _mute_hidden(scene, [part.node if isinstance(part, _GltfPart) else part[1] for part in lights], name,
                  result.notes)
     _check_camera(scene, name, warnings)

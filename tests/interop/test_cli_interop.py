@@ -99,6 +99,9 @@ def test_intensity_scale_sets_the_exposure_and_export_states_the_inverse(three_f
     again = tmp_path / "again.json"
     assert run("import", str(out), "-o", str(again)).returncode == 0
     assert again.read_text() == doubled.read_text()
+    said = run("import", str(out), "-o", str(again), "--intensity-scale", "3")  # our extras hold the preset
+    assert said.returncode == 0 and "--intensity-scale is not applied" in said.stderr, said.stderr
+    assert again.read_text() == doubled.read_text()
     assert_one_line_error(run("import", str(out), "-o", str(again), "--intensity-scale", "0"), "--intensity-scale")
 
 
