@@ -396,3 +396,22 @@ def test_without_geometry_the_ground_is_made_under_the_lights_with_a_note(tmp_pa
     assert result.scene.ground.origin[1] == 2.0  # 1 unit below the lamp
     assert any("no mesh with bounds: the ground is a checker 1 unit below the lowest light" in n
                for n in result.notes)
+
+
+@pytest.mark.parametrize("breakage", [
+    {"meshes": [{"primitives": [{"attributes": {"POSITION": 7}}]}]},   # no such accessor
+    {"accessors": [{"min": ["a", 0, 0], "max": [1, 1, 1], "count": 3, "type": "VEC3", "componentType": 5126}]},
+    {"accessors": [{"min": [0, 0], "max": [1, 1], "count": 3, "type": "VEC2", "componentType": 5126}]},
+    {"meshes": [{"primitives": "none"}]},
+    {"meshes": ["mesh"]},
+    {"nodes": [{"name": "floor", "mesh": 5},
+               {"name": "lamp", "translation": [0, 3, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+               {"name": "eye", "camera": 0, "translation": [0, 2, 8]}]},
+])
+def test_broken_mesh_bounds_fall_back_to_the_lights_rule(breakage: dict, tmp_path: Path):
+    _floor_file(tmp_path / "broken.gltf", 2.0)
+    document = json.loads((tmp_path / "broken.gltf").read_text())
+    (tmp_path / "broken.gltf").write_text(json.dumps({**document, **breakage}))
+    result = import_gltf(tmp_path / "broken.gltf")
+    assert result.scene.ground.origin[1] == 2.0  # 1 unit below the lamp, as without geometry
+    assert any("no mesh with bounds" in n for n in result.notes)
