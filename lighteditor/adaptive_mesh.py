@@ -123,7 +123,7 @@ TRIPLES = np.concatenate([np.stack([*triple, np.full(len(triple[0]), direction)]
                            for direction, triple in enumerate(SECOND_DIFFERENCES)]).astype(np.int64)
 
 
-class _Lighting:
+class LatticeLighting:
     """The float64 lighting at points of a grid of `resolution` steps per side, each evaluated once (a sparse
     cache: sorted keys and their values)."""
 
@@ -174,7 +174,7 @@ def build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: f
 def _build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: float,
                 max_depth: int, max_leaves: int) -> AdaptiveMesh:
     grid = 1 << max_depth
-    lighting = _Lighting(scene, lights, time, grid * LATTICE)
+    lighting = LatticeLighting(scene, lights, time, grid * LATTICE)
     limit = max_error_steps * STEP_8BIT
     checked = _Checked()
     levels = _refine_plain(scene, lights, time, limit, max_depth, max_leaves, checked, lighting)
@@ -204,7 +204,7 @@ def _build_mesh(scene: Scene, lights: LightTable, time: float, max_error_steps: 
 
 
 def _refine_plain(scene: Scene, lights: LightTable, time: float, limit: float, max_depth: int, max_leaves: int,
-                  checked: _Checked, lighting: _Lighting) -> np.ndarray:
+                  checked: _Checked, lighting: LatticeLighting) -> np.ndarray:
     """A first tree, top-down, with every cell checked as the two triangles most leaves are drawn as (cheap:
     no balancing per level). Its level map (grid x grid, index [x, z])."""
     grid = 1 << max_depth
@@ -241,7 +241,7 @@ class _Checked:
         self.bounds_known = np.zeros(0)
 
     def bounds(self, leaves: np.ndarray, triangles: np.ndarray, owner: np.ndarray,
-               lighting: _Lighting) -> np.ndarray:
+               lighting: LatticeLighting) -> np.ndarray:
         # 12 bits for i and j: MAX_DEPTH + DEEPER levels (2048 cells a side) must not share keys
         keys = ((leaves[:, 0].astype(np.int64) * 4096 + leaves[:, 1]) * 4096 + leaves[:, 2]) * 16 + leaves[:, 3]
         at = np.minimum(np.searchsorted(self.keys, keys), max(len(self.keys) - 1, 0))
@@ -269,7 +269,7 @@ def lattice_points(triangles: np.ndarray) -> np.ndarray:
             + k[None, :, None] * c[:, None])
 
 
-def triangle_bounds(lighting: _Lighting, triangles: np.ndarray) -> np.ndarray:
+def triangle_bounds(lighting: LatticeLighting, triangles: np.ndarray) -> np.ndarray:
     """The check: per drawn triangle (t x 3 x 2 vertex coordinates in finest cells of the lighting's grid), the
     bound of the module docstring (float, 0..1 per channel). The adaptive build and check_uniform both call it."""
     points = lattice_points(triangles)
@@ -305,7 +305,7 @@ def holds_for(scene: Scene, lights: LightTable, mesh: AdaptiveMesh, max_error_st
     later on, to say how long a mesh holds)."""
     if (feature_split(scene, lights, 0.0, mesh.cells, mesh.grid) & mesh.splittable).any():
         return False
-    lighting = _Lighting(scene, lights, 0.0, mesh.grid * LATTICE)
+    lighting = LatticeLighting(scene, lights, 0.0, mesh.grid * LATTICE)
     return float(triangle_bounds(lighting, mesh.triangles).max(initial=0.0)) <= max_error_steps * STEP_8BIT
 
 
@@ -349,7 +349,7 @@ class UniformChecker:
 
     def __init__(self, scene: Scene, lights: LightTable, time: float, finest: int) -> None:
         self.scene, self.lights, self.time, self.finest = scene, lights, time, finest
-        self.lighting = _Lighting(scene, lights, time, finest * LATTICE)
+        self.lighting = LatticeLighting(scene, lights, time, finest * LATTICE)
 
     def check(self, cells: int, max_error_steps: float) -> UniformCheck:
         if cells <= 0 or cells & (cells - 1) or self.finest % cells:

@@ -162,7 +162,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench = commands.add_parser("bench", help="measure every method's speed and accuracy")
     bench.add_argument("--quick", action="store_true", help="a smaller run that finishes in about 3 minutes")
     bench.add_argument("--out", type=Path, default=None, metavar="DIR",
-                       help="where results.csv, results.md and speed_vs_accuracy.png go (default bench-results)")
+                       help="where results.csv, results.md and speed_vs_accuracy.png/.html go (default bench-results)")
+    bench.add_argument("--docs", type=Path, default=None, metavar="DIR",
+                       help="also write benchmarks.md and both charts there from this run (the docs: --docs docs)")
     bench.add_argument("--tutorial", action="store_true",
                        help="only time the tutorial preset at 1920x1200: GPU against the numpy reference")
     bench.add_argument("--editor", action="store_true",
@@ -370,6 +372,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from lighteditor.bench.methods import BenchDependencyError
     from lighteditor.bench.run import run_bench
 
+    others = [flag for flag in ("tutorial", "editor", "mesh", "calibrate", "output", "oracle") if getattr(args, flag)]
+    if args.docs is not None and others:
+        raise UserError(f"bench --docs writes the main run's page: leave out --{others[0]}")
     if args.output:
         from lighteditor.output.bench import run_output_bench
 
@@ -391,7 +396,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     try:
         return run_bench(quick=args.quick, out=args.out, tutorial_only=args.tutorial, smoke=args.smoke,
                          calibrate=args.calibrate, mesh=args.mesh,
-                         editor=args.editor, oracle=args.oracle)
+                         editor=args.editor, oracle=args.oracle, docs=args.docs)
     except BenchDependencyError as error:
         complain(str(error))
         return EXIT_FAILURE

@@ -81,7 +81,7 @@ def light_field(count: int, light_range: float = 2.0, seed: int = 0, size: tuple
                  DirectionalLight((1.0, 1.0, 1.0), 0.02, 0.05, (-1.0, -1.0, 0.5)), lights)
 
 
-# The distributions of `lighteditor generate` (the README states them too): the tutorial's ground, an
+# The distributions of `lighteditor generate` (docs/output.md states them too): the tutorial's ground, an
 # elevated camera, and lights drawn as a user would set them up for a gallery or a data set.
 DATASET_ATTENUATIONS = RANGE_TABLE[:7]  # the Ogre/LearnOpenGL rows for ranges 7 to 100: they fade on the ground
 DATASET_POWERS = (4.0, 8.0, 16.0, 32.0, 64.0)

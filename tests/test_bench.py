@@ -6,16 +6,19 @@ No test asserts a time: only that times were measured, and what the accuracy col
 from __future__ import annotations
 
 import csv
+import json
 import sys
 from pathlib import Path
 
 import pytest
 from PIL import Image
 
-from lighteditor.bench.chart import pareto_front
+from lighteditor.bench.chart import ERROR_FLOOR, SCALING_TITLE, chart_points, front_points, pareto_front
 from lighteditor.bench.measure import measure_uploads
+from lighteditor.bench.oracle import OracleRow
 from lighteditor.bench.plan import FULL, QUICK, SMOKE, UPLOADS, BenchPlan
-from lighteditor.bench.report import CSV_COLUMNS
+from lighteditor.bench.records import Results, Row
+from lighteditor.bench.report import CSV_COLUMNS, write_results
 from lighteditor.cli import main
 from lighteditor.gpu.auto import candidates
 from lighteditor.gpu.context import headless_current, renderer_name
@@ -89,6 +92,14 @@ def test_bench_oracle_names_a_scene_it_does_not_have(capsys):
     assert len(err) == 1 and "no scene nosuch" in err[0] and "random-2" in err[0]
 
 
+def test_bench_docs_belongs_to_the_main_run(tmp_path: Path, capsys):
+    """--docs writes the page of the run that measures every method: with another bench it is one line, no file."""
+    assert main(["bench", "--tutorial", "--docs", str(tmp_path / "docs")]) == 2  # a usage error
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--tutorial" in err[0] and "--docs" in err[0]
+    assert not (tmp_path / "docs").exists()
+
+
 def test_the_real_plans_cover_every_method_light_count_and_upload():
     for plan in (QUICK, FULL):
         assert plan.counts == (2, 16, 128, 1024) and plan.grid64
@@ -121,3 +132,57 @@ def test_method_1_and_2_compile_and_upload_1024_lights(renderer):
 def test_pareto_front_keeps_the_points_nothing_beats():
     points = [(10.0, 1.0), (5.0, 2.0), (20.0, 0.5), (12.0, 1.5), (5.0, 3.0), (30.0, 0.5)]
     assert pareto_front(points) == [(5.0, 2.0), (10.0, 1.0), (20.0, 0.5)]
+
+
+def _small_results() -> Results:
+    """A bench result made by hand (no GL, no timing): two fields and a preset, every family and auto."""
+    results = Results(SMOKE, "test GL 1.0")
+    cases = {  # scene -> (lights, [(method, ms, rmse, worst)])
+        "field-2": (2, [("forward", 2.0, 0.01, 1), ("vertex:cells=4", 0.5, 3.0, 20), ("culled", 3.0, 0.2, 1),
+                        ("auto", 0.9, 0.3, 1)]),
+        "field-16": (16, [("forward", 8.0, 0.0, 0), ("culled", 4.0, 0.4, 1), ("culled:eps=0.02", 3.5, 2.5, 4),
+                          ("deferred:normals=u8,position=depth", 9.0, 0.5, 1), ("auto", 4.1, 0.4, 1)]),
+        "tutorial20": (2, [("forward", 1.0, 0.02, 1), ("vertex:cells=4", 0.4, 5.0, 36), ("auto", 1.1, 0.02, 1)]),
+    }
+    for scene, (lights, rows) in cases.items():
+        for method, ms, rmse, worst in rows:
+            results.rows.append(Row(method, scene, lights, "96x54", ms, ms / 2, 1, "64x36", rmse, worst, 0.9,
+                                    0.01, 0))
+        pick = {"field-2": "vertex:max_error=0.75", "field-16": "culled:budget=0.75"}.get(scene, "forward")
+        results.oracle.append(OracleRow(scene, lights, "forward", 1.0, 1, pick, 1.0, 1, 1.0, pick, 1.0,
+                                        None, None, None))
+    results.rows.append(Row("culled", "spread-64", 64, "96x54", 5.0, 2.0, 1))  # timed only: no error, no point
+    return results
+
+
+def test_the_charts_draw_a_panel_per_scene_and_hover_names_each_point(tmp_path: Path):
+    results = _small_results()
+    panels = chart_points(results)
+    assert list(panels) == ["field-2", "field-16", "tutorial20"]  # the timed-only spread row has no error
+    # field-2's front: vertex (fastest), auto, forward (most accurate); culled is beaten by forward on both
+    assert [p.method for p in front_points(panels["field-2"])] == ["vertex:cells=4", "auto", "forward"]
+    assert [p.setting for p in front_points(panels["field-2"])] == ["cells=4", "auto -> vertex:max_error=0.75",
+                                                                     "(defaults)"]
+    assert min(p.rmse for p in panels["field-16"]) == ERROR_FLOOR  # forward's 0 drawn on the log axis
+
+    (tmp_path / "docs").mkdir()
+    write_results(results, tmp_path, docs=tmp_path / "docs", command="lighteditor bench --docs docs")
+    for folder in (tmp_path, tmp_path / "docs"):
+        with Image.open(folder / "speed_vs_accuracy.png") as image:
+            assert image.format == "PNG" and image.size[0] >= 1000 and image.size[1] >= 350  # 4 panels, 1 row
+        html = (folder / "speed_vs_accuracy.html").read_text()
+        assert "<script src=" not in html and "Plotly.newPlot" in html  # self-contained: plotly.js inlined
+        traces = html.split("Plotly.newPlot(", 1)[1].split(",", 1)[1].lstrip()  # after the div's id
+        figure, _ = json.JSONDecoder().raw_decode(traces)
+        hovered = [trace for trace in figure if trace.get("customdata")]
+        assert "customdata[1]" in hovered[0]["hovertemplate"] and "ms per frame" in hovered[0]["hovertemplate"]
+        shown = {(p[3], p[0], p[1]) for trace in hovered for p in trace["customdata"]}
+        assert ("field-16", "deferred", "normals=u8,position=depth") in shown
+        assert ("field-16", "auto", "auto -> culled:budget=0.75") in shown
+        assert len(shown) == sum(len(points) for points in panels.values())  # every point, once
+        for title in ("field-2 (2 lights)", "field-16 (16 lights)", "tutorial20 (2 lights)", SCALING_TITLE):
+            assert title in html
+    page = (tmp_path / "docs" / "benchmarks.md").read_text()
+    assert "- GL renderer: test GL 1.0\n" in page and "- command: `lighteditor bench --docs docs`" in page
+    assert "](speed_vs_accuracy.html)" in page and "](speed_vs_accuracy.png)" in page
+    assert "## Targets" in page and "| auto never exceeds E = 1" in page

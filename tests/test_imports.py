@@ -1,9 +1,11 @@
-"""Import arrows point one way: no cycles among lighteditor's modules (counting imports inside functions too), and
-the data layers (scene, presets, falloff, reference, ...) and the converters (interop) reach nothing of the GL, the
-editor, the bench or the command line.
+"""Import arrows point one way, as a rule per folder that covers every module (a new one is checked without
+editing a list): no cycles among lighteditor's modules (counting imports inside functions too); the top-level
+modules (scene data, presets, the CPU maths, utilities) reach nothing of the GL, the editor, the output, the bench
+or the command line, and each subpackage reaches only the layers below it. Also: GLFW is imported in one module
+(after imgui_bundle), and no module imports another module's private names.
 
 Read from the source with ast, so it needs no GL, no display and imports nothing. Imports under
-`if TYPE_CHECKING:` are left out: they serve annotations and never run.
+`if TYPE_CHECKING:` are left out of the layering: they serve annotations and never run.
 """
 
 from __future__ import annotations
@@ -12,9 +14,37 @@ import ast
 from pathlib import Path
 
 PACKAGE = Path(__file__).parent.parent / "lighteditor"
-DATA_LAYERS = ("scene", "presets", "falloff", "reference", "camera", "light_table", "culling", "textures",
-               "images", "errors", "atomic", "accuracy", "generate")
-ABOVE_DATA = ("lighteditor.gpu", "lighteditor.editor", "lighteditor.cli", "lighteditor.bench")
+# The command line: the only top-level modules above the others. Every other top-level module, whatever its name,
+# is held to the data layers' rule.
+COMMAND_LINE = ("cli", "cli_interop", "entry", "__main__")
+# What each folder may not reach, from the bottom up ("" is the top-level modules but the command line). A
+# subpackage without a rule here fails test_every_folder_has_a_rule.
+FORBIDDEN = {
+    "": ("gpu", "editor", "output", "bench", "interop", *COMMAND_LINE),
+    "interop": ("gpu", "editor", "output", "bench", *COMMAND_LINE),  # converters: a scene in, a document out
+    "gpu": ("editor", "output", "bench", "interop", *COMMAND_LINE),
+    "output": ("editor", "bench", "interop", *COMMAND_LINE),
+    "editor": ("output", "bench", *COMMAND_LINE),
+    "bench": COMMAND_LINE,  # it measures the editor's frames too
+}
+GLFW_MODULE = "lighteditor.editor.glfw_library"
+
+
+def folder(module: str) -> str | None:
+    """The folder a module's rule belongs to: a subpackage's name, "" for the top-level modules, None for the
+    command line and the package itself."""
+    parts = module.split(".")
+    if len(parts) == 1 or (len(parts) == 2 and parts[1] in COMMAND_LINE):
+        return None
+    if len(parts) == 2 and not (PACKAGE / parts[1]).is_dir():
+        return ""
+    return parts[1]
+
+
+def layer_of(module: str) -> str:
+    """The name FORBIDDEN uses for a module's layer: its subpackage, or the command-line module itself."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
 
 
 def module_name(path: Path) -> str:
@@ -107,22 +137,69 @@ def test_no_import_cycles():
     assert cycles(import_graph()) == []
 
 
-def test_the_data_layers_reach_nothing_of_gl_editor_or_command_line():
-    graph = import_graph()
-    converters = [m for m in graph if m.startswith("lighteditor.interop.")]  # beside presets: no GL, no UI
-    assert converters
-    for layer in [f"lighteditor.{name}" for name in DATA_LAYERS] + converters:
-        above = {m for m in reachable(graph, layer) if m.startswith(ABOVE_DATA)}
-        assert not above, (layer, sorted(above))
+def test_every_folder_has_a_rule():
+    subpackages = {p.name for p in PACKAGE.iterdir() if (p / "__init__.py").exists()}
+    assert subpackages | {""} == set(FORBIDDEN), "give the new folder its place in FORBIDDEN"
 
 
-def test_the_editor_never_imports_the_command_line():
-    graph = import_graph()
-    for module in graph:
-        if module.startswith("lighteditor.editor"):
-            assert not {m for m in graph[module] if m.startswith("lighteditor.cli")}, module
+def layer_violations(graph: dict[str, set[str]]) -> list[str]:
+    """Each module that reaches a layer its folder's rule forbids, with what it reaches."""
+    found = []
+    for module in sorted(graph):
+        rule = folder(module)
+        if rule is None:
+            continue
+        above = sorted(m for m in reachable(graph, module) if layer_of(m) in FORBIDDEN[rule])
+        if above:
+            found.append(f"{module} ({rule or 'top level'}) reaches {above}")
+    return found
+
+
+def test_each_folder_reaches_only_the_layers_below_it():
+    assert layer_violations(import_graph()) == []
+    # every top-level module but the command line is held to the data rule, named in a list or not
+    for name in ("budget", "budget_kernel", "adaptive_mesh", "inspection", "colour", "config", "scene"):
+        assert folder(f"lighteditor.{name}") == ""
+    assert folder("lighteditor.cli") is None and folder("lighteditor.editor.app") == "editor"
+
+
+def test_the_rule_sees_a_data_module_that_reaches_the_gpu_through_another():
+    graph = {"lighteditor.colour": {"lighteditor.light_table"}, "lighteditor.light_table": {"lighteditor.gpu.auto"},
+             "lighteditor.gpu.auto": set(), "lighteditor.editor.app": {"lighteditor.gpu.auto"}}
+    assert layer_violations(graph) == ["lighteditor.colour (top level) reaches ['lighteditor.gpu.auto']",
+                                       "lighteditor.light_table (top level) reaches ['lighteditor.gpu.auto']"]
 
 
 def test_the_cycle_finder_finds_cycles():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
     assert cycles({"a": {"b"}, "b": set()}) == []
+
+
+def _imports(path: Path) -> list[ast.Import | ast.ImportFrom]:
+    return [n for n in ast.walk(ast.parse(path.read_text(), str(path))) if isinstance(n, ast.Import | ast.ImportFrom)]
+
+
+def test_glfw_is_imported_in_one_module_after_imgui_bundle():
+    """imgui_bundle points the glfw package at its own GLFW library; glfw imported first loads a second one."""
+    direct = []
+    for path in PACKAGE.rglob("*.py"):
+        for node in _imports(path):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
+            if any(name.split(".")[0] == "glfw" for name in names):
+                direct.append(module_name(path))
+    assert direct == [GLFW_MODULE]
+    order = [a.name for node in _imports(PACKAGE.parent / (GLFW_MODULE.replace(".", "/") + ".py"))
+             if isinstance(node, ast.Import) for a in node.names]
+    assert order.index("imgui_bundle") < order.index("glfw")
+
+
+def test_no_module_imports_another_modules_private_names():
+    found = []
+    for path in PACKAGE.rglob("*.py"):
+        module = module_name(path)
+        for node in _imports(path):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("lighteditor"):
+                private = [a.name for a in node.names if a.name.startswith("_") and not a.name.startswith("__")]
+                if private and node.module != module:
+                    found.append(f"{module}: from {node.module} import {', '.join(private)}")
+    assert not found, found

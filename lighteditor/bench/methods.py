@@ -6,7 +6,8 @@ against the float64 reference: RMSE and worst error in 8-bit steps, the fraction
 the ground, and the count of non-finite float pixels. Also the CPU cost of each light upload per frame.
 
 bench.plan says what runs, bench.measure measures it, bench.report (with bench.chart) writes results.csv,
-results.md and speed_vs_accuracy.png. All figures come from one run on one machine: compare them as ratios
+results.md and the charts (speed_vs_accuracy.png and .html), and with --docs the docs page (bench.page). All
+figures come from one run on one machine: compare them as ratios
 (timings on shared machines drift by 20% run to run).
 """
 
@@ -16,26 +17,32 @@ from collections.abc import Callable
 from pathlib import Path
 
 from lighteditor.bench.measure import measure_plan
-from lighteditor.bench.plan import FULL, QUICK, BenchPlan
-from lighteditor.bench.report import summary_text, write_results
+from lighteditor.bench.plan import FULL, QUICK, SMOKE, BenchPlan
+from lighteditor.bench.report import CHART_HTML, CHART_PNG, PAGE, summary_text, write_results
 
-INSTALL_HINT = "the bench needs matplotlib and flip-evaluator: pip install 'lighteditor[bench]'"
+INSTALL_HINT = "the bench needs matplotlib, plotly and flip-evaluator: pip install 'lighteditor[bench]'"
 
 
 class BenchDependencyError(RuntimeError):
-    """matplotlib or flip-evaluator is missing; the message says how to install them."""
+    """matplotlib, plotly or flip-evaluator is missing; the message says how to install them."""
 
 
-def run_methods(quick: bool, out: Path, plan: BenchPlan | None = None) -> int:
-    """The command: run the plan, write the three files, print the targets and the upload table."""
+def run_methods(quick: bool, out: Path, plan: BenchPlan | None = None, docs: Path | None = None) -> int:
+    """The command: run the plan, write the files, print the targets and the upload table."""
     flip = _require_dependencies()
     plan = plan or (QUICK if quick else FULL)
     out.mkdir(parents=True, exist_ok=True)
+    if docs is not None:
+        docs.mkdir(parents=True, exist_ok=True)
     results = measure_plan(plan, flip)
-    write_results(results, out)
+    flags = {FULL.name: "", QUICK.name: " --quick", SMOKE.name: " --smoke"}
+    command = "lighteditor bench" + flags.get(plan.name, f" (plan {plan.name})")
+    write_results(results, out, docs, command + (f" --docs {docs}" if docs is not None else ""))
     print(summary_text(results))
-    print(f"\nwrote {out / 'results.csv'}, {out / 'results.md'} and {out / 'speed_vs_accuracy.png'} "
-          f"in {results.seconds:.0f} s")
+    written = [out / name for name in ("results.csv", "results.md", CHART_PNG, CHART_HTML)]
+    if docs is not None:
+        written += [docs / name for name in (PAGE, CHART_PNG, CHART_HTML)]
+    print(f"\nwrote {', '.join(map(str, written))} in {results.seconds:.0f} s")
     return 0
 
 
@@ -73,6 +80,7 @@ def _require_dependencies() -> Callable:
     try:
         import flip_evaluator
         import matplotlib  # noqa: F401
+        import plotly  # noqa: F401
     except ImportError as error:
         raise BenchDependencyError(f"{INSTALL_HINT} ({error})") from None
     return flip_evaluator.evaluate

@@ -78,7 +78,6 @@ SMOKE = BenchPlan(  # `lighteditor bench --smoke`, for the tests: a few seconds
     oracle_presets=("tutorial20",),
     random_scenes=1,
 )
-PLANS = {plan.name: plan for plan in (FULL, QUICK, SMOKE)}
 
 
 def bench_scenes(plan: BenchPlan) -> list[tuple[str, Scene]]:

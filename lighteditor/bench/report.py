@@ -1,5 +1,6 @@
-"""What `lighteditor bench` reports: results.csv, results.md (targets, every case, the upload table), the chart,
-and the summary it prints. Reads the measured records; measures nothing."""
+"""What `lighteditor bench` reports: results.csv, results.md (targets, every case, the upload table), the charts
+(PNG and interactive HTML), the docs page (bench.page) and the summary it prints. Reads the measured records;
+measures nothing."""
 
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from lighteditor.atomic import write_atomically
-from lighteditor.bench.chart import speed_vs_accuracy_png
+from lighteditor.bench.chart import speed_vs_accuracy_html, speed_vs_accuracy_png
+from lighteditor.bench.page import benchmarks_page
 from lighteditor.bench.plan import UPLOADS
 from lighteditor.bench.records import Results
 from lighteditor.falloff import CULL_THRESHOLD
@@ -21,7 +23,11 @@ CSV_COLUMNS = ("method", "lights", "scene", "size", "median_ms", "cpu_ms", "reps
                "rmse_steps", "max_steps", "within_one", "mean_flip", "non_finite")
 
 
-def write_results(results: Results, out: Path) -> None:
+CHART_PNG, CHART_HTML, PAGE = "speed_vs_accuracy.png", "speed_vs_accuracy.html", "benchmarks.md"
+
+
+def write_results(results: Results, out: Path, docs: Path | None = None, command: str = "lighteditor bench") -> None:
+    """results.csv, results.md and both charts into out; with docs, also the docs page and both charts there."""
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=CSV_COLUMNS, lineterminator="\n")
     writer.writeheader()
@@ -29,7 +35,12 @@ def write_results(results: Results, out: Path) -> None:
         writer.writerow({k: _csv_value(v) for k, v in asdict(row).items()})
     write_atomically(out / "results.csv", buffer.getvalue().encode())
     write_atomically(out / "results.md", markdown(results).encode())
-    write_atomically(out / "speed_vs_accuracy.png", speed_vs_accuracy_png(results))
+    png, html = speed_vs_accuracy_png(results), speed_vs_accuracy_html(results).encode()
+    for folder in (out, docs) if docs is not None else (out,):
+        write_atomically(folder / CHART_PNG, png)
+        write_atomically(folder / CHART_HTML, html)
+    if docs is not None:
+        write_atomically(docs / PAGE, benchmarks_page(results, command, run_sections(results)).encode())
 
 
 def _csv_value(value: object) -> object:
@@ -49,13 +60,22 @@ def _fmt(value: float | int | None, digits: int = 2) -> str:
 
 
 def markdown(results: Results) -> str:
-    plan = results.plan
-    lines = [
-        f"# lighteditor bench ({plan.name})",
+    return "\n".join([
+        f"# lighteditor bench ({results.plan.name})",
         "",
         f"- GL: {results.renderer}",
         f"- machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
         f"{datetime.now(UTC):%Y-%m-%d %H:%M} UTC",
+        run_sections(results),
+    ])
+
+
+def run_sections(results: Results) -> str:
+    """The run's figures as markdown: how it was measured, the targets, auto against the oracle, every case and
+    the upload table (results.md and the docs page share them)."""
+    plan = results.plan
+    lines = [
+        f"- plan: {plan.name}",
         f"- timing at {plan.timing_size[0]}x{plan.timing_size[1]}: median of {plan.repetitions} frames after "
         f"{plan.warmup} warm-up, ctx.finish() and a wall clock; CPU ms = until the draw call returned",
         f"- accuracy at {plan.accuracy_size[0]}x{plan.accuracy_size[1]} against the float64 reference, over the "
@@ -66,6 +86,7 @@ def markdown(results: Results) -> str:
         "",
         *targets_table(results),
         "",
+        *_oracle_section(results),
         "## Every case",
         "",
         "| method | scene | lights | ms/frame | CPU ms | reps | RMSE | max | within 1 | FLIP | non-finite |",
@@ -76,14 +97,18 @@ def markdown(results: Results) -> str:
                      f"| {_fmt(r.rmse_steps, 3)} | {_fmt(r.max_steps)} | {_fmt(r.within_one, 4)} "
                      f"| {_fmt(r.mean_flip, 4)} | {_fmt(r.non_finite)} |")
     lines += ["", "## Light upload, CPU per frame", "", *upload_table(results), ""]
-    if results.oracle:
-        from lighteditor.bench.oracle import oracle_table
-
-        lines += ["## auto against the oracle", "",
-                  "The oracle is the fastest setting measured on the scene in this run whose worst error met E; "
-                  "auto's pick is made at the timing size, its error measured at the accuracy size.", "",
-                  *oracle_table(results.oracle, results.plan.max_error), ""]
     return "\n".join(lines)
+
+
+def _oracle_section(results: Results) -> list[str]:
+    if not results.oracle:
+        return []
+    from lighteditor.bench.oracle import oracle_table
+
+    return ["## auto against the oracle", "",
+            "The oracle is the fastest setting measured on the scene in this run whose worst error met E; "
+            "auto's pick is made at the timing size, its error measured at the accuracy size.", "",
+            *oracle_table(results.oracle, results.plan.max_error), ""]
 
 
 def upload_table(results: Results) -> list[str]:

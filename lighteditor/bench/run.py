@@ -10,7 +10,8 @@ if TYPE_CHECKING:
 
 
 def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, editor: bool = False,
-              calibrate: bool = False, mesh: bool = False, oracle: list[str] | None = None) -> int:
+              calibrate: bool = False, mesh: bool = False, oracle: list[str] | None = None,
+              docs: Path | None = None) -> int:
     if editor:  # a window, not the headless context
         from lighteditor.bench.editor_frames import editor_table
 
@@ -30,7 +31,7 @@ def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, 
             from lighteditor.bench.methods import run_oracle
 
             return run_oracle(oracle, quick)
-        return _run(quick, out, tutorial_only, smoke)
+        return _run(quick, out, tutorial_only, smoke, docs)
 
 
 def _calibrate() -> int:
@@ -56,7 +57,7 @@ def _miss(model: CostModel, name: str) -> str:
     return "" if miss is None else f"off by at most {100 * miss:.0f}%"
 
 
-def _run(quick: bool, out: Path, tutorial_only: bool, smoke: bool) -> int:
+def _run(quick: bool, out: Path, tutorial_only: bool, smoke: bool, docs: Path | None) -> int:
     if tutorial_only:
         from lighteditor.bench.tutorial import tutorial_table
 
@@ -65,4 +66,4 @@ def _run(quick: bool, out: Path, tutorial_only: bool, smoke: bool) -> int:
     from lighteditor.bench.methods import run_methods
     from lighteditor.bench.plan import SMOKE
 
-    return run_methods(quick=quick, out=out, plan=SMOKE if smoke else None)
+    return run_methods(quick=quick, out=out, plan=SMOKE if smoke else None, docs=docs)

@@ -14,12 +14,8 @@ from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 
-# isort: off
-# imgui_bundle first: it points the glfw package at its own GLFW library, so both drive one window.
 from imgui_bundle import hello_imgui, imgui, imguizmo, immapp
-import glfw
 from imgui_bundle.glfw_utils import glfw_window_hello_imgui
-# isort: on
 
 from lighteditor.editor import backdrop, dialogs, widgets
 from lighteditor.editor.accuracy_panel import AccuracyPanel
@@ -27,6 +23,7 @@ from lighteditor.editor.autosave import Autosave, discard, find_recovery
 from lighteditor.editor.commands import CTRL, Command, Commands
 from lighteditor.editor.document import Document
 from lighteditor.editor.file_commands import FileCommands
+from lighteditor.editor.glfw_library import glfw
 from lighteditor.editor.inspect_views import inspect_commands
 from lighteditor.editor.interop_commands import InteropCommands
 from lighteditor.editor.lights_panel import LightsPanel

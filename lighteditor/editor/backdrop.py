@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import ctypes
 
-import glfw
 import moderngl
 from imgui_bundle import hello_imgui, imgui
+
+from lighteditor.editor.glfw_library import glfw
 
 GL_READ_FRAMEBUFFER = 0x8CA8
 GL_DRAW_FRAMEBUFFER = 0x8CA9

@@ -88,7 +88,7 @@ class FileCommands:
 
     def on_close(self, window: object) -> None:
         """The window's close button: with unsaved edits, keep the window and ask."""
-        import glfw
+        from lighteditor.editor.glfw_library import glfw
 
         if self.state.dirty:
             glfw.set_window_should_close(window, False)

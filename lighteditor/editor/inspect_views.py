@@ -16,12 +16,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import glfw
 import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
 from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
+from lighteditor.editor.glfw_library import glfw
 from lighteditor.editor.state import EditorState, Notice
 from lighteditor.errors import RenderError
 from lighteditor.gpu.evaluated import lights_per_pixel

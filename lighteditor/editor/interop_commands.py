@@ -14,7 +14,7 @@ from pathlib import Path
 from lighteditor.atomic import write_atomically
 from lighteditor.editor import dialogs
 from lighteditor.editor.commands import Command
-from lighteditor.editor.state import EditorState, Notice, _unique_name
+from lighteditor.editor.state import EditorState, Notice, unique_name
 from lighteditor.interop.clipboard import light_from_text, light_to_text
 from lighteditor.interop.code_export import CPP_SUFFIXES, GLSL_SUFFIXES, cpp_code, cpp_light, glsl_code
 from lighteditor.interop.gltf_export import export_gltf
@@ -30,13 +30,13 @@ CODE_SUFFIXES = (*CPP_SUFFIXES, *GLSL_SUFFIXES)
 
 
 def set_clipboard(text: str) -> None:
-    import glfw  # after imgui_bundle (app.py imports it first): one GLFW library for both
+    from lighteditor.editor.glfw_library import glfw
 
     glfw.set_clipboard_string(None, text)
 
 
 def clipboard() -> str:
-    import glfw
+    from lighteditor.editor.glfw_library import glfw
 
     value = glfw.get_clipboard_string(None)
     return value.decode("utf-8", errors="replace") if value else ""
@@ -186,7 +186,7 @@ class InteropCommands:
             return
         lights = self.state.scene.point_lights
         if any(other.name == light.name for other in lights):
-            light.name = _unique_name(light.name, lights)
+            light.name = unique_name(light.name, lights)
         self.state.commit()
         lights.append(light)
         self.state.selected = len(lights) - 1

@@ -268,7 +268,7 @@ class EditorState:
         """A new light where it is seen: above the visible ground in front of the view."""
         lights = self.scene.point_lights
         position = seen_position(self.view_camera, self.scene.ground, self.view_aspect)
-        light = PointLight(name=_unique_name("light", lights), position=position)
+        light = PointLight(name=unique_name("light", lights), position=position)
         self._private[id(light)] = light
         lights.append(light)
         self.selected = len(lights) - 1
@@ -280,7 +280,7 @@ class EditorState:
     def duplicate_light(self, index: int) -> None:
         lights = self.scene.point_lights
         copy_ = lights[index].copy()
-        copy_.name = _unique_name(copy_.name, lights)
+        copy_.name = unique_name(copy_.name, lights)
         self._private[id(copy_)] = copy_
         lights.insert(index + 1, copy_)
         self.selected = index + 1
@@ -336,7 +336,7 @@ class EditorState:
             self.time = (self.time + seconds) % self.period
 
 
-def _unique_name(base: str, lights: list[PointLight]) -> str:
+def unique_name(base: str, lights: list[PointLight]) -> str:
     names = {light.name for light in lights}
     stem = base.rstrip("0123456789 ").strip() or "light"
     n = 1

@@ -13,7 +13,7 @@ from lighteditor.gpu.registry import COMMON_SETTINGS, MethodSpec, method_spec
 
 DEFAULT_METHOD = "auto:max_error=1"
 """What `lighteditor render`, lighteditor.render() and the editor draw with unless told: the cheapest method
-that guarantees 1 step (README, "auto"). `forward` is the exact baseline, one --method away."""
+that guarantees 1 step (docs/methods.md, "auto"). `forward` is the exact baseline, one --method away."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -2,5 +2,5 @@
 
 Converters only: a scene in, a document out (and back), no GL and no UI, so the command line, the editor and
 the tests call the same functions. The conversion's maths lives in `conversion`; what each format keeps is
-listed in the README's interop section.
+listed in docs/interop.md.
 """

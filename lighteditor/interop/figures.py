@@ -1,7 +1,7 @@
 """The conversion's figures: each shipped light's intensity at 1, 5 and 20 units in both models, and the plot.
 
     python -m lighteditor.interop.figures                       # the table
-    python -m lighteditor.interop.figures --plot OUT.png        # and the README's plot (needs matplotlib)
+    python -m lighteditor.interop.figures --plot OUT.png        # and docs/interop.md's plot (needs matplotlib)
 
 Lights with the same curve (the same max(C)*(Ka+Kd) and attenuation) share a row; a preset with more than
 MAX_ROWS different curves (grid64) gets one row of ranges, min to max, and its brightest and dimmest curves in the

@@ -267,7 +267,7 @@ def test_unsaved_changes_are_never_lost_without_asking(workdir: Path, drive):
         assert state.document.path.name == "studio.json"
         ctx.set_ref("Lights")
         ctx.item_click("**/Delete")
-        import glfw
+        from lighteditor.editor.glfw_library import glfw
 
         window = app._window
         glfw.set_window_should_close(window, True)  # the window's close button
