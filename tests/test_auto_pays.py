@@ -1,0 +1,131 @@
+"""auto pays for itself: a still imports and prepares only what it uses, the pick is a function of its inputs
+(no clock, whatever the machine's load), the default's bytes are the same from two processes, and what was
+prepared for the pick draws its first frame."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import threading
+
+import pytest
+
+from lighteditor.budget import load_kernels
+from lighteditor.generate import light_field
+from lighteditor.gpu import auto
+from lighteditor.gpu.choosing.cost_model import fallback_model
+from lighteditor.gpu.frame import frame_inputs
+from lighteditor.light_table import LightTable
+from lighteditor.presets import load_preset
+from lighteditor.resources import default_preset, presets_dir
+
+SHIPPED = sorted(p for p in presets_dir().glob("*.json") if "schema" not in p.name)
+# What a still never needs: numba (unless a budget is binned), Ray, PyAV, the charts, the second JSON Schema
+# validator (jsonschema-rs validates; jsonschema only words a refusal), the editor's libraries, the glTF test tools.
+HEAVY = ("numba", "llvmlite", "ray", "av", "matplotlib", "plotly", "jsonschema", "imgui_bundle", "glfw",
+         "pygltflib", "trimesh")
+LIST_MODULES = """
+import json, sys
+from lighteditor.cli import main
+code = main(sys.argv[1:])
+print(json.dumps({"code": code, "modules": sorted({name.split(".")[0] for name in sys.modules})}))
+"""
+
+
+@pytest.fixture
+def uncalibrated(tmp_path, monkeypatch):
+    """No calibration file: the fallback constants, as on a fresh machine."""
+    monkeypatch.setenv("LIGHTEDITOR_CONFIG_DIR", str(tmp_path / "config"))
+    return {**os.environ, "LIGHTEDITOR_CONFIG_DIR": str(tmp_path / "config")}
+
+
+def _still(env: dict, *argv: str) -> dict:
+    done = subprocess.run([sys.executable, "-c", LIST_MODULES, "render", *argv], capture_output=True, text=True,
+                          env=env, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+@pytest.mark.parametrize("method", [[], ["--method", "forward"]], ids=["default", "forward"])
+def test_a_few_light_still_imports_only_what_it_uses(tmp_path, uncalibrated, method):
+    result = _still(uncalibrated, str(default_preset()), "-o", str(tmp_path / "still.png"), *method)
+    assert result["code"] == 0
+    assert not set(HEAVY) & set(result["modules"]), set(HEAVY) & set(result["modules"])
+    assert "jsonschema_rs" in result["modules"]  # one validator on the happy path
+
+
+def test_a_binned_still_loads_numba_and_nothing_else_heavy(tmp_path, uncalibrated):
+    result = _still(uncalibrated, str(default_preset()), "-o", str(tmp_path / "still.png"), "--method", "culled")
+    assert "numba" in result["modules"]  # the budget is binned: its kernels are what it uses
+    assert not (set(HEAVY) - {"numba", "llvmlite"}) & set(result["modules"])
+
+
+@pytest.mark.parametrize("preset", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_a_still_of_each_shipped_preset_prepares_nothing_forward_does_not_need(preset, uncalibrated):
+    scene = load_preset(preset)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (1920, 1200), 0.0)
+    choice = auto.choose(scene, frame, 1.0, fallback_model("llvmpipe (LLVM 15.0.6, 256 bits)"))
+    if choice.method == "forward":
+        assert choice.prepared_kinds == () and choice.spent_ms == 0.0, choice.explain()
+    else:  # where another pick wins a still, only its own preparation was made (and is handed to the render)
+        assert choice.prepared is not None and choice.prepared.method == choice.method, choice.explain()
+        assert choice.spent_ms == 0.0, choice.explain()
+    assert "for a still" in choice.explain() and "prepare" in choice.explain()
+
+
+def _busy(stop: threading.Event) -> None:
+    x = 0
+    while not stop.is_set():
+        x = (x * 31 + 7) % 1000003  # a thread holding the GIL half the time: the clock of any timed step moves
+
+
+@pytest.mark.parametrize("count,frames", [(2, 1), (16, 60), (128, 1), (128, 600)])
+def test_the_same_pick_whatever_the_machine_is_doing(count, frames, uncalibrated):
+    scene = light_field(count)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (640, 400), 0.0)
+    model = fallback_model("llvmpipe (LLVM 15.0.6, 256 bits)")
+    load_kernels()  # the one process state a choice reads: whether numba's kernels are still to be paid for
+    quiet = auto.choose(scene, frame, 1.0, model, frames=frames)
+    stop = threading.Event()
+    threads = [threading.Thread(target=_busy, args=(stop,)) for _ in range(3)]
+    for thread in threads:
+        thread.start()
+    try:
+        busy = [auto.choose(scene, frame, 1.0, model, frames=frames) for _ in range(2)]
+    finally:
+        stop.set()
+        for thread in threads:
+            thread.join()
+    assert all(b == quiet for b in busy), [b.explain() for b in busy]  # the whole choice: pick, costs, reasons
+    assert all(b.explain() == quiet.explain() for b in busy)
+
+
+def test_the_defaults_bytes_are_the_same_from_two_processes(tmp_path, uncalibrated):
+    field = tmp_path / "field.json"
+    from lighteditor.presets import save_preset
+
+    save_preset(light_field(300), field)  # culled is picked: binning, the kernels, the bins handed on
+    for preset in (default_preset(), field):
+        outs = [tmp_path / f"{preset.stem}-{i}.png" for i in range(2)]
+        for out in outs:
+            done = subprocess.run([sys.executable, "-m", "lighteditor.cli", "render", str(preset), "-o", str(out),
+                                   "--size", "320x200", "-v"], capture_output=True, text=True, env=uncalibrated,
+                                  timeout=300)
+            assert done.returncode == 0, done.stderr
+        assert outs[0].read_bytes() == outs[1].read_bytes()
+
+
+@pytest.mark.gl
+def test_what_was_prepared_for_the_pick_draws_its_first_frame(renderer, uncalibrated):
+    from lighteditor.gpu.options import RenderOptions
+
+    scene = light_field(300)
+    method = renderer.method("auto")
+    method.forget()
+    culled = renderer.method("culled")
+    binned, adopted = culled.binned, method.adopted
+    renderer.render(scene, (320, 200), 0.0, RenderOptions.parse("auto"))
+    assert method.last_choice.method.startswith("culled")
+    assert method.adopted == adopted + 1 and culled.binned == binned  # the choice's bins, not binned again
