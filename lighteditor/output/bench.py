@@ -4,10 +4,14 @@
 - overlapped: the pipeline (draw and read back on the GL thread, encode and write on worker threads)
 - render only: draw and read back, no encoding: the ceiling the pipeline can approach
 - batch: the same presets with --jobs 1 and --jobs 2 (process start-up included)
+- whole process: `lighteditor render --frames N` against a plain Python loop of lighteditor.render and Pillow's
+  default PNG save, each a process of its own, start-up included, taking turns
 """
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -28,6 +32,19 @@ SIZE = (1920, 1200)
 FRAMES = 120
 BATCH_PRESETS = ("tutorial20", "tutorial20-elevated", "torches", "studio")
 BATCH_FRAMES = 12
+PROCESS_FRAMES = 60
+PROCESS_ROUNDS = 3
+# The plain loop a user would write: lighteditor.render for each frame, then Pillow's default PNG save.
+PLAIN_LOOP = """
+import sys
+from pathlib import Path
+from PIL import Image
+import lighteditor
+scene = lighteditor.load_preset(sys.argv[1])
+size, frames, out = (int(sys.argv[2]), int(sys.argv[3])), int(sys.argv[4]), Path(sys.argv[5])
+for i in range(frames):
+    Image.fromarray(lighteditor.render(scene, size, i / 60.0)).save(out / f"frame-{i:04d}.png")
+"""
 
 
 def run_output_bench(smoke: bool = False) -> int:
@@ -35,6 +52,8 @@ def run_output_bench(smoke: bool = False) -> int:
     print(sequence_table(size, frames))
     print()
     print(batch_table(size, batch_frames))
+    print()
+    print(process_table(size, PROCESS_FRAMES if not smoke else 4, rounds=1 if smoke else PROCESS_ROUNDS))
     return 0
 
 
@@ -88,6 +107,35 @@ def batch_table(size: tuple[int, int], frames: int) -> str:
           for jobs in (1, 2)),
     ]
     return "\n".join(rows)
+
+
+def process_table(size: tuple[int, int], frames: int, rounds: int) -> str:
+    """Whole processes, taking turns (the median of rounds): the command against the plain loop."""
+    preset = str(default_preset())
+    seconds: dict[str, list[float]] = {"render": [], "plain": []}
+    with tempfile.TemporaryDirectory(prefix="lighteditor-bench-") as folder:
+        commands = {
+            "render": [sys.executable, "-m", "lighteditor.cli", "render", preset, "-o", f"{folder}/s.png",
+                       "--size", f"{size[0]}x{size[1]}", "--frames", str(frames)],
+            "plain": [sys.executable, "-c", PLAIN_LOOP, preset, str(size[0]), str(size[1]), str(frames), folder],
+        }
+        for _ in range(rounds):
+            for name, command in commands.items():
+                start = time.perf_counter()
+                subprocess.run(command, check=True, capture_output=True, timeout=1800)
+                seconds[name].append(time.perf_counter() - start)
+    render_s, plain_s = (sorted(seconds[n])[len(seconds[n]) // 2] for n in ("render", "plain"))
+    return "\n".join([
+        f"whole processes: tutorial20, {frames} frames at {size[0]}x{size[1]} to PNG, start-up included "
+        f"(median of {rounds}, taking turns)",
+        "",
+        "| process | seconds | frames/s | relative to the plain loop |",
+        "|---|---:|---:|---:|",
+        f"| python loop of lighteditor.render + Pillow's default save | {plain_s:.2f} | {frames / plain_s:.1f} "
+        "| 1.00x |",
+        f"| `lighteditor render --frames {frames}` | {render_s:.2f} | {frames / render_s:.1f} | "
+        f"{plain_s / render_s:.2f}x |",
+    ])
 
 
 def _fps(frames: int, run: Callable[[], None]) -> float:
