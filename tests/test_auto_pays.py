@@ -129,3 +129,18 @@ def test_what_was_prepared_for_the_pick_draws_its_first_frame(renderer, uncalibr
     renderer.render(scene, (320, 200), 0.0, RenderOptions.parse("auto"))
     assert method.last_choice.method.startswith("culled")
     assert method.adopted == adopted + 1 and culled.binned == binned  # the choice's bins, not binned again
+
+
+@pytest.mark.gl
+def test_bench_choice_tables_auto_against_the_best_pinned_job(renderer, uncalibrated, monkeypatch):
+    from lighteditor.bench import choice
+
+    monkeypatch.setattr(choice, "SIZE", (64, 40))
+    monkeypatch.setattr(choice, "ROUNDS", 1)
+    monkeypatch.setattr(choice, "STEADY_FRAMES", 1)
+    monkeypatch.setattr(choice, "choice_scenes", lambda: [("tutorial20", load_preset(default_preset()))])
+    rows = choice.measure_choice(renderer.ctx, progress=lambda line: None)
+    assert [r.frames for r in rows] == list(choice.JOBS)
+    assert all(r.auto_pick == "forward" and r.best_ms > 0 and r.auto_ms > 0 for r in rows)
+    table = choice.choice_table(rows)
+    assert "| tutorial20 | 2 | 600 | forward |" in table and "jobs of 600 frames: worst" in table

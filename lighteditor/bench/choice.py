@@ -2,12 +2,13 @@
 1, 60 and 600 frames on the bench's scenes, all measured in one run.
 
 A job's time is its first frame (the preparation: a binning, a mesh build, auto's choice) plus the frames after it
-at their steady time: first + (N - 1) x steady, each measured on a renderer that has drawn nothing of that scene
-(its programs compiled beforehand on another scene, as a process's first frame has them after its start). The
+at their steady time: first + (N - 1) x steady. Each first frame is drawn by a renderer that has drawn nothing of
+that scene (its programs compiled beforehand on another scene, as a process's first frame has them after its
+start); the steady frames of all of a scene's renderers take turns frame by frame. The
 pinned methods are auto's candidates whose error is within E by their guarantee (for a uniform mesh: where its
 check passes on the scene, as auto would check it); the best is the least whole job among them at each N. auto is
 measured afresh for each N: the frame count is part of its choice. numba's kernels are loaded before anything is
-timed (a process pays them once; auto's model charges them to every candidate alike, see gpu/choosing).
+timed (a process pays them once: auto then charges no candidate for them, see gpu/choosing/choice.py).
 """
 
 from __future__ import annotations
@@ -25,7 +26,8 @@ from lighteditor.scene import Scene
 
 JOBS = (1, 60, 600)
 SIZE = (960, 600)
-STEADY_FRAMES = 3
+STEADY_FRAMES = 5
+ROUNDS = 3  # each scene measured three times: the medians (a first frame is one sample of a noisy clock)
 TARGET = 1.1  # auto's whole job at most this much of the best pinned one's (issue 20)
 PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
 FIELDS = (16, 128, 1024)
@@ -79,19 +81,26 @@ def _fresh_renderer(ctx: moderngl.Context, methods: list[str]):  # noqa: ANN202 
     return renderer
 
 
-def _time_job(renderer, scene: Scene, method: str) -> JobTime:  # noqa: ANN001 - a Renderer
+def _first_ms(renderer, scene: Scene, method: str) -> float:  # noqa: ANN001 - a Renderer
     from lighteditor.gpu.options import RenderOptions
 
-    options = RenderOptions.parse(method)
     t0 = time.perf_counter()
-    renderer.render(scene, SIZE, 0.0, options)
-    first = 1000.0 * (time.perf_counter() - t0)
-    steady = []
+    renderer.render(scene, SIZE, 0.0, RenderOptions.parse(method))
+    return 1000.0 * (time.perf_counter() - t0)
+
+
+def _steady_ms(jobs: list[tuple[object, str]], scene: Scene) -> list[float]:
+    """Each (renderer, method)'s median frame after its first, the jobs taking turns frame by frame (the machine's
+    load drifts alike over all of them)."""
+    from lighteditor.gpu.options import RenderOptions
+
+    times: list[list[float]] = [[] for _ in jobs]
     for i in range(1, STEADY_FRAMES + 1):
-        t0 = time.perf_counter()
-        renderer.render(scene, SIZE, i / FPS, options)
-        steady.append(1000.0 * (time.perf_counter() - t0))
-    return JobTime(first, statistics.median(steady))
+        for k, (renderer, method) in enumerate(jobs):
+            t0 = time.perf_counter()
+            renderer.render(scene, SIZE, i / FPS, RenderOptions.parse(method))
+            times[k].append(1000.0 * (time.perf_counter() - t0))
+    return [statistics.median(t) for t in times]
 
 
 def _pinned(scene: Scene, max_error: float) -> list[str]:
@@ -114,35 +123,50 @@ def _pinned(scene: Scene, max_error: float) -> list[str]:
     return out
 
 
+def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], everything: list[str],
+                   auto_method: str) -> tuple[list[JobTime], dict]:
+    """One round: each pinned method's and auto's (for each job length) first and steady frames."""
+    jobs, firsts, choices = [], [], {}
+    try:
+        for method in pinned:
+            renderer = _fresh_renderer(ctx, everything)
+            jobs.append((renderer, method))
+            firsts.append(_first_ms(renderer, scene, method))
+        for frames in JOBS:
+            renderer = _fresh_renderer(ctx, everything)
+            auto = renderer.method("auto")
+            auto.forget()
+            auto.horizon = frames
+            jobs.append((renderer, auto_method))
+            firsts.append(_first_ms(renderer, scene, auto_method))
+            choices[frames] = auto.last_choice
+        steady = _steady_ms(jobs, scene)
+    finally:
+        for renderer, _ in jobs:
+            renderer.release()
+    return [JobTime(f, s) for f, s in zip(firsts, steady, strict=True)], choices
+
+
 def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print) -> list[ChoiceRow]:  # noqa: ANN001
     from lighteditor.budget import load_kernels
     from lighteditor.gpu.choosing.guarantees import candidates
 
     load_kernels()
     everything = ["auto", *(m for _, m, _ in candidates(max_error))]
+    auto_method = f"auto:max_error={max_error:g}"
     rows = []
     for name, scene in choice_scenes():
         pinned = _pinned(scene, max_error)
-        times = {}
-        for method in pinned:
-            renderer = _fresh_renderer(ctx, everything)
-            try:
-                times[method] = _time_job(renderer, scene, method)
-            finally:
-                renderer.release()
-        for frames in JOBS:
-            renderer = _fresh_renderer(ctx, everything)
-            try:
-                auto = renderer.method("auto")
-                auto.forget()
-                auto.horizon = frames
-                auto_time = _time_job(renderer, scene, f"auto:max_error={max_error:g}")
-                choice = auto.last_choice
-            finally:
-                renderer.release()
-            best = min(pinned, key=lambda m, n=frames: times[m].job(n))
+        measured = [_measure_scene(ctx, scene, pinned, everything, auto_method) for _ in range(ROUNDS)]
+        choices = measured[-1][1]
+        times = [JobTime(statistics.median(m[0][k].first_ms for m in measured),
+                         statistics.median(m[0][k].steady_ms for m in measured)) for k in range(len(measured[0][0]))]
+        pinned_times = dict(zip(pinned, times, strict=False))
+        for k, frames in enumerate(JOBS):
+            choice, auto_time = choices[frames], times[len(pinned) + k]
+            best = min(pinned, key=lambda m, n=frames: pinned_times[m].job(n))
             row = ChoiceRow(name, len(scene.point_lights), frames, choice.method if choice else "?",
-                            auto_time.job(frames), best, times[best].job(frames),
+                            auto_time.job(frames), best, pinned_times[best].job(frames),
                             ", ".join(choice.prepared_kinds) if choice else "")
             rows.append(row)
             progress(f"  {name} x{frames}: auto -> {row.auto_pick} {row.auto_ms:.0f} ms, best {best} "
