@@ -91,12 +91,15 @@ def _first_ms(renderer, scene: Scene, method: str) -> float:  # noqa: ANN001 - a
 
 def _steady_ms(jobs: list[tuple[object, str]], scene: Scene) -> list[float]:
     """Each (renderer, method)'s median frame after its first, the jobs taking turns frame by frame (the machine's
-    load drifts alike over all of them)."""
+    load drifts alike over all of them), each round in another order."""
     from lighteditor.gpu.options import RenderOptions
 
     times: list[list[float]] = [[] for _ in jobs]
     for i in range(1, STEADY_FRAMES + 1):
-        for k, (renderer, method) in enumerate(jobs):
+        # each round starts elsewhere: a frame right after a CPU-heavy one (a mesh's re-check) runs slower
+        start = (i * len(jobs)) // STEADY_FRAMES
+        for k in [*range(start, len(jobs)), *range(start)]:
+            renderer, method = jobs[k]
             t0 = time.perf_counter()
             renderer.render(scene, SIZE, i / FPS, RenderOptions.parse(method))
             times[k].append(1000.0 * (time.perf_counter() - t0))
