@@ -68,11 +68,6 @@ def load_kernels() -> None:
         _kernels_loaded = True
 
 
-def kernels_loaded() -> bool:
-    """Whether this process has loaded the kernels already (auto then charges no candidate for them)."""
-    return _kernels_loaded
-
-
 @dataclass(frozen=True, slots=True)
 class Footprints:
     """Per tile of one size: the box (x0, z0, x1, z1) of the ground it can show, and whether it shows any."""

@@ -34,7 +34,9 @@ def _model(name: str = "llvmpipe (a test's constants)", forward: float = 1.0, cu
     constants["forward"] = [0.0, 0.0, forward]
     constants["culled16"] = [0.0, 0.0, culled]
     constants["vertex"] = [1e6, 0.0, 0.0]  # never the cheapest here
-    return auto.CostModel(name, constants)
+    model = auto.CostModel(name, constants)
+    model.preparation["kernels"] = [0.0]  # numba's load apart: these tests weigh the candidates' own work
+    return model
 
 
 @pytest.fixture

@@ -86,8 +86,8 @@ def test_the_same_pick_whatever_the_machine_is_doing(count, frames, uncalibrated
     scene = light_field(count)
     frame = frame_inputs(scene, LightTable.from_scene(scene), (640, 400), 0.0)
     model = fallback_model("llvmpipe (LLVM 15.0.6, 256 bits)")
-    load_kernels()  # the one process state a choice reads: whether numba's kernels are still to be paid for
-    quiet = auto.choose(scene, frame, 1.0, model, frames=frames)
+    quiet = auto.choose(scene, frame, 1.0, model, frames=frames)  # numba's kernels loaded (or not) before: the same
+    load_kernels()
     stop = threading.Event()
     threads = [threading.Thread(target=_busy, args=(stop,)) for _ in range(3)]
     for thread in threads:
@@ -111,7 +111,7 @@ def test_the_defaults_bytes_are_the_same_from_two_processes(tmp_path, uncalibrat
         outs = [tmp_path / f"{preset.stem}-{i}.png" for i in range(2)]
         for out in outs:
             done = subprocess.run([sys.executable, "-m", "lighteditor.cli", "render", str(preset), "-o", str(out),
-                                   "--size", "320x200", "-v"], capture_output=True, text=True, env=uncalibrated,
+                                   "--size", "960x600", "-v"], capture_output=True, text=True, env=uncalibrated,
                                   timeout=300)
             assert done.returncode == 0, done.stderr
         assert outs[0].read_bytes() == outs[1].read_bytes()
@@ -126,15 +126,17 @@ def test_what_was_prepared_for_the_pick_draws_its_first_frame(renderer, uncalibr
     method.forget()
     culled = renderer.method("culled")
     binned, adopted = culled.binned, method.adopted
-    renderer.render(scene, (320, 200), 0.0, RenderOptions.parse("auto"))
-    assert method.last_choice.method.startswith("culled")
+    renderer.render(scene, (960, 600), 0.0, RenderOptions.parse("auto"))
+    assert method.last_choice.method.startswith("culled"), method.last_choice.explain()
     assert method.adopted == adopted + 1 and culled.binned == binned  # the choice's bins, not binned again
 
 
 @pytest.mark.gl
 def test_bench_choice_tables_auto_against_the_best_pinned_job(renderer, uncalibrated, monkeypatch):
     from lighteditor.bench import choice
+    from lighteditor.gpu.choosing import calibration
 
+    monkeypatch.setattr(calibration, "kernel_load_ms", lambda: 500.0)  # as a fresh process's, without starting one
     monkeypatch.setattr(choice, "SIZE", (64, 40))
     monkeypatch.setattr(choice, "ROUNDS", 1)
     monkeypatch.setattr(choice, "STEADY_FRAMES", 1)

@@ -8,7 +8,8 @@ start); the steady frames of all of a scene's renderers take turns frame by fram
 pinned methods are auto's candidates whose error is within E by their guarantee (for a uniform mesh: where its
 check passes on the scene, as auto would check it); the best is the least whole job among them at each N. auto is
 measured afresh for each N: the frame count is part of its choice. numba's kernels are loaded before anything is
-timed (a process pays them once: auto then charges no candidate for them, see gpu/choosing/choice.py).
+timed, and their load, measured in a fresh process, is added to the first frame of every job that needs them
+(every pinned method but forward; auto where it prepared anything or picked another), as a command pays it.
 """
 
 from __future__ import annotations
@@ -152,9 +153,12 @@ def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], every
 
 def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print) -> list[ChoiceRow]:  # noqa: ANN001
     from lighteditor.budget import load_kernels
+    from lighteditor.gpu.choosing.calibration import kernel_load_ms
     from lighteditor.gpu.choosing.guarantees import candidates
 
     load_kernels()
+    kernels = kernel_load_ms()
+    progress(f"  numba's kernels load in {kernels:.0f} ms in a fresh process: added where a job needs them")
     everything = ["auto", *(m for _, m, _ in candidates(max_error))]
     auto_method = f"auto:max_error={max_error:g}"
     rows = []
@@ -164,9 +168,13 @@ def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print
         choices = measured[-1][1]
         times = [JobTime(statistics.median(m[0][k].first_ms for m in measured),
                          statistics.median(m[0][k].steady_ms for m in measured)) for k in range(len(measured[0][0]))]
+        times = [JobTime(t.first_ms + (kernels if method != "forward" else 0.0), t.steady_ms)
+                 for t, method in zip(times, pinned, strict=False)] + times[len(pinned):]
         pinned_times = dict(zip(pinned, times, strict=False))
         for k, frames in enumerate(JOBS):
             choice, auto_time = choices[frames], times[len(pinned) + k]
+            if choice is not None and (choice.prepared_kinds or choice.method != "forward"):
+                auto_time = JobTime(auto_time.first_ms + kernels, auto_time.steady_ms)
             best = min(pinned, key=lambda m, n=frames: pinned_times[m].job(n))
             row = ChoiceRow(name, len(scene.point_lights), frames, choice.method if choice else "?",
                             auto_time.job(frames), best, pinned_times[best].job(frames),

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lighteditor.budget import kernels_loaded, load_kernels, pixel_minimum
+from lighteditor.budget import load_kernels, pixel_minimum
 from lighteditor.gpu.choosing.cost_model import (
     BOUND_EVALUATIONS,
     PLAIN_COST,
@@ -48,8 +48,10 @@ from lighteditor.gpu.options import RenderOptions
 from lighteditor.scene import Scene
 
 # What choosing may lose against forward's whole job where a preparation does not pay (its candidate fails its
-# check or is dearer than its floor): a tenth, unless what the candidate can save at its floor outweighs the loss.
+# check or is dearer than its floor): a tenth, unless what the candidate can save at its floor is at least ODDS of
+# what it risks (a floor is rarely met, but the candidates far below the best usually win by much of the gap).
 REGRET = 0.1
+ODDS = 0.5
 EDITOR_HORIZON_FRAMES = 60  # the frames an editor's choice is weighed over: a second or two of work at a view
 INTERIM_FORWARD_LIGHTS = 256  # beyond this, culled draws while the first pick is worked out
 # A moving scene's adaptive mesh is re-checked every frame and rebuilt when the check fails: it is checked at these
@@ -145,7 +147,6 @@ class _Weighing:
         self.sample = SceneSample.of(scene, frame)
         self.n = len(frame.lights)
         self.kernels_paid = False
-        self.kernels_before = 0.0 if kernels_loaded() else model.prepare("kernels")
         self.prepared_kinds: list[str] = []
         self.checked_key = ""
         self.uniform_passed = 0
@@ -159,9 +160,10 @@ class _Weighing:
 
     def kernels_ms(self) -> float:
         """numba's kernels, once a process: every candidate but forward needs them, so each one's job counts them
-        (all alike), and what choosing spent counts them once, where forward is picked after all; nothing where
-        the process has them already (the editor after its first choice, a batch after its first still)."""
-        return self.kernels_before
+        (all alike), and what choosing spent counts them once, where forward is picked after all. Charged even
+        where this process has loaded them already (the editor after its first choice): the pick is a function of
+        its inputs and the calibration file, not of what the process did before."""
+        return self.model.prepare("kernels")
 
     def gpu_ms(self, family: str, evaluations: float) -> float:
         return self.model.predict(family, Workload(self.sample.pixels, evaluations))
@@ -394,7 +396,7 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
             continue
         risked = spent + prepare - w.kernels_ms() + (0.0 if w.kernels_paid else w.kernels_ms())
         if floor_job >= best.job(w.frames) or spent + floor_job >= forward_job or (
-                risked > REGRET * forward_job and best.job(w.frames) - floor_job < risked):
+                risked > REGRET * forward_job and best.job(w.frames) - floor_job < ODDS * risked):
             # Every candidate still waiting costs at least as much: none is prepared.
             for o in waiting:
                 o_prepare, o_frame = floors[id(o)]
