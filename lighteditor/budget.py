@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import functools
 import os
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from types import ModuleType
@@ -36,6 +37,7 @@ import numpy as np
 from lighteditor.culling import TileBins, tile_corners, tiles_for
 from lighteditor.falloff import STEP_8BIT
 from lighteditor.light_table import LightTable
+from lighteditor.light_tree import LightTree
 
 
 def _kernel() -> ModuleType:
@@ -54,6 +56,9 @@ LEVELS = ((16, 0.05), (4, 0.1), (2, 0.2), (1, 1.0))
 # the highlights of lights they keep instead: most kept lights' highlights cannot reach the tile, and a light
 # evaluated without its specular term costs less (auto.PLAIN_COST). Nothing is kept back without highlights.
 HIGHLIGHT_SHARE = 0.1
+# With a light tree, a coarser tile opens its cut until the costs left add up to this many times what its
+# descendants may still spend: a cut no finer than theirs will be, which they refine over their smaller boxes.
+COARSE_GOAL = 1.0
 PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
 
 
@@ -190,22 +195,32 @@ class BudgetBins:
 
 def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
                 ground_size: tuple[float, float], size: tuple[int, int], tile: int, budget_steps: float,
-                with_reach: bool = False, approximate: bool = False) -> BudgetBins:
+                with_reach: bool = False, approximate: bool = False, tree: LightTree | None = None) -> BudgetBins:
     """Per tile of `tile` pixels, the lights to evaluate so that what is left out costs at most budget_steps / 255.
 
     approximate=False skips the lights left out; approximate=True adds each at the middle of its range over the
     tile instead (far_light), which costs half its width there: far lights vary little over a tile, so many
     more of them can be left out. with_reach: also how far each light must reach (deferred's volumes).
+    tree (with approximate): a light tree over these lights (inputs.packed()); each tile then walks it instead
+    of weighing its parent's lights one by one (_walk_tree): whole clusters are added at the middle of their
+    range, so a tile's work follows its cut through the tree, not the light count.
     """
     kernel = _kernel()
     budget = budget_steps * STEP_8BIT
     n = len(inputs.positions)
     lights = inputs.packed()
     columns, rows = tiles_for(size, tile)
-    # Level by level, coarse to fine: each tile takes its parent's survivors (all lights at the top) and may
-    # spend up to its level's share of the budget, less what its ancestors spent.
+    if tree is not None and not approximate:
+        raise ValueError("a light tree's clusters are added at the middle of their range: it needs approximate")
+    if tree is not None and len(tree.order) != n:
+        raise ValueError(f"the light tree holds {len(tree.order)} lights, the frame {n}")
+    # Level by level, coarse to fine: each tile takes its parent's survivors (all lights at the top; with a tree,
+    # its cut: the root at the top) and may spend up to its level's share of the budget, less what its ancestors
+    # spent.
     parent_tiles, parent_columns, parent_scale = None, 1, 1
     start, count, kept = np.zeros(1, dtype=np.int64), np.array([n], dtype=np.int64), np.arange(n, dtype=np.int64)
+    if tree is not None:
+        count, kept = np.array([min(n, 1)], dtype=np.int64), np.zeros(min(n, 1), dtype=np.int64)
     spent, far = np.zeros(1), np.zeros((1, 4))
     for scale, share in LEVELS:
         finest = scale == LEVELS[-1][0]
@@ -229,9 +244,15 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         split = finest and approximate  # the highlights of what the finest tiles keep
         shiny = inputs.specular_intensity > 0.0  # else every highlight is 0: leaving it out costs nothing
         held_back = budget * HIGHLIGHT_SHARE if split and shiny else 0.0
-        start, count, kept, plain, level_spent, level_far = _leave_out(
-            lights, boxes.packed, parent, start, count, kept, allowance, held_back, inputs.material, approximate,
-            split)
+        if tree is None:
+            start, count, kept, plain, level_spent, level_far = _leave_out(
+                lights, boxes.packed, parent, start, count, kept, allowance, held_back, inputs.material,
+                approximate, split)
+        else:
+            goal = np.maximum(budget - inherited, 0.0) * COARSE_GOAL
+            start, count, kept, plain, level_spent, level_far = _walk_tree(
+                tree, lights, boxes.packed, parent, start, count, kept, allowance, goal, held_back, inputs.material,
+                finest, split)
         spent, far = inherited + level_spent, far[parent] + level_far
         parent_tiles, parent_columns, parent_scale = tiles, level_columns, scale
 
@@ -250,21 +271,46 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
 def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start: np.ndarray, count: np.ndarray,
                kept: np.ndarray, allowance: np.ndarray, held_back: float, material: tuple[float, float, float],
                approximate: bool, split: bool) -> tuple[np.ndarray, ...]:
-    """kernel.leave_out over the tiles, in one piece per core (the kernel lets go of the GIL; each piece is
-    serial, so no parallel runtime is needed), joined in order."""
+    """kernel.leave_out over the tiles, in pieces (_in_pieces)."""
     kernel = _kernel()
+
+    def run(part: slice) -> tuple[np.ndarray, ...]:
+        return kernel.leave_out(lights, boxes[part], parent[part], start, count, kept, allowance[part],
+                                held_back, *material, approximate, split)
+
+    return _in_pieces(parent, count, run)
+
+
+def _walk_tree(tree: LightTree, lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start: np.ndarray,
+               count: np.ndarray, kept: np.ndarray, allowance: np.ndarray, goal: np.ndarray, held_back: float,
+               material: tuple[float, float, float], finest: bool, split: bool) -> tuple[np.ndarray, ...]:
+    """tree_kernel.walk over the tiles, in pieces (_in_pieces): the finest level's lists are lights, a
+    coarser level's the nodes its children start from."""
+    from lighteditor import tree_kernel
+
+    def run(part: slice) -> tuple[np.ndarray, ...]:
+        return tree_kernel.walk(tree.nodes, tree.children, tree.leaf_light, lights, boxes[part], parent[part],
+                                start, count, kept, allowance[part], goal[part], held_back, *material, finest,
+                                split)
+
+    return _in_pieces(parent, count, run)
+
+
+def _in_pieces(parent: np.ndarray, count: np.ndarray,
+               run: Callable[[slice], tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
+    """A kernel over the tiles in one piece per core (the kernels let go of the GIL; each piece is serial, so
+    no parallel runtime is needed), joined in order: run(tiles) gives (start, count, list, and per tile plain,
+    spent, far)."""
     pieces = min(_cores(), max(1, len(parent) // PIECE_TILES))
     # Pieces of equal work: tiles near the horizon keep many more lights than those at the bottom.
     work = np.cumsum(count[parent])
     bounds = np.searchsorted(work, np.linspace(0, work[-1] if len(work) else 0, pieces + 1)[1:-1])
     bounds = np.concatenate([[0], bounds, [len(parent)]])
 
-    def run(k: int) -> tuple[np.ndarray, ...]:
-        part = slice(bounds[k], bounds[k + 1])
-        return kernel.leave_out(lights, boxes[part], parent[part], start, count, kept, allowance[part],
-                                held_back, *material, approximate, split)
+    def piece(k: int) -> tuple[np.ndarray, ...]:
+        return run(slice(bounds[k], bounds[k + 1]))
 
-    results = list(_pool().map(run, range(pieces))) if pieces > 1 else [run(0)]
+    results = list(_pool().map(piece, range(pieces))) if pieces > 1 else [piece(0)]
     offsets = np.cumsum([0] + [len(r[2]) for r in results[:-1]])
     return (np.concatenate([r[0] + offset for r, offset in zip(results, offsets, strict=True)]),
             *(np.concatenate([r[k] for r in results]) for k in range(1, 6)))

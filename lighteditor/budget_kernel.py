@@ -80,6 +80,14 @@ BOX_X0, BOX_Z0, BOX_X1, BOX_Z1, BOX_CX, BOX_CY, BOX_CZ, BOX_RADIUS = 0, 1, 2, 3,
 BOX_EYE_X, BOX_EYE_Y, BOX_EYE_Z, BOX_EYE_SIN, BOX_EYE_COS = 8, 9, 10, 11, 12
 BOX_COLUMNS = 13
 
+# Columns of a light tree's node row (lighteditor.light_tree): its lights' box, per channel (RGB, then 1 for
+# the colourless sum) the sums of the colour, of colour x ambient and of colour x diffuse intensity, and the
+# smallest and largest attenuation coefficients.
+NODE_X0, NODE_Y0, NODE_Z0, NODE_X1, NODE_Y1, NODE_Z1 = 0, 1, 2, 3, 4, 5
+NODE_WEIGHT, NODE_AMBIENT, NODE_DIFFUSE = 6, 10, 14  # four columns each
+NODE_CONSTANT, NODE_LINEAR, NODE_EXP, NODE_CONSTANT_MAX, NODE_LINEAR_MAX, NODE_EXP_MAX = 18, 19, 20, 21, 22, 23
+NODE_COLUMNS = 24
+
 SLACK = 1e-9  # added to every bound of s: float rounding stays on the safe side
 SAFETY = 1.0 - 1e-9  # the budget as compared: sums are rounded too
 LOW_SAFETY = 1.0 - 1e-9  # lower bounds are rounded down by as much
@@ -135,7 +143,16 @@ def _specular_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: fl
     theta -+ (beta_eye + beta_light): s <= cos(theta - beta) (1 where that is <= 0), s >= cos(theta + beta)
     while that is below 90 degrees, else 0. Sines and cosines only: no inverse trigonometry.
     """
-    rx, rz = boxes[c, BOX_CX] - lights[j, LIGHT_X], boxes[c, BOX_CZ] - lights[j, LIGHT_Z]
+    return _specular_over(boxes, c, boxes[c, BOX_CX] - lights[j, LIGHT_X], h, boxes[c, BOX_CZ] - lights[j, LIGHT_Z],
+                          0.0, power, with_low)
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def _specular_over(boxes: np.ndarray, c: int, rx: float, h: float, rz: float, spread: float, power: float,
+                   with_low: bool) -> tuple[float, float]:
+    """_specular_range's bound for R = (rx, h, rz) at the box's centre, each light within `spread` of where R
+    starts (0 for one light; a light tree's node: its lights' ball): R then varies by at most the box's radius
+    plus spread, so that sum is the radius of the light's cone."""
     distance = math.sqrt(rx * rx + h * h + rz * rz)
     if distance > 0.0:
         cos_theta = (boxes[c, BOX_EYE_X] * rx + boxes[c, BOX_EYE_Y] * h + boxes[c, BOX_EYE_Z] * rz) / distance
@@ -143,7 +160,7 @@ def _specular_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: fl
     else:
         cos_theta = 1.0
     sin_theta = math.sqrt(1.0 - cos_theta * cos_theta)
-    light_sin = cone_sine(boxes[c, BOX_RADIUS], distance)
+    light_sin = cone_sine(boxes[c, BOX_RADIUS] + spread, distance)
     light_cos = math.sqrt(1.0 - light_sin * light_sin)
     eye_sin, eye_cos = boxes[c, BOX_EYE_SIN], boxes[c, BOX_EYE_COS]
     sin_beta = eye_sin * light_cos + eye_cos * light_sin  # beta = beta_eye + beta_light, in [0, pi]
@@ -233,6 +250,63 @@ def highlight_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specu
     high = _light_over(0.0, 0.0, 0.0, specular, specular_high, constant, linear, exp, nearest)
     low = _light_over(0.0, 0.0, 0.0, specular, specular_low, constant, linear, exp, farthest)
     return min(low * LOW_SAFETY, high), high
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def node_range(nodes: np.ndarray, k: int, boxes: np.ndarray, c: int, specular: float, power: float, plane_y: float,
+               low: np.ndarray, high: np.ndarray) -> float:
+    """light_range for every light of a light tree's node k at once (lighteditor.light_tree): per channel (RGB,
+    and the colourless sum fourth), low[ch] and high[ch] bound the sum of its lights' contributions over the box;
+    returns the cost of adding that sum at the middle of its range (half the widest RGB width).
+
+    Each light's value is (Ka + Kd * D + Ks * S) / A with D, S and A bounded over the pairs of a point of the box
+    and a point of the node's box: A (increasing in the distance and in each coefficient, none negative) lies
+    within the smallest coefficients at the nearest distance and the largest at the farthest; D = h / d rises
+    with the height and falls with the distance on the plane; S by _specular_over with the node's ball. Summed
+    with the colour, sum C Ka and sum C Kd (the node's weighted sums) give the channel's bounds."""
+    h0, h1 = nodes[k, NODE_Y0] - plane_y, nodes[k, NODE_Y1] - plane_y
+    dx = max(max(boxes[c, BOX_X0] - nodes[k, NODE_X1], nodes[k, NODE_X0] - boxes[c, BOX_X1]), 0.0)
+    dz = max(max(boxes[c, BOX_Z0] - nodes[k, NODE_Z1], nodes[k, NODE_Z0] - boxes[c, BOX_Z1]), 0.0)
+    fx = max(abs(boxes[c, BOX_X1] - nodes[k, NODE_X0]), abs(nodes[k, NODE_X1] - boxes[c, BOX_X0]))
+    fz = max(abs(boxes[c, BOX_Z1] - nodes[k, NODE_Z0]), abs(nodes[k, NODE_Z1] - boxes[c, BOX_Z0]))
+    near_plane, far_plane = dx * dx + dz * dz, fx * fx + fz * fz  # squared distances along the plane
+    gap = max(max(h0, -h1), 0.0)
+    nearest = math.sqrt(near_plane + gap * gap)
+    tallest = max(abs(h0), abs(h1))
+    farthest = math.sqrt(far_plane + tallest * tallest)
+    # As _factors: below the plane only the ambient term reaches it; a light on the surface shines straight down.
+    if h1 < 0.0:
+        diffuse_high = 0.0
+    elif nearest == 0.0:
+        diffuse_high = 1.0
+    else:
+        diffuse_high = min(max(h1 / math.sqrt(near_plane + h1 * h1), 0.0), 1.0)
+    diffuse_low = min(max(h0 / math.sqrt(far_plane + h0 * h0), 0.0), 1.0) if h0 > 0.0 else 0.0
+    specular_low = specular_high = 0.0
+    if specular > 0.0:
+        mx = 0.5 * (nodes[k, NODE_X0] + nodes[k, NODE_X1])
+        my = 0.5 * (nodes[k, NODE_Y0] + nodes[k, NODE_Y1])
+        mz = 0.5 * (nodes[k, NODE_Z0] + nodes[k, NODE_Z1])
+        ex, ey, ez = nodes[k, NODE_X1] - mx, nodes[k, NODE_Y1] - my, nodes[k, NODE_Z1] - mz
+        spread = math.sqrt(ex * ex + ey * ey + ez * ez)
+        specular_low, specular_high = _specular_over(boxes, c, boxes[c, BOX_CX] - mx, my - plane_y,
+                                                     boxes[c, BOX_CZ] - mz, spread, power, True)
+        if h1 < 0.0:
+            specular_high = 0.0
+        if not h0 > 0.0:
+            specular_low = 0.0
+    cost = 0.0
+    for ch in range(4):
+        weight = nodes[k, NODE_WEIGHT + ch]
+        up = _light_over(nodes[k, NODE_AMBIENT + ch], nodes[k, NODE_DIFFUSE + ch], diffuse_high, specular * weight,
+                         specular_high, nodes[k, NODE_CONSTANT], nodes[k, NODE_LINEAR], nodes[k, NODE_EXP], nearest)
+        down = _light_over(nodes[k, NODE_AMBIENT + ch], nodes[k, NODE_DIFFUSE + ch], diffuse_low, specular * weight,
+                           specular_low, nodes[k, NODE_CONSTANT_MAX], nodes[k, NODE_LINEAR_MAX],
+                           nodes[k, NODE_EXP_MAX], farthest)
+        low[ch], high[ch] = min(down * LOW_SAFETY, up), up
+        if ch < 3:
+            cost = max(cost, (up - low[ch]) * 0.5)
+    return cost
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -501,3 +575,6 @@ def warm() -> None:
     plane_boxes(np.zeros((1, 1, 2, 2, 2, 3)), 0.0, np.zeros(4))
     lattice_bounds(np.zeros((3, 3)), np.zeros((1, 3), np.int64), np.ones((1, 4)), np.eye(3), np.arange(3),
                    np.array([[0, 1, 2, 0]]), 1.0)
+    from lighteditor import tree_kernel  # its kernels inline this module's: imported here, not above
+
+    tree_kernel.warm()

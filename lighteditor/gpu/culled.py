@@ -22,6 +22,7 @@ from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources
 from lighteditor.gpu.uniforms import COMMON_DEFINES, set_value
+from lighteditor.light_tree import LightTree, TreeCache
 from lighteditor.scene import Scene
 
 INDEX_ROW = 4096  # light indices per row of the index texture
@@ -34,12 +35,17 @@ FAR_LIGHTS_UNIT = 4
 BY_FOUR_FROM = 32.0
 
 
-def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions) -> tuple[TileBins, np.ndarray | None]:
+def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions,
+               trees: TreeCache | None = None) -> tuple[TileBins, np.ndarray | None]:
     """The frame's lights binned into tiles of options.tile pixels, and the far light per tile (None at eps):
-    within options.budget, or at eps if set."""
+    within options.budget, or at eps if set. With options.tree, through a light tree kept in `trees` (a new
+    one each call without it)."""
     if options.eps > 0.0:
         return eps_bins(scene, frame, options.eps, options.tile), None
-    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True)
+    tree = None
+    if options.tree:
+        tree = (trees or TreeCache()).tree_for(bound_inputs(scene, frame).packed())
+    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True, tree=tree)
     return budget.bins, budget.far_light
 
 
@@ -57,11 +63,12 @@ def bound_inputs(scene: Scene, frame: FrameInputs) -> BoundInputs:
 
 
 def frame_budget(scene: Scene, frame: FrameInputs, budget: float, tile: int, with_reach: bool = False,
-                 approximate: bool = False) -> BudgetBins:
+                 approximate: bool = False, tree: LightTree | None = None) -> BudgetBins:
     """The frame's lights per tile so that what a pixel leaves out is off by at most `budget` steps: skipped,
-    or with approximate, added at the middle of its range over the tile (lighteditor.budget)."""
+    or with approximate, added at the middle of its range over the tile (lighteditor.budget; with a light tree
+    over bound_inputs(scene, frame).packed(), whole clusters at once)."""
     return budget_bins(bound_inputs(scene, frame), frame.view_projection, frame.ground_world[:3, 3],
-                       scene.ground.size, frame.size, tile, budget, with_reach, approximate)
+                       scene.ground.size, frame.size, tile, budget, with_reach, approximate, tree)
 
 
 class DataTexture:
@@ -102,10 +109,11 @@ class CulledMethod(Method):
         self.indices = DataTexture(gpu.ctx, 4)  # four indices a texel: lighting.fs can fetch them four at once
         self.far_lights = DataTexture(gpu.ctx, 4, "f4")
         self.last_bins: TileBins | None = None  # what the last frame evaluated, for tests and the editor
+        self.trees = TreeCache()  # culled:tree=true's light tree, refitted as lights move
 
     def draw(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
              options: RenderOptions) -> None:
-        bins, far_lights = frame_bins(scene, frame, options)
+        bins, far_lights = frame_bins(scene, frame, options, self.trees)
         self.last_bins = bins
         kept = np.flatnonzero(bins.kept)
         # Only the lights that reach a tile go to the GPU, renumbered in the scene's order.

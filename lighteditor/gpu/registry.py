@@ -233,10 +233,13 @@ register(MethodSpec(
 ))
 register(MethodSpec(
     "culled", "lighteditor.gpu.culled:CulledMethod",
-    (BUDGET, EPS, whole("tile", 16, 1, 256, "screen tile edge in pixels")), marker="^",
+    (BUDGET, EPS, whole("tile", 16, 1, 256, "screen tile edge in pixels"),
+     flag("tree", False, "under the budget, tiles walk a light tree: whole clusters of lights are added as one "
+          "constant where they vary little over the tile (binning follows the tree's cut, not the light count)")),
+    marker="^",
     menu=("culled", "culled:eps=0.02"),
     summary="per pixel, only the lights its screen tile cannot skip within the error budget (or at eps)",
-    alternatives=(BUDGET_OR_EPS,),
+    alternatives=(BUDGET_OR_EPS, ("eps", "tree", "the tree's clusters are weighed under the budget, not at eps")),
 ))
 register(MethodSpec(
     "deferred", "lighteditor.gpu.deferred:DeferredMethod",
