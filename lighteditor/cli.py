@@ -174,6 +174,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--output", action="store_true",
                        help="frame throughput: tutorial20 at 1920x1200, 120 frames to PNG, plain loop against the "
                             "overlapped pipeline and the render-only ceiling, and --jobs 1 against --jobs 2")
+    bench.add_argument("--tree", action="store_true",
+                       help="the light tree (culled:tree=true) against culled:budget=0.5 on fields of 1,000, 10,000 "
+                            "and 100,000 lights, towards the horizon and from above (--quick: 1,000 and 10,000)")
     bench.add_argument("--oracle", metavar="SCENES", type=_scene_names,
                        help="only auto against the oracle on these bench scenes (comma-separated, e.g. "
                             "random-2,tutorial20): its table, printed")
@@ -384,7 +387,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     try:
         return run_bench(quick=args.quick, out=args.out, tutorial_only=args.tutorial, smoke=args.smoke,
                          calibrate=args.calibrate, mesh=args.mesh,
-                         editor=args.editor, oracle=args.oracle)
+                         editor=args.editor, oracle=args.oracle, tree=args.tree)
     except BenchDependencyError as error:
         complain(str(error))
         return EXIT_FAILURE

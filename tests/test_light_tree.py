@@ -268,3 +268,32 @@ def test_attenuation_of_zero_linear_and_exp_is_bounded_too():
         light.diffuse_intensity = 0.002
     worst, _ = _worst_cut(scene, 0.0)
     assert worst <= 0.5 + 1e-6
+
+
+@pytest.mark.gl
+def test_the_tree_bench_measures_both_methods_on_both_views(renderer, capsys):
+    from lighteditor.bench.tree import METHODS, SMOKE, tree_rows, tree_table
+    from lighteditor.bench.tree_field import VIEWS
+
+    rows = tree_rows(SMOKE, progress=False)
+    assert [(r.view, r.method) for r in rows] == [(v, m) for v in VIEWS for m in METHODS]
+    for row in rows:
+        assert row.frame_ms > 0 and row.binning_ms > 0
+        assert row.mean_evaluations > 0 and row.p99_evaluations >= row.mean_evaluations * 0.5
+        assert row.floor_mean > 0  # the fields' ground is lit: some light must be evaluated
+        assert row.worst_steps <= 1 and row.worst_linear_steps <= 0.5 + 0.05, row
+        assert (row.prepare_ms > 0) == ("tree" in row.method)
+    assert tree_table(rows).count("\n") == len(rows) + 1
+
+
+def test_the_tree_fields_keep_the_bench_density_and_refuse_an_unknown_view():
+    from lighteditor.bench.plan import SPREAD_DENSITY
+    from lighteditor.bench.tree_field import tree_field
+
+    scene = tree_field(500, "above")
+    width, depth = scene.ground.size
+    assert len(scene.point_lights) / (width * depth) == pytest.approx(SPREAD_DENSITY)
+    heights = [light.position[1] for light in scene.point_lights]
+    assert min(heights) >= 0.1 and max(heights) <= 1.0
+    with pytest.raises(ValueError, match="view"):
+        tree_field(10, "sideways")

@@ -6,7 +6,8 @@ from pathlib import Path
 
 
 def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, editor: bool = False,
-              calibrate: bool = False, mesh: bool = False, oracle: list[str] | None = None) -> int:
+              calibrate: bool = False, mesh: bool = False, oracle: list[str] | None = None,
+              tree: bool = False) -> int:
     if editor:  # a window, not the headless context
         from lighteditor.bench.editor_frames import editor_table
 
@@ -22,6 +23,10 @@ def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, 
 
             print(mesh_table())
             return 0
+        if tree:
+            from lighteditor.bench.tree import run_tree_bench
+
+            return run_tree_bench("smoke" if smoke else "quick" if quick else "full")
         if oracle:
             from lighteditor.bench.methods import run_oracle
 

@@ -1,0 +1,144 @@
+"""`lighteditor bench --tree`: issue 23's table. On tree_field's fields (1,000, 10,000 and 100,000 lights at
+field-1024's density, from 24 units up towards the horizon and from above), culled:budget=0.5 one light at a time
+against culled:budget=0.5,tree=true, in the same run: frame time, binning time, evaluations per ground pixel
+(mean, 99th percentile) next to the skip-only floor (budget.pixel_minimum at sampled ground pixels), and the worst
+error against the float64 reference at a small size.
+
+The 100,000-light fields are timed at a smaller size than the others (today's binning there takes tens of
+seconds a frame at 1280x720 on two cores): each row says its size.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from lighteditor.bench.tree_field import VIEWS, tree_field
+
+METHODS = ("culled:budget=0.5", "culled:budget=0.5,tree=true")
+FLOOR_SAMPLES = 400  # ground pixels at which the skip-only floor is found (each weighs every light)
+
+
+@dataclass(frozen=True, slots=True)
+class TreePlan:
+    name: str
+    counts: tuple[int, ...]
+    timing_size: dict[int, tuple[int, int]]  # per light count
+    accuracy_size: tuple[int, int] = (160, 90)
+    repetitions: dict[int, int] | None = None  # per light count; default 3
+
+
+FULL = TreePlan("full", (1000, 10000, 100000),
+                {1000: (1280, 720), 10000: (1280, 720), 100000: (320, 180)}, repetitions={100000: 1})
+QUICK = TreePlan("quick", (1000, 10000), {1000: (1280, 720), 10000: (640, 360)})
+SMOKE = TreePlan("smoke", (300,), {300: (96, 54)}, accuracy_size=(64, 36), repetitions={300: 1})
+PLANS = {plan.name: plan for plan in (FULL, QUICK, SMOKE)}
+
+
+@dataclass(slots=True)
+class TreeRow:
+    count: int
+    view: str
+    method: str
+    size: str
+    frame_ms: float
+    binning_ms: float
+    prepare_ms: float  # the tree's build (0 one light at a time)
+    mean_evaluations: float
+    p99_evaluations: float
+    floor_mean: float
+    floor_p99: float
+    worst_steps: int  # 8-bit, against the reference, over the ground's interior
+    worst_linear_steps: float  # before the rounding, against the reference
+
+
+def tree_rows(plan: TreePlan, progress: bool = True) -> list[TreeRow]:
+    from lighteditor.accuracy import compare, interior
+    from lighteditor.budget import load_kernels, pixel_minimum
+    from lighteditor.falloff import STEP_8BIT
+    from lighteditor.gpu.culled import bound_inputs, frame_bins
+    from lighteditor.gpu.frame import frame_inputs
+    from lighteditor.gpu.headless import headless_renderer
+    from lighteditor.gpu.options import RenderOptions
+    from lighteditor.light_table import LightTable
+    from lighteditor.light_tree import TreeCache
+    from lighteditor.reference import ground_hits, render_reference
+
+    load_kernels()  # compiling is not binning
+    renderer = headless_renderer()
+    rows = []
+    for count in plan.counts:
+        size = plan.timing_size[count]
+        repetitions = (plan.repetitions or {}).get(count, 3)
+        for view in VIEWS:
+            scene = tree_field(count, view)
+            lights = LightTable.from_scene(scene)
+            frame = frame_inputs(scene, lights, size, 0.0)
+            hits = ground_hits(scene, size)
+            inputs = bound_inputs(scene, frame)
+            rng = np.random.default_rng(count)
+            sample = hits.points[rng.choice(len(hits.points), min(FLOOR_SAMPLES, len(hits.points)), replace=False)]
+            floor = pixel_minimum(inputs, sample - frame.origin, 0.5) if len(sample) else np.zeros(1)
+            reference, mask = render_reference(scene, plan.accuracy_size)
+            for method in METHODS:
+                options = RenderOptions.parse(method)
+                trees = TreeCache()
+                started = time.perf_counter()
+                bins, _ = frame_bins(scene, frame, options, trees)
+                first = time.perf_counter() - started
+                prepare = trees.last_seconds if options.tree else 0.0
+                binning = [first - prepare]
+                for _ in range(repetitions - 1):
+                    started = time.perf_counter()
+                    frame_bins(scene, frame, options, trees)  # the tree kept: reused
+                    binning.append(time.perf_counter() - started)
+                evaluations = bins.lights_per_pixel(size)[hits.mask]
+                target = renderer.offscreen_target(size, linear=False)
+                renderer.draw(scene, target, 0.0, options, lights)  # the method's own tree built, untimed
+                renderer.ctx.finish()
+                frames = []
+                for _ in range(repetitions):
+                    started = time.perf_counter()
+                    renderer.draw(scene, target, 0.0, options, lights)
+                    renderer.ctx.finish()
+                    frames.append(time.perf_counter() - started)
+                image = renderer.render(scene, plan.accuracy_size, 0.0, options, lights=lights)
+                linear = renderer.render(scene, plan.accuracy_size, 0.0, options, linear=True, lights=lights)
+                accuracy = compare(image, reference, mask, linear)
+                inside = interior(mask)
+                gap = np.abs(linear[..., :3].astype(np.float64) - reference)[inside]
+                rows.append(TreeRow(
+                    count, view, method, "{}x{}".format(*size), 1000 * statistics.median(frames),
+                    1000 * statistics.median(binning), 1000 * prepare,
+                    float(evaluations.mean()) if evaluations.size else 0.0,
+                    float(np.percentile(evaluations, 99)) if evaluations.size else 0.0,
+                    float(floor.mean()), float(np.percentile(floor, 99)), accuracy.max_steps,
+                    float(gap.max()) / STEP_8BIT if gap.size else 0.0))
+                if progress:
+                    print(f"  {count} lights, {view}, {method}: {rows[-1].frame_ms:.0f} ms a frame", flush=True)
+    return rows
+
+
+def tree_table(rows: list[TreeRow]) -> str:
+    lines = ["| lights | view | method | size | frame ms | binning ms | tree build ms | evals/px mean | p99 | "
+             "skip-only floor mean | p99 | worst (8-bit steps) | worst before rounding |",
+             "|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        lines.append(f"| {r.count:,} | {r.view} | {r.method} | {r.size} | {r.frame_ms:.0f} | {r.binning_ms:.0f} | "
+                     f"{r.prepare_ms:.1f} | {r.mean_evaluations:.1f} | {r.p99_evaluations:.0f} | "
+                     f"{r.floor_mean:.1f} | {r.floor_p99:.0f} | {r.worst_steps} | {r.worst_linear_steps:.3f} |")
+    return "\n".join(lines)
+
+
+def run_tree_bench(plan_name: str) -> int:
+    plan = PLANS[plan_name]
+    started = time.perf_counter()
+    rows = tree_rows(plan)
+    print(f"Light tree against one light at a time ({plan.name} plan, {time.perf_counter() - started:.0f} s); "
+          f"worst error at {plan.accuracy_size[0]}x{plan.accuracy_size[1]} against the float64 reference; "
+          f"skip-only floor at {FLOOR_SAMPLES} sampled ground pixels of the timing size\n")
+    print(tree_table(rows))
+    return 0
