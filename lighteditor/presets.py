@@ -14,12 +14,14 @@ take a tuple as an array); the property tests hold the two to the same verdict o
 from __future__ import annotations
 
 import difflib
+import gc
 import json
 import math
 import os
 import re
 import stat
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -96,12 +98,78 @@ def parse_preset(text: str, base_dir: Path | None = None, default_name: str = "u
                  decode_texture: bool = True) -> Scene:
     """A scene from a preset's text. With decode_texture the ground's PNG is decoded too (as render would),
     so a damaged or oversized texture is a PresetError of `ground.texture` here rather than at the first draw."""
-    document = _parse_json(text)
-    check_document(document, base_dir)
-    scene = _scene_from_document(document, base_dir, default_name)
+    with _no_cycle_collection():
+        scene = _parse_valid(text, base_dir, default_name)
+        if scene is None:  # not valid, or not sure: the checked path decides and words the message
+            document = _parse_json(text)
+            check_document(document, base_dir)
+            scene = _scene_from_document(document, base_dir, default_name)
     if decode_texture:
         check_texture_decodes(scene.ground)
     return scene
+
+
+@contextmanager
+def _no_cycle_collection() -> Iterator[None]:
+    """The cyclic garbage collector paused: parsing and decoding make millions of objects and no cycles, and
+    its passes over them took about half of a 100,000-light load."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _parse_valid(text: str, base_dir: Path | None, default_name: str) -> Scene | None:
+    """The scene of a preset that passes every check, by a path about four times as fast as the checked one
+    (100,000 lights: the checked path spent most of its 5 s building a field path for each of 2.5 million values
+    and calling Python for each number): plain parsing that still refuses duplicate keys, jsonschema-rs on the
+    text itself (no Python objects handed over), the checks beyond the schema, and the numbers' finiteness at
+    once on the decoded scene. None wherever it is not sure (a NaN literal, 1e400, a refusal of any of these):
+    then the checked path runs from the start, so that what is refused, and its message, stay as they were."""
+    try:
+        document = json.loads(text, object_pairs_hook=_unique_keys, parse_constant=_refuse_constant)
+    except (ValueError, RecursionError):  # JSONDecodeError is a ValueError; so are _unique_keys' refusals
+        return None
+    if not isinstance(document, dict) or not schema_holds_text(text):
+        return None
+    try:
+        for check in _SEMANTIC_CHECKS:
+            check(document, base_dir)
+        scene = _scene_from_document(document, base_dir, default_name)
+    except (PresetError, ArithmeticError, ValueError):  # an inf slipped through the schema: the checked path
+        return None
+    return scene if _all_finite(document, scene) else None
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    result = dict(pairs)
+    if len(result) != len(pairs):
+        raise ValueError("a key appears twice in one object")
+    return result
+
+
+def _refuse_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a JSON number")
+
+
+def _all_finite(document: dict, scene: Scene) -> bool:
+    """Whether every number of a schema-valid document is finite: the numbers outside point_lights one by one,
+    the lights' as the scene's float arrays (a sum is finite where its terms are: each is at most 3.4e38, the
+    schema's bound, and there are far fewer than 1e270 of them)."""
+    outside = [value for key, part in document.items() if key != "point_lights" for _, value in _walk(part, key)]
+    if not all(math.isfinite(v) for v in outside if isinstance(v, float)):
+        return False
+    total = 0.0
+    for light in scene.point_lights:
+        a, m = light.attenuation, light.motion
+        total += (sum(light.color) + light.ambient_intensity + light.diffuse_intensity + sum(light.position)
+                  + a.constant + a.linear + a.exp)
+        if m is not None:
+            total += sum(m.axis) + m.amplitude + m.speed + m.phase
+    return math.isfinite(total)
 
 
 def check_texture_decodes(ground: Ground) -> None:
@@ -196,6 +264,20 @@ def schema_holds_fast(document: Any) -> bool:
     try:
         return _fast_validator().is_valid(document)
     except Exception:  # whatever it cannot take, jsonschema judges
+        return False
+
+
+@cache
+def _text_validator() -> Any:
+    return jsonschema_rs.JsonTextValidator(_schema())
+
+
+def schema_holds_text(text: str) -> bool:
+    """jsonschema-rs's verdict on a document given as JSON text (parsed in Rust: several times faster than
+    handing it Python objects at 100,000 lights); False for text it cannot parse (NaN, 1e400, too deep)."""
+    try:
+        return _text_validator().is_valid(text)
+    except Exception:  # whatever it cannot take, the checked path judges
         return False
 
 
@@ -367,20 +449,16 @@ def _scene_from_document(doc: dict, base_dir: Path | None, default_name: str) ->
     if texture not in (None, CHECKER):
         texture = ((base_dir or Path.cwd()) / texture).resolve()
     lights = []
+    append = lights.append  # 100,000 lights: positional arguments and no helper calls halve this loop's time
     for i, light in enumerate(doc["point_lights"]):
-        motion = light.get("motion")
-        att = light["attenuation"]
-        lights.append(PointLight(
-            name=light.get("name", f"light {i}"),
-            enabled=light.get("enabled", True),
-            color=_vec3(light["color"]),
-            ambient_intensity=float(light["ambient_intensity"]),
-            diffuse_intensity=float(light["diffuse_intensity"]),
-            position=_vec3(light["position"]),
-            attenuation=Attenuation(float(att["constant"]), float(att["linear"]), float(att["exp"])),
-            motion=None if motion is None else Motion(_vec3(motion["axis"]), float(motion["amplitude"]),
-                                                      float(motion["speed"]), float(motion["phase"])),
-        ))
+        color, position, att, motion = light["color"], light["position"], light["attenuation"], light.get("motion")
+        append(PointLight(
+            light.get("name", f"light {i}"), light.get("enabled", True),
+            (float(color[0]), float(color[1]), float(color[2])), float(light["ambient_intensity"]),
+            float(light["diffuse_intensity"]), (float(position[0]), float(position[1]), float(position[2])),
+            Attenuation(float(att["constant"]), float(att["linear"]), float(att["exp"])),
+            None if motion is None else Motion(_vec3(motion["axis"]), float(motion["amplitude"]),
+                                               float(motion["speed"]), float(motion["phase"]))))
     return Scene(
         name=doc.get("name", default_name),
         camera=Camera(_vec3(cam["position"]), _vec3(cam["target"]), _vec3(cam["up"]),

@@ -19,6 +19,10 @@ from hypothesis import strategies as st
 from lighteditor.presets import (
     MAX_DEPTH,
     PresetError,
+    _parse_json,
+    _parse_valid,
+    _scene_from_document,
+    check_document,
     dumps_preset,
     load_preset,
     parse_preset,
@@ -51,9 +55,17 @@ def assert_loads_or_one_line(text: str, base_dir: Path | None = None) -> None:
         # deeper, or with a NaN or an infinity, is refused before either schema check runs
         if _nesting(document) <= MAX_DEPTH and _finite(document):
             assert schema_holds_fast(document) == schema_holds(document), text[:300]
+    # The fast path (a valid document without the per-value walk) takes only what the checked path takes, and
+    # makes the same scene of it.
+    fast = _parse_valid(text, base_dir, "untitled")
+    if fast is not None:
+        document = _parse_json(text)
+        check_document(document, base_dir)
+        assert _scene_from_document(document, base_dir, "untitled") == fast
     try:
         scene = parse_preset(text, base_dir=base_dir)
     except PresetError as error:
+        assert fast is None
         assert ONE_LINE.match(str(error)), repr(str(error))
         assert error.field and error.problem
         return

@@ -277,3 +277,50 @@ def test_new_files_get_the_usual_permissions(tmp_path: Path):
     finally:
         os.umask(old)
     assert (tmp_path / "new.json").stat().st_mode & 0o777 == 0o644
+
+
+def _field_text(count: int) -> str:
+    from lighteditor.bench.tree_field import tree_field
+
+    return dumps_preset(tree_field(count, "above"))
+
+
+def test_a_valid_preset_takes_the_fast_path_and_decodes_as_the_checked_path_does():
+    text = _field_text(300)
+    fast = presets._parse_valid(text, None, "field")
+    assert fast is not None
+    document = presets._parse_json(text)
+    presets.check_document(document)
+    assert presets._scene_from_document(document, None, "field") == fast == parse_preset(text, None, "field")
+
+
+@pytest.mark.parametrize("change, field", [
+    (lambda t: t.replace('"ambient_intensity": 0,', '"ambient_intensity": NaN,', 1), "point_lights[0]"),
+    (lambda t: t.replace('"ambient_intensity": 0,', '"ambient_intensity": 1e400,', 1), "point_lights[0]"),
+    (lambda t: t.replace('"enabled": true,', '"enabled": true, "enabled": false,', 1), "preset"),
+    (lambda t: t.replace('"ambient_intensity": 0,', '"ambient_intensity": -1,', 1), "point_lights[0]"),
+    (lambda t: t.replace('"ambient_intensity": 0,', '"ambient_intensity": 3.5e38,', 1), "point_lights[0]"),
+])
+def test_what_the_fast_path_cannot_vouch_for_goes_the_checked_way_with_its_message(change, field):
+    text = change(_field_text(20))
+    assert presets._parse_valid(text, None, "field") is None
+    with pytest.raises(PresetError) as error:
+        parse_preset(text)
+    assert error.value.field.startswith(field)
+
+
+def test_a_load_leaves_the_garbage_collector_as_it_found_it():
+    import gc
+
+    text = _field_text(20)
+    assert gc.isenabled()
+    parse_preset(text)
+    with pytest.raises(PresetError):
+        parse_preset(text.replace('"near": 0.5', '"near": "near"'))
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        parse_preset(text)
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
