@@ -6,7 +6,7 @@ where its codes first differ (a linear BVH), 2n - 1 nodes. Each node holds what 
 diffuse intensity, and the smallest and largest attenuation coefficients. When lights move and nothing else of
 them changes, the tree is refitted (the same topology, the bounds recomputed children first: O(n)); any other
 change rebuilds it. A refitted node's box may be larger than a rebuilt one's (its lights drifted apart), which
-loosens its bounds but never breaks them.
+loosens its bounds but never breaks them; past REBUILD_GROWTH the tree is rebuilt.
 """
 
 from __future__ import annotations
@@ -54,6 +54,13 @@ class LightTree:
         leaf_light = np.where(children[:, 0] < 0, order[first], -1) if len(order) else np.zeros(0, np.int64)
         return cls(nodes, children, first, count, order, leaf_light)
 
+    def extent(self) -> float:
+        """The sum over nodes of their boxes' edges (x + y + z): how loose a refit has made the tree, against
+        the same sum when it was built (TreeCache rebuilds past REBUILD_GROWTH)."""
+        from lighteditor.budget_kernel import NODE_X0, NODE_X1, NODE_Z0, NODE_Z1
+
+        return float((self.nodes[:, NODE_X1:NODE_Z1 + 1] - self.nodes[:, NODE_X0:NODE_Z0 + 1]).sum())
+
     def lights_of(self, k: int) -> np.ndarray:
         return self.order[self.first[k]:self.first[k] + self.count[k]]
 
@@ -72,32 +79,41 @@ class LightTree:
 
 # Columns of a packed light row other than its position: what a refit keeps and a rebuild is for.
 _POSITION = slice(0, 3)
+# A refitted tree whose nodes' boxes add up to more than this many times its build's is rebuilt: its clusters no
+# longer group near lights (a light dragged across the field widens every ancestor). At 100,000 lights a build
+# costs about 1.4 refits (67 against 47 ms here), so a tree is not kept far past the point where it pays.
+REBUILD_GROWTH = 1.5
 
 
 @dataclass
 class TreeCache:
     """One renderer's tree, kept from frame to frame: reused while its lights are unchanged, refitted where
-    only their positions changed (moving lights, or a camera-relative frame whose eye moved), else rebuilt.
+    only their positions changed (moving lights, or a camera-relative frame whose eye moved) unless the refit
+    loosened it past REBUILD_GROWTH, else rebuilt.
     last_action and last_seconds say what the last frame did, and how long it took (auto's preparation cost)."""
 
     tree: LightTree | None = None
     lights: np.ndarray | None = None
+    built_extent: float = 0.0  # the tree's extent() when it was built
     last_action: str = ""
     last_seconds: float = 0.0
     builds: int = field(default=0)
 
     def tree_for(self, lights: np.ndarray) -> LightTree:
         began = time.perf_counter()
-        previous = self.lights
+        previous, tree = self.lights, None
         if self.tree is not None and previous is not None and previous.shape == lights.shape \
                 and np.array_equal(np.delete(previous, _POSITION, axis=1), np.delete(lights, _POSITION, axis=1)):
             if np.array_equal(previous[:, _POSITION], lights[:, _POSITION]):
-                self.last_action = "reused"
+                tree, self.last_action = self.tree, "reused"
             else:
-                self.tree, self.last_action = self.tree.refit(lights), "refitted"
-        else:
-            self.tree, self.last_action = LightTree.build(lights), "built"
+                refitted = self.tree.refit(lights)
+                if refitted.extent() <= REBUILD_GROWTH * self.built_extent:
+                    tree, self.last_action = refitted, "refitted"
+        if tree is None:
+            tree, self.last_action = LightTree.build(lights), "built"
+            self.built_extent = tree.extent()
             self.builds += 1
-        self.lights = lights.copy()
+        self.tree, self.lights = tree, lights.copy()
         self.last_seconds = time.perf_counter() - began
-        return self.tree
+        return tree

@@ -297,3 +297,24 @@ def test_the_tree_fields_keep_the_bench_density_and_refuse_an_unknown_view():
     assert min(heights) >= 0.1 and max(heights) <= 1.0
     with pytest.raises(ValueError, match="view"):
         tree_field(10, "sideways")
+
+
+def test_a_refit_that_loosens_the_tree_too_much_is_a_rebuild():
+    """One light dragged across the field widens every node above it: past REBUILD_GROWTH the cache rebuilds,
+    and the rebuilt tree is as tight as a fresh one."""
+    from lighteditor.light_tree import REBUILD_GROWTH
+
+    scene = light_field(400)
+    _, packed, _ = _tree_of(scene)
+    cache = TreeCache()
+    built = cache.tree_for(packed)
+    nudged = packed.copy()
+    nudged[0, 0] += 0.01
+    assert cache.tree_for(nudged).extent() <= REBUILD_GROWTH * built.extent()
+    assert cache.last_action == "refitted"
+    dragged = packed.copy()
+    dragged[:40, 0] = packed[:40, 0].max() - dragged[:40, 0]  # forty lights mirrored across the field
+    assert built.refit(dragged).extent() > REBUILD_GROWTH * built.extent()
+    tree = cache.tree_for(dragged)
+    assert cache.last_action == "built" and cache.builds == 2
+    assert tree.extent() == LightTree.build(dragged).extent()
