@@ -284,6 +284,10 @@ def test_the_tree_bench_measures_both_methods_on_both_views(renderer, capsys):
         assert row.worst_steps <= 1 and row.worst_linear_steps <= 0.5 + 0.05, row
         assert (row.prepare_ms > 0) == ("tree" in row.method)
     assert tree_table(rows).count("\n") == len(rows) + 1
+    from lighteditor.bench.tree import preparation_table
+
+    table = preparation_table((50,), repetitions=1)
+    assert table.splitlines()[2].startswith("| 50 | ") and table.count("\n") == 2
 
 
 def test_the_tree_fields_keep_the_bench_density_and_refuse_an_unknown_view():

@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import statistics
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -133,6 +135,45 @@ def tree_table(rows: list[TreeRow]) -> str:
     return "\n".join(lines)
 
 
+def preparation_table(counts: tuple[int, ...], repetitions: int = 3) -> str:
+    """Per light count, best of `repetitions`: loading (and validating) the field saved as a preset, and the
+    tree's build and refit over its lights."""
+    import tempfile
+    from pathlib import Path
+
+    from lighteditor.gpu.culled import bound_inputs
+    from lighteditor.gpu.frame import frame_inputs
+    from lighteditor.light_table import LightTable
+    from lighteditor.light_tree import LightTree
+    from lighteditor.presets import load_preset, save_preset
+
+    lines = ["| lights | preset load + validate s | tree build ms | tree refit ms | tree depth |",
+             "|---:|---:|---:|---:|---:|"]
+    for count in counts:
+        scene = tree_field(count)
+        with tempfile.TemporaryDirectory() as folder:
+            path = Path(folder) / "field.json"
+            save_preset(scene, path)
+            load_preset(path)  # the validators made once a process, not per load
+            load = _best(load_preset, path, repetitions)
+        packed = bound_inputs(scene, frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)).packed()
+        tree = LightTree.build(packed)
+        build = _best(LightTree.build, packed, repetitions)
+        refit = _best(tree.refit, packed, repetitions)
+        lines.append(f"| {count:,} | {load:.2f} | {1000 * build:.1f} | {1000 * refit:.1f} | {tree.depth()} |")
+    return "\n".join(lines)
+
+
+def _best(call: Callable[[Any], object], argument: Any, repetitions: int) -> float:
+    """The least of `repetitions` wall-clock timings of call(argument), in seconds."""
+    times = []
+    for _ in range(repetitions):
+        started = time.perf_counter()
+        call(argument)
+        times.append(time.perf_counter() - started)
+    return min(times)
+
+
 def run_tree_bench(plan_name: str) -> int:
     plan = PLANS[plan_name]
     started = time.perf_counter()
@@ -141,4 +182,6 @@ def run_tree_bench(plan_name: str) -> int:
           f"worst error at {plan.accuracy_size[0]}x{plan.accuracy_size[1]} against the float64 reference; "
           f"skip-only floor at {FLOOR_SAMPLES} sampled ground pixels of the timing size\n")
     print(tree_table(rows))
+    print("\nPreparation (best of 3):\n")
+    print(preparation_table(plan.counts))
     return 0
