@@ -324,3 +324,27 @@ def test_a_load_leaves_the_garbage_collector_as_it_found_it():
         assert not gc.isenabled()
     finally:
         gc.enable()
+
+
+@pytest.mark.parametrize("change", [
+    lambda t: t.replace('"enabled": true,', '"enabled": true, "enabled": true,', 1),  # the same value twice
+    lambda t: t.replace('"name": "light 3",', '"name": "a:b", "name": "light 3",', 1),  # a lost colon too
+    lambda t: t.replace('"constant": 1,', '"constant": 1, "constant": 1,', 1),
+    lambda t: t.replace('"fov_y": 60,', '"fov_y": 60, "fov_y": 60,', 1),
+    lambda t: t.replace('"version": 1,', '"version": 1, "version": 1,', 1),
+    lambda t: t.replace('"attenuation": {', '"attenuation": {"constant": 1}, "attenuation": {', 1),
+])
+def test_a_repeated_key_anywhere_is_refused_by_the_fast_path_too(change):
+    text = change(_field_text(20))
+    assert text != _field_text(20)
+    assert presets._parse_valid(text, None, "field") is None
+    with pytest.raises(PresetError, match="appears twice"):
+        parse_preset(text)
+
+
+def test_names_with_colons_and_escapes_keep_the_fast_path():
+    text = _field_text(20).replace('"name": "light 3"', '"name": "light: 3 : a"', 1)
+    text = text.replace('"name": "light 4"', '"name": "light\\u003a 4"', 1)
+    scene = presets._parse_valid(text, None, "field")
+    assert scene is not None and scene == parse_preset(text, None, "field")
+    assert [light.name for light in scene.point_lights[3:5]] == ["light: 3 : a", "light: 4"]
