@@ -81,7 +81,8 @@ class LightTree:
 _POSITION = slice(0, 3)
 # A refitted tree whose nodes' boxes add up to more than this many times its build's is rebuilt: its clusters no
 # longer group near lights (a light dragged across the field widens every ancestor). At 100,000 lights a build
-# costs about 1.4 refits (67 against 47 ms here), so a tree is not kept far past the point where it pays.
+# costs 1.4 to 2.4 refits (67 against 47 ms on this machine loaded, 28 against 12 less so), so a loosened tree
+# is not kept far past the point where rebuilding pays.
 REBUILD_GROWTH = 1.5
 
 
