@@ -65,8 +65,12 @@ PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
 @functools.cache
 def load_kernels() -> None:
     """Every kernel compiled or loaded from numba's cache, once a process: about half a second the first time,
-    which a binning that is timed (auto weighs culled by its binning time) should not count."""
+    which a binning that is timed (auto weighs culled by its binning time) should not count. The light tree's
+    kernels too (tree_kernel imports budget_kernel, so budget_kernel cannot warm them)."""
+    from lighteditor import tree_kernel
+
     _kernel().warm()
+    tree_kernel.warm()
 
 
 @dataclass(frozen=True, slots=True)

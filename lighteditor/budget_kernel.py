@@ -575,6 +575,3 @@ def warm() -> None:
     plane_boxes(np.zeros((1, 1, 2, 2, 2, 3)), 0.0, np.zeros(4))
     lattice_bounds(np.zeros((3, 3)), np.zeros((1, 3), np.int64), np.ones((1, 4)), np.eye(3), np.arange(3),
                    np.array([[0, 1, 2, 0]]), 1.0)
-    from lighteditor import tree_kernel  # its kernels inline this module's: imported here, not above
-
-    tree_kernel.warm()
