@@ -23,6 +23,7 @@ from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources
 from lighteditor.gpu.uniforms import COMMON_DEFINES, set_value
 from lighteditor.light_table import digest
+from lighteditor.light_tree import LightTree, TreeCache
 from lighteditor.scene import Scene
 
 INDEX_ROW = 4096  # light indices per row of the index texture
@@ -35,12 +36,17 @@ FAR_LIGHTS_UNIT = 4
 BY_FOUR_FROM = 32.0
 
 
-def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions) -> tuple[TileBins, np.ndarray | None]:
+def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions,
+               trees: TreeCache | None = None) -> tuple[TileBins, np.ndarray | None]:
     """The frame's lights binned into tiles of options.tile pixels, and the far light per tile (None at eps):
-    within options.budget, or at eps if set."""
+    within options.budget, or at eps if set. With options.tree, through a light tree kept in `trees` (a new
+    one each call without it)."""
     if options.eps > 0.0:
         return eps_bins(scene, frame, options.eps, options.tile), None
-    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True)
+    tree = None
+    if options.tree:
+        tree = (trees or TreeCache()).tree_for(bound_inputs(scene, frame).packed())
+    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True, tree=tree)
     return budget.bins, budget.far_light
 
 
@@ -50,7 +56,7 @@ def bins_key(scene: Scene, frame: FrameInputs, options: RenderOptions) -> str:
     return digest((frame.light_positions + frame.origin, frame.view_projection, frame.eye + frame.origin,
                    *frame.lights.shading()),
                   (frame.size, scene.material, scene.ground.origin, scene.ground.size, options.budget, options.eps,
-                   options.tile))
+                   options.tile, options.tree))
 
 
 def eps_bins(scene: Scene, frame: FrameInputs, eps: float, tile: int) -> TileBins:
@@ -67,11 +73,12 @@ def bound_inputs(scene: Scene, frame: FrameInputs) -> BoundInputs:
 
 
 def frame_budget(scene: Scene, frame: FrameInputs, budget: float, tile: int, with_reach: bool = False,
-                 approximate: bool = False) -> BudgetBins:
+                 approximate: bool = False, tree: LightTree | None = None) -> BudgetBins:
     """The frame's lights per tile so that what a pixel leaves out is off by at most `budget` steps: skipped,
-    or with approximate, added at the middle of its range over the tile (lighteditor.budget)."""
+    or with approximate, added at the middle of its range over the tile (lighteditor.budget; with a light tree
+    over bound_inputs(scene, frame).packed(), whole clusters at once)."""
     return budget_bins(bound_inputs(scene, frame), frame.view_projection, frame.ground_world[:3, 3],
-                       scene.ground.size, frame.size, tile, budget, with_reach, approximate)
+                       scene.ground.size, frame.size, tile, budget, with_reach, approximate, tree)
 
 
 class DataTexture:
@@ -114,6 +121,7 @@ class CulledMethod(Method):
         self.last_bins: TileBins | None = None  # what the last frame evaluated, for tests and the editor
         self._binned: tuple[str, TileBins, np.ndarray | None] | None = None  # the last frame's bins, by bins_key
         self.binned = 0  # frames binned here (not kept, not adopted): tests count it
+        self.trees = TreeCache()  # culled:tree=true's light tree, refitted as lights move
 
     def adopt(self, key: str, budget: BudgetBins) -> None:
         """Bins made elsewhere for the frame of bins_key `key` (auto's choice made them): drawn instead of binning
@@ -126,7 +134,7 @@ class CulledMethod(Method):
         if self._binned is not None and self._binned[0] == key:
             bins, far_lights = self._binned[1:]  # the same lights, view and size: the same bins
         else:
-            bins, far_lights = frame_bins(scene, frame, options)
+            bins, far_lights = frame_bins(scene, frame, options, self.trees)
             self.binned += 1
             self._binned = (key, bins, far_lights)
         self.last_bins = bins
