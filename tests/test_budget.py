@@ -316,7 +316,7 @@ def test_the_binning_split_over_threads_gives_the_lists_of_one_piece(monkeypatch
 def test_the_cheapest_are_taken_first_while_their_sum_fits():
     """budget_kernel's selection (a quickselect) against the rule it implements: sort, take the cheapest while
     the running sum stays within the limit, of equal costs the first ones; ties, zeros, NaN and a limit of 0."""
-    from lighteditor.budget_kernel import _cheapest_within
+    from lighteditor.budget_kernel import cheapest_within
 
     rng = np.random.default_rng(5)
     for trial in range(3000):
@@ -326,7 +326,7 @@ def test_the_cheapest_are_taken_first_while_their_sum_fits():
             cost[rng.integers(0, n)] = np.nan  # never chosen: it fits nothing
         limit = 0.0 if trial % 11 == 0 else float(rng.random() * max(np.nansum(cost), 1e-9) * 1.2)
         chosen = np.zeros(n, dtype=bool)
-        used = _cheapest_within(cost, n, limit, np.empty(max(n, 1)), chosen)
+        used = cheapest_within(cost, n, limit, np.empty(max(n, 1)), chosen)
         fits = np.sort(cost[cost <= limit])
         taken = int(np.searchsorted(np.cumsum(fits), limit, side="right"))
         expected = np.zeros(n, dtype=bool)
