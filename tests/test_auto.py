@@ -187,8 +187,9 @@ def test_a_fractional_error_is_held_in_whole_steps():
 def test_in_the_editor_a_mesh_re_checked_on_every_view_change_counts_its_check():
     scene = light_field(16)  # static lights: outside the editor its mesh is built once and never checked again
     frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
-    model = _model(forward=1e6, culled=1e6)
-    model.constants.update(deferred=[1e5, 0.0, 0.0], culled32=[1e5, 0.0, 0.0])  # a minute and more a frame
+    model = _model(forward=1.0, culled=1e6)
+    # a minute and more a frame (forward's evaluations at 1 ms a million: what the mesh's re-check costs)
+    model.constants.update(forward=[1e5, 0.0, 1.0], deferred=[1e5, 0.0, 0.0], culled32=[1e5, 0.0, 0.0])
     model.constants["vertex"] = model.constants["adaptive"] = [0.0, 0.0, 0.0]
     still = auto.choose(scene, frame, 1.0, model)
     editing = auto.choose(scene, frame, 1.0, model, interactive=True)

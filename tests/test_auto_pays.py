@@ -82,23 +82,32 @@ def _busy(stop: threading.Event) -> None:
 
 
 @pytest.mark.parametrize("count,frames", [(2, 1), (16, 60), (128, 1), (128, 600)])
-def test_the_same_pick_whatever_the_machine_is_doing(count, frames, uncalibrated):
+def test_the_same_pick_whatever_the_machine_is_doing(count, frames, uncalibrated, monkeypatch):
     scene = light_field(count)
     frame = frame_inputs(scene, LightTable.from_scene(scene), (640, 400), 0.0)
     model = fallback_model("llvmpipe (LLVM 15.0.6, 256 bits)")
     quiet = auto.choose(scene, frame, 1.0, model, frames=frames)  # numba's kernels loaded (or not) before: the same
     load_kernels()
     stop = threading.Event()
-    threads = [threading.Thread(target=_busy, args=(stop,)) for _ in range(3)]
+    threads = [threading.Thread(target=_busy, args=(stop,)) for _ in range(2)]
     for thread in threads:
         thread.start()
     try:
         busy = [auto.choose(scene, frame, 1.0, model, frames=frames) for _ in range(2)]
+        import time
+
+        def no_clock() -> float:
+            raise AssertionError("a choice read the clock")
+
+        for clock in ("perf_counter", "monotonic", "time", "process_time"):
+            monkeypatch.setattr(time, clock, no_clock)
+        clockless = auto.choose(scene, frame, 1.0, model, frames=frames)
+        monkeypatch.undo()
     finally:
         stop.set()
         for thread in threads:
             thread.join()
-    assert all(b == quiet for b in busy), [b.explain() for b in busy]  # the whole choice: pick, costs, reasons
+    assert all(b == quiet for b in [*busy, clockless]), [b.explain() for b in busy]  # pick, costs, reasons
     assert all(b.explain() == quiet.explain() for b in busy)
 
 
@@ -114,6 +123,8 @@ def test_the_defaults_bytes_are_the_same_from_two_processes(tmp_path, uncalibrat
                                    "--size", "960x600", "-v"], capture_output=True, text=True, env=uncalibrated,
                                   timeout=300)
             assert done.returncode == 0, done.stderr
+            picked = "forward" if preset == default_preset() else "culled"
+            assert f"picked {picked}" in done.stderr, done.stderr  # each kind of pick, not two forwards
         assert outs[0].read_bytes() == outs[1].read_bytes()
 
 

@@ -167,12 +167,13 @@ class AutoMethod(Method):
         prepared = choice.prepared
         if prepared is None:
             return
-        options = _options(prepared.method, True)
+        options = _options(prepared.method, True)  # the frame was made camera-relative, as every draw makes it
         if prepared.bins is not None:
             self.methods("culled").adopt(prepared.frame_key, prepared.bins)
         elif prepared.mesh is not None:
-            self.methods("vertex").adopt(prepared.mesh, scene, frame, options)
+            self.methods("vertex").adopt(prepared.mesh, prepared.frame_key, scene, frame, options)
         self.adopted += 1
+        self.last_choice = replace(choice, prepared=None)  # handed on: not kept alive twice
 
     def poll(self) -> str | None:
         """Take a background choice that has finished; the current pick (None while the first is worked out).

@@ -87,10 +87,12 @@ class VertexMethod(ForwardMethod):
         target.clear(*CLEAR_COLOR)  # the frame drawn while the check ran is not one to show
         return False
 
-    def adopt(self, mesh: AdaptiveMesh, scene: Scene, frame: FrameInputs, options: RenderOptions) -> None:
-        """A mesh built elsewhere for this frame and options.max_error (auto's choice built it): drawn as if built
-        here, and kept and re-checked as such."""
-        self._keep(mesh, scene, frame, options, mesh_key(scene, frame, options.max_error))
+    def adopt(self, mesh: AdaptiveMesh, key: str, scene: Scene, frame: FrameInputs, options: RenderOptions) -> None:
+        """A mesh built elsewhere for the frame of mesh_key `key` (auto's choice built it): drawn as if built here,
+        and kept and re-checked as such; refused (nothing kept) where this frame is not the one it was built for."""
+        if key != mesh_key(scene, frame, options.max_error):
+            return
+        self._keep(mesh, scene, frame, options, key)
         self._unlit = True
 
     def _build(self, scene: Scene, frame: FrameInputs, options: RenderOptions, key: str) -> None:

@@ -173,25 +173,34 @@ class _Weighing:
 
     def floor(self, option: _Option) -> tuple[float, float]:
         """(preparation, frame) at the least, in ms."""
-        pixels, n = self.sample.pixels, self.n
+        pixels = self.sample.pixels
         if option.family in ("culled16", "culled32"):
             binning = self.binning_ms(16 if option.family == "culled16" else 32)
-            prepare, per_frame = (0.0, binning) if self.moving else (binning, 0.0)
-            return self.kernels_ms() + prepare, per_frame + self.gpu_ms(option.family, pixels)
+            per_frame = binning if self.moving else 0.0
+            return self.kernels_ms() + binning, per_frame + self.gpu_ms(option.family, pixels)
         if option.family == "deferred":
             return self.kernels_ms(), self.binning_ms(16) + self.gpu_ms("deferred", pixels)
         if option.family == "adaptive":
             from lighteditor.adaptive_mesh import least_leaves
 
             # the leaves expected of this light count (calibrated), never fewer than the foot rule needs
-            leaves = max(least_leaves(self.scene, self.frame.lights), self.model.prepare("leaves", np.array([1.0, n])))
-            check = self.model.prepare("feature_rule") if self.moving else 0.0
+            leaves = self.expected_leaves(least_leaves)
             build = self.model.prepare("build", build_features(self.n, leaves))
+            # moving: its foot rule and lattice re-check every frame (as _adaptive_frame prices them, a lattice
+            # point a leaf at the least) and a rebuild once in the longest horizon at the most
+            check = (self.model.prepare("feature_rule") + self.model.constants["forward"][2] * 1e-6 * leaves * (
+                self.n + 1.0) + build / REBUILD_HORIZONS[-1][1]) if self.moving else 0.0
             return self.kernels_ms() + build, check + self.gpu_ms("adaptive", leaves)
         cells = uniform_cells(option.method)
         check = self.model.prepare("lattice", lattice_features(self.n, uniform_lattice_points(cells)))
         draw = self.gpu_ms("vertex", (cells + 1) ** 2 * (self.n + 1.0))
         return self.kernels_ms() + check, draw + (check if self.moving else 0.0)
+
+    def expected_leaves(self, least_leaves: object) -> float:
+        """The adaptive mesh's leaves expected of this light count (calibrated), never fewer than the foot rule
+        needs at the frame's light positions."""
+        least = least_leaves(self.scene, frozen_lights(self.frame))
+        return max(float(least), self.model.prepare("leaves", np.array([1.0, self.n])))
 
     # --- preparing: the real work, priced by the models -------------------------------------------------------
 
@@ -218,7 +227,7 @@ class _Weighing:
         self.prepared_kinds.append(f"binning at {tile} pixels")
         evaluations, mean, plain_mean = culled_evaluations(budget, self.sample, self.frame.size)
         binning = self.binning_ms(tile)
-        option.prepare_ms = kernels + (0.0 if self.moving else binning)
+        option.prepare_ms = kernels + binning  # done while choosing: the first frame draws with it
         option.frame_ms = self.model.predict(option.family, Workload(self.sample.pixels, evaluations,
                                                                      binning if self.moving else 0.0))
         option.note = (f"about {counted(mean, 'light')} a ground pixel ({plain_mean:.0f} without highlight), "
@@ -235,10 +244,15 @@ class _Weighing:
         option.note = f"at least {least:.0f} lights a ground pixel"
 
     def _adaptive(self, option: _Option, kernels: float, best_job: float) -> None:
-        from lighteditor.adaptive_mesh import MAX_LEAVES, build_mesh
+        from lighteditor.adaptive_mesh import MAX_LEAVES, build_mesh, least_leaves
         from lighteditor.gpu.vertex import mesh_key
 
         cap = self.affordable_leaves(kernels, best_job)
+        if cap < self.expected_leaves(least_leaves):
+            option.prepare_ms = kernels + self.model.prepare("build", build_features(self.n, cap))
+            option.left_out = (f"not built: it pays for finding out only up to {cap} leaves, fewer than this scene "
+                               "is expected to need")
+            return
         mesh = build_mesh(self.scene, frozen_lights(self.frame), 0.0, self.budget, max_leaves=cap)
         self.prepared_kinds.append("the adaptive mesh" + ("" if cap == MAX_LEAVES else f" (to {cap} leaves)"))
         build = self.model.prepare("build", build_features(self.n, mesh.leaves))
@@ -261,9 +275,9 @@ class _Weighing:
         cannot win loses at most what one that could would have saved."""
         from lighteditor.adaptive_mesh import MAX_LEAVES
 
-        def job(leaves: int) -> float:
-            build = kernels + self.model.prepare("build", build_features(self.n, leaves))
-            return 2.0 * build + self.frames * self.gpu_ms("adaptive", leaves)
+        def job(leaves: int) -> float:  # the build at risk twice (lost if it fails), numba's load once
+            build = self.model.prepare("build", build_features(self.n, leaves))
+            return kernels + 2.0 * build + self.frames * self.gpu_ms("adaptive", leaves)
 
         low, high = 1, MAX_LEAVES
         if job(high) < best_job:
@@ -293,7 +307,10 @@ class _Weighing:
         check_ms = self.model.prepare("feature_rule") + self.model.constants["forward"][2] * 1e-6 * (
             len(lattice.local) * evaluated + len(mesh.triangles) * BOUND_EVALUATIONS)
         every, ahead = 1, 0.0
-        for seconds, frames in REBUILD_HORIZONS:
+        horizons = REBUILD_HORIZONS if scene.has_motion else ()  # the editor's still lights: only the view moves
+        if not scene.has_motion:
+            every = REBUILD_HORIZONS[-1][1]
+        for seconds, frames in horizons:
             later = frozen_lights(frame_inputs(scene, frame.lights, frame.size, frame.time + seconds))
             ahead += self.model.prepare("lattice", lattice_features(self.n, len(lattice.local)))
             if not holds_for(scene, later, mesh, self.budget):
@@ -395,8 +412,14 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
             option.done, option.left_out = True, f"not checked: cells={w.uniform_passed} passed, and finer costs more"
             continue
         risked = spent + prepare - w.kernels_ms() + (0.0 if w.kernels_paid else w.kernels_ms())
-        if floor_job >= best.job(w.frames) or spent + floor_job >= forward_job or (
-                risked > REGRET * forward_job and best.job(w.frames) - floor_job < ODDS * risked):
+        if risked > REGRET * forward_job and best.job(w.frames) - floor_job < ODDS * risked \
+                and floor_job < best.job(w.frames) and spent + floor_job < forward_job:
+            option.done, option.prepare_ms = True, prepare  # too much at stake for what it can save: this one only
+            option.left_out = (f"not prepared: {risked:.0f} ms at stake (its preparation, with what choosing spent) "
+                               f"to save at most {best.job(w.frames) - floor_job:.0f} ms against {best.method}'s "
+                               f"{best.job(w.frames):.0f} ms")
+            continue
+        if floor_job >= best.job(w.frames) or spent + floor_job >= forward_job:
             # Every candidate still waiting costs at least as much: none is prepared.
             for o in waiting:
                 o_prepare, o_frame = floors[id(o)]

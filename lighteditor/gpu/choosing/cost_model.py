@@ -167,10 +167,14 @@ def load_model(renderer_name: str) -> CostModel | None:
                 or set(entry["preparation"]) != set(PREPARATIONS):
             return None
         preparation = {k: [float(v) for v in entry["preparation"][k]] for k in PREPARATIONS}
-        if any(len(preparation[k]) != n for k, n in PREPARATIONS.items()):
+        constants = {k: [float(v) for v in entry["constants"][k]] for k in FAMILIES}
+        if any(len(preparation[k]) != n for k, n in PREPARATIONS.items()) or any(
+                len(v) != 3 for v in constants.values()):
             return None
-        return CostModel(renderer_name, {k: [float(v) for v in entry["constants"][k]] for k in FAMILIES},
-                         float(entry.get("seconds", 0.0)), preparation=preparation)
+        values = [v for table in (preparation, constants) for row in table.values() for v in row]
+        if not all(math.isfinite(v) and v >= 0.0 for v in values):  # json reads NaN and Infinity: a damaged file
+            return None
+        return CostModel(renderer_name, constants, float(entry.get("seconds", 0.0)), preparation=preparation)
     except (OSError, ValueError, KeyError, TypeError):
         return None
 
