@@ -33,7 +33,7 @@ XYZ_TO_SRGB = np.array([[3.2406, -1.5372, -0.4986],
 
 _CMF = np.asarray(CMF_1931_2DEG, dtype=np.float64)
 _WAVELENGTHS_M = (FIRST_NM + STEP_NM * np.arange(len(_CMF))) * 1e-9
-_HEX = re.compile(r"#?([0-9a-fA-F]{6})")
+_HEX = re.compile(r"#?([0-9a-fA-F]{6}|[0-9a-fA-F]{3})")
 
 
 def planck_xyz(kelvin: float, c2: float = SECOND_RADIATION_CONSTANT) -> np.ndarray:
@@ -64,20 +64,26 @@ def kelvin_to_rgb(kelvin: float) -> Vec3:
 
 
 def parse_hex(text: str) -> Vec3:
-    """`#rrggbb` (the # optional, any case) to the colour whose channels are those bytes / 255.
+    """`#rrggbb` or CSS's short `#rgb` (the # optional, any case) to the colour whose channels are those
+    bytes / 255.
 
     Raises ValueError naming what was wrong.
     """
     match = _HEX.fullmatch(text.strip())
     if match is None:
-        raise ValueError(f"a hex colour is #rrggbb (six hex digits), got {text!r}")
+        if re.fullmatch(r"#?[0-9a-fA-F]{8}", text.strip()):
+            raise ValueError(f"{text.strip()} has an alpha byte: a light's colour is #rrggbb, it has no alpha")
+        raise ValueError(f"a hex colour is #rrggbb or #rgb (hex digits 0-9, a-f), got {text.strip()[:40]!r}")
     digits = match.group(1)
+    if len(digits) == 3:
+        digits = "".join(d * 2 for d in digits)
     return tuple(int(digits[i:i + 2], 16) / 255.0 for i in (0, 2, 4))  # type: ignore[return-value]
 
 
 def to_hex(color: Vec3) -> str:
-    """`#rrggbb` of a colour; channels beyond 0..1 are clamped (hex cannot say 'brighter than white')."""
-    return "#" + "".join(f"{round(min(max(c, 0.0), 1.0) * 255):02x}" for c in color)
+    """`#rrggbb` of a colour; channels beyond 0..1 are clamped (hex cannot say 'brighter than white'), and
+    a NaN channel shows as 00 (no colour the editor keeps holds one: this only keeps drawing alive)."""
+    return "#" + "".join(f"{round(min(max(c, 0.0), 1.0) * 255) if c == c else 0:02x}" for c in color)
 
 
 def intensity(color: Vec3) -> float:

@@ -61,6 +61,37 @@ class PresetError(ValueError):
 
 # ---------------------------------------------------------------------------------------- reading
 
+def text_problem(text: str) -> str | None:
+    """Why `text` cannot be a preset's text (a name, a path), or None: the one rule of the loader, the editor's
+    text fields and the clipboard. A NUL ends a C string (ImGui, GL, file names); a lone surrogate (JSON's
+    "\\ud800") is no character and cannot be written as UTF-8 (saving, glTF and the window title would fail)."""
+    if "\0" in text:
+        return "holds a NUL character (\\u0000), which no name or path may hold"
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as error:
+        return (f"holds a lone surrogate (\\u{ord(text[error.start]):04x} at character {error.start}), "
+                "which is not a character and cannot be saved as UTF-8")
+    return None
+
+
+def parse_json_text(text: str, what: str = "preset") -> Any:
+    """JSON text under a preset file's limits (MAX_PRESET_BYTES, MAX_DEPTH, no duplicate keys, finite numbers
+    named by their field): for text that does not come from a file (the clipboard) as for files."""
+    if len(text) > MAX_PRESET_BYTES:  # characters: at least as many bytes in UTF-8
+        raise PresetError(what, f"is larger than {MAX_PRESET_BYTES // 2**20} MiB: not a preset")
+    try:
+        document = _parse_json(text)
+    except PresetError as error:
+        raise PresetError(what if error.field == "preset" else error.field, error.problem) from None
+    try:
+        for _ in _walk(document, ""):  # the nesting limit, before anything recurses over the document
+            pass
+    except PresetError as error:
+        raise PresetError(what, error.problem) from None
+    return document
+
+
 def json_problem(error: json.JSONDecodeError) -> str:
     """The decoder's complaint and where, in one line (its own messages may end in 'at': 'control character at')."""
     return f"not valid JSON: {error.msg.removesuffix(' at')} at line {error.lineno} column {error.colno}"
@@ -123,6 +154,12 @@ def check_document(document: Any, base_dir: Path | None = None) -> None:
         raise PresetError("version", f"version {document['version']} is newer than this lighteditor "
                                      f"understands (up to {VERSION}); upgrade lighteditor")
     for field, value in _walk(document, ""):
+        if isinstance(value, str) and (problem := text_problem(value)) is not None:
+            raise PresetError(field, problem)
+        if isinstance(value, dict):
+            for key in value:
+                if (problem := text_problem(key)) is not None:
+                    raise PresetError(field, f"a key {problem}")
         if isinstance(value, float) and not math.isfinite(value):
             if isinstance(value, _TooLarge):  # 1e400 parses to inf: say what the file holds
                 raise PresetError(field, f"{value.text} is out of range: numbers must be finite and fit a float32 "

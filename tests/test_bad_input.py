@@ -101,7 +101,7 @@ def test_texture_paths_that_are_not_files(tmp_path, capsys):
     (tmp_path / "dangling.png").symlink_to("nowhere.png")
     cases = {"folder.png": "is a folder", "loop.png": "Too many levels of symbolic links",
              "dangling.png": "no such file", "missing.png": "no such file", "x" * 300 + ".png": "too long",
-             "a\u0000.png": "null byte", "/dev/null.png": "no such file"}
+             "a\u0000.png": "NUL character", "/dev/null.png": "no such file"}
     for texture, words in cases.items():
         preset = textured_preset(tmp_path, texture)
         assert main(["validate", str(preset)]) == 1
@@ -267,3 +267,54 @@ def test_a_misspelt_required_key_is_named_with_the_key_it_resembles(key, message
     assert message in caught.value.problem
     if key == "brightness":
         assert "(and missing required key 'diffuse_intensity')" in caught.value.problem
+
+
+UNENCODABLE_NAMES = [("lone surrogate", '"\\ud800"', "lone surrogate"), ("NUL", '"a\\u0000b"', "NUL character")]
+
+
+@pytest.mark.parametrize("label, name, words", UNENCODABLE_NAMES, ids=[n[0] for n in UNENCODABLE_NAMES])
+@pytest.mark.parametrize("where", ["preset", "light"])
+def test_names_that_cannot_be_saved_are_refused_alike_by_every_command(label, name, words, where, tmp_path, capsys):
+    """Issue 24: a name of "\\ud800" passed validate and render, then crashed edit, export and save."""
+    document = json.loads(json.dumps(TUTORIAL))
+    text = json.dumps(document)
+    if where == "preset":
+        text = text.replace('"name": "', f'"name": {name}, "_x": "', 1).replace(', "_x": "', ', "_": "', 1)
+        document = json.loads(text)
+        document.pop("_")
+    else:
+        document["point_lights"][0]["name"] = json.loads(name)
+    preset = tmp_path / "odd.json"
+    preset.write_text(json.dumps(document), encoding="utf-8")  # json.dumps escapes: the file itself is UTF-8
+    field = "name" if where == "preset" else "point_lights[0].name"
+    for command in (["validate", str(preset)], ["render", str(preset), "-o", str(tmp_path / "o.png")],
+                    ["export", str(preset), "-o", str(tmp_path / "o.glb")]):
+        assert main(command) != 0, command
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"{field}: holds a" in err[0] and words in err[0], (command, err)
+    with pytest.raises(PresetError, match=words):
+        load_preset(preset)
+    assert not (tmp_path / "o.png").exists() and not (tmp_path / "o.glb").exists()
+
+
+def test_the_clipboard_has_a_preset_files_limits():
+    """Issue 24: `[` x 100000 pasted as a light raised RecursionError out of the menu and the editor exited."""
+    from lighteditor.interop.clipboard import light_from_text
+
+    for text, words in (("[" * 100_000, "nested too deeply"), ("[" * 100_000 + "]" * 100_000, "nested too deeply"),
+                        ("[" * 40 + "]" * 40, "nested more than 32 levels"), ("[" * 20 + "]" * 20, "not a JSON object"),
+                        ('{"name": "\\ud800"}', "lone surrogate"), ("x" * 10, "not JSON")):
+        with pytest.raises(PresetError, match=words) as caught:
+            light_from_text(text)
+        assert str(caught.value).startswith("light"), str(caught.value)
+
+
+def test_hex_colours_say_what_is_wrong():
+    from lighteditor.colour import parse_hex, to_hex
+
+    assert parse_hex("#FFF") == (1.0, 1.0, 1.0) and parse_hex("f80") == parse_hex("#ff8800")
+    with pytest.raises(ValueError, match="alpha"):
+        parse_hex("#ff800080")
+    with pytest.raises(ValueError, match="#rrggbb or #rgb"):
+        parse_hex("zzz")
+    assert to_hex((float("nan"), 2.0, -1.0)) == "#00ff00"

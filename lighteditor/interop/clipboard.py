@@ -11,7 +11,7 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
-from lighteditor.presets import PresetError, parse_preset, scene_to_document
+from lighteditor.presets import PresetError, parse_json_text, parse_preset, scene_to_document
 from lighteditor.scene import PointLight, Scene
 
 
@@ -23,9 +23,11 @@ def light_to_text(light: PointLight) -> str:
 def light_from_text(text: str, base_dir: Path | None = None) -> PointLight:
     """The light a clipboard text holds; PresetError `light...: problem` when it is not one."""
     try:
-        entry = json.loads(text)
-    except json.JSONDecodeError:
-        raise PresetError("light", "the clipboard does not hold a light (not JSON)") from None
+        entry = parse_json_text(text, "light")  # a preset file's limits: size, nesting, duplicate keys
+    except PresetError as error:
+        if error.problem.startswith("not valid JSON") and "nested" not in error.problem:
+            raise PresetError("light", "the clipboard does not hold a light (not JSON)") from None
+        raise
     if not isinstance(entry, dict):
         raise PresetError("light", "the clipboard does not hold a light (not a JSON object)")
     document = scene_to_document(Scene(), base_dir)
