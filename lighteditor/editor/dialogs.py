@@ -11,6 +11,8 @@ from pathlib import Path
 
 from imgui_bundle import imgui
 
+from lighteditor.editor.widgets import text_input
+
 OPEN_TITLE = "Open preset"
 SAVE_TITLE = "Save preset as"
 UNSAVED_TITLE = "Unsaved changes"
@@ -84,8 +86,7 @@ class FileDialog(_Modal):
             return
         imgui.text(f"Folder: {self.folder}")
         imgui.set_next_item_width(-1)
-        entered, self.path_text = imgui.input_text("##path", self.path_text,
-                                                   imgui.InputTextFlags_.enter_returns_true)
+        entered, self.path_text = text_input("##path", self.path_text, imgui.InputTextFlags_.enter_returns_true)
         picked = self._draw_listing()  # a double-clicked file is chosen at once
         confirm = imgui.button(self.confirm or ("Open" if self.title == OPEN_TITLE else "Save")) or entered or picked
         imgui.same_line()

@@ -23,6 +23,7 @@ from imgui_bundle import imgui
 
 from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
 from lighteditor.editor.state import EditorState, Notice
+from lighteditor.editor.widgets import text_input
 from lighteditor.errors import RenderError
 from lighteditor.gpu.evaluated import lights_per_pixel
 from lighteditor.gpu.options import RenderOptions
@@ -372,8 +373,7 @@ class InspectViews:
             if imgui.menu_item(f"Show {show}", "W" if show == "wipe" else "", s.show == show)[0]:
                 s.show = show
         imgui.set_next_item_width(imgui.get_font_size() * 14)
-        entered, s.preset_text = imgui.input_text("A from preset", s.preset_text,
-                                                  imgui.InputTextFlags_.enter_returns_true)
+        entered, s.preset_text = text_input("A from preset", s.preset_text, imgui.InputTextFlags_.enter_returns_true)
         imgui.set_item_tooltip("A preset file's path; Enter loads it as A (its lights, the current camera)")
         if entered:
             return self.load_a(Path(s.preset_text))

@@ -25,6 +25,7 @@ from lighteditor.editor.widgets import (
     number_input,
     plain_slider,
     soft_slider,
+    text_input,
     vec3_drag,
 )
 from lighteditor.falloff import (
@@ -187,13 +188,13 @@ def _draw_light_row(state: EditorState, i: int, light: PointLight, selection: Se
 
 def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight) -> None:
     before = copy.deepcopy(light)  # what an edit changed is spread to the other selected lights
-    changed, name = imgui.input_text("Name", light.name)
+    changed, name = text_input("Name", light.name)
     imgui.set_item_tooltip("The light's name in the list and the preset (groups use it without its trailing numbers)")
     if changed:
         light.name = name
     c_colour, light.color = color3("Colour", light.color)
     imgui.set_item_tooltip("C, the light's colour: (ambient + diffuse + specular) / attenuation, each times C")
-    c_entry, light.color = panel.colour_entry.draw(f"light {state.selected}", light.color)
+    c_entry, light.color = panel.colour_entry.draw(f"light {state.light_key(light)}", light.color, "light")
     c_colour |= c_entry
     c_amb, light.ambient_intensity = soft_slider("Ambient", light.ambient_intensity, 1.0)
     imgui.set_item_tooltip("Ka: C * Ka, then divided by the attenuation")
@@ -213,7 +214,7 @@ def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight
     imgui.set_item_tooltip("Ke in the divisor Kc + Kl*d + Ke*d^2: the physical 1/d^2 falloff")
     edited |= c1 or c2 or c3
     imgui.set_next_item_width(imgui.calc_item_width() * 0.5)
-    _, panel.range_text = number_input("Range", panel.range_text, 1.0, 10.0)
+    _, panel.range_text = number_input("Range", panel.range_text, 1.0, 10.0, lo=1e-6)
     imgui.set_item_tooltip("A reach in world units for 'Set from range' (the Ogre / LearnOpenGL table)")
     imgui.same_line()
     if imgui.button("Set from range") and panel.range_text > 0 and math.isfinite(panel.range_text):

@@ -16,6 +16,7 @@ from dataclasses import fields
 from imgui_bundle import imgui
 
 from lighteditor.editor.state import EditorState
+from lighteditor.editor.widgets import text_input
 from lighteditor.scene import PointLight
 
 RELATIVE = ("ambient_intensity", "diffuse_intensity")
@@ -133,7 +134,7 @@ class Selection:
     def draw_filter(self, state: EditorState) -> None:
         """The filter box and the group menu above the list."""
         imgui.set_next_item_width(imgui.calc_item_width() * 0.5)
-        _, self.filter = imgui.input_text_with_hint("##filter", "filter by name", self.filter)
+        _, self.filter = text_input("##filter", self.filter, hint="filter by name")
         imgui.set_item_tooltip("Show only the lights whose name contains this")
         imgui.same_line()
         imgui.set_next_item_width(imgui.calc_item_width() * 0.5)

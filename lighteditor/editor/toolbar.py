@@ -5,7 +5,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from lighteditor.editor.state import EditorState, Notice
-from lighteditor.editor.widgets import plain_slider
+from lighteditor.editor.widgets import plain_slider, text_input
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.registry import menu_entries
 
@@ -48,8 +48,7 @@ class ViewportToolbar:
                 state.options = RenderOptions.parse(choice)
         imgui.separator()
         imgui.set_next_item_width(imgui.get_font_size() * 14)
-        entered, self.method_text = imgui.input_text("##custom", self.method_text,
-                                                     imgui.InputTextFlags_.enter_returns_true)
+        entered, self.method_text = text_input("##custom", self.method_text, imgui.InputTextFlags_.enter_returns_true)
         imgui.set_item_tooltip("Any method and settings, e.g. culled:eps=0.001,tile=32 (Enter applies)")
         if entered:
             try:

@@ -1,9 +1,11 @@
-"""Small widgets the panels share: soft-range sliders, vectors, a draggable direction pad.
+"""Small widgets the panels share: soft-range sliders, vectors, text, a draggable direction pad.
 
-Every float field goes through these, for two rules. A typed `nan` or `inf` is refused: the field keeps
-its last good value and says why, under itself for a few seconds and in the status bar. And the value
-kept is the shortest decimal that round-trips the float32 the widget holds, so a typed 1.3 is saved as
-1.3, not 1.2999999523162842 (ImGui's widgets are float32).
+Every number and text field of the editor goes through these (the one input path), for three rules. A
+value the field cannot hold is refused: a typed `nan` or `inf`, a number outside the field's range, a text
+with a NUL or that is not valid UTF-8; the field keeps its last good value and says why, under itself for a
+few seconds and in the status bar. The value kept is the shortest decimal that round-trips the float32 the
+widget holds, so a typed 1.3 is saved as 1.3, not 1.2999999523162842 (ImGui's widgets are float32). And a
+text field hands back only text that can be saved (presets.text_problem, the loader's own rule).
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ import time
 
 import numpy as np
 from imgui_bundle import imgui
+
+from lighteditor.presets import text_problem
 
 Vec3 = tuple[float, float, float]
 
@@ -45,13 +49,26 @@ def take_refusals() -> list[str]:
     return taken
 
 
-def _refuse(label: str, typed: object, kept: object) -> None:
-    name = label.split("##")[0] or label
-    # ImGui's fields are float32: a typed 1e39 arrives as inf, so say where an inf may have come from
-    beyond = " (past 3.4e38, the largest float32, a typed number becomes inf)" if "inf" in str(typed) else ""
-    text = f"{name}: {typed} is not a finite number{beyond}; kept {kept}"
+def _field_name(label: str) -> str:
+    return label.split("##")[0] or label.lstrip("#") or "field"
+
+
+def refuse(label: str, why: str) -> None:
+    """The field just drawn refused a value: `why` shows under it and in the status bar."""
+    text = f"{_field_name(label)}: {why}"
     _notes[imgui.get_item_id()] = (text, time.monotonic() + NOTE_SECONDS)
     _refusals.append(text)
+
+
+def _refuse(label: str, typed: object, kept: object) -> None:
+    # ImGui's fields are float32: a typed 1e39 arrives as inf, so say where an inf may have come from
+    beyond = " (past 3.4e38, the largest float32, a typed number becomes inf)" if "inf" in str(typed) else ""
+    refuse(label, f"{typed} is not a finite number{beyond}; kept {kept}")
+
+
+def note_here() -> None:
+    """The refusal note of the field just drawn (for fields drawn outside this module)."""
+    _note()
 
 
 def _note() -> None:
@@ -74,14 +91,58 @@ def _vector_text(value: Vec3) -> str:
     return "(" + ", ".join(_number_text(c) for c in value) + ")"
 
 
-def finite_float(label: str, changed: bool, new: float, old: float) -> tuple[bool, float]:
-    """The common rule of every float field: refuse non-finite values, keep float32's shortest decimal."""
+def finite_float(label: str, changed: bool, new: float, old: float,
+                 lo: float | None = None, hi: float | None = None) -> tuple[bool, float]:
+    """The common rule of every float field: refuse non-finite values and values outside [lo, hi] (where
+    given), keep float32's shortest decimal."""
     if not changed:
         return False, old  # ImGui hands back a float32 copy: never let display round the scene
     if not math.isfinite(new):
         _refuse(label, new, _number_text(old))
         return False, old
+    if (lo is not None and new < lo) or (hi is not None and new > hi):
+        low = "-inf" if lo is None else f"{lo:g}"
+        high = "inf" if hi is None else f"{hi:g}"
+        refuse(label, f"{_number_text(new)} is outside {low} to {high}; kept {_number_text(old)}")
+        return False, old
     return True, shortest(new)
+
+
+def drag_number(label: str, value: float, speed: float, lo: float, hi: float, fmt: str,
+                flags: int = 0) -> tuple[bool, float]:
+    """A drag field over [lo, hi] (a typed value outside it is refused with the range, not clamped silently)."""
+    changed, new = imgui.drag_float(label, value, speed, lo, hi, fmt, flags)
+    result = finite_float(label, changed, new, value, lo, hi)
+    _note()
+    return result
+
+
+def text_input(label: str, value: str, flags: int = 0, hint: str | None = None) -> tuple[bool, str]:
+    """A text field that hands back only savable text: no NUL, valid UTF-8 (what presets.text_problem allows).
+
+    ImGui keeps the bytes typed or pasted; one that is not UTF-8 cannot become a Python str (the binding
+    raises), and a lone surrogate cannot be saved: either is refused here and the field keeps its text.
+    """
+    try:
+        if hint is None:
+            changed, new = imgui.input_text(label, value, flags)
+        else:
+            changed, new = imgui.input_text_with_hint(label, hint, value, flags)
+    except UnicodeDecodeError:
+        refuse(label, f"the text is not valid UTF-8; kept {_short(value)!r}")
+        _note()
+        return False, value
+    if changed:
+        problem = text_problem(new)
+        if problem is not None:
+            refuse(label, f"{problem}; kept {_short(value)!r}")
+            changed, new = False, value
+    _note()
+    return changed, new
+
+
+def _short(text: str, limit: int = 40) -> str:
+    return text if len(text) <= limit else text[:limit] + "..."
 
 
 def plain_slider(label: str, value: float, lo: float, hi: float, fmt: str = "%.3f") -> tuple[bool, float]:
@@ -92,9 +153,9 @@ def plain_slider(label: str, value: float, lo: float, hi: float, fmt: str = "%.3
 
 
 def number_input(label: str, value: float, step: float, step_fast: float,
-                 fmt: str = "%.6g") -> tuple[bool, float]:
+                 fmt: str = "%.6g", lo: float | None = None, hi: float | None = None) -> tuple[bool, float]:
     changed, new = imgui.input_float(label, value, step, step_fast, fmt)
-    result = finite_float(label, changed, new, value)
+    result = finite_float(label, changed, new, value, lo, hi)
     _note()
     return result
 
@@ -102,14 +163,13 @@ def number_input(label: str, value: float, step: float, step_fast: float,
 def soft_slider(label: str, value: float, soft_max: float, hard_min: float | None = 0.0,
                 fmt: str = "%.3f", soft_min: float = 0.0, logarithmic: bool = False) -> tuple[bool, float]:
     """A slider over a soft range: Ctrl+click (or double-click) types any value, which is kept
-    beyond the range; only `hard_min` (what the format forbids, such as negative intensities) holds."""
+    beyond the range; only `hard_min` (what the format forbids, such as negative intensities) holds: a
+    typed value below it is refused with the reason."""
     flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
     changed, new = imgui.slider_float(label, value, soft_min, soft_max, fmt, flags)
-    changed, new = finite_float(label, changed, new, value)
+    result = finite_float(label, changed, new, value, hard_min)
     _note()
-    if changed and hard_min is not None and new < hard_min:
-        new = hard_min
-    return changed, new
+    return result
 
 
 def _vector(label: str, changed: bool, new: list[float], old: Vec3, floor: float | None = None) -> tuple[bool, Vec3]:

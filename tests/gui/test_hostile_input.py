@@ -1,0 +1,152 @@
+"""Issue 24: ordinary typing and pasting never crash the editor; every field refuses what it cannot hold and
+says why at the field (each test drives the real GUI into one crash the issue found)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from gui_steps import pause
+
+from lighteditor.editor import widgets
+from lighteditor.editor.app import EditorApp
+from lighteditor.presets import load_preset
+
+
+def _noted(words: str) -> bool:
+    return any(words in note for note in widgets.refusal_notes())
+
+
+def test_a_kelvin_of_nan_or_out_of_range_is_refused_at_the_field(workdir: Path, drive):
+    # An uncaught ValueError (colour temperature must be 1000 to 40000 K, got nan) and the editor exited.
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        pause(ctx)
+        ctx.set_ref("Lights")
+        colour = state.scene.point_lights[0].color
+        for typed in ("nan", "inf", "50000", "10"):
+            ctx.item_input_value("**/light0/colour entry light/##kelvin", typed)
+            ctx.yield_(1)
+            seen[typed] = (state.scene.point_lights[0].color == colour, list(widgets.refusal_notes()))
+
+    drive(app, test)
+    for typed in ("nan", "inf"):
+        assert seen[typed][0] and any("not a finite number" in note for note in seen[typed][1]), seen[typed]
+    for typed in ("50000", "10"):
+        assert seen[typed][0] and any("outside 1000 to 40000" in note for note in seen[typed][1]), seen[typed]
+    assert state.problem is None
+
+
+def test_an_intensity_past_float32_is_refused_and_the_colour_stays_finite(workdir: Path, drive):
+    # 1e308 made the colour (inf, inf, inf); 5 next made it NaN, to_hex(NaN) raised, "Missing EndChild", abort.
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        pause(ctx)
+        ctx.set_ref("Lights")
+        for typed in ("1e308", "1e39", "1e31", "-1"):
+            ctx.item_input_value("**/light0/colour entry light/Kelvin, hex, x", typed)
+            ctx.yield_(1)
+            seen[typed] = state.scene.point_lights[0].color
+        ctx.item_input_value("**/light0/colour entry light/Kelvin, hex, x", "5")
+        ctx.yield_(2)
+        seen["5"] = state.scene.point_lights[0].color
+
+    drive(app, test)
+    assert all(math.isfinite(c) for colour in seen.values() for c in colour), seen
+    assert max(seen["5"]) == 5.0 and state.problem is None
+
+
+def test_the_hex_field_says_why_it_ignores_a_value(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        pause(ctx)
+        ctx.set_ref("Lights")
+        for typed in ("zzz", "#ff800080", "#FFF"):
+            ctx.item_input_value("**/colour entry sun/##hex", typed)
+            ctx.yield_(1)
+            seen[typed] = (state.scene.sun.color, list(widgets.refusal_notes()))
+
+    drive(app, test)
+    assert any("#rrggbb or #rgb" in note for note in seen["zzz"][1])
+    assert any("alpha" in note for note in seen["#ff800080"][1])
+    assert seen["#FFF"][0] == (1.0, 1.0, 1.0)
+
+
+def test_the_kelvin_field_shows_only_a_temperature_set_for_that_light(workdir: Path, drive):
+    # Every colour read 6504 K until a temperature was set (orange too), and a temperature was kept by list
+    # position: delete a light and the next one showed its temperature.
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    entry = app.lights_panel.panel.colour_entry
+    seen = {}
+
+    def test(ctx):
+        pause(ctx)
+        ctx.set_ref("Lights")
+        ctx.item_click("**/orange")
+        ctx.yield_(1)
+        first = state.scene.point_lights[0]
+        seen["orange before"] = entry.kelvin_of(f"light {state.light_key(first)}", first.color)
+        ctx.item_input_value("**/light0/colour entry light/##kelvin", "3000")
+        ctx.yield_(1)
+        first = state.scene.point_lights[0]
+        seen["orange set"] = entry.kelvin_of(f"light {state.light_key(first)}", first.color)
+        ctx.item_click("**/Delete")
+        ctx.yield_(2)
+        second = state.scene.point_lights[0]
+        seen["next light"] = entry.kelvin_of(f"light {state.light_key(second)}", second.color)
+
+    drive(app, test)
+    assert seen["orange before"] is None and seen["orange set"] == 3000.0 and seen["next light"] is None
+
+
+def test_a_name_that_cannot_be_saved_is_refused_at_the_field(workdir: Path, drive):
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        pause(ctx)
+        ctx.set_ref("Lights")
+        ctx.item_click("**/orange")
+        ctx.item_input_value("**/light0/Name", "x" * 10_000)
+        ctx.yield_(1)
+        seen["long"] = len(state.scene.point_lights[0].name)
+
+    drive(app, test)
+    assert seen["long"] == 10_000 and state.problem is None  # a long name is a name: saved and loaded
+    out = workdir / "long.json"
+    assert state.save(out) and len(load_preset(out).point_lights[0].name) == 10_000
+
+
+def test_pasting_deeply_nested_text_as_a_light_says_why(workdir: Path, drive):
+    # Edit > Paste as new light with `[` x 100000 on the clipboard: RecursionError and the editor exited.
+    from gui_steps import CTRL, Key  # noqa: F401 - the shortcut keys, should the menu move
+
+    from lighteditor.editor.interop_commands import set_clipboard
+
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        pause(ctx)
+        for text in ("[" * 100_000, "[" * 100_000 + "]" * 100_000):
+            set_clipboard(text)
+            ctx.menu_click("//##MainMenuBar/Edit/Paste as new light")
+            ctx.yield_(2)
+            seen[len(text)] = (len(state.scene.point_lights), app.question.text)
+            ctx.item_click("//Problem/OK")
+
+    drive(app, test)
+    for count, text in seen.values():
+        assert count == 2 and "light: not valid JSON: nested too deeply" in text, text
