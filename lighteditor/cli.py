@@ -198,11 +198,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         complain(str(error))
         return EXIT_USAGE
     except (PresetError, RenderError) as error:
+        if interrupts.heard():  # what a signal broke, reported as the signal
+            complain("terminated" if interrupts.terminated() else "interrupted")
+            return interrupts.exit_code()
         complain(str(error))
         return EXIT_FAILURE
     except KeyboardInterrupt:  # Terminated too; a lost SIGTERM comes back as the frame loop's KeyboardInterrupt
         complain("terminated" if interrupts.terminated() else "interrupted")
         return interrupts.exit_code()
+    except Exception:
+        # The signal's exception raised inside a numba kernel's dispatch comes out as SystemError ("returned
+        # a result with an exception set"), or as whatever the code it broke raised next: the signal decides.
+        if interrupts.heard():
+            complain("terminated" if interrupts.terminated() else "interrupted")
+            return interrupts.exit_code()
+        raise
 
 
 

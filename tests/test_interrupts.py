@@ -91,6 +91,27 @@ def test_a_signal_lost_in_a_stills_one_frame_still_sets_the_exit_code(handlers, 
     assert lost and capsys.readouterr().err.strip().splitlines()[-1] == "lighteditor: terminated"
 
 
+
+@pytest.mark.parametrize("broken", [SystemError("CPUDispatcher(<function leave_out>) returned a result with an "
+                                                "exception set"), ValueError("a value the signal cut short")])
+def test_a_signal_that_breaks_a_kernels_dispatch_ends_as_the_signal(handlers, tmp_path: Path,
+                                                                    monkeypatch: pytest.MonkeyPatch,
+                                                                    capsys: pytest.CaptureFixture[str],
+                                                                    broken: Exception):
+    # Issue 24: Ctrl+C landing as numba's dispatcher boxed a kernel's result came out as that SystemError (or as
+    # whatever the interrupted code raised next), exit 1 and a traceback: the flag the handler left decides.
+    from lighteditor.gpu.renderer import Renderer
+
+    def breaking(self, *args, **kwargs):
+        interrupts.remember(signal.SIGINT)  # what the handler leaves, its KeyboardInterrupt lost in the dispatch
+        raise broken
+
+    monkeypatch.setattr(Renderer, "draw", breaking)
+    assert cli.main(["render", str(TUTORIAL), "-o", str(tmp_path / "still.png"), "--size", "32x20",
+                     "--method", "forward"]) == 130
+    assert capsys.readouterr().err.strip().splitlines() == ["lighteditor: interrupted"]
+    assert list(tmp_path.iterdir()) == []
+
 # Before lighteditor.entry, the command's first import loaded numpy and jsonschema before any handler was
 # installed: a Ctrl+C then printed Python's traceback or killed it silently. The stop lands while numpy imports.
 _STOP_WHILE_IMPORTING = ("import os, signal, sys\n"
@@ -110,3 +131,32 @@ def test_a_stop_while_the_command_is_still_importing_is_one_line(name: str, code
     result = subprocess.run([sys.executable, "-c", _STOP_WHILE_IMPORTING, name, "validate", str(TUTORIAL)],
                             capture_output=True, text=True, timeout=120)
     assert (result.returncode, result.stderr, result.stdout) == (code, f"lighteditor: {word}\n", "")
+
+
+INTERRUPT_POINTS = 12  # moments of one render, from its imports to its last frames
+
+
+def test_ctrl_c_at_any_point_of_a_render_ends_interrupted_with_130(tmp_path: Path):
+    """Issue 24: 1 in 18 Ctrl+Cs during a long render landed inside a numba kernel's dispatch and came out as
+    SystemError ('CPUDispatcher(<function leave_out>) returned a result with an exception set'), exit 1."""
+    import os
+    import time
+
+    from signal_children import lighteditor_command
+
+    from lighteditor.resources import presets_dir
+
+    args = ["render", str(presets_dir() / "grid64.json"), "-o", str(tmp_path / "g.png"), "--size", "480x300",
+            "--frames", "400"]
+    seen = []
+    for k in range(INTERRUPT_POINTS):
+        process = subprocess.Popen(lighteditor_command(*args), start_new_session=True,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        time.sleep(0.25 + 0.35 * k)  # spread over start-up, the first frame's choosing and binning, the frames
+        running = process.poll() is None
+        os.kill(process.pid, signal.SIGINT)
+        _, stderr = process.communicate(timeout=120)
+        seen.append((k, running, process.returncode, stderr.strip().splitlines()[-1:] if stderr.strip() else []))
+    for k, running, code, last in seen:
+        assert running, f"point {k}: the render had ended before the signal (make it longer)"
+        assert code == 130 and last == ["lighteditor: interrupted"], (k, code, last)

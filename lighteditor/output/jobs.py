@@ -287,9 +287,8 @@ def run_job(job: RenderJob, progress: Callable[[int], None] | None = None) -> Jo
     result = JobResult(job.preset, job.output)
     try:
         result.frames = _render_job(job, progress)
-    except JOB_ERRORS as error:
-        result.error = failure_line(job.preset, error)
-    except ValueError as error:  # a % the output's name may not hold
+    except (*JOB_ERRORS, ValueError) as error:  # ValueError: a % the output's name may not hold
+        interrupts.raise_if_heard()  # a signal that broke the frame ends the run as the signal, not a failure
         result.error = failure_line(job.preset, error)
     return result
 
