@@ -88,8 +88,17 @@ _umask_lock = threading.Lock()
 
 
 def _umask() -> int:
-    # Reading the umask means setting it for a moment: never let two writer threads interleave that.
-    with _umask_lock:
+    """The process's umask, learnt without changing it where the system says it (Linux 4.7+ in
+    /proc/self/status): setting it for a moment, the only other way, would hand any thread creating a file
+    at that moment a umask of 0, and no lock here can hold back another library's threads."""
+    try:
+        with open("/proc/self/status", encoding="ascii", errors="replace") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    with _umask_lock:  # no /proc: at least our own writer threads never interleave the dance
         mask = os.umask(0)
         os.umask(mask)
     return mask

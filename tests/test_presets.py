@@ -277,3 +277,20 @@ def test_new_files_get_the_usual_permissions(tmp_path: Path):
     finally:
         os.umask(old)
     assert (tmp_path / "new.json").stat().st_mode & 0o777 == 0o644
+
+
+def test_a_new_files_mode_follows_the_umask_without_ever_setting_it(tmp_path, monkeypatch):
+    """Issue 24: learning the umask set it to 0 for a moment, which any other thread creating a file then got."""
+    import os
+
+    from lighteditor import atomic
+
+    old = os.umask(0o027)
+    try:
+        calls = []
+        real = os.umask
+        monkeypatch.setattr(os, "umask", lambda mask: calls.append(mask) or real(mask))
+        atomic.write_atomically(tmp_path / "new.json", b"{}")
+        assert calls == [] and (tmp_path / "new.json").stat().st_mode & 0o777 == 0o640
+    finally:
+        os.umask(old)
