@@ -12,7 +12,7 @@ import math
 import statistics
 import time
 from collections import deque
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import moderngl
 import numpy as np
@@ -134,6 +134,20 @@ class Viewport:
         return self._lights[1]
 
     def render_if_needed(self, state: EditorState, full_size: tuple[int, int], interactive: bool) -> None:
+        """Draw the picture when what it shows changed: the scene's revision, the view, the time, the size, the
+        method (DrawKey). `interactive` (something is being dragged or typed, or the animation plays) only
+        lowers the resolution of a picture that must be drawn anyway; it never causes a draw by itself: a
+        click or a keystroke in a widget that changes nothing costs no frame (at 10,000 lights one is seconds).
+        A reduced picture is drawn again at full size once the interaction ends."""
+        pick = self.renderer.method("auto").poll() if state.options.method == "auto" else None
+        wanted = DrawKey(state.revision, copy.copy(state.view_camera), full_size,
+                         state.time if state.scene.has_motion else 0.0, state.options, state.solo,
+                         self.shader_generation, pick)
+        if wanted == self._drawn:
+            return
+        same_picture = self._drawn is not None and replace(self._drawn, size=full_size) == wanted
+        if same_picture and (interactive or self.error is not None):
+            return  # a reduced picture of this very content is shown: refined when the interaction ends
         scale = 1.0
         if interactive and self._ms_per_pixel is not None:
             predicted = self._ms_per_pixel * full_size[0] * full_size[1]
@@ -141,12 +155,7 @@ class Viewport:
         elif self._ms_per_pixel is None and len(state.scene.point_lights) > MANY_LIGHTS:
             scale = SCALES[-1]  # a first picture soon (its cost is unknown yet); the next frame refines it
         size = (max(1, round(full_size[0] * scale)), max(1, round(full_size[1] * scale)))
-        pick = self.renderer.method("auto").poll() if state.options.method == "auto" else None
-        key = DrawKey(state.revision, copy.copy(state.view_camera), size,
-                      state.time if state.scene.has_motion else 0.0, state.options, state.solo,
-                      self.shader_generation, pick)
-        if key == self._drawn:
-            return
+        key = replace(wanted, size=size)
         texture, fbo = self.target(size)
         started = time.perf_counter()
         try:
