@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from lighteditor.editor.camera_control import orbit, pan, zoom
 from lighteditor.editor.document import Document
 from lighteditor.editor.state import EditorState
@@ -165,7 +167,7 @@ def test_a_lights_identity_survives_copies_commits_and_undo():
 def test_autosave_writes_the_committed_edits_and_clears_them_when_saved(tmp_path, monkeypatch):
     import shutil
 
-    from lighteditor.editor.autosave import Autosave, find_recovery, recovery_path
+    from lighteditor.editor.autosave import Autosave, find_recovery, recovery_files
 
     monkeypatch.setenv("LIGHTEDITOR_CONFIG_DIR", str(tmp_path / "config"))
     preset = tmp_path / "tutorial20.json"
@@ -173,21 +175,85 @@ def test_autosave_writes_the_committed_edits_and_clears_them_when_saved(tmp_path
     state = EditorState(Document.open(preset))
     autosave = Autosave(interval=0.0)
     autosave.tick(state)
-    assert not recovery_path(preset).exists()  # nothing unsaved
+    assert recovery_files(preset) == []  # nothing unsaved
     state.editable_light(0).diffuse_intensity = 1.5
     state.touch()
     autosave.tick(state)
-    assert not recovery_path(preset).exists()  # still being dragged: not committed yet
+    assert recovery_files(preset) == []  # still being dragged: not committed yet
     state.end_frame(interacting=False)
     autosave.tick(state)
     autosave._worker.join()
     assert autosave.holds(state.committed)
-    recovered = find_recovery(preset)
-    assert recovered.scene == state.committed and recovered.preset == preset
-    assert find_recovery(tmp_path / "other.json") is None
+    assert recovery_files(preset) == [autosave.path(preset)]
+    assert find_recovery(preset) is None  # this session lives: its file is no one else's to offer
     state.save()
     autosave.tick(state)
-    assert not recovery_path(preset).exists()
+    assert recovery_files(preset) == []
+    autosave.close()
+
+
+def _session_with_edits(preset, name: str):
+    from lighteditor.editor.autosave import Autosave
+
+    state = EditorState(Document.open(preset) if preset else Document.new())
+    state.add_light()
+    state.editable_light(len(state.scene.point_lights) - 1).name = name
+    state.end_frame(interacting=False)
+    autosave = Autosave(interval=0.0)
+    autosave.tick(state)
+    autosave._worker.join()
+    assert autosave.holds(state.committed)
+    return autosave
+
+
+@pytest.mark.parametrize("untitled", [False, True], ids=["preset", "untitled"])
+def test_two_sessions_of_one_document_never_offer_or_delete_each_others_recovery(tmp_path, monkeypatch,
+                                                                                  untitled):
+    """Issue 24: two editors of one preset shared one recovery file: the second offered the first's (still
+    running) edits, its Discard deleted them and its autosave overwrote them. Untitled documents too."""
+    import shutil
+
+    from lighteditor.editor.autosave import find_recovery, recovery_files
+
+    monkeypatch.setenv("LIGHTEDITOR_CONFIG_DIR", str(tmp_path / "config"))
+    preset = None if untitled else tmp_path / "tutorial20.json"
+    if preset:
+        shutil.copy(default_preset(), preset)
+    first, second = _session_with_edits(preset, "first's"), _session_with_edits(preset, "second's")
+    assert sorted(recovery_files(preset)) == sorted([first.path(preset), second.path(preset)])
+    assert first.find(preset) is None and second.find(preset) is None and find_recovery(preset) is None
+
+    first.end_abruptly()  # killed: its file is offered now, to one editor at a time
+    found = second.find(preset)
+    assert found is not None and found.path == first.path(preset)
+    assert found.scene.point_lights[-1].name == "first's"
+    assert find_recovery(preset) is None  # claimed while the second editor asks about it
+    second.discard(found)
+    assert recovery_files(preset) == [second.path(preset)]  # only the killed session's file went
+    second.close()
+    assert recovery_files(preset) == [] and list((tmp_path / "config").glob("session-*")) == []
+
+
+def test_a_restored_recovery_becomes_the_restoring_sessions_own(tmp_path, monkeypatch):
+    import shutil
+
+    from lighteditor.editor.autosave import Autosave, discard, find_recovery, recovery_files
+
+    monkeypatch.setenv("LIGHTEDITOR_CONFIG_DIR", str(tmp_path / "config"))
+    preset = tmp_path / "tutorial20.json"
+    shutil.copy(default_preset(), preset)
+    killed = _session_with_edits(preset, "kept")
+    killed.end_abruptly()
+    restorer = Autosave()
+    found = restorer.find(preset)
+    restorer.adopt(found)
+    assert recovery_files(preset) == [restorer.path(preset)] and restorer.owns(restorer.path(preset))
+    assert find_recovery(preset) is None  # the restoring session lives
+    restorer.end_abruptly()  # killed in turn: its (restored) edits are offered to the next editor
+    again = find_recovery(preset)
+    assert again.scene.point_lights[-1].name == "kept"
+    discard(again)
+    assert recovery_files(preset) == []
 
 
 def test_a_many_light_preset_drawn_with_forward_switches_to_culled():

@@ -6,7 +6,6 @@ and shortcuts come from commands.py, the file commands from file_commands.py.
 
 from __future__ import annotations
 
-import contextlib
 import statistics
 import sys
 import time
@@ -23,7 +22,7 @@ from imgui_bundle.glfw_utils import glfw_window_hello_imgui
 
 from lighteditor.editor import backdrop, dialogs, widgets
 from lighteditor.editor.accuracy_panel import AccuracyPanel
-from lighteditor.editor.autosave import Autosave, discard, find_recovery
+from lighteditor.editor.autosave import Autosave
 from lighteditor.editor.commands import CTRL, Command, Commands
 from lighteditor.editor.document import Document
 from lighteditor.editor.file_commands import FileCommands
@@ -325,9 +324,9 @@ class EditorApp:
         """An earlier session of this preset (at start-up, or of an untitled one) ended without saving: offer its
         edits. Also for a preset opened later (File > Open, Open recent, a dropped file, New)."""
         path = self.state.document.path
-        recovery = find_recovery(path) or (find_recovery(None) if startup else None)
-        if recovery is None or self.autosave.owns(recovery.path):
-            return
+        recovery = self.autosave.find(path) or (self.autosave.find(None) if startup and path is not None else None)
+        if recovery is None:
+            return  # none, or only live sessions' files (another editor of this preset, this one's own)
         self.autosave.armed = False  # the file stays until the user decides
         name = recovery.preset.name if recovery.preset else "an untitled preset"
 
@@ -337,16 +336,15 @@ class EditorApp:
             assert recovery.scene is not None
             self.state.restore_recovered(recovery.scene)
             self._recovery_checked = self.state.document  # this one's recovery is what was just restored
-            self.autosave.adopt(recovery.path)
+            self.autosave.adopt(recovery)
             self.autosave.armed = True
 
         def drop() -> None:
-            discard(recovery)
+            self.autosave.discard(recovery)
             self.autosave.armed = True
 
         def set_aside() -> None:
-            with contextlib.suppress(OSError):
-                recovery.path.rename(recovery.path.with_suffix(".unreadable"))
+            self.autosave.set_aside(recovery)
             self.autosave.armed = True
 
         if recovery.scene is None:

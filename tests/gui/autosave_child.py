@@ -13,17 +13,19 @@ from lighteditor.editor.app import EditorApp
 from lighteditor.presets import dumps_preset
 
 
-def main(preset: Path, expected: Path) -> None:
+def main(preset: Path, expected: Path, name: str = "recovered lamp") -> None:
     app = EditorApp(preset)
     state = app.state
 
     def test(ctx) -> None:
+        # whether this editor was asked about another session's edits (a live one's must never be offered)
+        write_atomically(expected.with_suffix(".asked"), (app.question.title or "").encode())
         ctx.set_ref("Viewport")
         ctx.item_click("**/Pause")
         ctx.set_ref("Lights")
         ctx.item_input_value("**/light0/Diffuse", 1.25)
         ctx.item_click("**/Add")
-        ctx.item_input_value("**/light2/Name", "recovered lamp")
+        ctx.item_input_value("**/light2/Name", name)
         ctx.item_uncheck("**/row1/##enabled")
         ctx.yield_(2)
         while not app.autosave.holds(state.committed):
@@ -40,4 +42,4 @@ def main(preset: Path, expected: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]), Path(sys.argv[2]))
+    main(Path(sys.argv[1]), Path(sys.argv[2]), *sys.argv[3:])

@@ -12,31 +12,39 @@ from pathlib import Path
 from gui_steps import CTRL, Key
 
 from lighteditor.editor.app import EditorApp
-from lighteditor.editor.autosave import recovery_path
+from lighteditor.editor.autosave import recovery_files
 from lighteditor.presets import load_preset
 
 CHILD_SECONDS = 300
 
 
-def test_unsaved_edits_survive_sigkill_and_are_restored(workdir: Path, drive):
-    preset = workdir / "presets" / "tutorial20.json"
-    original = preset.read_text()
-    expected = workdir / "expected.json"
-    log = workdir / "child.log"
+def _edit_until_killed(workdir: Path, preset: Path, name: str) -> tuple[subprocess.Popen, Path]:
+    """An editor process (autosave_child.py) that edits `preset`, names its new light `name`, and is left
+    running once its autosave holds the edits (written to the returned file)."""
+    expected = workdir / f"expected-{name.replace(' ', '-')}.json"
+    log = workdir / f"{expected.stem}.log"
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}  # this checkout's lighteditor
     with log.open("wb") as output:
         child = subprocess.Popen([sys.executable, str(Path(__file__).with_name("autosave_child.py")), str(preset),
-                                  str(expected)], env=env, cwd=workdir, stdout=output, stderr=output)
-        try:
-            deadline = time.monotonic() + CHILD_SECONDS
-            while not expected.exists() and child.poll() is None and time.monotonic() < deadline:
-                time.sleep(0.2)
-        finally:
-            child.send_signal(signal.SIGKILL)  # no clean quit: nothing is saved or cleared
-            child.wait()
-    assert expected.exists(), f"the editor never autosaved: {log.read_text()[-3000:]}"
+                                  str(expected), name], env=env, cwd=workdir, stdout=output, stderr=output)
+    deadline = time.monotonic() + CHILD_SECONDS
+    while not expected.exists() and child.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    if not expected.exists():
+        child.send_signal(signal.SIGKILL)
+        child.wait()
+        raise AssertionError(f"the editor never autosaved: {log.read_text()[-3000:]}")
+    return child, expected
+
+
+def test_unsaved_edits_survive_sigkill_and_are_restored(workdir: Path, drive):
+    preset = workdir / "presets" / "tutorial20.json"
+    original = preset.read_text()
+    child, expected = _edit_until_killed(workdir, preset, "recovered lamp")
+    child.send_signal(signal.SIGKILL)  # no clean quit: nothing is saved or cleared
+    child.wait()
     assert preset.read_text() == original  # autosave never touches the preset itself
-    assert recovery_path(preset).is_file()
+    assert len(recovery_files(preset)) == 1
 
     edited, before = load_preset(expected), load_preset(preset)
     app = EditorApp(preset)
@@ -62,7 +70,7 @@ def test_unsaved_edits_survive_sigkill_and_are_restored(workdir: Path, drive):
     assert not kept["restored"].point_lights[1].enabled
     assert kept["undone"] == before
     assert load_preset(preset) == edited  # saved
-    assert not recovery_path(preset).exists()  # a save (and the clean quit) clears the recovery file
+    assert recovery_files(preset) == []  # a save (and the clean quit) clears the recovery file
 
 
 def test_discarding_the_recovered_edits_removes_them(workdir: Path, drive):
@@ -77,8 +85,8 @@ def test_discarding_the_recovered_edits_removes_them(workdir: Path, drive):
     state.end_frame(interacting=False)
     autosave = Autosave(interval=0.0)
     autosave.tick(state)
-    autosave._worker.join()
-    assert recovery_path(preset).is_file()
+    autosave.end_abruptly()  # as a kill ends it: its lock goes, its file stays
+    assert len(recovery_files(preset)) == 1
 
     app = EditorApp(preset)
 
@@ -87,7 +95,7 @@ def test_discarding_the_recovered_edits_removes_them(workdir: Path, drive):
         assert len(app.state.scene.point_lights) == 3 and not app.state.dirty
 
     drive(app, test)
-    assert not recovery_path(preset).exists()
+    assert recovery_files(preset) == []
 
 
 def test_a_preset_opened_later_offers_its_recovery_instead_of_dropping_it(workdir: Path, drive):
@@ -101,9 +109,8 @@ def test_a_preset_opened_later_offers_its_recovery_instead_of_dropping_it(workdi
     left.end_frame(interacting=False)
     autosave = Autosave(interval=0.0)
     autosave.tick(left)
-    autosave._worker.join()
-    recovery = recovery_path(preset)
-    assert recovery.is_file()
+    autosave.end_abruptly()
+    [recovery] = recovery_files(preset)
     app = EditorApp(workdir / "presets" / "studio.json")  # nothing to recover for studio at start-up
     state = app.state
     seen = {}
@@ -121,3 +128,41 @@ def test_a_preset_opened_later_offers_its_recovery_instead_of_dropping_it(workdi
     drive(app, test)
     assert seen == {"asked at start": None, "asked": "Recovered edits", "kept": True}
     assert len(state.scene.point_lights) == len(left.scene.point_lights) and state.dirty
+
+
+def test_two_editors_of_one_preset_keep_their_own_recovery_through_sigkill(workdir: Path, drive):
+    """Issue 24: the second editor of a preset offered the first's (running) edits as a crashed session's, its
+    Discard deleted them, its autosave overwrote them; after a kill the first editor's edits were gone."""
+    preset = workdir / "presets" / "tutorial20.json"
+    first, first_expected = _edit_until_killed(workdir, preset, "first lamp")
+    try:
+        second, second_expected = _edit_until_killed(workdir, preset, "second lamp")
+    finally:
+        first.send_signal(signal.SIGKILL)
+        first.wait()
+    second.send_signal(signal.SIGKILL)
+    second.wait()
+    assert first_expected.with_suffix(".asked").read_text() == ""  # nothing to offer at its start
+    assert second_expected.with_suffix(".asked").read_text() == ""  # the first one's file was a live session's
+    files = recovery_files(preset)
+    assert len(files) == 2, files  # one each, neither overwritten
+
+    app = EditorApp(preset)
+    state = app.state
+    kept = {}
+
+    def test(ctx):
+        assert ctx.item_exists("//Recovered edits/Restore")
+        ctx.item_click("//Recovered edits/Restore")  # the newest: the second editor's
+        kept["restored"] = state.scene.copy()
+        ctx.key_press(CTRL | Key.s)
+        ctx.yield_(2)
+
+    drive(app, test)
+    assert kept["restored"] == load_preset(second_expected)
+    [left] = recovery_files(preset)  # the first editor's edits are still there, for the next editor
+    from lighteditor.editor.autosave import discard, find_recovery
+
+    recovery = find_recovery(preset)
+    assert recovery is not None and recovery.path == left and recovery.scene == load_preset(first_expected)
+    discard(recovery)
