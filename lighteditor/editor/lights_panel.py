@@ -104,7 +104,7 @@ def draw_sun(state: EditorState, panel: PanelState) -> None:
     imgui.set_item_tooltip("L's angle above the horizon: -90 shines straight down (dot(N, -L) = 1)")
     if c4 or c5:
         sun.direction = angles_to_direction(azimuth, max(-90.0, min(90.0, elevation)))
-    c6, vector = vec3_drag("Direction", sun.direction, 0.01)
+    c6, vector = vec3_drag("Direction", sun.direction, 0.01, nonzero=True)
     imgui.set_item_tooltip("L as a vector, from the sun towards the scene; normalised on use as the tutorial does")
     if c6 and any(vector):
         sun.direction = normalized(vector)  # kept normalised, as the tutorial does on the CPU
@@ -206,7 +206,8 @@ def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight
     edited = changed or c_colour or c_amb or c_dif or c_pos
     imgui.separator_text("Attenuation: constant + linear*d + exp*d^2")
     att = light.attenuation
-    c1, att.constant = soft_slider("Constant", att.constant, 2.0, fmt="%.4f")
+    c1, att.constant = soft_slider("Constant", att.constant, 2.0, fmt="%.4f", hard_min=None, above=0.0,
+                                  why_above=" (the divisor Kc + Kl*d + Ke*d^2 would be 0 at the light)")
     imgui.set_item_tooltip("Kc in the divisor Kc + Kl*d + Ke*d^2 (1: full strength at the light; must be > 0)")
     c2, att.linear = soft_slider("Linear", att.linear, 1.0, fmt="%.4f")
     imgui.set_item_tooltip("Kl in the divisor Kc + Kl*d + Ke*d^2: fading in proportion to the distance")
@@ -242,7 +243,7 @@ def draw_motion(panel: PanelState, light: PointLight, key: int) -> bool:
     motion = light.motion
     if motion is None:
         return toggled
-    c1, axis = vec3_drag("Axis", motion.axis, 0.01)
+    c1, axis = vec3_drag("Axis", motion.axis, 0.01, nonzero=True)
     imgui.set_item_tooltip("axis in position(t) = position + normalize(axis) * amplitude * cos(speed * t + phase)")
     if c1 and any(axis):
         motion.axis = axis

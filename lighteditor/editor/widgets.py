@@ -23,6 +23,7 @@ Vec3 = tuple[float, float, float]
 NOTE_SECONDS = 6.0
 _notes: dict[int, tuple[str, float]] = {}  # widget ID -> (why it refused a value, shown until)
 _refusals: list[str] = []  # for the status bar, taken by the app each frame
+_fields: dict[int, tuple[str, str]] = {}  # widget ID -> ('number' or 'text', label): every field drawn here
 
 
 def shortest(value: float) -> float:
@@ -35,11 +36,17 @@ def forget_notes() -> None:
     sessions in one process, so a new editor would otherwise show the last one's notes under its fields."""
     _notes.clear()
     _refusals.clear()
+    _fields.clear()
 
 
 def refusal_notes() -> list[str]:
     """The notes shown (or about to be shown) under fields now."""
     return [text for text, _ in _notes.values()]
+
+
+def notes_since(moment: float) -> list[str]:
+    """The notes under fields set after the monotonic time `moment`."""
+    return [text for text, until in _notes.values() if until - NOTE_SECONDS > moment]
 
 
 def take_refusals() -> list[str]:
@@ -66,14 +73,16 @@ def _refuse(label: str, typed: object, kept: object) -> None:
     refuse(label, f"{typed} is not a finite number{beyond}; kept {kept}")
 
 
-def note_here() -> None:
-    """The refusal note of the field just drawn (for fields drawn outside this module)."""
-    _note()
+def field_kind(item: int) -> tuple[str, str] | None:
+    """('number' or 'text', label) of a field drawn through this module (by its ImGui ID), None for any other
+    item: the hostile-input walk checks with it that every input item of the editor takes this one path."""
+    return _fields.get(item)
 
 
-def _note() -> None:
+def _note(kind: str = "number", label: str = "") -> None:
     """Under the field just drawn: why it refused the last value, while that is recent."""
     item = imgui.get_item_id()
+    _fields[item] = (kind, label)
     note = _notes.get(item)
     if note is None:
         return
@@ -91,14 +100,17 @@ def _vector_text(value: Vec3) -> str:
     return "(" + ", ".join(_number_text(c) for c in value) + ")"
 
 
-def finite_float(label: str, changed: bool, new: float, old: float,
-                 lo: float | None = None, hi: float | None = None) -> tuple[bool, float]:
-    """The common rule of every float field: refuse non-finite values and values outside [lo, hi] (where
-    given), keep float32's shortest decimal."""
+def finite_float(label: str, changed: bool, new: float, old: float, lo: float | None = None,
+                 hi: float | None = None, above: float | None = None, why_above: str = "") -> tuple[bool, float]:
+    """The common rule of every float field: refuse non-finite values, values outside [lo, hi] and not above
+    `above` (where given; `why_above` says why), keep float32's shortest decimal."""
     if not changed:
         return False, old  # ImGui hands back a float32 copy: never let display round the scene
     if not math.isfinite(new):
         _refuse(label, new, _number_text(old))
+        return False, old
+    if above is not None and not new > above:
+        refuse(label, f"{_number_text(new)} must be above {above:g}{why_above}; kept {_number_text(old)}")
         return False, old
     if (lo is not None and new < lo) or (hi is not None and new > hi):
         low = "-inf" if lo is None else f"{lo:g}"
@@ -113,7 +125,7 @@ def drag_number(label: str, value: float, speed: float, lo: float, hi: float, fm
     """A drag field over [lo, hi] (a typed value outside it is refused with the range, not clamped silently)."""
     changed, new = imgui.drag_float(label, value, speed, lo, hi, fmt, flags)
     result = finite_float(label, changed, new, value, lo, hi)
-    _note()
+    _note("number", label)
     return result
 
 
@@ -130,14 +142,14 @@ def text_input(label: str, value: str, flags: int = 0, hint: str | None = None) 
             changed, new = imgui.input_text_with_hint(label, hint, value, flags)
     except UnicodeDecodeError:
         refuse(label, f"the text is not valid UTF-8; kept {_short(value)!r}")
-        _note()
+        _note("text", label)
         return False, value
     if changed:
         problem = text_problem(new)
         if problem is not None:
             refuse(label, f"{problem}; kept {_short(value)!r}")
             changed, new = False, value
-    _note()
+    _note("text", label)
     return changed, new
 
 
@@ -148,31 +160,34 @@ def _short(text: str, limit: int = 40) -> str:
 def plain_slider(label: str, value: float, lo: float, hi: float, fmt: str = "%.3f") -> tuple[bool, float]:
     changed, new = imgui.slider_float(label, value, lo, hi, fmt)
     result = finite_float(label, changed, new, value)
-    _note()
+    _note("number", label)
     return result
 
 
 def number_input(label: str, value: float, step: float, step_fast: float,
                  fmt: str = "%.6g", lo: float | None = None, hi: float | None = None) -> tuple[bool, float]:
+    _fields[imgui.get_id(label)] = ("number", label)  # InputScalar's text field has its label's ID (its +/- come after)
     changed, new = imgui.input_float(label, value, step, step_fast, fmt)
     result = finite_float(label, changed, new, value, lo, hi)
-    _note()
+    _note("number", label)
     return result
 
 
 def soft_slider(label: str, value: float, soft_max: float, hard_min: float | None = 0.0,
-                fmt: str = "%.3f", soft_min: float = 0.0, logarithmic: bool = False) -> tuple[bool, float]:
+                fmt: str = "%.3f", soft_min: float = 0.0, logarithmic: bool = False,
+                above: float | None = None, why_above: str = "") -> tuple[bool, float]:
     """A slider over a soft range: Ctrl+click (or double-click) types any value, which is kept
-    beyond the range; only `hard_min` (what the format forbids, such as negative intensities) holds: a
-    typed value below it is refused with the reason."""
+    beyond the range; only `hard_min` and `above` (what the format forbids, such as negative intensities or
+    an attenuation constant of 0) hold: a typed value beyond them is refused with the reason."""
     flags = imgui.SliderFlags_.logarithmic if logarithmic else 0
     changed, new = imgui.slider_float(label, value, soft_min, soft_max, fmt, flags)
-    result = finite_float(label, changed, new, value, hard_min)
-    _note()
+    result = finite_float(label, changed, new, value, hard_min, above=above, why_above=why_above)
+    _note("number", label)
     return result
 
 
-def _vector(label: str, changed: bool, new: list[float], old: Vec3, floor: float | None = None) -> tuple[bool, Vec3]:
+def _vector(label: str, changed: bool, new: list[float], old: Vec3, floor: float | None = None,
+            nonzero: bool = False) -> tuple[bool, Vec3]:
     if not changed:
         return False, old
     if not all(math.isfinite(c) for c in new):
@@ -182,21 +197,36 @@ def _vector(label: str, changed: bool, new: list[float], old: Vec3, floor: float
     out = tuple(old[k] if np.float32(new[k]) == np.float32(old[k]) else shortest(new[k]) for k in range(3))
     if floor is not None:
         out = tuple(max(floor, c) for c in out)
+    if nonzero and not any(out):
+        refuse(label, f"{_vector_text(out)} has no direction; kept {_vector_text(old)}")  # type: ignore[arg-type]
+        return False, old
     return out != old, out  # type: ignore[return-value]
 
 
-def vec3_drag(label: str, value: Vec3, speed: float = 0.05, fmt: str = "%.3f") -> tuple[bool, Vec3]:
+def _parts(label: str, names: tuple[str, ...] | range) -> None:
+    """Register the fields ImGui draws inside a vector widget, under push_id(label) (their own IDs)."""
+    imgui.push_id(label)
+    for name in names:
+        _fields[imgui.get_id(name)] = ("number", f"{label}[{name}]")
+    imgui.pop_id()
+
+
+def vec3_drag(label: str, value: Vec3, speed: float = 0.05, fmt: str = "%.3f",
+              nonzero: bool = False) -> tuple[bool, Vec3]:
+    """Three drags; `nonzero`: a direction, which (0, 0, 0) is not (refused with the reason)."""
+    _parts(label, range(3))  # DragFloat3's components are ID(i) under its label
     changed, new = imgui.drag_float3(label, list(value), speed, 0.0, 0.0, fmt)
-    result = _vector(label, changed, new, value)
-    _note()
+    result = _vector(label, changed, new, value, nonzero=nonzero)
+    _note("number", label)
     return result
 
 
 def color3(label: str, value: Vec3) -> tuple[bool, Vec3]:
     """Colour picker; channels stay >= 0 (values above 1 brighten, as the format allows)."""
+    _parts(label, ("##X", "##Y", "##Z"))  # ColorEdit3's channel fields
     changed, new = imgui.color_edit3(label, list(value), imgui.ColorEditFlags_.float | imgui.ColorEditFlags_.hdr)
     result = _vector(label, changed, new, value, floor=0.0)
-    _note()
+    _note("number", label)
     return result
 
 

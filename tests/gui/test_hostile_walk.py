@@ -1,0 +1,119 @@
+"""Issue 24, deliver 1: every input item of every window, as the test engine finds them (not a hand-kept list),
+takes each hostile value; the editor stays alive, the scene finite and savable, and a refused value is
+explained at its field. Also: every such item is drawn through lighteditor.editor.widgets (the one input path).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+from gui_steps import Key, pause
+from imgui_bundle import imgui
+from imgui_bundle.imgui import test_engine
+
+from lighteditor.editor import widgets
+from lighteditor.editor.app import EditorApp
+from lighteditor.presets import check_document, scene_to_document
+
+INPUTABLE = 1 << 20  # ImGuiItemFlags_Inputable: set by ImGui on every text, drag, slider and scalar field
+LONE_SURROGATE = "\ud800"  # typed as a platform delivers it (UTF-16 to ImGui), not as a str it cannot encode
+HOSTILE = ["nan", "inf", "-inf", "1e308", "-1e308", "1e-320", "-0", "", "x" * 10_000, LONE_SURROGATE, "%s",
+           "a\0b"]
+NOT_FINITE = {"nan", "inf", "-inf", "1e308", "-1e308"}  # 1e308 is inf in ImGui's float32 fields
+
+
+def _input_items(ctx) -> dict[int, int]:
+    """ID -> parent ID of every input item in every window drawn now (root windows; docked ones are inside)."""
+    found: dict[int, int] = {}
+    for window in imgui.get_current_context().windows:
+        if not window.was_active or window.parent_window is not None:
+            continue
+        items = test_engine.TestItemList()
+        ctx.gather_items(items, test_engine.TestRef(window.id_), -1)
+        for k in range(items.get_size()):
+            info = items.get_by_index(k)
+            if info.item_flags & INPUTABLE:
+                found[info.id_] = info.parent_id
+    return found
+
+
+def _type(ctx, item: int, value: str) -> None:
+    ref = test_engine.TestRef(item)
+    if value == LONE_SURROGATE:
+        ctx.item_input(ref)  # into the field's text mode (Ctrl+click on a slider or drag)
+        ctx.key_press(imgui.Key.mod_ctrl | Key.a)
+        imgui.get_io().add_input_character_utf16(0xD800)
+        imgui.get_io().add_input_character_utf16(ord("1"))  # what follows a lone high surrogate
+        ctx.yield_(1)
+        ctx.key_press(Key.enter)
+    else:
+        ctx.item_input_value(ref, value)
+    ctx.yield_(1)
+
+
+def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch):
+    # Notes stay for the whole walk: one expiring moves the fields below it while the engine aims at them
+    monkeypatch.setattr(widgets, "NOTE_SECONDS", 1e6)
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    selection = app.lights_panel.panel.selection
+    walked: dict[int, list[str]] = {}
+    kinds: dict[int, tuple[str, str] | None] = {}
+    trouble: list[str] = []
+    kinds_seen: dict[int, tuple[str, str] | None] = {}
+    start = state.scene.copy()
+
+    def reset(ctx) -> None:
+        """Each item starts from one layout: the first light selected, no filter (a typed filter hides the list)."""
+        selection.filter = ""
+        if state.problem is not None:  # reported already: the next field starts from a savable scene
+            state.restore_recovered(start.copy())
+        widgets.forget_notes()
+        ctx.key_press(Key.escape)  # out of any field or popup left open (the editor's Escape deselects too)
+        ctx.yield_(1)
+        state.selected = 0
+        ctx.yield_(3)
+
+    def test(ctx) -> None:
+        pause(ctx)
+        reset(ctx)
+        items = _input_items(ctx)
+        kinds_seen.update({item: widgets.field_kind(item) or widgets.field_kind(parent)
+                           for item, parent in items.items()})
+        for item, parent in items.items():
+            reset(ctx)
+            kind = widgets.field_kind(item) or widgets.field_kind(parent) or kinds_seen.get(item)
+            if not ctx.item_exists(test_engine.TestRef(item)):
+                trouble.append(f"{kind}: gone after the walk of the fields before it")
+                continue
+            kinds[item] = kind
+            name = f"{kind[1] if kind else item}"
+            walked[item] = []
+            for value in HOSTILE:
+                moment = time.monotonic()
+                _type(ctx, item, value)
+                walked[item].append(value)
+                try:
+                    check_document(scene_to_document(state.scene))
+                except ValueError as error:
+                    trouble.append(f"{name}, {value[:20]!r}: the scene cannot be saved: {error}")
+                if state.problem is not None:
+                    trouble.append(f"{name}, {value[:20]!r}: {state.problem}")
+                if kind and kind[0] == "number" and value in NOT_FINITE and not widgets.notes_since(moment):
+                    trouble.append(f"{name}, {value!r}: refused without a word at the field")
+        ctx.key_press(imgui.Key.escape)
+
+    try:
+        drive(app, test)
+    finally:
+        if os.environ.get("HOSTILE_WALK_LOG"):  # the whole list, when a run finds many
+            Path(os.environ["HOSTILE_WALK_LOG"]).write_text("\n".join(trouble))
+    print(f"hostile walk: {len(walked)} input items x {len(HOSTILE)} values")
+    assert len(walked) >= 30, walked  # tutorial20 with a light selected: the Lights panel's fields and more
+    assert all(kind is not None for kind in kinds.values()), f"fields not drawn through widgets: {kinds}"
+    assert trouble == [], "\n".join(trouble)
+    assert all(values == HOSTILE for values in walked.values())
+    out = workdir / "after-the-walk.json"
+    assert state.save(out), state.notice
