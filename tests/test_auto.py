@@ -128,6 +128,40 @@ def test_the_choice_is_remade_in_the_background_when_lights_are_added(renderer, 
         method.forget()
 
 
+@pytest.mark.gl
+def test_no_new_choice_while_the_hand_moves_one_when_it_stops(renderer, config, gl_context):
+    """Issue 20 item 4: while a value or the view is dragged (the editor sets `hold`) auto asks for no new
+    choice: the previous pick draws and says it is choosing; the one choice is made when the drag stops."""
+    model = _model(renderer_name(gl_context), forward=1000.0, culled=1.0)
+    model.constants["culled16"][0] = 50.0
+    auto.save_model(model)
+    method = renderer.method("auto")
+    method.forget()
+    method.background = True
+    asked: list[int] = []
+    submit = method._worker.submit
+    method._worker.submit = lambda *args: asked.append(len(args[3].lights)) or submit(*args)  # counts the asks
+    try:
+        renderer.render(light_field(4), SIZE, 0.0, RenderOptions.parse("auto"))
+        assert until_picked(method, lambda pick: pick is not None) == "forward" and asked == [4]
+        method.hold = True  # a drag: the scene changes every frame
+        for count in (64, 256, 1024):
+            renderer.render(light_field(count), SIZE, 0.0, RenderOptions.parse("auto"))
+            assert method.last_choice.method == "forward" and method.choosing  # the last pick keeps drawing
+        assert asked == [4] and not method._worker.busy  # nothing asked while the hand moved
+        method.hold = False  # it stopped: one choice, for what is there now
+        renderer.render(light_field(1024), SIZE, 0.0, RenderOptions.parse("auto"))
+        renderer.render(light_field(1024), SIZE, 0.0, RenderOptions.parse("auto"))
+        assert asked == [4, 1024]
+        assert until_picked(method, lambda pick: pick != "forward") == CULLED
+        renderer.render(light_field(1024), SIZE, 0.0, RenderOptions.parse("auto"))
+        assert not method.choosing
+    finally:
+        method.background = False
+        method.hold = False
+        method.forget()
+
+
 def test_render_method_auto_verbose_says_what_it_picked(tmp_path, config):
     from lighteditor.gpu.context import headless_context
 

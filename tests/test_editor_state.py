@@ -182,7 +182,7 @@ def test_autosave_writes_the_committed_edits_and_clears_them_when_saved(tmp_path
     assert recovery_files(preset) == []  # still being dragged: not committed yet
     state.end_frame(interacting=False)
     autosave.tick(state)
-    autosave._worker.join()
+    autosave.wait()
     assert autosave.holds(state.committed)
     assert recovery_files(preset) == [autosave.path(preset)]
     assert find_recovery(preset) is None  # this session lives: its file is no one else's to offer
@@ -201,7 +201,7 @@ def _session_with_edits(preset, name: str):
     state.end_frame(interacting=False)
     autosave = Autosave(interval=0.0)
     autosave.tick(state)
-    autosave._worker.join()
+    autosave.wait()
     assert autosave.holds(state.committed)
     return autosave
 

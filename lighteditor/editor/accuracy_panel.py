@@ -1,12 +1,12 @@
 """The Accuracy window: the current view against the float64 reference, and the latest bench chart.
 
-The GPU half of a measurement runs on the UI thread (GL lives there); the numpy reference runs in a
-worker thread, so the editor keeps answering while it computes.
+The GPU half of a measurement runs on the UI thread (GL lives there); the numpy reference runs in the
+editor's background worker (lighteditor.background: plain data in, latest wins, a failure is the
+measurement's error and the status bar's), so the editor keeps answering while it computes.
 """
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,6 +16,7 @@ import numpy as np
 from imgui_bundle import imgui
 
 from lighteditor.accuracy import Accuracy, compare
+from lighteditor.background import Latest
 from lighteditor.editor.panel import LOWER_SIDE_SPACE, Panel
 from lighteditor.editor.state import EditorState
 from lighteditor.gpu.renderer import Renderer
@@ -41,6 +42,13 @@ def view_key(state: EditorState) -> tuple:
     return (state.revision, state.view_camera, state.time, state.options, state.solo)
 
 
+def against_reference(scene: Scene, size: tuple[int, int], image: np.ndarray, linear: np.ndarray,
+                      time: float) -> Accuracy:
+    """The worker's job, on plain data: the view's 8-bit and linear pictures against the float64 reference."""
+    reference, mask = render_reference(scene, size, time)
+    return compare(image, reference, mask, linear)
+
+
 class AccuracyPanel(Panel):
     title = "Accuracy"
     dock_space = LOWER_SIDE_SPACE
@@ -50,7 +58,7 @@ class AccuracyPanel(Panel):
         self.ctx: moderngl.Context | None = None
         self.renderer: Renderer | None = None
         self.measurement: Measurement | None = None
-        self._worker: threading.Thread | None = None
+        self._worker: Latest[Accuracy] = Latest("accuracy")
         self._chart: moderngl.Texture | None = None
         self._chart_mtime: int | None = None
         self.chart_path = BENCH_CHART
@@ -63,7 +71,7 @@ class AccuracyPanel(Panel):
 
     @property
     def busy(self) -> bool:
-        return self._worker is not None and self._worker.is_alive()
+        return self._worker.busy
 
     def measure(self, state: EditorState, aspect: float) -> None:
         """Render the view on the GPU now; compare it with the reference in the background."""
@@ -81,23 +89,27 @@ class AccuracyPanel(Panel):
         finally:
             self.ctx.screen.use()
         self.measurement = measurement
-        self._worker = threading.Thread(target=self._compare, args=(measurement, scene, image, linear, state.time),
-                                        daemon=True)
-        self._worker.start()
+        self._worker.submit(against_reference, scene, measurement.size, image, linear, state.time)
 
-    @staticmethod
-    def _compare(measurement: Measurement, scene: Scene, image: np.ndarray, linear: np.ndarray,
-                 time: float) -> None:
-        reference, mask = render_reference(scene, measurement.size, time)
-        measurement.result = compare(image, reference, mask, linear)
+    def _take(self) -> None:
+        """The worker's result (or failure) into the measurement it was made for: the newest."""
+        result = self._worker.poll()
+        m = self.measurement
+        if m is None:
+            return
+        if result is not None:
+            m.result = result
+        elif m.result is None and m.error is None and not self._worker.busy and self._worker.error:
+            m.error = self._worker.error
 
     def wait(self) -> None:
-        if self._worker is not None:
-            self._worker.join()
+        self._worker.join()
+        self._take()
 
     def draw(self, state: EditorState) -> None:
         if self.ctx is None:
             return
+        self._take()
         imgui.begin_disabled(self.busy)
         if imgui.button("Measure error"):
             self.measure(state, self.aspect())

@@ -20,6 +20,7 @@ import glfw
 from imgui_bundle.glfw_utils import glfw_window_hello_imgui
 # isort: on
 
+from lighteditor.background import take_failures
 from lighteditor.editor import backdrop, dialogs, widgets
 from lighteditor.editor.accuracy_panel import AccuracyPanel
 from lighteditor.editor.autosave import Autosave
@@ -214,6 +215,8 @@ class EditorApp:
             self._last_poll = now
             self.files.poll_file()
             self._poll_shaders()
+        for failure in take_failures():  # background work failed (logged there): once, in the status bar
+            self.state.notice = Notice(failure, error=False, warning=True)
         for refusal in widgets.take_refusals():  # a field refused a typed nan or inf: say why
             self.state.notice = Notice(refusal, error=False, warning=True)
             self._refused = (self.state.notice, self.state.revision)
@@ -238,6 +241,8 @@ class EditorApp:
             self.viewport.backdrop.draw()  # the picture under ImGui's overlays
         interacting = imgui.is_any_item_active() or imguizmo.im_guizmo.is_using() or self.viewport_panel.busy
         self.state.end_frame(interacting)
+        if self.renderer is not None and self.state.options.method == "auto":  # choose when the hand stops
+            self.renderer.method("auto").hold = interacting
         self.frames += 1
         if self.screenshot is not None and self.frames >= self.screenshot_frames:
             self.runner_params.app_shall_exit = True
@@ -294,7 +299,8 @@ class EditorApp:
         choice = self._auto_choice()
         if choice is None:
             return " (choosing)"
-        return f" -> {choice.method}" + ("" if choice.calibrated else " (default constants)")
+        choosing = " (choosing)" if self.renderer.method("auto").choosing else ""  # the last pick draws meanwhile
+        return f" -> {choice.method}" + ("" if choice.calibrated else " (default constants)") + choosing
 
     def _status_message(self) -> tuple[str | None, imgui.ImVec4]:
         red, grey = imgui.ImVec4(1.0, 0.45, 0.4, 1.0), imgui.ImVec4(0.7, 0.7, 0.7, 1.0)

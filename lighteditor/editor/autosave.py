@@ -23,13 +23,13 @@ import hashlib
 import json
 import os
 import secrets
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
 from lighteditor.atomic import write_atomically
+from lighteditor.background import Latest
 from lighteditor.editor.settings import config_dir
 from lighteditor.presets import PresetError, parse_preset, scene_to_document
 from lighteditor.scene import Scene
@@ -150,6 +150,17 @@ def set_aside(recovery: Recovery) -> None:
     release(recovery.claim, _session_of(recovery.path))
 
 
+def write_recovery(target: Path, scene: Scene, preset: Path | None, base: Path) -> None:
+    """The worker's job (plain data: a committed scene, which never changes afterwards, and paths). Raises
+    OSError or ValueError, which the worker logs and the status bar shows (`autosave failed: ...`)."""
+    wrapper = {"format": FORMAT, "preset": str(preset) if preset else None, "base_dir": str(base),
+               "saved_at": time.strftime("%Y-%m-%d %H:%M:%S"), "document": scene_to_document(scene, base)}
+    try:
+        write_atomically(target, json.dumps(wrapper).encode("utf-8"))
+    except OSError as error:  # name the file: the status bar's line is all the user sees
+        raise OSError(error.errno, f"cannot write the recovery file {target}: {error.strerror}") from None
+
+
 class Autosave:
     def __init__(self, interval: float = AUTOSAVE_SECONDS) -> None:
         self.interval = interval
@@ -157,12 +168,16 @@ class Autosave:
         # This session's name in its files: the process and a random part (a pid is reused after a reboot)
         self.session = f"{os.getpid()}-{secrets.token_hex(4)}"
         self._lock: IO[bytes] | None = None  # held from the first write until close
-        self._worker: threading.Thread | None = None
+        self._worker: Latest[None] = Latest("autosave")  # the editor's one kind of background worker
         self._written: Scene | None = None  # the committed scene the file holds
         self._last = time.monotonic()
         self._owned: set[Path] = set()  # recovery files this session wrote
         self._claims: list[Recovery] = []  # other (ended) sessions' files found and not yet let go
-        self.error: str | None = None  # why the last write failed, if it did
+
+    @property
+    def error(self) -> str | None:
+        """Why the last write failed, if it did."""
+        return self._worker.error
 
     def path(self, preset: Path | None) -> Path:
         """This session's recovery file for `preset`."""
@@ -229,26 +244,19 @@ class Autosave:
         self._written = committed
         self._owned.add(target)
         base = state.document.path.parent if state.document.path else Path.cwd()
-        self._worker = threading.Thread(target=self._write, args=(target, committed, state.document.path, base),
-                                        daemon=True, name="autosave")
-        self._worker.start()
+        self._worker.submit(write_recovery, target, committed, state.document.path, base)
 
     @property
     def busy(self) -> bool:
-        return self._worker is not None and self._worker.is_alive()
+        return self._worker.busy
+
+    def wait(self) -> None:
+        """Until the write under way (if any) is on disk."""
+        self._worker.join()
 
     def holds(self, scene: Scene) -> bool:
         """True once the recovery file holds exactly this committed scene (for tests)."""
         return self._written is scene and not self.busy and self.error is None
-
-    def _write(self, target: Path, scene: Scene, preset: Path | None, base: Path) -> None:
-        wrapper = {"format": FORMAT, "preset": str(preset) if preset else None, "base_dir": str(base),
-                   "saved_at": time.strftime("%Y-%m-%d %H:%M:%S"), "document": scene_to_document(scene, base)}
-        try:
-            write_atomically(target, json.dumps(wrapper).encode("utf-8"))
-            self.error = None
-        except (OSError, ValueError) as error:
-            self.error = f"autosave to {target} failed: {error}"
 
     def _remove(self, path: Path) -> None:
         with contextlib.suppress(OSError):
@@ -259,8 +267,7 @@ class Autosave:
     def close(self) -> None:
         """A clean end: the edits were saved or discarded (quitting asks first), so nothing to recover. An
         earlier session's file still being asked about stays for the next editor."""
-        if self._worker is not None:
-            self._worker.join()
+        self._worker.join()
         for path in list(self._owned):
             self._remove(path)
         for recovery in self._claims:
@@ -271,8 +278,7 @@ class Autosave:
 
     def end_abruptly(self) -> None:
         """As a kill ends the session (for tests in one process): the lock goes, the recovery files stay."""
-        if self._worker is not None:
-            self._worker.join()
+        self._worker.join()
         if self._lock is not None:
             self._lock.close()
             self._lock = None

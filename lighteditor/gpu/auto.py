@@ -26,7 +26,6 @@ import json
 import math
 import statistics
 import time
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
@@ -36,6 +35,7 @@ import numpy as np
 
 from lighteditor.adaptive_mesh import AdaptiveMesh
 from lighteditor.atomic import write_atomically
+from lighteditor.background import Latest
 from lighteditor.budget import load_kernels, pixel_minimum
 from lighteditor.config import config_dir
 from lighteditor.falloff import STEP_8BIT
@@ -509,15 +509,17 @@ def weigh_uniform(scene: Scene, frame: FrameInputs, sample: SceneSample, budget:
     return out, key
 
 
-def _choose_safely(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel, lights: int) -> Choice:
-    """choose() in the editor's background thread: a failure there becomes the interim pick with its reason (the
-    window goes on drawing; the status bar and `-v` say why)."""
+def _choose_safely(key: str, scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
+                   lights: int) -> tuple[str, Choice]:
+    """choose() in the editor's background worker (plain data: a scene copy, the frame's arrays, the model), with
+    the key it is made for: a failure there becomes the interim pick with its reason (the window goes on
+    drawing; the status bar and `-v` say why). Any other exception the worker logs and says once."""
     try:
-        return choose(scene, frame, max_error, model, interactive=True)
+        return key, choose(scene, frame, max_error, model, interactive=True)
     except (ArithmeticError, MemoryError, ValueError) as error:
         method = AutoMethod.interim(lights, max_error)
-        return Choice(method, max_error, 0.0, f"choosing failed ({error}): {method}, the safe choice",
-                      calibrated=model.calibrated)
+        return key, Choice(method, max_error, 0.0, f"choosing failed ({error}): {method}, the safe choice",
+                           calibrated=model.calibrated)
 
 
 @lru_cache(maxsize=64)
@@ -546,12 +548,16 @@ class AutoMethod(Method):
         self._rechecked: tuple[str, bool] | None = None  # a uniform pick's last re-check: (mesh key, passed)
         self._key: str | None = None
         self._model: CostModel | None = None
-        self._pending: tuple[str, Future] | None = None
-        self._executor: ThreadPoolExecutor | None = None
+        # The editor's background worker (lighteditor.background): the newest choice wins
+        self._worker: Latest[tuple[str, Choice]] = Latest("auto")
+        self._asked: str | None = None  # the key of the choice asked of the worker last
+        self.hold = False  # the editor: a value or the view is being dragged; no new choice until it stops
+        self.choosing = False  # a new choice is wanted (held, or worked out): the last pick draws meanwhile
 
     def forget(self) -> None:
         """Drop the model and the choice: the next frame reads the cache again and chooses afresh."""
-        self._model, self.last_choice, self._key, self._pending = None, None, None, None
+        self._model, self.last_choice, self._key, self._asked = None, None, None, None
+        self._worker.drop()  # a choice under way was made with what is forgotten
         self._rechecked = None
 
     def model(self) -> CostModel:
@@ -571,17 +577,21 @@ class AutoMethod(Method):
         """The pick for this frame; in the background mode None until the first one is ready."""
         key = choice_key(scene, frame, max_error)
         if key == self._key and self.last_choice is not None:
+            self.choosing = False
             return self.last_choice
         model = self.model()
         if not self.background:
             self.last_choice, self._key = choose(scene, frame, max_error, model), key
             return self.last_choice
         if self._take_pending() == key:
+            self.choosing = False
             return self.last_choice
-        if self._pending is None:
-            self._executor = self._executor or ThreadPoolExecutor(max_workers=1, thread_name_prefix="auto")
-            self._pending = (key, self._executor.submit(_choose_safely, scene.copy(), frame, max_error, model,
-                                                        len(frame.lights)))
+        self.choosing = True
+        # The hand stops before the editor chooses: none while a value or the view is dragged (each would be
+        # stale a frame later), one when it stops; a key whose choice failed is not asked again.
+        if not self.hold and not self._worker.busy and key != self._asked:
+            self._asked = key
+            self._worker.submit(_choose_safely, key, scene.copy(), frame, max_error, model, len(frame.lights))
         return self.last_choice  # the previous pick until the new one is ready
 
     @staticmethod
@@ -601,12 +611,11 @@ class AutoMethod(Method):
 
     def _take_pending(self) -> str | None:
         """Take a finished background choice (the key it was made for), or None."""
-        if self._pending is None or not self._pending[1].done():
+        found = self._worker.poll()
+        if found is None:
             return None
-        pending_key, future = self._pending
-        self._pending = None
-        self.last_choice, self._key = future.result(), pending_key
-        return pending_key
+        self._key, self.last_choice = found
+        return self._key
 
     def draw(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
              options: RenderOptions) -> None:
@@ -620,7 +629,7 @@ class AutoMethod(Method):
         if choice is not None and uniform_cells(method) and not self._uniform_holds(scene, frame, choice):
             # The lights, the time or the eye moved where the checked uniform mesh misses E: this frame with what
             # is safe, and choose again next frame.
-            self._key, self.fell_back, picked = None, True, safe
+            self._key, self._asked, self.fell_back, picked = None, None, True, safe
         self.methods(picked.method).draw(scene, frame, target, picked)
         if picked.method == "vertex" and picked.max_error > 0.0:
             mesh = self.methods("vertex").last_mesh
@@ -645,6 +654,5 @@ class AutoMethod(Method):
         return self._rechecked[1]
 
     def release(self) -> None:
-        if self._executor is not None:
-            self._executor.shutdown(wait=True, cancel_futures=True)
-            self._executor = None
+        self._worker.drop()
+        self._worker.join()
