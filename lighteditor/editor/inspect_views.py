@@ -11,7 +11,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import itertools
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,11 +20,12 @@ import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
+from lighteditor.background import Latest
 from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
 from lighteditor.editor.state import EditorState, Notice
 from lighteditor.editor.widgets import text_input
 from lighteditor.errors import RenderError
-from lighteditor.gpu.evaluated import lights_per_pixel
+from lighteditor.gpu.evaluated import lights_per_pixel_job
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
 from lighteditor.inspection import Probe, difference_stats, error_map, heat_colours, probe
@@ -72,13 +72,6 @@ class ViewImage:
     serial: int = field(default_factory=itertools.count().__next__)  # a new image, a new number
 
 
-@dataclass
-class _Worker:
-    thread: threading.Thread | None = None
-    pending: tuple[tuple, Callable[[], ViewImage]] | None = None  # the newest job waiting for the thread
-    done: list[ViewImage] = field(default_factory=list)
-
-
 class InspectViews:
     def __init__(self) -> None:
         self.ctx: moderngl.Context | None = None
@@ -87,8 +80,11 @@ class InspectViews:
         self.shown: ViewImage | None = None
         self.probed: tuple[tuple, Probe | None] | None = None
         self._wanted: tuple | None = None
-        self._worker = _Worker()
-        self._lock = threading.Lock()
+        # The editor's background worker (lighteditor.background), one for the views and one for the probe:
+        # jobs on plain data (scenes, tables, pictures), the newest wins, a failure is logged and said once.
+        self._views: Latest[ViewImage] = Latest("inspect view", wake=glfw.post_empty_event)
+        self._probes: Latest[tuple[tuple, Probe | None]] = Latest("probe", wake=glfw.post_empty_event)
+        self._failure_shown: str | None = None
         self._texture: moderngl.Texture | None = None
         self._fbo: moderngl.Framebuffer | None = None
         self._uploaded: int | None = None
@@ -122,7 +118,7 @@ class InspectViews:
         return None
 
     def busy(self) -> bool:
-        return self._worker.thread is not None and self._worker.thread.is_alive()
+        return self._views.busy or self._probes.busy
 
     def framebuffer(self, state: EditorState, size: tuple[int, int]) -> moderngl.Framebuffer | None:
         """The framebuffer to show in place of the picture at `size`, or None for the picture itself."""
@@ -161,15 +157,15 @@ class InspectViews:
         view = self.state.view
         try:
             if view == "lights per pixel":
-                if options.method == "deferred":
-                    self.renderer.method("deferred")  # made here: its GL objects belong to this thread
-                self._queue(key, lambda: _lights_view(key, self.renderer, scene, table, size, time, options))
+                # what needs the renderer (auto's pick, deferred's volumes) now: GL objects stay on this thread
+                counting = lights_per_pixel_job(self.renderer, scene, table, size, time, options)
+                self._queue(_lights_view, key, counting, options.label(), len(table))
             elif view == "one light":
                 self._finish(_one_light(key, self.renderer, scene, state.selected, size, time, options))
             elif view == "error":
                 small = _reduced(size)
                 picture = self.renderer.render(scene, small, time, options, lights=table)
-                self._queue(key, lambda: _error_view(key, lit, picture, small, time))
+                self._queue(_error_view, key, lit, picture, small, time)
             elif view == "compare":
                 self._compare(key, lit, table, size, time, options, state.solo)
         except RenderError as error:  # a method that cannot draw this scene says why, in the status bar
@@ -181,19 +177,20 @@ class InspectViews:
                  options: RenderOptions, solo: int | None) -> None:
         assert self.renderer is not None
         s = self.state
-        side = s.show == "side by side"
         if s.against == "reference":
             size = _reduced(size)
-        render_size = (max(1, size[0] // 2), size[1]) if side else size
+        # Every display (wipe, side by side, difference) from the same two pictures of the full view: one RMSE
+        # and one worst figure whatever the display; side by side shows each at half scale, at the view's aspect.
+        render_size = size
         b = self.renderer.render(scene, render_size, time, options, lights=table)
         if s.against == "reference":
-            self._queue(key, lambda: _composed(key, to_8bit(render_reference(scene, render_size, time)[0]), b, s))
+            self._queue(_against_reference, key, scene, render_size, time, b, copy.copy(s))
             return
         if s.against == "forward":
             a = self.renderer.render(scene, render_size, time, FORWARD, lights=table)
         elif s.snapshot is not None:
             kept = solo if solo is not None and solo < len(s.snapshot.point_lights) else None  # A soloed alike
-            a_scene = as_lit(dataclasses.replace(s.snapshot, camera=scene.camera), kept)  # one camera
+            a_scene = as_lit(lighting_over(s.snapshot, scene), kept)  # A's lighting in B's world
             a = self.renderer.render(a_scene, render_size, time, options)
         else:
             a = b
@@ -206,37 +203,19 @@ class InspectViews:
             return
         self.shown = _composed(shown.key, shown.parts[0], shown.parts[1], self.state)
 
-    def _queue(self, key: tuple, job: Callable[[], ViewImage]) -> None:
-        with self._lock:
-            self._worker.pending = (key, job)
-        self._run_pending()
-
-    def _run_pending(self) -> None:
-        if self.busy():
-            return
-        with self._lock:
-            pending, self._worker.pending = self._worker.pending, None
-        if pending is None:
-            return
-
-        def work() -> None:
-            try:
-                image = pending[1]()
-            except Exception as error:  # a view that cannot be computed says why instead of stopping the editor
-                image = ViewImage(pending[0], np.zeros((1, 1, 3), np.uint8), summary=f"cannot compute: {error}")
-            with self._lock:
-                self._worker.done.append(image)
-            glfw.post_empty_event()  # wake the idling frame loop to show it
-
-        self._worker.thread = threading.Thread(target=work, daemon=True)
-        self._worker.thread.start()
+    def _queue(self, job: Callable[..., ViewImage], *args: object) -> None:
+        self._views.submit(job, *args)
 
     def _collect(self) -> None:
-        with self._lock:
-            done, self._worker.done = self._worker.done, []
-        for image in done:
+        image = self._views.poll()
+        if image is not None:
             self._finish(image)
-        self._run_pending()
+            self._failure_shown = None
+        elif self._views.error is not None and self._views.error != self._failure_shown and not self._views.busy:
+            # the newest view could not be computed (logged, and said once in the status bar): say so here too
+            self._failure_shown = self._views.error
+            self._finish(ViewImage(self._wanted or (), np.zeros((1, 1, 3), np.uint8),
+                                   summary=f"cannot compute: {self._views.error}"))
 
     def _finish(self, image: ViewImage) -> None:
         self.shown = image
@@ -267,20 +246,27 @@ class InspectViews:
         key = ("probe", state.revision, copy.copy(state.view_camera), state.time, state.solo, size, pixel)
         if self.probed is not None and self.probed[0] == key:
             return self.probed[1]
-        if self._probe_job != key and not self.busy():
+        found = self._probes.poll()
+        if found is not None:
+            self.probed = found
+            if found[0] == key:
+                return found[1]
+        if self._probe_job != key and not self._probes.busy:
             self._probe_job = key
-            copied, table, time = scene.copy(), LightTable.from_scene(scene, state.solo), state.time
-
-            def work() -> None:
-                found = probe(copied, size, pixel, time, table)
-                self.probed = (key, found)
-                glfw.post_empty_event()
-
-            self._worker.thread = threading.Thread(target=work, daemon=True)
-            self._worker.thread.start()
+            self._probes.submit(_probed, key, scene.copy(), size, pixel, state.time,
+                                LightTable.from_scene(scene, state.solo))
         return self.probed[1] if self.probed is not None else None
 
     # ------------------------------------------------------------------------------ overlays
+
+    def halves(self, image_min: imgui.ImVec2, size: tuple[float, float]) -> list[tuple[imgui.ImVec2, tuple]] | None:
+        """Where side by side shows A and B (top-left corner and size of each, the view at half scale), for the
+        viewport's markers to be drawn over each; None when the view is shown once, full size."""
+        if not self.active or self.state.view != "compare" or self.state.show != "side by side":
+            return None
+        half = (size[0] / 2, size[1] / 2)
+        top = image_min.y + (size[1] - half[1]) / 2
+        return [(imgui.ImVec2(image_min.x, top), half), (imgui.ImVec2(image_min.x + half[0], top), half)]
 
     def status(self) -> str:
         if not self.active or self.shown is None:
@@ -385,13 +371,22 @@ def _reduced(size: tuple[int, int]) -> tuple[int, int]:
     return width, max(1, round(size[1] * width / max(size[0], 1)))
 
 
-def _lights_view(key: tuple, renderer: Renderer, scene: Scene, table: LightTable, size: tuple[int, int],
-                 time: float, options: RenderOptions) -> ViewImage:
-    counts = lights_per_pixel(renderer, scene, table, size, time, options)
+def _lights_view(key: tuple, counting: Callable[[], np.ndarray], label: str, lights: int) -> ViewImage:
+    counts = counting()
     top = int(counts.max(initial=0))
     row, column = np.unravel_index(int(np.argmax(counts)), counts.shape)
     return ViewImage(key, heat_colours(counts, max(top, 1)), "lights per pixel", top, (int(column), int(row)),
-                     f"{options.label()}: up to {top} of {len(table)} lights per pixel")
+                     f"{label}: up to {top} of {lights} lights per pixel")
+
+
+def _against_reference(key: tuple, scene: Scene, size: tuple[int, int], time: float, b: np.ndarray,
+                       shown: InspectState) -> ViewImage:
+    return _composed(key, to_8bit(render_reference(scene, size, time)[0]), b, shown)
+
+
+def _probed(key: tuple, scene: Scene, size: tuple[int, int], pixel: tuple[int, int], time: float,
+            table: LightTable) -> tuple[tuple, Probe | None]:
+    return key, probe(scene, size, pixel, time, table)
 
 
 def _one_light(key: tuple, renderer: Renderer, scene: Scene, selected: int | None, size: tuple[int, int],
@@ -417,11 +412,35 @@ def _error_view(key: tuple, scene: Scene, picture: np.ndarray, size: tuple[int, 
                      f"RMSE {found.rmse:.3f}")
 
 
+def lighting_over(a: Scene, b: Scene) -> Scene:
+    """A's lighting (its point lights and sun) over B's ground, material and camera: what compare compares, so
+    its figures measure the lighting, not another file's ground or material."""
+    return dataclasses.replace(b, point_lights=a.point_lights, sun=a.sun)
+
+
+def side_by_side(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """A and B each at half scale (the view's own aspect), side by side, centred in the view's height."""
+    height, width = a.shape[:2]
+    half_h, half_w = max(1, height // 2), max(1, width // 2)
+    out = np.zeros((height, 2 * half_w, 3), np.uint8)
+    top = (height - half_h) // 2
+    for k, picture in enumerate((a, b)):
+        crop = picture[:2 * half_h, :2 * half_w].astype(np.uint16)
+        if crop.shape[0] >= 2 and crop.shape[1] >= 2:
+            small = (crop[0::2, 0::2] + crop[1::2, 0::2] + crop[0::2, 1::2] + crop[1::2, 1::2] + 2) // 4
+        else:
+            small = crop[:half_h, :half_w]
+        out[top:top + small.shape[0], k * half_w:k * half_w + small.shape[1]] = small
+    return out
+
+
 def _composed(key: tuple, a: np.ndarray, b: np.ndarray, s: InspectState) -> ViewImage:
     rmse, worst = difference_stats(a, b)
-    summary = f"A/B: RMSE {rmse:.3f} steps, worst {worst} steps"
+    what = {"snapshot A": "snapshot A's", "preset file": f"{s.snapshot_name}'s"}.get(s.against)
+    world = f" (A: {what} lights and sun over B's ground, material and camera)" if what else ""
+    summary = f"A/B: RMSE {rmse:.3f} steps, worst {worst} steps{world}"
     if s.show == "side by side":
-        return ViewImage(key, np.concatenate([a, b], axis=1), summary=summary, parts=(a, b))
+        return ViewImage(key, side_by_side(a, b), summary=summary, parts=(a, b))
     if s.show == "difference":
         steps = np.abs(a.astype(np.int32) - b.astype(np.int32)).max(axis=2)
         row, column = np.unravel_index(int(np.argmax(steps)), steps.shape)
