@@ -224,10 +224,19 @@ class Viewport:
                                    | imgui.ButtonFlags_.mouse_button_middle)
             self._mouse(state)
         scene = state.view_scene()
-        self._draw_overlays(state, scene, (width, height))
+        halves = self.inspect.halves(self.image_min, (width, height)) if self.inspect is not None else None
+        if halves is None:
+            self._draw_overlays(state, scene, (width, height))
+        else:  # compare side by side: the view twice at half scale, each with its markers where its lights are
+            whole = self.image_min
+            for corner, half in halves:
+                self.image_min = corner
+                self._draw_overlays(state, scene, half)
+            self.image_min = whole
         if self.inspect is not None:
             self.inspect.draw_overlays(state, self.image_min, (width, height), full)
-        moving = self._gizmo(state, scene, (width, height))
+        # the gizmo works in the full view: over two half-scale pictures it would point at neither
+        moving = self._gizmo(state, scene, (width, height)) if halves is None else False
         if self.error:
             imgui.set_cursor_screen_pos(imgui.ImVec2(self.image_min.x + 8, self.image_min.y + 8))
             imgui.text_colored(imgui.ImVec4(1.0, 0.45, 0.4, 1.0), self.error)

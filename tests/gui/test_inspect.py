@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -198,9 +200,11 @@ def test_compare_snapshot_wipe_side_by_side_and_difference(workdir: Path, drive)
         ctx.key_press(Key.w)  # side by side
         assert views.state.show == "side by side" and wait_for_view(ctx, app)
         kept["side"] = views.shown.pixels.copy()
+        kept["side status"] = app.status_text()
         ctx.key_press(Key.w)  # difference
         assert wait_for_view(ctx, app)
         kept["difference"] = views.shown
+        kept["difference status"] = app.status_text()
         ctx.key_press(CTRL | Key.z)
         assert state.scene.point_lights[0].diffuse_intensity == views.state.snapshot.point_lights[0].diffuse_intensity
 
@@ -210,6 +214,14 @@ def test_compare_snapshot_wipe_side_by_side_and_difference(workdir: Path, drive)
     worst = int(np.abs(a.astype(int) - b.astype(int)).max())
     assert worst > 5 and f"worst {worst} steps" in kept["status"]
     assert kept["side"].shape[1] == 2 * (a.shape[1] // 2)
+    # Issue 24: side by side rendered each half at another aspect, so its RMSE differed from wipe's: now every
+    # display shows the same two pictures of the full view (side by side at half scale) and one figure
+    from lighteditor.editor.inspect_views import side_by_side
+
+    assert (kept["side"] == side_by_side(a, b)).all()
+    figures = [re.search(r"RMSE [0-9.]+ steps, worst [0-9]+ steps", kept[k]).group(0)
+               for k in ("status", "side status", "difference status")]
+    assert len(set(figures)) == 1, figures
     difference = kept["difference"]
     assert difference.legend.startswith("|A - B|") and difference.top == worst
 
@@ -357,3 +369,27 @@ def test_every_key_is_in_its_menu_entry_and_in_help_keys(workdir: Path, drive):
         assert bool(command.chords) == bool(command.shortcut), command.label  # a key is shown where it works
     labels = {command.label for command in table if command.shortcut}
     assert {"Lights per pixel", "Compare", "Pixel probe", "Snapshot A", "Select all lights", "Undo"} <= labels
+
+
+def test_a_from_a_preset_file_is_its_lighting_over_bs_ground_and_material(workdir: Path, drive):
+    """Issue 24: 'A from preset file' took that file's ground and material too, so RMSE and worst measured the
+    ground. The same lights in a file with another ground and material compare as equal now."""
+    preset = workdir / "presets" / "tutorial20-elevated.json"
+    other = json.loads(preset.read_text())
+    other["ground"] = {"origin": [0, 0, 1], "size": [40, 40], "texture": None}
+    other["material"] = {"specular_intensity": 1.0, "specular_power": 32}
+    other_path = workdir / "same-lights-other-ground.json"
+    other_path.write_text(json.dumps(other))
+    app = EditorApp(preset)
+    views = app.viewport_panel.inspect
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        assert views.load_a(other_path) is None
+        assert wait_for_view(ctx, app)
+        kept["status"] = app.status_text()
+
+    drive(app, test)
+    assert "worst 0 steps" in kept["status"], kept["status"]
+    assert "lights and sun over B's ground, material and camera" in kept["status"]
