@@ -6,7 +6,10 @@ For each preset: the animation playing, a full-size redraw every frame (paused, 
 being dragged, and idle frames (nothing changes, so nothing is redrawn); each as wall-clock and CPU time
 per frame (the process's CPU, llvmpipe's threads included: steadier than wall time on a loaded machine),
 and both as ratios to the floor. Then the idle editor with hello_imgui's idling on: its CPU use. Last, at
-10,000 lights, what a committed edit, an undo and a redo cost on the UI thread, and the time to the first frame.
+10,000 lights, what a committed edit, an undo and a redo cost on the UI thread, and the time to the first frame;
+and what a person's click in the light list, a keystroke in its filter, an undo and a redo cost there at the
+full viewport: the worst frame and how many full-size redraws each caused (a click or keystroke that changes
+nothing drawn should cause none).
 """
 
 from __future__ import annotations
@@ -119,7 +122,7 @@ def editor_table(frames: int = FRAMES) -> str:
         wall, cpu = cost.wall_ms / floor.wall_ms, cost.cpu_ms / floor.cpu_ms
         rows.append(f"| {preset}, {what}: <= {limit}x the floor | {wall:.2f} | {cpu:.2f} | "
                     f"{'yes' if wall <= limit else 'no'} |")
-    return "\n".join(rows) + "\n\n" + edit_cost_table()
+    return "\n".join(rows) + "\n\n" + edit_cost_table() + "\n\n" + activity_cost_table()
 
 
 def edit_cost_table(count: int = MANY) -> str:
@@ -185,6 +188,86 @@ def edit_cost_table(count: int = MANY) -> str:
     rows += [f"| open the preset (load and check) | {1000 * opened:.0f} | |",
              f"| open to the first frame drawn | {1000 * seen['first frame']:.0f} | |",
              f"| viewport draw at {EDIT_VIEWPORT[0]}x{EDIT_VIEWPORT[1]}, for comparison | {seen['draw']:.1f} | |"]
+    return "\n".join(rows)
+
+
+ACTIVITY_REPEATS = 3
+SETTLE_FRAMES = 4  # after each step: the frames in which its redraws (reduced, then full) would come
+
+
+def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, repeats: int = ACTIVITY_REPEATS) -> str:
+    """At `count` lights and a `size` viewport, driven as a person does: each step's worst frame (UI-thread
+    wall time, the freeze one sees) and the viewport draws it caused, the full-size ones apart."""
+    from imgui_bundle import imgui
+    from imgui_bundle.immapp import testing
+
+    from lighteditor.editor.app import EditorApp, allow_slow_tests
+    from lighteditor.generate import light_field
+    from lighteditor.presets import dumps_preset
+
+    ctrl, key = imgui.Key.mod_ctrl, imgui.Key
+    with tempfile.TemporaryDirectory() as folder:
+        preset = Path(folder) / f"lights{count}.json"
+        side = 40.0 * math.sqrt(count / 1024)
+        preset.write_text(dumps_preset(light_field(count, size=(side, side))))
+        app = EditorApp(preset, render_size=size)
+        app.runner_params.fps_idling.enable_idling = False
+        app.runner_params.ini_disable = True
+        clock = FrameClock()
+        app.runner_params.callbacks.show_gui = _timed(app.runner_params.callbacks.show_gui, clock)
+        results: dict[str, list[tuple[float, int, int]]] = {"click in the list": [], "keystroke in the filter": [],
+                                                              "undo": [], "redo": []}
+
+        def measured(ctx, what: str, step: Callable[[], None]) -> None:  # noqa: ANN001 - test engine context
+            viewport = app.viewport
+            drawn, sizes = viewport.frames_drawn, len(viewport.drawn_sizes)
+            clock.clear()
+            step()
+            ctx.yield_(SETTLE_FRAMES)
+            worst = max(b[0] - a[0] for a, b in itertools.pairwise(clock.stamps))
+            new_sizes = list(viewport.drawn_sizes)[sizes:] if sizes < viewport.drawn_sizes.maxlen else []
+            full = sum(1 for drawn_size in new_sizes if drawn_size == viewport.image_size)
+            results[what].append((1000.0 * worst, viewport.frames_drawn - drawn, full))
+
+        def edit(k: int) -> None:
+            light = app.state.editable_light(k * 97 % count)
+            light.diffuse_intensity = round(light.diffuse_intensity + 0.01, 6)
+            app.state.touch()
+            app.state.end_frame(interacting=False)
+
+        def test(ctx) -> None:  # noqa: ANN001 - the test engine's context
+            app.state.playing = False
+            while app.viewport is None or app.viewport.frames_drawn == 0:
+                ctx.yield_(1)
+            auto = app.renderer.method("auto") if app.state.options.method == "auto" else None
+            while auto is not None and auto.poll() is None:  # auto's first pick, made in the background
+                ctx.yield_(1)
+            ctx.yield_(SETTLE_FRAMES)
+            ctx.set_ref("Lights")
+            for k in range(repeats):
+                row = k + 1
+                name = app.state.scene.point_lights[row].name
+                measured(ctx, "click in the list", lambda row=row, name=name: ctx.item_click(f"**/row{row}/{name}"))
+            ctx.item_click("**/##filter")
+            ctx.yield_(SETTLE_FRAMES)
+            for _ in range(repeats):
+                measured(ctx, "keystroke in the filter", lambda: ctx.key_chars("1"))
+            ctx.key_chars_replace("")
+            ctx.key_press(key.escape)
+            for k in range(repeats):
+                app.call_in_frame(lambda k=k: edit(k))
+                ctx.yield_(SETTLE_FRAMES)
+                measured(ctx, "undo", lambda: ctx.key_press(ctrl | key.z))
+                measured(ctx, "redo", lambda: ctx.key_press(ctrl | key.y))
+
+        allow_slow_tests(app.runner_params)
+        testing.run(test_function=test, runner_params=app.runner_params, add_ons_params=app.add_ons)
+    rows = [f"{count} lights at a {size[0]}x{size[1]} viewport ({app.state.options.label()}): a person's steps",
+            "", "| step | worst frame ms (median of steps) | viewport draws | of them full size |",
+            "|---|---:|---:|---:|"]
+    for what, seen in results.items():
+        rows.append(f"| {what} | {statistics.median(w for w, _, _ in seen):.0f} | "
+                    f"{'/'.join(str(d) for _, d, _ in seen)} | {'/'.join(str(f) for _, _, f in seen)} |")
     return "\n".join(rows)
 
 
