@@ -285,3 +285,29 @@ def test_a_selection_left_from_before_an_undo_names_only_lights_that_exist():
     assert selection.indices(state) == [0]
     state.delete_lights(selection.indices(state))
     assert len(state.scene.point_lights) == 1
+
+
+def test_add_three_times_makes_three_lights_apart_not_a_stack():
+    """Issue 24: Add three times stacked three lights on one spot."""
+    state = EditorState(Document.open(default_preset()))
+    for _ in range(3):
+        state.add_light()
+    new = [light.position for light in state.scene.point_lights[-3:]]
+    assert len(set(new)) == 3
+    spacing = min(math.dist(p, q) for k, p in enumerate(new) for q in new[k + 1:])
+    assert spacing > 0.05
+    old = [light.position for light in state.scene.point_lights[:-3]]
+    assert all(math.dist(p, q) > 0.01 for p in new for q in old)
+
+
+def test_a_preset_file_that_cannot_be_read_is_named_once(tmp_path):
+    """Issue 24: 'x.json: x.json: cannot read' (compare's A from a preset file)."""
+    from lighteditor.editor.inspect_views import InspectViews
+
+    missing = tmp_path / "x.json"
+    message = InspectViews().load_a(missing)
+    assert message is not None and message.count(str(missing)) == 1 and "cannot read" in message
+    broken = tmp_path / "broken.json"
+    broken.write_text('{"format": "lighteditor-preset", "version": 1}')
+    message = InspectViews().load_a(broken)
+    assert message is not None and message.startswith(f"{broken}: ") and message.count(str(broken)) == 1

@@ -93,3 +93,19 @@ def seen_position(camera: Camera, ground: Ground, aspect: float) -> Vec3:
 
 def _vec(v: np.ndarray) -> tuple[float, float, float]:
     return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def free_position(camera: Camera, wanted: Vec3, taken: list[Vec3]) -> Vec3:
+    """`wanted`, or the nearest spot beside it along the screen's horizontal (right, left, further right...)
+    that no light in `taken` already holds: Add three times makes three lights, not a stack of three at one
+    spot. The spacing grows with the distance from the eye, so the lights are apart on the screen too."""
+    basis = view_basis(camera)
+    spacing = max(0.05, 0.06 * math.dist(camera.position, wanted))
+    points = np.asarray(taken, dtype=np.float64).reshape(-1, 3)
+    centre = np.asarray(wanted, dtype=np.float64)
+    for k in range(64):
+        offset = ((k + 1) // 2) * (1 if k % 2 else -1) * spacing
+        candidate = centre + basis.right * offset
+        if not len(points) or np.min(np.linalg.norm(points - candidate, axis=1)) >= spacing / 2:
+            return _vec(candidate)
+    return _vec(centre)

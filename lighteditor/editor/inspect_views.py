@@ -111,7 +111,8 @@ class InspectViews:
         try:
             self.state.snapshot = load_preset(path)
         except PresetError as error:
-            return f"{path}: {error}"
+            # a file that cannot be read names itself; a problem inside it is named by its field
+            return str(error) if error.field == str(path) else f"{path}: {error}"
         self.state.snapshot_name = Path(path).name
         self.state.against = "preset file"
         self.state.view = "compare"

@@ -16,7 +16,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from lighteditor.editor.camera_control import seen_position, zoom, zoom_limits
+from lighteditor.editor.camera_control import free_position, seen_position, zoom, zoom_limits
 from lighteditor.editor.checks import SceneChecker
 from lighteditor.editor.document import Document
 from lighteditor.editor.history import History, Snapshot, share_lights
@@ -268,6 +268,7 @@ class EditorState:
         """A new light where it is seen: above the visible ground in front of the view."""
         lights = self.scene.point_lights
         position = seen_position(self.view_camera, self.scene.ground, self.view_aspect)
+        position = free_position(self.view_camera, position, [light.position for light in lights])
         light = PointLight(name=_unique_name("light", lights), position=position)
         self._private[id(light)] = light
         lights.append(light)
