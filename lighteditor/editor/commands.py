@@ -36,6 +36,7 @@ class Command:
     separator_before: bool = False
     checked: Callable[[], bool] | None = None  # a toggle: its menu entry shows a check mark when on
     submenu: Callable[[], None] | None = None  # draws a submenu instead of acting
+    while_typing: bool = True  # False: a chord a text field has its own use for (Ctrl+C copies its text)
 
     @property
     def bare(self) -> bool:
@@ -160,7 +161,7 @@ class Commands:
         route = imgui.InputFlags_.route_global
         typing = imgui.get_io().want_text_input
         for command in self.table:
-            if command.bare and typing:
+            if (command.bare or not command.while_typing) and typing:
                 continue
             for chord in command.chords:
                 if imgui.shortcut(chord, route) and command.enabled():

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from lighteditor.atomic import write_atomically
 from lighteditor.editor import dialogs
-from lighteditor.editor.commands import Command
+from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
 from lighteditor.editor.state import EditorState, Notice, _unique_name
 from lighteditor.interop.clipboard import light_from_text, light_to_text
 from lighteditor.interop.code_export import CPP_SUFFIXES, GLSL_SUFFIXES, cpp_code, cpp_light, glsl_code
@@ -64,9 +64,13 @@ class InteropCommands:
             Command("File", "Import glTF...", self.import_dialog, separator_before=True),
             Command("File", "Export glTF...", self.export_dialog),
             Command("File", "Export code...", self.code_dialog),
-            Command("Edit", "Copy light", self.copy_light, enabled=selected, separator_before=True),
-            Command("Edit", "Paste light onto selected", self.paste_onto_selected, enabled=selected),
-            Command("Edit", "Paste as new light", self.paste_as_new),
+            # Ctrl+C, Ctrl+V and Ctrl+Shift+V act on lights only while no text field is typed in (which copies
+            # and pastes its text with them)
+            Command("Edit", "Copy light", self.copy_light, (CTRL | Key.c,), "Ctrl+C", enabled=selected,
+                    separator_before=True, while_typing=False),
+            Command("Edit", "Paste light onto selected", self.paste_onto_selected, (CTRL | SHIFT | Key.v,),
+                    "Ctrl+Shift+V", enabled=selected, while_typing=False),
+            Command("Edit", "Paste as new light", self.paste_as_new, (CTRL | Key.v,), "Ctrl+V", while_typing=False),
             Command("Edit", "Copy as C++", self.copy_cpp, enabled=selected),
         ]
 

@@ -150,3 +150,38 @@ def test_pasting_deeply_nested_text_as_a_light_says_why(workdir: Path, drive):
     drive(app, test)
     for count, text in seen.values():
         assert count == 2 and "light: not valid JSON: nested too deeply" in text, text
+
+
+def test_ctrl_c_and_ctrl_v_copy_and_paste_lights_but_not_while_typing(workdir: Path, drive):
+    # Issue 24: Copy/Paste light had no shortcuts: Ctrl+C and Ctrl+V did nothing for lights.
+    from gui_steps import CTRL, Key
+
+    from lighteditor.editor.interop_commands import clipboard, set_clipboard
+
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        pause(ctx)
+        set_clipboard("before")
+        ctx.set_ref("Lights")
+        ctx.item_click("**/orange")
+        ctx.key_press(CTRL | Key.c)
+        ctx.yield_(2)
+        seen["copied"] = clipboard()
+        ctx.key_press(CTRL | Key.v)
+        ctx.yield_(2)
+        seen["pasted"] = len(state.scene.point_lights)
+        ctx.item_click(f"**/light{state.selected}/Name")  # typing in a field: its own Ctrl+C and Ctrl+V
+        ctx.key_press(CTRL | Key.a)
+        set_clipboard("typed")
+        ctx.key_press(CTRL | Key.c)
+        ctx.key_press(CTRL | Key.v)
+        ctx.yield_(2)
+        seen["while typing"] = (len(state.scene.point_lights), '"name"' in clipboard())
+
+    drive(app, test)
+    assert '"name": "orange"' in seen["copied"]
+    assert seen["pasted"] == 3
+    assert seen["while typing"] == (3, False)  # the field's own copy and paste: no light copied or pasted
