@@ -57,6 +57,14 @@ class Document:
         self._mtime = current
         return True
 
+    def deleted_on_disk(self) -> bool:
+        """True once after the file was deleted or moved away by someone else (the edits stay in the editor;
+        should it come back, changed_on_disk says so)."""
+        if self.path is None or self._mtime is None or _mtime(self.path) is not None:
+            return False
+        self._mtime = None
+        return True
+
     def reload(self) -> None:
         """Read the file again (raises PresetError, keeping the current scene, if it is broken now)."""
         assert self.path is not None

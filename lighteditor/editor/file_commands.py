@@ -12,7 +12,7 @@ from pathlib import Path
 from lighteditor.editor import dialogs
 from lighteditor.editor.document import Document
 from lighteditor.editor.settings import RecentFiles
-from lighteditor.editor.state import EditorState
+from lighteditor.editor.state import EditorState, Notice
 
 
 class FileCommands:
@@ -99,6 +99,10 @@ class FileCommands:
             self.request_open(Path(paths[0]))
 
     def poll_file(self) -> None:
+        if self.state.document.deleted_on_disk():
+            self.state.notice = Notice(f"{self.state.document.path} was deleted or moved on disk; the preset is still "
+                                       "open here: File > Save writes it again", error=False, warning=True)
+            return
         if not self.state.document.changed_on_disk():
             return
         if not self.state.dirty:

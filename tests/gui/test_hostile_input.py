@@ -185,3 +185,24 @@ def test_ctrl_c_and_ctrl_v_copy_and_paste_lights_but_not_while_typing(workdir: P
     assert '"name": "orange"' in seen["copied"]
     assert seen["pasted"] == 3
     assert seen["while typing"] == (3, False)  # the field's own copy and paste: no light copied or pasted
+
+
+def test_a_preset_deleted_on_disk_while_open_is_mentioned_and_saved_again(workdir: Path, drive):
+    # Issue 24: a preset deleted on disk while open went unmentioned.
+    from gui_steps import CTRL, Key, wait_until
+
+    preset = workdir / "presets" / "tutorial20.json"
+    app = EditorApp(preset)
+    state = app.state
+    seen = {}
+
+    def test(ctx):
+        pause(ctx)
+        preset.unlink()
+        seen["said"] = wait_until(ctx, lambda: state.notice is not None and "deleted or moved" in state.notice.text)
+        ctx.key_press(CTRL | Key.s)
+        ctx.yield_(2)
+
+    drive(app, test)
+    assert seen["said"], state.notice
+    assert load_preset(preset) == state.scene  # File > Save wrote it again
