@@ -147,11 +147,20 @@ class Selection:
                     self.group = prefix
             imgui.end_combo()
         imgui.set_item_tooltip("Lights grouped by the name without its trailing numbers ('grid 0-1' is in 'grid')")
-        imgui.same_line()
+        _same_line_if_it_fits("Select shown")  # else on the next line: cut off at the panel's default width
         if imgui.small_button("Select shown"):
             self.select_all(state)
         imgui.set_item_tooltip("Select every light the list shows (Ctrl+A); edits then apply to all of them")
         selected = len(self.indices(state))
         if selected > 1:
-            imgui.same_line()
+            _same_line_if_it_fits(f"{selected} selected")
             imgui.text_disabled(f"{selected} selected")
+
+
+def _same_line_if_it_fits(text: str) -> None:
+    """Continue the line when `text` (a small button or a label) fits in what is left of it."""
+    style = imgui.get_style()
+    imgui.same_line()
+    needed = imgui.calc_text_size(text).x + 2 * style.frame_padding.x
+    if imgui.get_content_region_avail().x < needed:
+        imgui.new_line()

@@ -206,3 +206,19 @@ def test_a_preset_deleted_on_disk_while_open_is_mentioned_and_saved_again(workdi
     drive(app, test)
     assert seen["said"], state.notice
     assert load_preset(preset) == state.scene  # File > Save wrote it again
+
+
+def test_select_shown_is_whole_at_the_default_width(workdir: Path, drive):
+    # Issue 24: "Select shown" was cut off at the Lights panel's default width.
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    seen = {}
+
+    def test(ctx):
+        pause(ctx)
+        ctx.set_ref("Lights")
+        info = ctx.item_info("**/Select shown")
+        seen["full"] = (info.rect_full.min.x, info.rect_full.max.x)
+        seen["shown"] = (info.rect_clipped.min.x, info.rect_clipped.max.x)
+
+    drive(app, test)
+    assert seen["full"] == seen["shown"], seen
