@@ -109,6 +109,7 @@ class Viewport:
         self.image_size = (0, 0)  # framebuffer pixels of the full-resolution picture
         self.fixed_size: tuple[int, int] | None = None  # render at this size whatever the window (bench)
         self.ring_labels: list[str] = []  # what the rings drawn in the last frame say (for tests)
+        self.ring_label_rects: list[tuple[float, float, float, float]] = []  # where they are: x, y, w, h
 
     # ------------------------------------------------------------------------------ drawing
 
@@ -291,6 +292,7 @@ class Viewport:
         draw = imgui.get_window_draw_list()
         draw.push_clip_rect(self.image_min, imgui.ImVec2(self.image_min.x + size[0], self.image_min.y + size[1]), True)
         self.ring_labels = []
+        self.ring_label_rects = []
         if state.show_radius and state.selected is not None:
             self._draw_radius(draw, state, scene, size)
         screen, visible = self._marker_positions(state, scene, size)
@@ -322,9 +324,15 @@ class Viewport:
             label = self._draw_ring(draw, scene, size, centre, radius, imgui.get_color_u32(imgui.ImVec4(*colour)))
             if label is not None:
                 text = f"{what} {radius:.3g}"
-                draw.add_text(imgui.ImVec2(label[0] + 4, label[1] - imgui.get_font_size()),
-                              imgui.get_color_u32(imgui.ImVec4(*colour)), text)
+                width, height = imgui.calc_text_size(text).x, imgui.get_font_size()
+                x, y = label[0] + 4, label[1] - height
+                # Small rings put both labels at one spot: each goes below any label it would cover
+                while any(x < px + pw and px < x + width and y < py + ph and py < y + height
+                          for px, py, pw, ph in self.ring_label_rects):
+                    y += height + 2
+                draw.add_text(imgui.ImVec2(x, y), imgui.get_color_u32(imgui.ImVec4(*colour)), text)
                 self.ring_labels.append(text)
+                self.ring_label_rects.append((x, y, width, height))
 
     def _draw_ring(self, draw: imgui.ImDrawList, scene: Scene, size: tuple[int, int], centre: np.ndarray,
                    radius: float, colour: int) -> tuple[float, float] | None:

@@ -479,3 +479,27 @@ def test_open_recent_of_a_deleted_file_says_so_once_and_drops_it(workdir: Path, 
     drive(app, test)
     assert seen["problem"].startswith("Cannot open studio.json:") and seen["problem"].count(str(gone)) == 1, seen
     assert gone.resolve() not in seen["recent"]
+
+
+def test_the_ring_labels_never_overlap_when_the_rings_are_small(workdir: Path, drive):
+    # Issue 24: the ring labels overlapped when the rings were small (the view far from the light).
+    import dataclasses
+
+    app = EditorApp(workdir / "presets" / "torches.json")
+    state = app.state
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        state.selected = 0
+        camera = state.view_camera
+        away = tuple(t + 16.0 * (p - t) for p, t in zip(camera.position, camera.target, strict=True))
+        state.view_camera = dataclasses.replace(camera, position=away, far=camera.far * 40)
+        ctx.yield_(3)
+        kept["labels"] = list(app.viewport.ring_labels)
+        kept["rects"] = list(app.viewport.ring_label_rects)
+
+    drive(app, test)
+    assert len(kept["rects"]) == 2, kept
+    (x1, y1, w1, h1), (x2, y2, w2, h2) = kept["rects"]
+    assert not (x1 < x2 + w2 and x2 < x1 + w1 and y1 < y2 + h2 and y2 < y1 + h1), kept
