@@ -311,3 +311,18 @@ def test_a_preset_file_that_cannot_be_read_is_named_once(tmp_path):
     broken.write_text('{"format": "lighteditor-preset", "version": 1}')
     message = InspectViews().load_a(broken)
     assert message is not None and message.startswith(f"{broken}: ") and message.count(str(broken)) == 1
+
+
+def test_compare_draws_a_with_a_method_fit_for_its_light_count():
+    """Issue 24: a 10,000-light A was drawn with B's forward on the UI thread (about 30 frames in 38 s), and with
+    auto, A's choice and B's would be remade in turn every frame."""
+    from lighteditor.editor.inspect_views import options_for_a
+    from lighteditor.gpu.options import RenderOptions
+
+    forward = RenderOptions.parse("forward")
+    assert options_for_a(forward, 12) == forward
+    assert options_for_a(forward, 10_000).method == "culled"
+    assert options_for_a(RenderOptions.parse("auto"), 10_000).method == "culled"
+    assert options_for_a(RenderOptions.parse("auto"), 12).method == "forward"
+    culled = RenderOptions.parse("culled:eps=0.01")
+    assert options_for_a(culled, 10_000) == culled

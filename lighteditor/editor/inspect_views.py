@@ -22,9 +22,10 @@ from imgui_bundle import imgui
 
 from lighteditor.background import Latest
 from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
-from lighteditor.editor.state import EditorState, Notice
+from lighteditor.editor.state import MANY_LIGHTS, EditorState, Notice
 from lighteditor.editor.widgets import text_input
 from lighteditor.errors import RenderError
+from lighteditor.gpu.auto import AutoMethod
 from lighteditor.gpu.evaluated import lights_per_pixel_job
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
@@ -192,7 +193,7 @@ class InspectViews:
         elif s.snapshot is not None:
             kept = solo if solo is not None and solo < len(s.snapshot.point_lights) else None  # A soloed alike
             a_scene = as_lit(lighting_over(s.snapshot, scene), kept)  # A's lighting in B's world
-            a = self.renderer.render(a_scene, render_size, time, options)
+            a = self.renderer.render(a_scene, render_size, time, options_for_a(options, len(a_scene.point_lights)))
         else:
             a = b
         self._finish(_composed(key, a, b, s))
@@ -411,6 +412,16 @@ def _error_view(key: tuple, scene: Scene, picture: np.ndarray, size: tuple[int, 
     return ViewImage(key, heat_colours(found.steps, top), "error, 8-bit steps", top, found.worst_pixel,
                      f"against the reference at {size[0]}x{size[1]}: worst {found.worst} steps, "
                      f"RMSE {found.rmse:.3f}")
+
+
+def options_for_a(options: RenderOptions, lights: int) -> RenderOptions:
+    """How compare draws A: B's method, unless A's light count needs another. Forward on thousands of lights
+    takes seconds a frame on a CPU rasteriser, and auto would remake its choice for A and then for B every
+    frame: both draw A with what auto draws while it chooses (culled under the budget for many lights)."""
+    if options.method == "auto" or (options.method == "forward" and lights > MANY_LIGHTS):
+        pick = AutoMethod.interim(lights, options.max_error if options.method == "auto" else 1.0)
+        return dataclasses.replace(RenderOptions.parse(pick), camera_relative=options.camera_relative)
+    return options
 
 
 def lighting_over(a: Scene, b: Scene) -> Scene:
