@@ -8,6 +8,7 @@ import pytest
 from gui_steps import CTRL, SHIFT, Key, edit_file, open_with_dialog, pause, run_until_the_app_quits, wait_until
 from imgui_bundle import imgui
 
+from lighteditor.editor import widgets
 from lighteditor.editor.app import EditorApp
 
 
@@ -165,8 +166,9 @@ def test_a_typed_value_beyond_the_slider_range_is_kept(workdir: Path, drive):
         ctx.set_ref("Lights")
         ctx.item_input_value("**/light0/Diffuse", 7.5)  # the slider goes to 2
         assert state.scene.point_lights[0].diffuse_intensity == 7.5
-        ctx.item_input_value("**/light0/Diffuse", -3.0)  # intensities stay >= 0
-        assert state.scene.point_lights[0].diffuse_intensity == 0.0
+        ctx.item_input_value("**/light0/Diffuse", -3.0)  # intensities stay >= 0: refused, with the reason
+        assert state.scene.point_lights[0].diffuse_intensity == 7.5
+        assert any("Diffuse: -3 is outside 0 to inf" in note for note in widgets.refusal_notes())
         ctx.item_input_value("**/sun/Elevation", -30.0)
         x, y, z = state.scene.sun.direction
         assert abs(x * x + y * y + z * z - 1) < 1e-9 and abs(y + 0.5) < 1e-6
