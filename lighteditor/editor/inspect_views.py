@@ -81,6 +81,8 @@ class InspectViews:
         self.shown: ViewImage | None = None
         self.probed: tuple[tuple, Probe | None] | None = None
         self._wanted: tuple | None = None
+        self._wanted_content: tuple | None = None  # _wanted without its size
+        self._wanted_size: tuple[int, int] | None = None
         # The editor's background worker (lighteditor.background), one for the views and one for the probe:
         # jobs on plain data (scenes, tables, pictures), the newest wins, a failure is logged and said once.
         self._views: Latest[ViewImage] = Latest("inspect view", wake=glfw.post_empty_event)
@@ -122,14 +124,26 @@ class InspectViews:
     def busy(self) -> bool:
         return self._views.busy or self._probes.busy
 
-    def framebuffer(self, state: EditorState, size: tuple[int, int]) -> moderngl.Framebuffer | None:
-        """The framebuffer to show in place of the picture at `size`, or None for the picture itself."""
+    def framebuffer(self, state: EditorState, size: tuple[int, int],
+                    interactive: bool = False) -> moderngl.Framebuffer | None:
+        """The framebuffer to show in place of the picture at `size`, or None for the picture itself.
+
+        Progressive as the picture is: while something is dragged (`interactive`) a view whose content changed
+        is computed at half size (a quarter of the pixels: compare draws A and B, at 10,000 lights each takes
+        seconds at full size), and at full size once the interaction ends; activity alone recomputes nothing."""
         if not self.active or self.ctx is None:
             return None
-        key = self._key(state, size)
+        content = self._key(state, (0, 0))
+        if content != self._wanted_content:
+            wanted_size = (max(1, size[0] // 2), max(1, size[1] // 2)) if interactive else size
+        elif not interactive:
+            wanted_size = size  # the same content, refined to full size (or kept there)
+        else:
+            wanted_size = self._wanted_size or size
+        key = self._key(state, wanted_size)
         if key != self._wanted:
-            self._wanted = key
-            self._start(state, size, key)
+            self._wanted, self._wanted_content, self._wanted_size = key, content, wanted_size
+            self._start(state, wanted_size, key)
         self._collect()
         self._rewipe()
         if self.shown is None:

@@ -209,7 +209,7 @@ class Viewport:
         self.render_if_needed(state, full, busy or state.playing)
 
         self.image_min = imgui.get_cursor_screen_pos()
-        shown = self.inspect.framebuffer(state, full) if self.inspect is not None else None
+        shown = self.inspect.framebuffer(state, full, busy or state.playing) if self.inspect is not None else None
         if shown is not None or self._shown_fbo is not None:
             self.backdrop.show(shown or self._shown_fbo, self.image_min, (width, height))
         else:

@@ -30,6 +30,7 @@ def pause(ctx) -> None:
 
 def wait_for_view(ctx, app, frames: int = 600) -> bool:
     views = app.viewport_panel.inspect
+    ctx.yield_(2)  # a drag that just ended asks for the full-size view on the next frame (progressive)
     for _ in range(frames):
         if views.shown is not None and views.shown.key == views._wanted and not views.busy():
             return True
@@ -393,3 +394,33 @@ def test_a_from_a_preset_file_is_its_lighting_over_bs_ground_and_material(workdi
     drive(app, test)
     assert "worst 0 steps" in kept["status"], kept["status"]
     assert "lights and sun over B's ground, material and camera" in kept["status"]
+
+
+def test_compare_is_progressive_as_the_picture_is(workdir: Path, drive):
+    """Issue 24: compare's A and B were drawn at full size every frame of a drag (at 10,000 lights seconds
+    each); now at half size while the hand moves, at full size once it stops."""
+    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
+    state, views = app.state, app.viewport_panel.inspect
+    kept = {}
+
+    def test(ctx):
+        pause(ctx)
+        ctx.key_press(CTRL | SHIFT | Key.a)  # A: the lighting now
+        assert wait_for_view(ctx, app)
+        kept["still"] = views.shown.parts[1].shape
+        ctx.set_ref("Lights")
+        ctx.item_click("**/orange")
+        ctx.mouse_move(f"**/light{state.selected}/Diffuse")
+        ctx.mouse_down()
+        position = imgui.get_io().mouse_pos
+        ctx.mouse_move_to_pos(imgui.ImVec2(position.x + 40, position.y))
+        assert wait_for_view(ctx, app)
+        kept["dragging"] = views.shown.parts[1].shape
+        ctx.mouse_up()
+        assert wait_for_view(ctx, app)
+        kept["released"] = views.shown.parts[1].shape
+
+    drive(app, test)
+    height, width = kept["still"][:2]
+    assert kept["dragging"][:2] == (height // 2, width // 2), kept
+    assert kept["released"] == kept["still"], kept
