@@ -74,8 +74,8 @@ class FileDialog(_Modal):
         """suffixes: the files listed; confirm: the button's label (Open or Save by the title otherwise)."""
         self.suffixes, self.confirm = suffixes, confirm
         start = Path(start).resolve()
-        self.folder = start if start.is_dir() else start.parent
-        self.path_text = "" if start.is_dir() else str(start)
+        self.folder = start if _is_dir(start) else start.parent
+        self.path_text = "" if _is_dir(start) else str(start)
         self._on_done = on_done
         self._request(title)
 
@@ -96,7 +96,7 @@ class FileDialog(_Modal):
             path = Path(self.path_text.strip()).expanduser()
             if not path.is_absolute():
                 path = self.folder / path
-            if path.is_dir():  # a folder typed: go into it, as file dialogs do (Save wrote "FOLDER.json" beside it)
+            if _is_dir(path):  # a folder typed: go into it, as file dialogs do (Save wrote "FOLDER.json" beside it)
                 self.folder, self.path_text = path.resolve(), ""
                 imgui.end_popup()
                 return
@@ -139,7 +139,7 @@ class FileDialog(_Modal):
 
 def unless_it_replaces(question: Question, path: Path, write: Callable[[], None]) -> None:
     """Write now, or where `path` is an existing file, first ask whether to replace it."""
-    if path.exists():
+    if path_exists(path):
         question.ask(REPLACE_TITLE, f"{path.name} already exists in {path.parent}. Replace it?",
                      [("Replace", write), ("Cancel", None)])
     else:
@@ -176,3 +176,20 @@ class Question(_Modal):
         imgui.end_popup()
         if chosen is not None and chosen[0] is not None:
             chosen[0]()
+
+
+def _is_dir(path: Path) -> bool:
+    """Path.is_dir, for any text typed: a name too long for the system raises there (ENAMETOOLONG) and ended
+    the editor; it is no folder, and opening or saving it then says why."""
+    try:
+        return path.is_dir()
+    except (OSError, ValueError):  # ValueError: a NUL, which no path may hold
+        return False
+
+
+def path_exists(path: Path) -> bool:
+    """Path.exists for any path typed (see _is_dir): one the system cannot even look up does not exist."""
+    try:
+        return path.exists()
+    except (OSError, ValueError):
+        return False

@@ -53,7 +53,7 @@ class FileCommands:
     def _open_now(self, path: Path) -> None:
         if self.state.open(Path(path)):
             self.recent.add(self.state.document.path)
-        elif not Path(path).exists():
+        elif not dialogs.path_exists(Path(path)):
             self.recent.forget(path)  # Open recent of a file deleted since: no dead entry left
 
     def save(self) -> None:

@@ -117,3 +117,43 @@ def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch
     assert all(values == HOSTILE for values in walked.values())
     out = workdir / "after-the-walk.json"
     assert state.save(out), state.notice
+
+
+# (the dialog's path field, the keys that open it)
+DIALOG_FIELDS = [("//Open preset/##path", imgui.Key.mod_ctrl | Key.o),
+                 ("//Save preset as/##path", imgui.Key.mod_ctrl | imgui.Key.mod_shift | Key.s)]
+
+
+def test_the_file_dialogs_path_field_takes_every_hostile_value(workdir: Path, drive):
+    """The walk above sees the windows of the layout; the file dialogs' path field (a modal) gets the same
+    values, each with Enter: a path that cannot be opened or saved is one message, never a crash."""
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    before = state.scene.copy()
+    typed: dict[str, list[str]] = {field: [] for field, _ in DIALOG_FIELDS}
+
+    def test(ctx) -> None:
+        pause(ctx)
+        for field, keys in DIALOG_FIELDS:
+            for value in HOSTILE:
+                if not ctx.item_exists(field):
+                    ctx.key_press(keys)
+                    ctx.yield_(3)
+                if value == LONE_SURROGATE:
+                    ctx.item_input(field)
+                    imgui.get_io().add_input_character_utf16(0xD800)
+                    imgui.get_io().add_input_character_utf16(ord("1"))
+                    ctx.yield_(1)
+                    ctx.key_press(Key.enter)
+                else:
+                    ctx.item_input_value(field, value)
+                ctx.yield_(3)
+                typed[field].append(value)
+                if ctx.item_exists("//Problem/OK"):
+                    ctx.item_click("//Problem/OK")
+                ctx.key_press(Key.escape)  # out of whatever the value opened or left open
+                ctx.yield_(2)
+
+    drive(app, test)
+    assert all(values == HOSTILE for values in typed.values()), typed
+    assert state.scene == before and state.problem is None
