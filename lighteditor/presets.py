@@ -114,6 +114,9 @@ def read_preset_text(path: Path) -> str:
         raise PresetError(str(path), "cannot read: it is a folder, not a preset file") from None
     except OSError as error:
         raise PresetError(str(path), f"cannot read: {_os_reason(error)}") from None
+    except ValueError:  # open() refuses a path with a NUL in it before asking the system
+        raise PresetError(repr(str(path)), "cannot read: the path holds a NUL character, which no path may hold") \
+            from None
     if len(data) > MAX_PRESET_BYTES:
         raise PresetError(str(path), f"is larger than {MAX_PRESET_BYTES // 2**20} MiB: not a preset")
     try:

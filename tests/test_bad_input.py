@@ -318,3 +318,11 @@ def test_hex_colours_say_what_is_wrong():
     with pytest.raises(ValueError, match="#rrggbb or #rgb"):
         parse_hex("zzz")
     assert to_hex((float("nan"), 2.0, -1.0)) == "#00ff00"
+
+
+def test_a_path_the_system_cannot_look_up_is_one_line():
+    """Found by the hostile walk: a path with a NUL raised ValueError out of load_preset (compare's 'A from
+    preset' would have ended the editor); a name too long is one line too."""
+    for path, words in ((Path("a\0b.json"), "holds a NUL"), (Path("x" * 10_000 + ".json"), "too long")):
+        with pytest.raises(PresetError, match=words):
+            load_preset(path)
