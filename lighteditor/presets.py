@@ -105,6 +105,8 @@ def load_preset(path: str | Path) -> Scene:
 
 def read_preset_text(path: Path) -> str:
     """The file's text: a regular file of at most MAX_PRESET_BYTES, UTF-8 (a leading BOM is allowed)."""
+    if "\0" in str(path):  # open() would raise ValueError before asking the system
+        raise PresetError(repr(str(path)), "cannot read: the path holds a NUL character, which no path may hold")
     try:
         with path.open("rb") as file:
             if not stat.S_ISREG(os.fstat(file.fileno()).st_mode):
@@ -114,9 +116,6 @@ def read_preset_text(path: Path) -> str:
         raise PresetError(str(path), "cannot read: it is a folder, not a preset file") from None
     except OSError as error:
         raise PresetError(str(path), f"cannot read: {_os_reason(error)}") from None
-    except ValueError:  # open() refuses a path with a NUL in it before asking the system
-        raise PresetError(repr(str(path)), "cannot read: the path holds a NUL character, which no path may hold") \
-            from None
     if len(data) > MAX_PRESET_BYTES:
         raise PresetError(str(path), f"is larger than {MAX_PRESET_BYTES // 2**20} MiB: not a preset")
     try:
