@@ -157,3 +157,37 @@ def test_the_file_dialogs_path_field_takes_every_hostile_value(workdir: Path, dr
     drive(app, test)
     assert all(values == HOSTILE for values in typed.values()), typed
     assert state.scene == before and state.problem is None
+
+
+def test_the_menus_text_fields_take_every_hostile_value(workdir: Path, drive):
+    """Fields inside menus (the walk above sees the open windows only): View > Compare settings > A from preset,
+    and the viewport toolbar's Method > custom method; each value with Enter."""
+    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    state = app.state
+    before = state.scene.copy()
+    typed: list[str] = []
+
+    def test(ctx) -> None:
+        pause(ctx)
+        for value in HOSTILE:
+            if value == LONE_SURROGATE:
+                continue  # a text field cannot receive one: ImGui turns it into U+FFFD (the walk above types it)
+            ctx.menu_action(test_engine.TestAction.hover, "//##MainMenuBar/View##kdsflmkdflm/Compare settings")
+            ctx.item_input_value("//$FOCUSED/A from preset", value)
+            ctx.yield_(2)
+            if ctx.item_exists("//Problem/OK"):
+                ctx.item_click("//Problem/OK")
+            ctx.key_press(Key.escape)
+            ctx.key_press(Key.escape)
+            ctx.set_ref("Viewport")
+            ctx.item_click("Method")
+            ctx.item_input_value("//##Combo_00/##custom", value)
+            ctx.yield_(2)
+            if ctx.item_exists("//Problem/OK"):
+                ctx.item_click("//Problem/OK")
+            ctx.key_press(Key.escape)
+            typed.append(value)
+
+    drive(app, test)
+    assert typed == [value for value in HOSTILE if value != LONE_SURROGATE]
+    assert state.scene == before and state.problem is None
