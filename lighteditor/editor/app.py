@@ -6,7 +6,6 @@ and shortcuts come from commands.py, the file commands from file_commands.py.
 
 from __future__ import annotations
 
-import contextlib
 import statistics
 import sys
 import time
@@ -17,9 +16,10 @@ from pathlib import Path
 from imgui_bundle import hello_imgui, imgui, imguizmo, immapp
 from imgui_bundle.glfw_utils import glfw_window_hello_imgui
 
+from lighteditor.background import take_failures
 from lighteditor.editor import backdrop, dialogs, widgets
 from lighteditor.editor.accuracy_panel import AccuracyPanel
-from lighteditor.editor.autosave import Autosave, discard, find_recovery
+from lighteditor.editor.autosave import Autosave
 from lighteditor.editor.commands import CTRL, Command, Commands
 from lighteditor.editor.document import Document
 from lighteditor.editor.file_commands import FileCommands
@@ -212,6 +212,8 @@ class EditorApp:
             self._last_poll = now
             self.files.poll_file()
             self._poll_shaders()
+        for failure in take_failures():  # background work failed (logged there): once, in the status bar
+            self.state.notice = Notice(failure, error=False, warning=True)
         for refusal in widgets.take_refusals():  # a field refused a typed nan or inf: say why
             self.state.notice = Notice(refusal, error=False, warning=True)
             self._refused = (self.state.notice, self.state.revision)
@@ -236,6 +238,8 @@ class EditorApp:
             self.viewport.backdrop.draw()  # the picture under ImGui's overlays
         interacting = imgui.is_any_item_active() or imguizmo.im_guizmo.is_using() or self.viewport_panel.busy
         self.state.end_frame(interacting)
+        if self.renderer is not None and self.state.options.method == "auto":  # choose when the hand stops
+            self.renderer.method("auto").hold = interacting
         self.frames += 1
         if self.screenshot is not None and self.frames >= self.screenshot_frames:
             self.runner_params.app_shall_exit = True
@@ -292,7 +296,8 @@ class EditorApp:
         choice = self._auto_choice()
         if choice is None:
             return " (choosing)"
-        return f" -> {choice.method}" + ("" if choice.calibrated else " (default constants)")
+        choosing = " (choosing)" if self.renderer.method("auto").choosing else ""  # the last pick draws meanwhile
+        return f" -> {choice.method}" + ("" if choice.calibrated else " (default constants)") + choosing
 
     def _status_message(self) -> tuple[str | None, imgui.ImVec4]:
         red, grey = imgui.ImVec4(1.0, 0.45, 0.4, 1.0), imgui.ImVec4(0.7, 0.7, 0.7, 1.0)
@@ -322,9 +327,9 @@ class EditorApp:
         """An earlier session of this preset (at start-up, or of an untitled one) ended without saving: offer its
         edits. Also for a preset opened later (File > Open, Open recent, a dropped file, New)."""
         path = self.state.document.path
-        recovery = find_recovery(path) or (find_recovery(None) if startup else None)
-        if recovery is None or self.autosave.owns(recovery.path):
-            return
+        recovery = self.autosave.find(path) or (self.autosave.find(None) if startup and path is not None else None)
+        if recovery is None:
+            return  # none, or only live sessions' files (another editor of this preset, this one's own)
         self.autosave.armed = False  # the file stays until the user decides
         name = recovery.preset.name if recovery.preset else "an untitled preset"
 
@@ -334,16 +339,15 @@ class EditorApp:
             assert recovery.scene is not None
             self.state.restore_recovered(recovery.scene)
             self._recovery_checked = self.state.document  # this one's recovery is what was just restored
-            self.autosave.adopt(recovery.path)
+            self.autosave.adopt(recovery)
             self.autosave.armed = True
 
         def drop() -> None:
-            discard(recovery)
+            self.autosave.discard(recovery)
             self.autosave.armed = True
 
         def set_aside() -> None:
-            with contextlib.suppress(OSError):
-                recovery.path.rename(recovery.path.with_suffix(".unreadable"))
+            self.autosave.set_aside(recovery)
             self.autosave.armed = True
 
         if recovery.scene is None:

@@ -12,7 +12,7 @@ from pathlib import Path
 from lighteditor.editor import dialogs
 from lighteditor.editor.document import Document
 from lighteditor.editor.settings import RecentFiles
-from lighteditor.editor.state import EditorState
+from lighteditor.editor.state import EditorState, Notice
 
 
 class FileCommands:
@@ -53,7 +53,7 @@ class FileCommands:
     def _open_now(self, path: Path) -> None:
         if self.state.open(Path(path)):
             self.recent.add(self.state.document.path)
-        elif not Path(path).exists():
+        elif not dialogs.path_exists(Path(path)):
             self.recent.forget(path)  # Open recent of a file deleted since: no dead entry left
 
     def save(self) -> None:
@@ -99,6 +99,10 @@ class FileCommands:
             self.request_open(Path(paths[0]))
 
     def poll_file(self) -> None:
+        if self.state.document.deleted_on_disk():
+            self.state.notice = Notice(f"{self.state.document.path} was deleted or moved on disk; the preset is still "
+                                       "open here: File > Save writes it again", error=False, warning=True)
+            return
         if not self.state.document.changed_on_disk():
             return
         if not self.state.dirty:

@@ -25,6 +25,7 @@ from lighteditor.editor.widgets import (
     number_input,
     plain_slider,
     soft_slider,
+    text_input,
     vec3_drag,
 )
 from lighteditor.falloff import (
@@ -103,7 +104,7 @@ def draw_sun(state: EditorState, panel: PanelState) -> None:
     imgui.set_item_tooltip("L's angle above the horizon: -90 shines straight down (dot(N, -L) = 1)")
     if c4 or c5:
         sun.direction = angles_to_direction(azimuth, max(-90.0, min(90.0, elevation)))
-    c6, vector = vec3_drag("Direction", sun.direction, 0.01)
+    c6, vector = vec3_drag("Direction", sun.direction, 0.01, nonzero=True)
     imgui.set_item_tooltip("L as a vector, from the sun towards the scene; normalised on use as the tutorial does")
     if c6 and any(vector):
         sun.direction = normalized(vector)  # kept normalised, as the tutorial does on the CPU
@@ -187,13 +188,13 @@ def _draw_light_row(state: EditorState, i: int, light: PointLight, selection: Se
 
 def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight) -> None:
     before = copy.deepcopy(light)  # what an edit changed is spread to the other selected lights
-    changed, name = imgui.input_text("Name", light.name)
+    changed, name = text_input("Name", light.name)
     imgui.set_item_tooltip("The light's name in the list and the preset (groups use it without its trailing numbers)")
     if changed:
         light.name = name
     c_colour, light.color = color3("Colour", light.color)
     imgui.set_item_tooltip("C, the light's colour: (ambient + diffuse + specular) / attenuation, each times C")
-    c_entry, light.color = panel.colour_entry.draw(f"light {state.selected}", light.color)
+    c_entry, light.color = panel.colour_entry.draw(f"light {state.light_key(light)}", light.color, "light")
     c_colour |= c_entry
     c_amb, light.ambient_intensity = soft_slider("Ambient", light.ambient_intensity, 1.0)
     imgui.set_item_tooltip("Ka: C * Ka, then divided by the attenuation")
@@ -205,7 +206,8 @@ def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight
     edited = changed or c_colour or c_amb or c_dif or c_pos
     imgui.separator_text("Attenuation: constant + linear*d + exp*d^2")
     att = light.attenuation
-    c1, att.constant = soft_slider("Constant", att.constant, 2.0, fmt="%.4f")
+    c1, att.constant = soft_slider("Constant", att.constant, 2.0, fmt="%.4f", hard_min=None, above=0.0,
+                                  why_above=" (the divisor Kc + Kl*d + Ke*d^2 would be 0 at the light)")
     imgui.set_item_tooltip("Kc in the divisor Kc + Kl*d + Ke*d^2 (1: full strength at the light; must be > 0)")
     c2, att.linear = soft_slider("Linear", att.linear, 1.0, fmt="%.4f")
     imgui.set_item_tooltip("Kl in the divisor Kc + Kl*d + Ke*d^2: fading in proportion to the distance")
@@ -213,7 +215,7 @@ def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight
     imgui.set_item_tooltip("Ke in the divisor Kc + Kl*d + Ke*d^2: the physical 1/d^2 falloff")
     edited |= c1 or c2 or c3
     imgui.set_next_item_width(imgui.calc_item_width() * 0.5)
-    _, panel.range_text = number_input("Range", panel.range_text, 1.0, 10.0)
+    _, panel.range_text = number_input("Range", panel.range_text, 1.0, 10.0, lo=1e-6)
     imgui.set_item_tooltip("A reach in world units for 'Set from range' (the Ogre / LearnOpenGL table)")
     imgui.same_line()
     if imgui.button("Set from range") and panel.range_text > 0 and math.isfinite(panel.range_text):
@@ -241,7 +243,7 @@ def draw_motion(panel: PanelState, light: PointLight, key: int) -> bool:
     motion = light.motion
     if motion is None:
         return toggled
-    c1, axis = vec3_drag("Axis", motion.axis, 0.01)
+    c1, axis = vec3_drag("Axis", motion.axis, 0.01, nonzero=True)
     imgui.set_item_tooltip("axis in position(t) = position + normalize(axis) * amplitude * cos(speed * t + phase)")
     if c1 and any(axis):
         motion.axis = axis

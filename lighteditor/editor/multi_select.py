@@ -16,6 +16,7 @@ from dataclasses import fields
 from imgui_bundle import imgui
 
 from lighteditor.editor.state import EditorState
+from lighteditor.editor.widgets import text_input
 from lighteditor.scene import PointLight
 
 RELATIVE = ("ambient_intensity", "diffuse_intensity")
@@ -133,7 +134,7 @@ class Selection:
     def draw_filter(self, state: EditorState) -> None:
         """The filter box and the group menu above the list."""
         imgui.set_next_item_width(imgui.calc_item_width() * 0.5)
-        _, self.filter = imgui.input_text_with_hint("##filter", "filter by name", self.filter)
+        _, self.filter = text_input("##filter", self.filter, hint="filter by name")
         imgui.set_item_tooltip("Show only the lights whose name contains this")
         imgui.same_line()
         imgui.set_next_item_width(imgui.calc_item_width() * 0.5)
@@ -146,11 +147,20 @@ class Selection:
                     self.group = prefix
             imgui.end_combo()
         imgui.set_item_tooltip("Lights grouped by the name without its trailing numbers ('grid 0-1' is in 'grid')")
-        imgui.same_line()
+        _same_line_if_it_fits("Select shown")  # else on the next line: cut off at the panel's default width
         if imgui.small_button("Select shown"):
             self.select_all(state)
         imgui.set_item_tooltip("Select every light the list shows (Ctrl+A); edits then apply to all of them")
         selected = len(self.indices(state))
         if selected > 1:
-            imgui.same_line()
+            _same_line_if_it_fits(f"{selected} selected")
             imgui.text_disabled(f"{selected} selected")
+
+
+def _same_line_if_it_fits(text: str) -> None:
+    """Continue the line when `text` (a small button or a label) fits in what is left of it."""
+    style = imgui.get_style()
+    imgui.same_line()
+    needed = imgui.calc_text_size(text).x + 2 * style.frame_padding.x
+    if imgui.get_content_region_avail().x < needed:
+        imgui.new_line()

@@ -12,7 +12,7 @@ import math
 import statistics
 import time
 from collections import deque
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import moderngl
 import numpy as np
@@ -109,6 +109,7 @@ class Viewport:
         self.image_size = (0, 0)  # framebuffer pixels of the full-resolution picture
         self.fixed_size: tuple[int, int] | None = None  # render at this size whatever the window (bench)
         self.ring_labels: list[str] = []  # what the rings drawn in the last frame say (for tests)
+        self.ring_label_rects: list[tuple[float, float, float, float]] = []  # where they are: x, y, w, h
 
     # ------------------------------------------------------------------------------ drawing
 
@@ -134,6 +135,20 @@ class Viewport:
         return self._lights[1]
 
     def render_if_needed(self, state: EditorState, full_size: tuple[int, int], interactive: bool) -> None:
+        """Draw the picture when what it shows changed: the scene's revision, the view, the time, the size, the
+        method (DrawKey). `interactive` (something is being dragged or typed, or the animation plays) only
+        lowers the resolution of a picture that must be drawn anyway; it never causes a draw by itself: a
+        click or a keystroke in a widget that changes nothing costs no frame (at 10,000 lights one is seconds).
+        A reduced picture is drawn again at full size once the interaction ends."""
+        pick = self.renderer.method("auto").poll() if state.options.method == "auto" else None
+        wanted = DrawKey(state.revision, copy.copy(state.view_camera), full_size,
+                         state.time if state.scene.has_motion else 0.0, state.options, state.solo,
+                         self.shader_generation, pick)
+        if wanted == self._drawn:
+            return
+        same_picture = self._drawn is not None and replace(self._drawn, size=full_size) == wanted
+        if same_picture and (interactive or self.error is not None):
+            return  # a reduced picture of this very content is shown: refined when the interaction ends
         scale = 1.0
         if interactive and self._ms_per_pixel is not None:
             predicted = self._ms_per_pixel * full_size[0] * full_size[1]
@@ -141,12 +156,7 @@ class Viewport:
         elif self._ms_per_pixel is None and len(state.scene.point_lights) > MANY_LIGHTS:
             scale = SCALES[-1]  # a first picture soon (its cost is unknown yet); the next frame refines it
         size = (max(1, round(full_size[0] * scale)), max(1, round(full_size[1] * scale)))
-        pick = self.renderer.method("auto").poll() if state.options.method == "auto" else None
-        key = DrawKey(state.revision, copy.copy(state.view_camera), size,
-                      state.time if state.scene.has_motion else 0.0, state.options, state.solo,
-                      self.shader_generation, pick)
-        if key == self._drawn:
-            return
+        key = replace(wanted, size=size)
         texture, fbo = self.target(size)
         started = time.perf_counter()
         try:
@@ -199,7 +209,7 @@ class Viewport:
         self.render_if_needed(state, full, busy or state.playing)
 
         self.image_min = imgui.get_cursor_screen_pos()
-        shown = self.inspect.framebuffer(state, full) if self.inspect is not None else None
+        shown = self.inspect.framebuffer(state, full, busy or state.playing) if self.inspect is not None else None
         if shown is not None or self._shown_fbo is not None:
             self.backdrop.show(shown or self._shown_fbo, self.image_min, (width, height))
         else:
@@ -215,10 +225,19 @@ class Viewport:
                                    | imgui.ButtonFlags_.mouse_button_middle)
             self._mouse(state)
         scene = state.view_scene()
-        self._draw_overlays(state, scene, (width, height))
+        halves = self.inspect.halves(self.image_min, (width, height)) if self.inspect is not None else None
+        if halves is None:
+            self._draw_overlays(state, scene, (width, height))
+        else:  # compare side by side: the view twice at half scale, each with its markers where its lights are
+            whole = self.image_min
+            for corner, half in halves:
+                self.image_min = corner
+                self._draw_overlays(state, scene, half)
+            self.image_min = whole
         if self.inspect is not None:
             self.inspect.draw_overlays(state, self.image_min, (width, height), full)
-        moving = self._gizmo(state, scene, (width, height))
+        # the gizmo works in the full view: over two half-scale pictures it would point at neither
+        moving = self._gizmo(state, scene, (width, height)) if halves is None else False
         if self.error:
             imgui.set_cursor_screen_pos(imgui.ImVec2(self.image_min.x + 8, self.image_min.y + 8))
             imgui.text_colored(imgui.ImVec4(1.0, 0.45, 0.4, 1.0), self.error)
@@ -273,6 +292,7 @@ class Viewport:
         draw = imgui.get_window_draw_list()
         draw.push_clip_rect(self.image_min, imgui.ImVec2(self.image_min.x + size[0], self.image_min.y + size[1]), True)
         self.ring_labels = []
+        self.ring_label_rects = []
         if state.show_radius and state.selected is not None:
             self._draw_radius(draw, state, scene, size)
         screen, visible = self._marker_positions(state, scene, size)
@@ -304,9 +324,15 @@ class Viewport:
             label = self._draw_ring(draw, scene, size, centre, radius, imgui.get_color_u32(imgui.ImVec4(*colour)))
             if label is not None:
                 text = f"{what} {radius:.3g}"
-                draw.add_text(imgui.ImVec2(label[0] + 4, label[1] - imgui.get_font_size()),
-                              imgui.get_color_u32(imgui.ImVec4(*colour)), text)
+                width, height = imgui.calc_text_size(text).x, imgui.get_font_size()
+                x, y = label[0] + 4, label[1] - height
+                # Small rings put both labels at one spot: each goes below any label it would cover
+                while any(x < px + pw and px < x + width and y < py + ph and py < y + height
+                          for px, py, pw, ph in self.ring_label_rects):
+                    y += height + 2
+                draw.add_text(imgui.ImVec2(x, y), imgui.get_color_u32(imgui.ImVec4(*colour)), text)
                 self.ring_labels.append(text)
+                self.ring_label_rects.append((x, y, width, height))
 
     def _draw_ring(self, draw: imgui.ImDrawList, scene: Scene, size: tuple[int, int], centre: np.ndarray,
                    radius: float, colour: int) -> tuple[float, float] | None:
