@@ -354,8 +354,9 @@ def test_the_output_bench_prints_every_row(tmp_path: Path):
     result = run("bench", "--output", "--smoke", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     rows = {line.split("|")[1].strip(): line.split("|")[2].strip() for line in result.stdout.splitlines()
-            if line.startswith("| ") and not line.startswith("| loop") and not line.startswith("| --jobs")}
-    assert len(rows) == 6
-    for label in ("plain: render, then encode and write (before)", "render and read back only (ceiling)", "1", "2"):
+            if line.startswith("| ") and not line.startswith(("| loop", "| --jobs", "| process"))}
+    assert len(rows) == 8  # 4 loops, 2 batches, 2 whole processes
+    for label in ("plain: render, then encode and write (before)", "render and read back only (ceiling)", "1", "2",
+                  "python loop of lighteditor.render + Pillow's default save", "`lighteditor render --frames 4`"):
         assert float(rows[label]) > 0
     assert list(tmp_path.iterdir()) == []  # its frames went to a temporary folder, now gone
