@@ -164,6 +164,8 @@ def _parse_valid(text: str, base_dir: Path | None, default_name: str) -> Scene |
     text itself (no Python objects handed over), the checks beyond the schema, and the numbers' finiteness at
     once on the decoded scene. None wherever it is not sure (a NaN literal, 1e400, a refusal of any of these):
     then the checked path runs from the start, so that what is refused, and its message, stay as they were."""
+    if _MAYBE_UNSAVABLE_TEXT.search(text):  # a NUL or a surrogate escape: text_problem on every string decides
+        return None
     try:
         document = json.loads(text, object_pairs_hook=_unique_keys, parse_constant=_refuse_constant)
     except (ValueError, RecursionError):  # JSONDecodeError is a ValueError; so are _unique_keys' refusals
@@ -177,6 +179,11 @@ def _parse_valid(text: str, base_dir: Path | None, default_name: str) -> Scene |
     except (PresetError, ArithmeticError, ValueError):  # an inf slipped through the schema: the checked path
         return None
     return scene if _all_finite(document, scene) else None
+
+
+# What text_problem could refuse in a decoded string can only come from these escapes (a raw NUL or control
+# character is no valid JSON): their rare presets take the checked path.
+_MAYBE_UNSAVABLE_TEXT = re.compile(r"\\u0000|\\u[dD][89a-fA-F]")
 
 
 def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
