@@ -120,7 +120,7 @@ def test_the_defaults_bytes_are_the_same_from_two_processes(tmp_path, uncalibrat
         outs = [tmp_path / f"{preset.stem}-{i}.png" for i in range(2)]
         for out in outs:
             done = subprocess.run([sys.executable, "-m", "lighteditor.cli", "render", str(preset), "-o", str(out),
-                                   "--size", "960x600", "-v"], capture_output=True, text=True, env=uncalibrated,
+                                   "--size", "1920x1200", "-v"], capture_output=True, text=True, env=uncalibrated,
                                   timeout=300)
             assert done.returncode == 0, done.stderr
             picked = "forward" if preset == default_preset() else "culled"
@@ -137,7 +137,7 @@ def test_what_was_prepared_for_the_pick_draws_its_first_frame(renderer, uncalibr
     method.forget()
     culled = renderer.method("culled")
     binned, adopted = culled.binned, method.adopted
-    renderer.render(scene, (960, 600), 0.0, RenderOptions.parse("auto"))
+    renderer.render(scene, (1920, 1200), 0.0, RenderOptions.parse("auto"))
     assert method.last_choice.method.startswith("culled"), method.last_choice.explain()
     assert method.adopted == adopted + 1 and culled.binned == binned  # the choice's bins, not binned again
 

@@ -144,14 +144,14 @@ def fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
     return coefficients.tolist()
 
 
-# One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's 2-core machine: what auto uses on a GL it
+# One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's quiet 2-core machine: what auto uses on a GL it
 # has not calibrated (calibrating takes seconds of rendering and would stall a first render or the window).
-FALLBACK = {"forward": [0.171, 16.6, 17.33], "culled16": [1.826, 45.51, 25.56], "culled32": [4.72, 54.48, 18.64],
-            "deferred": [5.966, 0, 353.7], "vertex": [0.4065, 16.65, 61.78],
-            "adaptive": [0.3679, 14.12, 622.1]}
-PREPARATION_FALLBACK = {"kernels": [810.9], "binning16": [2.191, 10.16, 1.852], "binning32": [1.129, 0, 39.25],
-                        "build": [376, 75.76, 3719], "lattice": [1.85, 187.3],
-                        "feature_rule": [0.06473], "leaves": [402, 190.5]}
+FALLBACK = {"forward": [0.007437, 30.92, 8.529], "culled16": [1.875, 20.11, 10.96],
+            "culled32": [1.162, 30.54, 9.005], "deferred": [1.798, 0, 160.7],
+            "vertex": [0.9051, 6.172, 41.91], "adaptive": [0.6392, 4.569, 432.4]}
+PREPARATION_FALLBACK = {"kernels": [699.1], "binning16": [2.036, 0, 26.07], "binning32": [1.26, 2.251, 28.95],
+                        "build": [234.1, 81.62, 1672], "lattice": [1.552, 143.6],
+                        "feature_rule": [0.0559], "leaves": [402, 190.5]}
 
 
 def calibration_path() -> Path:
