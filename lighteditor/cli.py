@@ -192,9 +192,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
     interrupts.stop_here()
     try:
+        parser = build_parser()  # in the try: a Ctrl+C while the parser is built ends as one too
         args = parser.parse_args(argv)
         if args.command is None:
             parser.print_help(sys.stderr)
@@ -221,10 +221,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             complain("terminated" if interrupts.terminated() else "interrupted")
             return interrupts.exit_code()
         raise
-
-
-
-
 
 
 def cmd_render(args: argparse.Namespace) -> int:

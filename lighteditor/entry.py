@@ -15,7 +15,8 @@ def main() -> int:
     interrupts.stop_here()
     try:
         from lighteditor.cli import main as run_command
+
+        return run_command()  # which handles its own; this catches one between the import and its try
     except KeyboardInterrupt:  # Terminated too
         complain("terminated" if interrupts.terminated() else "interrupted")
         return interrupts.exit_code()
-    return run_command()
