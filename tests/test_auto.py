@@ -104,16 +104,22 @@ def until_picked(method: auto.AutoMethod, done: Callable[[str | None], bool]) ->
     return method.poll()
 
 
-@pytest.mark.gl
-def test_the_choice_is_remade_in_the_background_when_lights_are_added(renderer, config, gl_context):
+def _background_auto(renderer, gl_context) -> auto.AutoMethod:
+    """The renderer's auto choosing in the background (as the editor's), with constants that make forward the pick
+    of a few lights and culled that of 1024: culled costs 50 ms a frame more, wide margins both ways (few lights:
+    forward about 10 ms; 1024: about 2.5 s against 50 ms and its binning, both predicted)."""
     model = _model(renderer_name(gl_context), forward=1000.0, culled=1.0)
-    # culled costs 50 ms a frame more: wide margins both ways (few lights: forward about 10 ms; 1024: about 2.5 s
-    # against 50 + its binning, measured, which a busy machine once made 40 times slower)
     model.constants["culled16"][0] = 50.0
     auto.save_model(model)
     method = renderer.method("auto")
     method.forget()
     method.background = True
+    return method
+
+
+@pytest.mark.gl
+def test_the_choice_is_remade_in_the_background_when_lights_are_added(renderer, config, gl_context):
+    method = _background_auto(renderer, gl_context)
     try:
         few = light_field(4)
         renderer.render(few, SIZE, 0.0, RenderOptions.parse("auto"))
@@ -136,12 +142,7 @@ def test_the_choice_is_remade_in_the_background_when_lights_are_added(renderer, 
 def test_no_new_choice_while_the_hand_moves_one_when_it_stops(renderer, config, gl_context):
     """Issue 20 item 4: while a value or the view is dragged (the editor sets `hold`) auto asks for no new
     choice: the previous pick draws and says it is choosing; the one choice is made when the drag stops."""
-    model = _model(renderer_name(gl_context), forward=1000.0, culled=1.0)
-    model.constants["culled16"][0] = 50.0
-    auto.save_model(model)
-    method = renderer.method("auto")
-    method.forget()
-    method.background = True
+    method = _background_auto(renderer, gl_context)
     asked: list[int] = []
     submit = method._worker.submit
     method._worker.submit = lambda *args: asked.append(len(args[3].lights)) or submit(*args)  # counts the asks
