@@ -9,6 +9,7 @@ on SwiftShader (software), whose readPixels are exact.
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import os
 import shutil
@@ -154,20 +155,16 @@ class Browser:
 
     def close(self) -> None:
         if self.process.poll() is None:
-            try:
+            with contextlib.suppress(BrowserError):
                 self.call("Browser.close", timeout=5)
-            except BrowserError:
-                pass
             try:
                 self.process.wait(5)
             except subprocess.TimeoutExpired:
                 self.process.kill()
                 self.process.wait()
         for stream in (self._out, self._in):
-            try:
+            with contextlib.suppress(OSError):
                 stream.close()
-            except OSError:
-                pass
         self._profile.cleanup()
 
     def __enter__(self) -> Browser:
