@@ -18,17 +18,19 @@ from lighteditor.presets import PresetError, load_preset, save_preset
 from lighteditor.scene import Scene
 
 CODE_TARGETS = ("cpp", "glsl")
+TARGETS = (*CODE_TARGETS, "html")
 GLTF_SUFFIXES = (".gltf", ".glb")
 
 
 def add_parsers(commands: Any) -> None:
     export = commands.add_parser("export",
-                                 help="write a preset as glTF 2.0 (.gltf or .glb) or as code for the tutorial")
+                                 help="write a preset as glTF 2.0 (.gltf or .glb), as code for the tutorial or as a web page")
     export.add_argument("preset", type=Path, help="a preset JSON file")
     export.add_argument("-o", "--output", type=Path, default=None, metavar="OUT",
-                        help="OUT.gltf or OUT.glb; with --to, the code file (default: print it)")
-    export.add_argument("--to", choices=CODE_TARGETS, default=None,
-                        help="C++ setting tutorial 20's own variables, or a block of GLSL constants")
+                        help="OUT.gltf or OUT.glb; with --to, the code file or OUT.html (default: print it)")
+    export.add_argument("--to", choices=TARGETS, default=None,
+                        help="C++ setting tutorial 20's own variables, a block of GLSL constants, or one "
+                             "self-contained HTML page drawing the preset with the tutorial's shader in WebGL2")
     export.add_argument("--match-at", type=_positive_float, default=None, metavar="D",
                         help="glTF: the distance where point light intensities match the tutorial's (default 1)")
     export.add_argument("--intensity-scale", type=_positive_float, default=None, metavar="S",
@@ -78,6 +80,8 @@ def cmd_export(args: argparse.Namespace) -> int:
     from lighteditor.interop.gltf_export import export_gltf
 
     scene = _load(args.preset)
+    if args.to == "html":
+        return _export_html(args, scene)
     if args.to is not None:
         for given, flag in ((args.match_at, "--match-at"), (args.intensity_scale, "--intensity-scale")):
             if given is not None:
@@ -109,6 +113,24 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.match_at is not None:  # the default's min(1, range/2) is the documented conversion: no warning
         _warn_where_the_match_moves(scene, reference)
     export_gltf(scene, args.output, reference, args.intensity_scale or 1.0)
+    return 0
+
+
+def _export_html(args: argparse.Namespace, scene: Scene) -> int:
+    from lighteditor.interop.html_export import HTML_SUFFIXES, html_page
+
+    for given, flag in ((args.match_at, "--match-at"), (args.intensity_scale, "--intensity-scale")):
+        if given is not None:
+            raise PresetError(flag, "applies to glTF only, not to --to html")
+    if args.output is not None and args.output.suffix.lower() not in HTML_SUFFIXES:
+        # any other name was written over: the preset itself, a .json beside it
+        raise PresetError("--output", f"--to html writes a web page: give a .html or .htm file, not "
+                                      f"{str(args.output)!r}")
+    page = html_page(scene, file_name=args.preset.with_suffix(".json").name)
+    if args.output is None:
+        sys.stdout.write(page)
+    else:
+        _write(args.output, page.encode("utf-8"))
     return 0
 
 

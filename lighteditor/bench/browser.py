@@ -230,7 +230,7 @@ class Page:
     def click(self, selector: str) -> None:
         """A real mouse press and release at the middle of the element (as a user's click)."""
         box = self.evaluate(f"(() => {{ const r = document.querySelector({json.dumps(selector)})"
-                            ".getBoundingClientRect(); return [r.x + r.width / 2, r.y + r.height / 2]; }})()")
+                            ".getBoundingClientRect(); return [r.x + r.width / 2, r.y + r.height / 2]; })()")
         for kind in ("mousePressed", "mouseReleased"):
             self.call("Input.dispatchMouseEvent", {"type": kind, "x": box[0], "y": box[1], "button": "left",
                                                    "clickCount": 1})
@@ -240,7 +240,7 @@ class Page:
         params: dict[str, Any] = {"format": "png"}
         if selector is not None:
             box = self.evaluate(f"(() => {{ const r = document.querySelector({json.dumps(selector)})"
-                                ".getBoundingClientRect(); return [r.x, r.y, r.width, r.height]; }})()")
+                                ".getBoundingClientRect(); return [r.x, r.y, r.width, r.height]; })()")
             params["clip"] = {"x": box[0], "y": box[1], "width": box[2], "height": box[3], "scale": 1}
         return base64.b64decode(self.call("Page.captureScreenshot", params)["data"])
 

@@ -1,4 +1,4 @@
-"""The editor's interop commands: File > Import glTF..., Export glTF..., Export code...; Edit > Copy light,
+"""The editor's interop commands: File > Import glTF..., Export glTF..., Export code..., Export web page...; Edit > Copy light,
 Paste light onto selected, Paste as new light, Copy as C++.
 
 The converters are lighteditor.interop's (the command line runs the same ones). The clipboard is the system's,
@@ -19,12 +19,14 @@ from lighteditor.interop.clipboard import light_from_text, light_to_text
 from lighteditor.interop.code_export import CPP_SUFFIXES, GLSL_SUFFIXES, cpp_code, cpp_light, glsl_code
 from lighteditor.interop.gltf_export import export_gltf
 from lighteditor.interop.gltf_import import import_gltf, texture_beside
+from lighteditor.interop.html_export import HTML_SUFFIXES, html_page
 from lighteditor.presets import PresetError
 from lighteditor.scene import PointLight, Scene
 
 IMPORT_TITLE = "Import glTF"
 EXPORT_TITLE = "Export glTF"
 CODE_TITLE = "Export code"
+WEB_TITLE = "Export web page"
 GLTF_SUFFIXES = (".gltf", ".glb")
 CODE_SUFFIXES = (*CPP_SUFFIXES, *GLSL_SUFFIXES)
 
@@ -46,6 +48,10 @@ def _gltf_path(path: Path) -> Path:
     return path if path.suffix.lower() in GLTF_SUFFIXES else path.with_name(path.name + ".glb")
 
 
+def _html_path(path: Path) -> Path:
+    return path if path.suffix.lower() in HTML_SUFFIXES else path.with_name(path.name + ".html")
+
+
 def _code_path(path: Path) -> Path:
     return path if path.suffix.lower() in CODE_SUFFIXES else path.with_name(path.name + ".h")
 
@@ -64,6 +70,7 @@ class InteropCommands:
             Command("File", "Import glTF...", self.import_dialog, separator_before=True),
             Command("File", "Export glTF...", self.export_dialog),
             Command("File", "Export code...", self.code_dialog),
+            Command("File", "Export web page...", self.web_dialog),
             # Ctrl+C, Ctrl+V and Ctrl+Shift+V act on lights only while no text field is typed in (which copies
             # and pastes its text with them)
             Command("Edit", "Copy light", self.copy_light, (CTRL | Key.c,), "Ctrl+C", enabled=selected,
@@ -146,6 +153,29 @@ class InteropCommands:
         code = glsl_code(self.state.scene) if path.suffix.lower() in GLSL_SUFFIXES else cpp_code(self.state.scene)
         try:
             write_atomically(path, code.encode("utf-8"))
+        except OSError as error:
+            self.state.notice = Notice(f"Not exported:\n{path}: {error.strerror or error}")
+            return
+        self.state.notice = Notice(f"Exported {path}", error=False)
+
+    def web_dialog(self) -> None:
+        def chosen(path: Path) -> None:
+            path = _html_path(path)
+            dialogs.unless_it_replaces(self.question, path, lambda: self.export_web(path))
+
+        self.file_dialog.show(WEB_TITLE, self._start(".html"), chosen, suffixes=HTML_SUFFIXES, confirm="Export")
+
+    def export_web(self, path: Path) -> None:
+        """One HTML page drawing the scene as edited (lighteditor export --to html's converter)."""
+        path = _html_path(path)
+        document = self.state.document.path
+        try:
+            page = html_page(self.state.scene, file_name=document.with_suffix(".json").name if document else
+                             "preset.json")
+            write_atomically(path, page.encode("utf-8"))
+        except PresetError as error:
+            self.state.notice = Notice(f"Not exported:\n{error}")
+            return
         except OSError as error:
             self.state.notice = Notice(f"Not exported:\n{path}: {error.strerror or error}")
             return

@@ -16,6 +16,7 @@ from lighteditor.editor.interop_commands import clipboard, set_clipboard
 from lighteditor.interop.code_export import cpp_code
 from lighteditor.interop.gltf_export import export_gltf
 from lighteditor.interop.gltf_import import import_gltf
+from lighteditor.interop.html_export import html_page
 from lighteditor.presets import load_preset
 
 CTRL, Key = imgui.Key.mod_ctrl, imgui.Key
@@ -74,6 +75,8 @@ def test_export_gltf_and_code_import_back_and_undo(workdir: Path, drive):
         choose_path(ctx, "Export code", workdir / "lights.h", "Export")
         menu(ctx, "File/Export code...")
         choose_path(ctx, "Export code", workdir / "lights.glsl", "Export")
+        menu(ctx, "File/Export web page...")
+        choose_path(ctx, "Export web page", workdir / "chase", "Export")  # the suffix is added
         before = state.scene.copy()
         menu(ctx, "File/Import glTF...")
         choose_path(ctx, "Import glTF", workdir / "studio.glb", "Import")
@@ -93,6 +96,8 @@ def test_export_gltf_and_code_import_back_and_undo(workdir: Path, drive):
     assert import_gltf(workdir / "chase.gltf").scene == tutorial
     assert "SetPointLights(PointLight* pl, float Scale)" in (workdir / "lights.h").read_text()
     assert "const PointLight PointLightValues[2]" in (workdir / "lights.glsl").read_text()
+    # the command line's converter, to the byte (tests/web open such pages in a browser)
+    assert (workdir / "chase.html").read_text() == html_page(tutorial, file_name="tutorial20.json")
     assert seen["imported"] == studio
     assert seen["undone"] == tutorial == seen["after_broken"]
     assert "Cannot import broken.glb" in seen["notice"] and "truncated" in seen["notice"]

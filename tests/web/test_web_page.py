@@ -1,0 +1,233 @@
+"""`lighteditor export --to html` opened in a real browser (headless Chromium, its software WebGL2): the same
+picture as `render --method forward`, the fragment's pinned moment, names kept as data, no network, the Download
+preset round trip and the message past the lights the browser holds."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lighteditor.accuracy import interior
+from lighteditor.bench.browser import Page
+from lighteditor.camera import view_projection
+from lighteditor.generate import light_field, random_scene
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.images import write_png
+from lighteditor.presets import PresetError, load_preset, save_preset
+from lighteditor.reference import ground_hits
+from lighteditor.resources import presets_dir
+from lighteditor.scene import Scene
+from tests.web.conftest import READY, canvas_pixels, open_scene
+
+SIZE = (640, 400)
+TIME = 2.0
+PINNED = f"#t={TIME:g}&size={SIZE[0]}x{SIZE[1]}&paused"
+SHIPPED = sorted(p for p in presets_dir().glob("*.json") if not p.name.endswith(".schema.json"))
+
+
+def random_scenes(folder: Path) -> list[tuple[str, Scene]]:
+    """Seeded random scenes (the generator the GPU tests use), one with a PNG ground of odd size, and a field past
+    WebGL2's uniform block (1024 lights here) so the page's float texture is drawn too."""
+    scenes = [(f"random seed {seed}", random_scene(np.random.default_rng(seed), textured=seed % 2 == 0))
+              for seed in (3, 8, 21, 40)]
+    texture = folder / "odd.png"
+    write_png(texture, np.random.default_rng(5).integers(0, 256, (23, 37, 3), dtype=np.uint8))
+    png = random_scene(np.random.default_rng(11), textured=True)
+    png.ground.texture = texture
+    scenes.append(("random seed 11, a 37 x 23 PNG ground", png))
+    scenes.append(("1100 lights (float texture)", light_field(1100, light_range=3.0, seed=2, size=(20.0, 20.0))))
+    return scenes
+
+
+def test_every_preset_and_random_ones_match_forward_within_one_step(page: Page, renderer, tmp_path: Path):
+    cases = [(path.stem, load_preset(path)) for path in SHIPPED] + random_scenes(tmp_path)
+    worst, storages = {}, {}
+    for name, scene in cases:
+        open_scene(page, scene, tmp_path, PINNED)
+        assert page.evaluate("lighteditorPage.error") is None, name
+        web = canvas_pixels(page)
+        storages[name] = page.evaluate("lighteditorPage.storage")
+        desktop = renderer.render(scene, SIZE, TIME, RenderOptions.of("forward"))
+        inside = interior(ground_hits(scene, SIZE).mask)
+        assert inside.sum() > 1000, name  # the ground is in view: a blank page cannot pass
+        worst[name] = int(np.abs(web.astype(int) - desktop.astype(int)).max(axis=2)[inside].max())
+    print("worst difference (8-bit steps) on the ground's interior:", worst)
+    assert all(steps <= 1 for steps in worst.values()), worst
+    assert storages["1100 lights (float texture)"] == "texture" and storages["tutorial20"] == "block"
+
+
+def test_the_page_uses_the_camera_maths_of_lighteditor(page: Page, tmp_path: Path):
+    scene = load_preset(presets_dir() / "grid64.json")
+    open_scene(page, scene, tmp_path, PINNED)
+    matrices = page.evaluate(f"lighteditorPage.matrices({SIZE[0]}, {SIZE[1]})")
+    eye = np.asarray(scene.camera.position, dtype=np.float64)
+    expected = view_projection(scene.camera, SIZE, eye)  # camera-relative, as frame_inputs
+    assert np.allclose(np.reshape(matrices["vp"], (4, 4)), expected, rtol=1e-12, atol=1e-12)
+
+
+def test_the_fragment_pins_time_size_and_pause_and_play_moves_on(page: Page, tmp_path: Path):
+    scene = load_preset(presets_dir() / "tutorial20-elevated.json")
+    open_scene(page, scene, tmp_path, "#t=2&size=320x200&paused")
+    first = canvas_pixels(page)
+    assert first.shape == (200, 320, 3)
+    time.sleep(0.3)
+    assert np.array_equal(canvas_pixels(page), first)  # paused: the same moment
+    assert page.evaluate("document.getElementById('time').value") == "2"
+    page.evaluate("document.getElementById('time').value = '5'; "
+                  "document.getElementById('time').dispatchEvent(new Event('input'))")
+    assert not np.array_equal(canvas_pixels(page), first)  # the slider moves the lights
+    page.click("#play")
+    drawn = page.evaluate("lighteditorPage.drawn")
+    page.wait_for(f"lighteditorPage.drawn > {drawn + 2}")  # playing: frames keep coming
+    assert float(page.evaluate("document.getElementById('time').value")) > 5
+    # a device scale of 2 keeps the pinned size in device pixels
+    page.viewport(800, 600, scale=2.0)
+    open_scene(page, scene, tmp_path, "#t=2&size=320x200&paused")
+    assert page.evaluate("[document.getElementById('view').width, document.getElementById('view').clientWidth]") \
+        == [320, 160]
+    assert np.array_equal(canvas_pixels(page), first)
+    # no fragment: the window's width at 16:10, playing
+    page.viewport(1000, 700)
+    open_scene(page, scene, tmp_path)
+    width, height = page.evaluate("[document.getElementById('view').width, document.getElementById('view').height]")
+    assert height == round(width * 10 / 16) and width > 300
+    assert page.evaluate("document.getElementById('play').textContent") == "Pause"
+
+
+# Names a preset may hold, each trying to run code: the page sets window.__injected if any of it runs.
+HOSTILE = [
+    "</script><script>window.__injected = 'script'</script>",
+    "<img src=x onerror=\"window.__injected = 'img'\">",
+    "\"'><svg onload=window.__injected='svg'>",
+    "back\\slash \\\" \\u003c/script> \\n",
+    "line\u2028separator\u2029paragraph ${window.__injected = 'template'} `",
+    "<!-- <script>window.__injected = 'comment'</script>",
+    "&lt;b&gt; &amp; ]]> \u00e9\u6f22\U0001f600",
+]
+UNSAVABLE = ["lone \ud800 surrogate", "nul \u0000 character"]  # the loader refuses them: a scene made in code
+
+
+def test_names_are_data_never_markup_or_script(page: Page, tmp_path: Path):
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    lights = scene.point_lights
+    scene.point_lights = [lights[i % 2].copy() for i in range(len(HOSTILE) + len(UNSAVABLE))]
+    names = [*HOSTILE, *UNSAVABLE]
+    for light, name in zip(scene.point_lights, names, strict=True):
+        light.name = name
+    scene.name = HOSTILE[0] + HOSTILE[1]
+    # what a file can hold goes through the loader; the two it refuses are tried as a scene in code
+    saved = scene.copy()
+    saved.point_lights = saved.point_lights[: len(HOSTILE)]
+    save_preset(saved, tmp_path / "hostile.json")
+    assert [light.name for light in load_preset(tmp_path / "hostile.json").point_lights] == HOSTILE
+    for name in UNSAVABLE:
+        text = json.dumps({**json.loads((tmp_path / "hostile.json").read_text()), "name": name})
+        (tmp_path / "unsavable.json").write_text(text)
+        with pytest.raises(PresetError):
+            load_preset(tmp_path / "unsavable.json")
+    for named, fragment in ((saved, PINNED), (scene, "")):  # paused, and playing
+        open_scene(page, named, tmp_path, fragment, name="hostile.html")
+        expected = [light.name for light in named.point_lights]
+        # compared in the page: a lone surrogate cannot cross the DevTools protocol's UTF-8 as it is
+        seen = page.evaluate(f"""(() => {{ const names = {json.dumps(expected)}, title = {json.dumps(scene.name)};
+            const options = [...document.querySelectorAll('#lights option')].map((o) => o.textContent);
+            return {{
+            injected: window.__injected === undefined ? null : String(window.__injected),
+            violations: lighteditorPage.violations, error: lighteditorPage.error,
+            scripts: document.scripts.length, markup: document.querySelectorAll('img, svg, b').length,
+            options: options.length === names.length && options.every((text, i) => text === names[i]),
+            chosen: document.getElementById('light-name').textContent === names[0],
+            title: document.getElementById('title').textContent === title,
+            tab: document.title === title + ' - lighteditor' }}; }})()""")
+        assert seen["injected"] is None and seen["violations"] == [] and seen["error"] is None
+        assert seen["scripts"] == 2 and seen["markup"] == 0  # the data block and the page's script, nothing else
+        assert seen["options"] and seen["chosen"] and seen["title"] and seen["tab"]
+    assert page.events("Runtime.exceptionThrown") == []
+
+
+def test_the_page_fetches_nothing_and_its_policy_forbids_it(page: Page, tmp_path: Path):
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    url = open_scene(page, scene, tmp_path)  # playing: frames, the texture, the panel all run
+    page.click("#play")
+    page.click("#view")
+    time.sleep(0.3)
+    requests = [event["params"]["request"]["url"] for event in page.events("Network.requestWillBeSent")]
+    texture = page.evaluate("JSON.parse(document.getElementById('lighteditor-data').textContent).texture")
+    # the page itself, and its own embedded texture decoded from a data: URI (no fetch leaves the page)
+    assert [u for u in requests if u != texture] == [url]
+    policy = page.evaluate("document.querySelector('meta[http-equiv=Content-Security-Policy]').content")
+    assert "default-src 'none'" in policy and "unsafe" not in policy
+    refused = page.evaluate("fetch('http://127.0.0.1:9/x').then(() => 'fetched', () => 'refused')")
+    assert refused == "refused" and "connect-src" in page.evaluate("lighteditorPage.violations")
+
+
+def test_download_preset_writes_what_validate_accepts_with_the_edits(page: Page, tmp_path: Path):
+    downloads = tmp_path / "downloads"
+    downloads.mkdir()
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    open_scene(page, scene, tmp_path, PINNED, file_name="tutorial20.json")
+    page.allow_downloads(downloads)
+    # an edit through the panel: the second light, its linear attenuation, as a user types it
+    page.evaluate("""(() => { const select = document.getElementById('lights');
+        select.value = '1'; select.dispatchEvent(new Event('change'));
+        const field = [...document.querySelectorAll('#light label')].find((l) => l.textContent === 'linear')
+            .querySelector('input');
+        field.value = '0.25'; field.dispatchEvent(new Event('input')); })()""")
+    page.click("#download")
+    page.wait_download()
+    saved = downloads / "tutorial20.json"
+    checked = subprocess.run([sys.executable, "-m", "lighteditor", "validate", str(saved)], capture_output=True,
+                             text=True, timeout=120)
+    assert checked.returncode == 0, checked.stderr
+    expected = scene.copy()
+    expected.point_lights[1].attenuation.linear = 0.25
+    assert load_preset(saved) == expected  # what `lighteditor edit` opens
+
+
+def test_past_what_the_browser_holds_the_page_says_so(browser, tmp_path: Path):
+    """The browser's limits lowered before the page runs (its block to 16 lights, its textures to 8 texels a
+    side: 16 lights), grid64's 64 lights: the page draws nothing and says why."""
+    tab = browser.page()
+    lowered = """(() => { const real = WebGL2RenderingContext.prototype.getParameter;
+        WebGL2RenderingContext.prototype.getParameter = function (name) {
+            if (name === this.MAX_UNIFORM_BLOCK_SIZE) return 16 * 64;
+            if (name === this.MAX_TEXTURE_SIZE) return 8;
+            return real.call(this, name); }; })()"""
+    tab.call("Page.addScriptToEvaluateOnNewDocument", {"source": lowered})
+    try:
+        open_scene(tab, load_preset(presets_dir() / "grid64.json"), tmp_path, PINNED)
+        message = tab.evaluate("[lighteditorPage.error, document.getElementById('message').hidden]")
+        assert message[1] is False
+        assert message[0].startswith("64 point lights are more than this browser's WebGL2 holds (16")
+        assert canvas_pixels(tab).max() == 0
+    finally:
+        browser.call("Target.closeTarget", {"targetId": tab.target})
+
+
+def test_orbit_pan_and_zoom_move_the_camera_and_download_keeps_it(page: Page, tmp_path: Path):
+    scene = load_preset(presets_dir() / "tutorial20-elevated.json")
+    open_scene(page, scene, tmp_path, PINNED)
+    before = canvas_pixels(page)
+    box = page.evaluate("(() => { const r = document.getElementById('view').getBoundingClientRect();"
+                        " return [r.x + r.width / 2, r.y + r.height / 2]; })()")
+    x, y = box
+    for kind, dx in (("mousePressed", 0), ("mouseMoved", 40), ("mouseReleased", 40)):
+        page.call("Input.dispatchMouseEvent", {"type": kind, "x": x + dx, "y": y, "button": "left",
+                                               "buttons": 1, "clickCount": 1})
+    page.call("Input.dispatchMouseEvent", {"type": "mouseWheel", "x": x, "y": y, "deltaX": 0, "deltaY": 100})
+    camera = page.evaluate("lighteditorPage.preset.camera")
+    target = np.asarray(scene.camera.target)
+    distance = np.linalg.norm(np.asarray(scene.camera.position) - target)
+    assert camera["target"] == list(scene.camera.target)  # orbit and zoom turn about the target
+    assert math.isclose(np.linalg.norm(np.asarray(camera["position"]) - target), distance * math.exp(0.1),
+                        rel_tol=1e-9)
+    assert camera["position"][0] != scene.camera.position[0]
+    assert not np.array_equal(canvas_pixels(page), before)
+    assert page.evaluate(READY)
