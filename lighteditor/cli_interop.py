@@ -23,8 +23,8 @@ GLTF_SUFFIXES = (".gltf", ".glb")
 
 
 def add_parsers(commands: Any) -> None:
-    export = commands.add_parser("export",
-                                 help="write a preset as glTF 2.0 (.gltf or .glb), as code for the tutorial or as a web page")
+    export = commands.add_parser("export", help="write a preset as glTF 2.0 (.gltf or .glb), as code for the "
+                                                "tutorial or as a web page")
     export.add_argument("preset", type=Path, help="a preset JSON file")
     export.add_argument("-o", "--output", type=Path, default=None, metavar="OUT",
                         help="OUT.gltf or OUT.glb; with --to, the code file or OUT.html (default: print it)")

@@ -1,5 +1,5 @@
-"""The editor's interop commands: File > Import glTF..., Export glTF..., Export code..., Export web page...; Edit > Copy light,
-Paste light onto selected, Paste as new light, Copy as C++.
+"""The editor's interop commands: File > Import glTF..., Export glTF..., Export code..., Export web page...;
+Edit > Copy light, Paste light onto selected, Paste as new light, Copy as C++.
 
 The converters are lighteditor.interop's (the command line runs the same ones). The clipboard is the system's,
 through GLFW rather than ImGui's (which the ImGui test engine keeps to itself), as text: a preset's light entry,

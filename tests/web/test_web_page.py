@@ -33,8 +33,7 @@ SHIPPED = sorted(p for p in presets_dir().glob("*.json") if not p.name.endswith(
 
 
 def random_scenes(folder: Path) -> list[tuple[str, Scene]]:
-    """Seeded random scenes (the generator the GPU tests use), one with a PNG ground of odd size, and a field past
-    WebGL2's uniform block (1024 lights here) so the page's float texture is drawn too."""
+    """Seeded random scenes (the generator the GPU tests use), one with a PNG ground of odd size."""
     scenes = [(f"random seed {seed}", random_scene(np.random.default_rng(seed), textured=seed % 2 == 0))
               for seed in (3, 8, 21, 40)]
     texture = folder / "odd.png"
@@ -42,25 +41,34 @@ def random_scenes(folder: Path) -> list[tuple[str, Scene]]:
     png = random_scene(np.random.default_rng(11), textured=True)
     png.ground.texture = texture
     scenes.append(("random seed 11, a 37 x 23 PNG ground", png))
-    scenes.append(("1100 lights (float texture)", light_field(1100, light_range=3.0, seed=2, size=(20.0, 20.0))))
     return scenes
 
 
+def worst_difference(page: Page, renderer, scene: Scene, size: tuple[int, int]) -> int:
+    """The page at `size`, paused at TIME, against forward: the worst channel on the ground's interior, in steps."""
+    web = canvas_pixels(page)
+    desktop = renderer.render(scene, size, TIME, RenderOptions.of("forward"))
+    inside = interior(ground_hits(scene, size).mask)
+    assert inside.sum() > size[0] * size[1] / 20  # the ground is in view: a blank page cannot pass
+    return int(np.abs(web.astype(int) - desktop.astype(int)).max(axis=2)[inside].max())
+
+
 def test_every_preset_and_random_ones_match_forward_within_one_step(page: Page, renderer, tmp_path: Path):
-    cases = [(path.stem, load_preset(path)) for path in SHIPPED] + random_scenes(tmp_path)
-    worst, storages = {}, {}
-    for name, scene in cases:
+    worst = {}
+    for name, scene in [(path.stem, load_preset(path)) for path in SHIPPED] + random_scenes(tmp_path):
         open_scene(page, scene, tmp_path, PINNED)
-        assert page.evaluate("lighteditorPage.error") is None, name
-        web = canvas_pixels(page)
-        storages[name] = page.evaluate("lighteditorPage.storage")
-        desktop = renderer.render(scene, SIZE, TIME, RenderOptions.of("forward"))
-        inside = interior(ground_hits(scene, SIZE).mask)
-        assert inside.sum() > 1000, name  # the ground is in view: a blank page cannot pass
-        worst[name] = int(np.abs(web.astype(int) - desktop.astype(int)).max(axis=2)[inside].max())
+        assert page.evaluate("[lighteditorPage.error, lighteditorPage.storage]") == [None, "block"], name
+        worst[name] = worst_difference(page, renderer, scene, SIZE)
     print("worst difference (8-bit steps) on the ground's interior:", worst)
     assert all(steps <= 1 for steps in worst.values()), worst
-    assert storages["1100 lights (float texture)"] == "texture" and storages["tutorial20"] == "block"
+
+
+def test_past_the_uniform_block_the_lights_go_in_a_float_texture(page: Page, renderer, tmp_path: Path):
+    """1100 lights, past WebGL2's 64 KiB block here (1024): at 160 x 100, SwiftShader taking 12 s at 640 x 400."""
+    scene = light_field(1100, light_range=3.0, seed=2, size=(20.0, 20.0))
+    open_scene(page, scene, tmp_path, f"#t={TIME:g}&size=160x100&paused")
+    assert page.evaluate("[lighteditorPage.error, lighteditorPage.storage]") == [None, "texture"]
+    assert worst_difference(page, renderer, scene, (160, 100)) <= 1
 
 
 def test_the_page_uses_the_camera_maths_of_lighteditor(page: Page, tmp_path: Path):
