@@ -185,6 +185,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--choice", action="store_true",
                        help="auto's whole job, choosing included, against the best pinned method's, for jobs of 1, "
                             "60 and 600 frames on the bench's scenes: its table, printed")
+    bench.add_argument("--web", action="store_true",
+                       help="the exported web page's frame time in headless Chromium against forward's at 1280x720 "
+                            "(tutorial20, grid64, a 256-light field), and the page's size per shipped preset")
+    bench.add_argument("--screenshot", type=Path, default=None, metavar="OUT.png",
+                       help="with --web: also a screenshot of the page, as the browser shows it (docs/web-page.png)")
     bench.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)  # a few-second run, for the tests
 
     cli_interop.add_parsers(commands)
@@ -384,6 +389,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
     others = [flag for flag in ("tutorial", "editor", "mesh", "calibrate", "output", "oracle") if getattr(args, flag)]
     if args.docs is not None and others:
         raise UserError(f"bench --docs writes the main run's page: leave out --{others[0]}")
+    if args.screenshot is not None and not args.web:
+        raise UserError("bench --screenshot is the web page's: add --web")
+    if args.web:
+        from lighteditor.bench.browser import BrowserError
+        from lighteditor.bench.web import run_web_bench
+
+        try:
+            return run_web_bench(frames=1 if args.smoke else 10, screenshot_to=args.screenshot, smoke=args.smoke)
+        except BrowserError as error:
+            raise UserError(f"bench --web: {error}") from None
     if args.output:
         from lighteditor.output.bench import run_output_bench
 

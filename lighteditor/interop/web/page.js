@@ -407,13 +407,14 @@
   }, { passive: false });
 
   // ---------------------------------------------------------------- the panel
-  // A number field bound to object[key] (or object[key][index]); a value the preset format refuses is marked, not kept.
-  function numberField(parent, label, object, key, index, min) {
-    const wrap = document.createElement("label");
-    wrap.append(document.createTextNode(label));
+  // A number input bound to object()[key] (or object()[key][index]); a value the preset format refuses is marked,
+  // not kept. Returns the function that shows the bound value again.
+  function numberInput(parent, title, object, key, index, min) {
     const input = document.createElement("input");
     input.type = "number";
     input.step = "any";
+    input.setAttribute("aria-label", title);
+    input.title = title;
     const read = () => (index === undefined ? object()[key] : object()[key][index]);
     input.value = String(read());
     input.addEventListener("input", () => {
@@ -424,17 +425,27 @@
       if (index === undefined) object()[key] = value; else object()[key][index] = value;
       redraw();
     });
-    wrap.append(input);
-    parent.append(wrap);
+    parent.append(input);
     return () => { input.value = String(read()); input.classList.remove("bad"); };
   }
 
-  function vectorFields(parent, label, object, key, min) {
-    const row = document.createElement("div");
-    row.className = "row";
-    const refresh = ["x", "y", "z"].map((axis, i) => numberField(row, `${label} ${axis}`, object, key, i, min));
+  function fieldRow(parent, label) {
+    const row = document.createElement("label");
+    const text = document.createElement("span");
+    text.textContent = label;
+    row.append(text);
     parent.append(row);
-    return refresh;
+    return row;
+  }
+
+  const numberField = (parent, label, object, key, index, min) =>
+    numberInput(fieldRow(parent, label), label, object, key, index, min);
+
+  // Three inputs on one row: a colour's r, g, b or a vector's x, y, z.
+  function vectorFields(parent, label, object, key, min) {
+    const row = fieldRow(parent, label);
+    const axes = key === "color" ? ["r", "g", "b"] : ["x", "y", "z"];
+    return axes.map((axis, i) => numberInput(row, `${label} ${axis}`, object, key, i, min));
   }
 
   const sunBox = $("sun");
