@@ -8,14 +8,23 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     import numpy
 
-    from lighteditor.presets import PresetError, load_preset, save_preset
-    from lighteditor.scene import Attenuation, Camera, DirectionalLight, Ground, Material, Motion, PointLight, Scene
+    from lighteditor.scene.model import (
+        Attenuation,
+        Camera,
+        DirectionalLight,
+        Ground,
+        Material,
+        Motion,
+        PointLight,
+        Scene,
+    )
+    from lighteditor.scene.presets import PresetError, load_preset, save_preset
 
 # The public names load on first use (PEP 562), not when any lighteditor module is imported: the command line's
-# entry (lighteditor.entry) must be running, with its Ctrl+C handling, before numpy and jsonschema load.
-_LAZY = {**dict.fromkeys(("PresetError", "load_preset", "save_preset"), "lighteditor.presets"),
+# entry (lighteditor.cli.entry) must be running, with its Ctrl+C handling, before numpy and jsonschema load.
+_LAZY = {**dict.fromkeys(("PresetError", "load_preset", "save_preset"), "lighteditor.scene.presets"),
          **dict.fromkeys(("Attenuation", "Camera", "DirectionalLight", "Ground", "Material", "Motion", "PointLight",
-                          "Scene"), "lighteditor.scene")}
+                          "Scene"), "lighteditor.scene.model")}
 
 
 def __getattr__(name: str) -> object:

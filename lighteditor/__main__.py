@@ -2,6 +2,6 @@
 
 import sys
 
-from lighteditor.entry import main
+from lighteditor.cli.entry import main
 
 sys.exit(main())

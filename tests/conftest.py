@@ -71,9 +71,9 @@ def renderer(session_renderer: Renderer) -> Iterator[Renderer]:
 def high_light():
     """A factory: tutorial20's ground under one light `height` above it, swaying a little along x (at 8 up,
     smooth enough for a uniform mesh of 32 cells within 0.5 steps, at 16 up for 16 cells; at 2 up, not)."""
-    from lighteditor.presets import load_preset
-    from lighteditor.resources import presets_dir
-    from lighteditor.scene import Attenuation, Motion, PointLight
+    from lighteditor.scene.model import Attenuation, Motion, PointLight
+    from lighteditor.scene.presets import load_preset
+    from lighteditor.util.resources import presets_dir
 
     def make(height: float = 8.0):
         scene = load_preset(presets_dir() / "tutorial20.json")

@@ -8,21 +8,28 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from lighteditor.accuracy import compare, interior
-from lighteditor.adaptive_mesh import MAX_DEPTH, MAX_LEAVES, AdaptiveMesh, build_mesh, check_uniform, uniform_triangles
-from lighteditor.generate import random_scene
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.light_table import LightTable
-from lighteditor.presets import load_preset
-from lighteditor.reference import render_reference, total_light
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Attenuation, Material, PointLight, Scene
+from lighteditor.maths.accuracy import compare, interior
+from lighteditor.maths.adaptive_mesh import (
+    MAX_DEPTH,
+    MAX_LEAVES,
+    AdaptiveMesh,
+    build_mesh,
+    check_uniform,
+    uniform_triangles,
+)
+from lighteditor.maths.reference import render_reference, total_light
+from lighteditor.scene.generate import random_scene
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Attenuation, Material, PointLight, Scene
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 SIZE = (160, 100)
 
 
 def _preset(name: str):
-    if name.startswith("random"):  # random-N: lighteditor.generate's scene of seed N
+    if name.startswith("random"):  # random-N: lighteditor.scene.generate's scene of seed N
         return random_scene(np.random.default_rng(int(name.split("-")[1])), textured=True)
     return load_preset(presets_dir() / f"{name}.json")
 
@@ -193,8 +200,8 @@ def test_the_reported_difference_from_forward_is_at_the_ground_silhouette_only(r
 def test_a_few_small_pools_on_a_large_ground_go_deeper_rather_than_give_up():
     """The bench's 2-light field: pools a fraction of a unit wide on a 40 x 40 ground stop at MAX_DEPTH short of
     E; with few leaves the mesh is built again DEEPER levels deeper, and meets E there."""
-    from lighteditor.adaptive_mesh import DEEPER, _build_mesh
-    from lighteditor.generate import light_field
+    from lighteditor.maths.adaptive_mesh import DEEPER, _build_mesh
+    from lighteditor.scene.generate import light_field
 
     scene = light_field(2)
     lights = LightTable.from_scene(scene)

@@ -13,15 +13,15 @@ from collections.abc import Callable
 import moderngl
 import pytest
 
-from lighteditor.accuracy import compare
-from lighteditor.generate import light_field, random_scene
 from lighteditor.gpu import auto
 from lighteditor.gpu.context import renderer_name
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.light_table import LightTable
-from lighteditor.reference import render_reference
-from lighteditor.resources import default_preset
+from lighteditor.maths.accuracy import compare
+from lighteditor.maths.reference import render_reference
+from lighteditor.scene.generate import light_field, random_scene
+from lighteditor.scene.light_table import LightTable
+from lighteditor.util.resources import default_preset
 
 SIZE = (96, 54)
 
@@ -172,7 +172,7 @@ def test_render_method_auto_verbose_says_what_it_picked(tmp_path, config):
 
     auto.save_model(_model(renderer_name(headless_context()), forward=1.0, culled=5.0))
     out = tmp_path / "auto.png"
-    done = subprocess.run([sys.executable, "-m", "lighteditor.cli", "render", str(default_preset()), "-o", str(out),
+    done = subprocess.run([sys.executable, "-m", "lighteditor", "render", str(default_preset()), "-o", str(out),
                            "--size", "64x40", "--method", "auto", "-v"], capture_output=True, text=True,
                           env={**os.environ, "LIGHTEDITOR_CONFIG_DIR": str(config)}, timeout=120)
     assert done.returncode == 0, done.stderr
@@ -183,7 +183,7 @@ def test_render_method_auto_verbose_says_what_it_picked(tmp_path, config):
     assert "for a still" in done.stderr and "prepare" in done.stderr and "whole job" in done.stderr  # the job
     assert "prepared while choosing: nothing" in done.stderr  # forward's job could not be beaten: nothing spent
     assert " 1 steps" not in done.stderr  # said as a person would
-    pinned = subprocess.run([sys.executable, "-m", "lighteditor.cli", "render", str(default_preset()), "-o", str(out),
+    pinned = subprocess.run([sys.executable, "-m", "lighteditor", "render", str(default_preset()), "-o", str(out),
                              "--size", "64x40", "--method", "vertex:cells=8", "-v"], capture_output=True, text=True,
                             env={**os.environ, "LIGHTEDITOR_CONFIG_DIR": str(config)}, timeout=120)
     assert pinned.returncode == 0, pinned.stderr  # it printed nothing at all: -v looked broken

@@ -12,14 +12,14 @@ import threading
 
 import pytest
 
-from lighteditor.budget import load_kernels
-from lighteditor.generate import light_field
 from lighteditor.gpu import auto
 from lighteditor.gpu.choosing.cost_model import fallback_model
 from lighteditor.gpu.frame import frame_inputs
-from lighteditor.light_table import LightTable
-from lighteditor.presets import load_preset
-from lighteditor.resources import default_preset, presets_dir
+from lighteditor.maths.budget import load_kernels
+from lighteditor.scene.generate import light_field
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import default_preset, presets_dir
 
 SHIPPED = sorted(p for p in presets_dir().glob("*.json") if "schema" not in p.name)
 # What a still never needs: numba (unless a budget is binned), Ray, PyAV, the charts, the second JSON Schema
@@ -28,7 +28,7 @@ HEAVY = ("numba", "llvmlite", "ray", "av", "matplotlib", "plotly", "jsonschema",
          "pygltflib", "trimesh")
 LIST_MODULES = """
 import json, sys
-from lighteditor.cli import main
+from lighteditor.cli.commands import main
 code = main(sys.argv[1:])
 print(json.dumps({"code": code, "modules": sorted({name.split(".")[0] for name in sys.modules})}))
 """
@@ -113,13 +113,13 @@ def test_the_same_pick_whatever_the_machine_is_doing(count, frames, uncalibrated
 
 def test_the_defaults_bytes_are_the_same_from_two_processes(tmp_path, uncalibrated):
     field = tmp_path / "field.json"
-    from lighteditor.presets import save_preset
+    from lighteditor.scene.presets import save_preset
 
     save_preset(light_field(300), field)  # culled is picked: binning, the kernels, the bins handed on
     for preset in (default_preset(), field):
         outs = [tmp_path / f"{preset.stem}-{i}.png" for i in range(2)]
         for out in outs:
-            done = subprocess.run([sys.executable, "-m", "lighteditor.cli", "render", str(preset), "-o", str(out),
+            done = subprocess.run([sys.executable, "-m", "lighteditor", "render", str(preset), "-o", str(out),
                                    "--size", "1920x1200", "-v"], capture_output=True, text=True, env=uncalibrated,
                                   timeout=300)
             assert done.returncode == 0, done.stderr

@@ -1,11 +1,11 @@
-"""The editor's one background worker (lighteditor.background): latest wins, failures never reach the UI thread."""
+"""The editor's one background worker (lighteditor.util.background): latest wins, failures never reach the UI thread."""
 
 from __future__ import annotations
 
 import logging
 import threading
 
-from lighteditor.background import Latest, take_failures
+from lighteditor.util.background import Latest, take_failures
 
 
 def test_the_latest_job_wins_and_a_superseded_one_is_never_run_or_shown():
@@ -40,7 +40,7 @@ def test_a_failure_is_logged_and_shown_once_never_raised(caplog):
     def fails() -> int:
         raise ValueError("the reference ran out of memory")
 
-    with caplog.at_level(logging.ERROR, logger="lighteditor.background"):
+    with caplog.at_level(logging.ERROR, logger="lighteditor.util.background"):
         worker.submit(fails)  # nothing raised here, or later on this thread
         worker.join(10)
     assert worker.poll() is None

@@ -12,12 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lighteditor.cli import main
-from lighteditor.errors import RenderError
-from lighteditor.images import MAX_SIDE, encode_png, read_png
-from lighteditor.presets import PresetError, load_preset
-from lighteditor.resources import default_preset
-from lighteditor.textures import TextureError, load_png
+from lighteditor.cli.commands import main
+from lighteditor.scene.presets import PresetError, load_preset
+from lighteditor.scene.textures import TextureError, load_png
+from lighteditor.util.errors import RenderError
+from lighteditor.util.images import MAX_SIDE, encode_png, read_png
+from lighteditor.util.resources import default_preset
 
 pytestmark = pytest.mark.gl  # render runs the GL path
 TUTORIAL = json.loads(default_preset().read_text())
@@ -256,7 +256,7 @@ def test_a_byte_order_mark_is_allowed(tmp_path):
     ("brightness", "unknown key 'brightness' (expected one of: name, enabled, color"),
 ])
 def test_a_misspelt_required_key_is_named_with_the_key_it_resembles(key, message):
-    from lighteditor.presets import parse_preset
+    from lighteditor.scene.presets import parse_preset
 
     doc = json.loads(json.dumps(TUTORIAL))
     light = doc["point_lights"][1]
@@ -310,7 +310,7 @@ def test_the_clipboard_has_a_preset_files_limits():
 
 
 def test_hex_colours_say_what_is_wrong():
-    from lighteditor.colour import parse_hex, to_hex
+    from lighteditor.scene.colour import parse_hex, to_hex
 
     assert parse_hex("#FFF") == (1.0, 1.0, 1.0) and parse_hex("f80") == parse_hex("#ff8800")
     with pytest.raises(ValueError, match="alpha"):

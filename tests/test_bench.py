@@ -19,7 +19,7 @@ from lighteditor.bench.oracle import OracleRow
 from lighteditor.bench.plan import FULL, QUICK, SMOKE, UPLOADS, BenchPlan
 from lighteditor.bench.records import Results, Row
 from lighteditor.bench.report import CSV_COLUMNS, write_results
-from lighteditor.cli import main
+from lighteditor.cli.commands import main
 from lighteditor.gpu.auto import candidates
 from lighteditor.gpu.context import headless_current, renderer_name
 

@@ -16,10 +16,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lighteditor import budget
-from lighteditor.accuracy import compare, interior
 from lighteditor.bench.plan import spread_field
-from lighteditor.budget import (
+from lighteditor.gpu import culled
+from lighteditor.gpu.culled import bound_inputs, frame_budget
+from lighteditor.gpu.frame import frame_inputs
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.maths import budget
+from lighteditor.maths.accuracy import compare, interior
+from lighteditor.maths.budget import (
     BoundInputs,
     Boxes,
     budget_bins,
@@ -28,15 +32,11 @@ from lighteditor.budget import (
     pair_interval,
     pixel_minimum,
 )
-from lighteditor.falloff import STEP_8BIT
-from lighteditor.generate import light_field, random_scene
-from lighteditor.gpu import culled
-from lighteditor.gpu.culled import bound_inputs, frame_budget
-from lighteditor.gpu.frame import frame_inputs
-from lighteditor.gpu.options import RenderOptions
-from lighteditor.light_table import LightTable
-from lighteditor.reference import ground_hits, render_reference, total_light
-from lighteditor.scene import Attenuation, Camera, DirectionalLight, Ground, Material, PointLight, Scene
+from lighteditor.maths.reference import ground_hits, render_reference, total_light
+from lighteditor.scene.falloff import STEP_8BIT
+from lighteditor.scene.generate import light_field, random_scene
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Attenuation, Camera, DirectionalLight, Ground, Material, PointLight, Scene
 
 SIZE = (96, 54)
 # culled:budget=0.75 and deferred:budget=0.75 are what auto draws at E = 1: a float error below 1 step moves the
@@ -316,7 +316,7 @@ def test_the_binning_split_over_threads_gives_the_lists_of_one_piece(monkeypatch
 def test_the_cheapest_are_taken_first_while_their_sum_fits():
     """budget_kernel's selection (a quickselect) against the rule it implements: sort, take the cheapest while
     the running sum stays within the limit, of equal costs the first ones; ties, zeros, NaN and a limit of 0."""
-    from lighteditor.budget_kernel import cheapest_within
+    from lighteditor.maths.budget_kernel import cheapest_within
 
     rng = np.random.default_rng(5)
     for trial in range(3000):
@@ -337,7 +337,7 @@ def test_the_cheapest_are_taken_first_while_their_sum_fits():
 
 
 def test_kernel_folders_of_other_versions_go_once_unused_for_a_month(tmp_path: Path):
-    from lighteditor.budget_kernel import KERNEL_FOLDER_PREFIX, UNUSED_DAYS, prune_unused_kernel_folders
+    from lighteditor.maths.kernel_cache import KERNEL_FOLDER_PREFIX, UNUSED_DAYS, prune_unused_kernel_folders
 
     current, recent, old = (tmp_path / f"{KERNEL_FOLDER_PREFIX}{name}" for name in ("current", "recent", "old"))
     for folder in (current, recent, old):

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from lighteditor.resources import default_preset
+from lighteditor.util.resources import default_preset
 
 TUTORIAL = default_preset()
 ZERO_CONSTANT = ("must be > 0, got 0: the attenuation constant + linear*d + exp*d^2 would reach 0 at the light (a "
@@ -20,7 +20,7 @@ ZERO_CONSTANT = ("must be > 0, got 0: the attenuation constant + linear*d + exp*
 
 
 def run(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "lighteditor.cli", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "lighteditor", *args], capture_output=True, text=True,
                           env={**os.environ, **(env or {})}, cwd=cwd, timeout=300)
 
 
@@ -194,7 +194,7 @@ def test_no_command_prints_help():
 @pytest.mark.gl
 def test_edit_without_a_display_says_so_and_renders_instead(tmp_path: Path):
     env = {key: value for key, value in os.environ.items() if key not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    result = subprocess.run([sys.executable, "-m", "lighteditor.cli", "edit"], capture_output=True, text=True,
+    result = subprocess.run([sys.executable, "-m", "lighteditor", "edit"], capture_output=True, text=True,
                             env=env, cwd=tmp_path, timeout=300)
     assert result.returncode == 0, result.stderr
     assert "no display" in result.stderr and "headlessly" in result.stderr
@@ -207,10 +207,10 @@ def test_edit_of_a_broken_preset_names_the_file(tmp_path: Path):
     broken = tmp_path / "broken.json"
     broken.write_text('{"a\n')
     env = {key: value for key, value in os.environ.items() if key not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    result = subprocess.run([sys.executable, "-m", "lighteditor.cli", "edit", str(broken)], capture_output=True,
+    result = subprocess.run([sys.executable, "-m", "lighteditor", "edit", str(broken)], capture_output=True,
                             text=True, env=env, cwd=tmp_path, timeout=300)
     assert_one_line_error(result, f"{broken}: preset: not valid JSON: Invalid control character at line 1 column 4")
-    missing = subprocess.run([sys.executable, "-m", "lighteditor.cli", "edit", str(tmp_path / "nope.json")],
+    missing = subprocess.run([sys.executable, "-m", "lighteditor", "edit", str(tmp_path / "nope.json")],
                              capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
     assert_one_line_error(missing, f"lighteditor: {tmp_path / 'nope.json'}: cannot read")  # named once
     assert missing.stderr.count("nope.json") == 1
@@ -239,7 +239,7 @@ def test_edit_refuses_a_screenshot_that_would_replace_a_file_it_needs(tmp_path: 
 
 def test_edit_screenshot_without_a_display_is_one_line_error(tmp_path: Path):
     env = {key: value for key, value in os.environ.items() if key not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    result = subprocess.run([sys.executable, "-m", "lighteditor.cli", "edit", "--screenshot", str(tmp_path / "s.png")],
+    result = subprocess.run([sys.executable, "-m", "lighteditor", "edit", "--screenshot", str(tmp_path / "s.png")],
                             capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
     assert_one_line_error(result, "needs a display")
     assert not (tmp_path / "s.png").exists()

@@ -1,4 +1,4 @@
-"""Colour temperature, hex and intensity (lighteditor.colour) against published values."""
+"""Colour temperature, hex and intensity (lighteditor.scene.colour) against published values."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from lighteditor.colour import (
+from lighteditor.scene.colour import (
     kelvin_to_rgb,
     parse_hex,
     planck_xy,

@@ -106,9 +106,12 @@ def test_the_layout_in_architecture_names_every_module_and_package():
     layout = text.split("## Layout", 1)[1].split("```", 2)[1]
     named = {line.split()[0].rstrip(",") for line in layout.splitlines() if line.strip()}
     package = ROOT / "lighteditor"
-    modules = {p.name for p in package.glob("*.py") if p.stem not in ("__init__", "__main__")}
-    packages = {f"{p.name}/" for p in package.iterdir() if (p / "__init__.py").exists()}
-    missing = sorted((modules | packages) - named - {"cie1931.py"})  # cie1931: colour.py's data table, named there
+    folders = [p for p in package.iterdir() if (p / "__init__.py").exists()]
+    # every folder, and every module of the folders below the renderer (the data, the maths, the utilities and
+    # the command line, whose modules are few and each its own job)
+    modules = {p.name for f in folders if f.name in ("util", "scene", "maths", "cli") for p in f.glob("*.py")}
+    missing = sorted((modules | {f"{f.name}/" for f in folders}) - named - {"__init__.py", "cie1931.py"})
+    # cie1931: colour.py's data table, named there
     assert not missing, f"docs/architecture.md's layout does not name {missing}"
 
 

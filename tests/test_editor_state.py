@@ -9,7 +9,7 @@ import pytest
 from lighteditor.editor.camera_control import orbit, pan, zoom
 from lighteditor.editor.document import Document
 from lighteditor.editor.state import EditorState
-from lighteditor.resources import default_preset
+from lighteditor.util.resources import default_preset
 
 
 def fresh() -> EditorState:
@@ -259,8 +259,8 @@ def test_a_restored_recovery_becomes_the_restoring_sessions_own(tmp_path, monkey
 def test_a_many_light_preset_drawn_with_forward_switches_to_culled():
     from lighteditor.editor.document import Document
     from lighteditor.editor.state import EditorState
-    from lighteditor.generate import light_field
     from lighteditor.gpu.options import RenderOptions
+    from lighteditor.scene.generate import light_field
 
     state = EditorState(Document(light_field(400), None))
     state.options = RenderOptions.parse("forward")

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from lighteditor.falloff import (
+from lighteditor.scene.falloff import (
     ATTENUATION_FLOOR,
     RANGE_TABLE,
     attenuation_factor,
@@ -17,7 +17,7 @@ from lighteditor.falloff import (
     intensity_at,
     light_radius,
 )
-from lighteditor.scene import Attenuation, Material, PointLight
+from lighteditor.scene.model import Attenuation, Material, PointLight
 
 
 def test_radius_solves_the_quadratic():

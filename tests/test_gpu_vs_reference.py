@@ -7,14 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lighteditor.accuracy import compare
 from lighteditor.bench.plan import FULL
-from lighteditor.generate import light_field, random_scene
-from lighteditor.images import write_png
-from lighteditor.presets import load_preset
-from lighteditor.reference import render_reference
-from lighteditor.resources import default_preset, presets_dir
-from lighteditor.scene import (
+from lighteditor.maths.accuracy import compare
+from lighteditor.maths.reference import render_reference
+from lighteditor.scene.generate import light_field, random_scene
+from lighteditor.scene.model import (
     CHECKER,
     Attenuation,
     Camera,
@@ -25,6 +22,9 @@ from lighteditor.scene import (
     PointLight,
     Scene,
 )
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.images import write_png
+from lighteditor.util.resources import default_preset, presets_dir
 
 pytestmark = pytest.mark.gl
 

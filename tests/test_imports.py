@@ -1,11 +1,11 @@
 """Import arrows point one way, as a rule per folder that covers every module (a new one is checked without
-editing a list): no cycles among lighteditor's modules (counting imports inside functions too); the top-level
-modules (scene data, presets, the CPU maths, utilities) reach nothing of the GL, the editor, the output, the bench
-or the command line, and each subpackage reaches only the layers below it. Also: GLFW is imported in one module
-(after imgui_bundle), and no module imports another module's private names.
+editing a list): each folder of lighteditor is one layer and reaches only the layers below it, no module sits at
+the top level beside the folders (but the package's own `__init__` and `__main__`), and there are no import cycles,
+counting imports inside functions and under `if TYPE_CHECKING:` too. Also: GLFW is imported in one module (after
+imgui_bundle), and no module imports another module's private names.
 
 Read from the source with ast, so it needs no GL, no display and imports nothing. Imports under
-`if TYPE_CHECKING:` are left out of the layering: they serve annotations and never run.
+`if TYPE_CHECKING:` are left out of the layering (they serve annotations and never run), not out of the cycles.
 """
 
 from __future__ import annotations
@@ -14,37 +14,34 @@ import ast
 from pathlib import Path
 
 PACKAGE = Path(__file__).parent.parent / "lighteditor"
-# The command line: the only top-level modules above the others. Every other top-level module, whatever its name,
-# is held to the data layers' rule.
-COMMAND_LINE = ("cli", "cli_interop", "entry", "__main__")
-# What each folder may not reach, from the bottom up ("" is the top-level modules but the command line). A
-# subpackage without a rule here fails test_every_folder_has_a_rule.
+TOP_LEVEL = ("lighteditor", "lighteditor.__main__")  # the package's face: lazy public names and `python -m`
+# What each folder may not reach, from the bottom up. A folder without a rule here fails
+# test_every_folder_has_a_rule.
 FORBIDDEN = {
-    "": ("gpu", "editor", "output", "bench", "interop", *COMMAND_LINE),
-    "interop": ("gpu", "editor", "output", "bench", *COMMAND_LINE),  # converters: a scene in, a document out
-    "gpu": ("editor", "output", "bench", "interop", *COMMAND_LINE),
-    "output": ("editor", "bench", "interop", *COMMAND_LINE),
-    "editor": ("output", "bench", *COMMAND_LINE),
-    "bench": COMMAND_LINE,  # it measures the editor's frames too
+    "util": ("scene", "maths", "gpu", "interop", "output", "editor", "bench", "cli"),  # files, errors, workers
+    "scene": ("maths", "gpu", "interop", "output", "editor", "bench", "cli"),  # the data and its file format
+    "maths": ("gpu", "interop", "output", "editor", "bench", "cli"),  # the CPU maths, no GL
+    "gpu": ("interop", "output", "editor", "bench", "cli"),
+    "interop": ("gpu", "output", "editor", "bench", "cli"),  # converters: a scene in, a document out
+    "output": ("interop", "editor", "bench", "cli"),
+    "editor": ("output", "bench", "cli"),
+    "bench": ("cli",),  # it measures the editor's frames too
+    "cli": (),
 }
 GLFW_MODULE = "lighteditor.editor.glfw_library"
 
 
 def folder(module: str) -> str | None:
-    """The folder a module's rule belongs to: a subpackage's name, "" for the top-level modules, None for the
-    command line and the package itself."""
-    parts = module.split(".")
-    if len(parts) == 1 or (len(parts) == 2 and parts[1] in COMMAND_LINE):
+    """The folder (layer) a module belongs to; None for the package's own modules, "" for a module at the top
+    level, which test_no_module_sits_at_the_top_level refuses."""
+    if module in TOP_LEVEL:
         return None
-    if len(parts) == 2 and not (PACKAGE / parts[1]).is_dir():
-        return ""
-    return parts[1]
+    parts = module.split(".")
+    return parts[1] if (PACKAGE / parts[1]).is_dir() else ""
 
 
 def layer_of(module: str) -> str:
-    """The name FORBIDDEN uses for a module's layer: its subpackage, or the command-line module itself."""
-    parts = module.split(".")
-    return parts[1] if len(parts) > 1 else ""
+    return folder(module) or ""
 
 
 def module_name(path: Path) -> str:
@@ -59,7 +56,8 @@ def resolve(name: str, modules: set[str]) -> str | None:
     return name or None
 
 
-def import_graph() -> dict[str, set[str]]:
+def import_graph(type_checking: bool = False) -> dict[str, set[str]]:
+    """lighteditor's modules and the modules each imports; with type_checking, the annotation-only imports too."""
     files = {module_name(p): p for p in PACKAGE.rglob("*.py")}
     modules = set(files)
     graph: dict[str, set[str]] = {m: set() for m in modules}
@@ -68,7 +66,7 @@ def import_graph() -> dict[str, set[str]]:
         type_only = {id(n) for block in ast.walk(tree) if _is_type_checking_block(block) for n in ast.walk(block)}
         for node in ast.walk(tree):
             targets: list[str] = []
-            if id(node) in type_only:
+            if id(node) in type_only and not type_checking:
                 continue  # `if TYPE_CHECKING:` imports are for annotations and never run
             if isinstance(node, ast.Import):
                 targets = [alias.name for alias in node.names]
@@ -129,17 +127,21 @@ def reachable(graph: dict[str, set[str]], start: str) -> set[str]:
 
 def test_the_graph_sees_lazy_imports():
     graph = import_graph()
-    assert "lighteditor.textures" in graph["lighteditor.presets"]  # imported inside a function
+    assert "lighteditor.scene.textures" in graph["lighteditor.scene.presets"]  # imported inside a function
     assert "lighteditor.gpu.renderer" in graph["lighteditor.gpu.headless"]
 
 
-def test_no_import_cycles():
-    assert cycles(import_graph()) == []
+def test_no_import_cycles_also_under_type_checking():
+    assert cycles(import_graph(type_checking=True)) == []
 
 
 def test_every_folder_has_a_rule():
     subpackages = {p.name for p in PACKAGE.iterdir() if (p / "__init__.py").exists()}
-    assert subpackages | {""} == set(FORBIDDEN), "give the new folder its place in FORBIDDEN"
+    assert subpackages == set(FORBIDDEN), "give the new folder its place in FORBIDDEN"
+
+
+def test_no_module_sits_at_the_top_level():
+    assert [m for m in import_graph() if folder(m) == ""] == [], "put the module in its layer's folder"
 
 
 def layer_violations(graph: dict[str, set[str]]) -> list[str]:
@@ -147,27 +149,27 @@ def layer_violations(graph: dict[str, set[str]]) -> list[str]:
     found = []
     for module in sorted(graph):
         rule = folder(module)
-        if rule is None:
+        if not rule:
             continue
         above = sorted(m for m in reachable(graph, module) if layer_of(m) in FORBIDDEN[rule])
         if above:
-            found.append(f"{module} ({rule or 'top level'}) reaches {above}")
+            found.append(f"{module} ({rule}) reaches {above}")
     return found
 
 
 def test_each_folder_reaches_only_the_layers_below_it():
     assert layer_violations(import_graph()) == []
-    # every top-level module but the command line is held to the data rule, named in a list or not
-    for name in ("budget", "budget_kernel", "adaptive_mesh", "inspection", "colour", "config", "scene"):
-        assert folder(f"lighteditor.{name}") == ""
-    assert folder("lighteditor.cli") is None and folder("lighteditor.editor.app") == "editor"
+    # a module is held to its folder's rule, named in a list or not
+    assert folder("lighteditor.maths.budget_kernel") == "maths" and folder("lighteditor.editor.app") == "editor"
+    assert folder("lighteditor.cli.commands") == "cli" and folder("lighteditor.__main__") is None
 
 
 def test_the_rule_sees_a_data_module_that_reaches_the_gpu_through_another():
-    graph = {"lighteditor.colour": {"lighteditor.light_table"}, "lighteditor.light_table": {"lighteditor.gpu.auto"},
+    graph = {"lighteditor.scene.colour": {"lighteditor.scene.light_table"},
+             "lighteditor.scene.light_table": {"lighteditor.gpu.auto"},
              "lighteditor.gpu.auto": set(), "lighteditor.editor.app": {"lighteditor.gpu.auto"}}
-    assert layer_violations(graph) == ["lighteditor.colour (top level) reaches ['lighteditor.gpu.auto']",
-                                       "lighteditor.light_table (top level) reaches ['lighteditor.gpu.auto']"]
+    assert layer_violations(graph) == ["lighteditor.scene.colour (scene) reaches ['lighteditor.gpu.auto']",
+                                       "lighteditor.scene.light_table (scene) reaches ['lighteditor.gpu.auto']"]
 
 
 def test_the_cycle_finder_finds_cycles():

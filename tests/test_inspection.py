@@ -9,11 +9,11 @@ import pytest
 
 from lighteditor.gpu.evaluated import lights_per_pixel
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.inspection import difference_stats, error_map, heat_colours, probe
-from lighteditor.light_table import LightTable
-from lighteditor.presets import load_preset
-from lighteditor.reference import render_reference
-from lighteditor.resources import presets_dir
+from lighteditor.maths.inspection import difference_stats, error_map, heat_colours, probe
+from lighteditor.maths.reference import render_reference
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 pytestmark = pytest.mark.gl
 

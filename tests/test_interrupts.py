@@ -14,9 +14,10 @@ from pathlib import Path
 
 import pytest
 
-from lighteditor import cli, interrupts
+from lighteditor.cli import commands as cli
 from lighteditor.output.jobs import RenderSettings, plan, run_job
-from lighteditor.resources import default_preset
+from lighteditor.util import interrupts
+from lighteditor.util.resources import default_preset
 
 TUTORIAL = default_preset()
 
@@ -112,7 +113,7 @@ def test_a_signal_that_breaks_a_kernels_dispatch_ends_as_the_signal(handlers, tm
     assert capsys.readouterr().err.strip().splitlines() == ["lighteditor: interrupted"]
     assert list(tmp_path.iterdir()) == []
 
-# Before lighteditor.entry, the command's first import loaded numpy and jsonschema before any handler was
+# Before lighteditor.cli.entry, the command's first import loaded numpy and jsonschema before any handler was
 # installed: a Ctrl+C then printed Python's traceback or killed it silently. The stop lands while numpy imports.
 _STOP_WHILE_IMPORTING = ("import os, signal, sys\n"
                          "class StopAtNumpy:\n"
@@ -144,7 +145,7 @@ def test_ctrl_c_at_any_point_of_a_render_ends_interrupted_with_130(tmp_path: Pat
 
     from signal_children import lighteditor_command
 
-    from lighteditor.resources import presets_dir
+    from lighteditor.util.resources import presets_dir
 
     args = ["render", str(presets_dir() / "grid64.json"), "-o", str(tmp_path / "g.png"), "--size", "480x300",
             "--frames", "400"]

@@ -8,18 +8,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lighteditor import budget_kernel as bk
-from lighteditor.accuracy import compare, interior
-from lighteditor.budget import Boxes, budget_bins
-from lighteditor.falloff import STEP_8BIT, attenuation_for_range
-from lighteditor.generate import light_field
 from lighteditor.gpu.culled import bound_inputs, frame_budget
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.light_table import LightTable
-from lighteditor.light_tree import LightTree, TreeCache
-from lighteditor.reference import ground_hits, light_parts, render_reference
-from lighteditor.scene import Attenuation, Camera, Material, Motion
+from lighteditor.maths import budget_kernel as bk
+from lighteditor.maths.accuracy import compare, interior
+from lighteditor.maths.budget import Boxes, budget_bins
+from lighteditor.maths.light_tree import LightTree, TreeCache
+from lighteditor.maths.reference import ground_hits, light_parts, render_reference
+from lighteditor.scene.falloff import STEP_8BIT, attenuation_for_range
+from lighteditor.scene.generate import light_field
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Attenuation, Camera, Material, Motion
 
 SIZE = (96, 54)
 
@@ -306,7 +306,7 @@ def test_the_tree_fields_keep_the_bench_density_and_refuse_an_unknown_view():
 def test_a_refit_that_loosens_the_tree_too_much_is_a_rebuild():
     """One light dragged across the field widens every node above it: past REBUILD_GROWTH the cache rebuilds,
     and the rebuilt tree is as tight as a fresh one."""
-    from lighteditor.light_tree import REBUILD_GROWTH
+    from lighteditor.maths.light_tree import REBUILD_GROWTH
 
     scene = light_field(400)
     _, packed, _ = _tree_of(scene)

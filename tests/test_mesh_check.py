@@ -10,18 +10,18 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from lighteditor.accuracy import interior
-from lighteditor.adaptive_mesh import build_mesh, feature_split
-from lighteditor.generate import random_scene
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.mesh_check import Lattice, MeshLighting, moving
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.vertex import frozen_lights
-from lighteditor.light_table import LightTable
-from lighteditor.presets import load_preset
-from lighteditor.reference import render_reference, total_light
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Attenuation, PointLight
+from lighteditor.maths.accuracy import interior
+from lighteditor.maths.adaptive_mesh import build_mesh, feature_split
+from lighteditor.maths.reference import render_reference, total_light
+from lighteditor.scene.generate import random_scene
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Attenuation, PointLight
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 SIZE = (160, 100)
 pytestmark = pytest.mark.gl
@@ -111,7 +111,7 @@ def _lit(renderer, seed: int, time: float):
 def test_the_gpus_triangle_bounds_are_the_cpus_formula(renderer, seed):
     """lattice_bounds.fs is the GPU's copy of budget_kernel.lattice_bounds: on the same lattice light, every
     triangle's bound is the CPU's to float32, and never below it."""
-    from lighteditor.adaptive_mesh import bounds_from_light
+    from lighteditor.maths.adaptive_mesh import bounds_from_light
 
     with _lit(renderer, seed, 0.7) as (scene, mesh, lighting):
         gpu = lighting.bounds()
@@ -255,7 +255,7 @@ def test_releasing_a_renderer_that_drew_a_kept_mesh_leaves_no_gl_error(gl_contex
 
 
 def test_a_light_that_is_not_finite_meets_no_bound():
-    from lighteditor.adaptive_mesh import bounds_from_light, lattice_points
+    from lighteditor.maths.adaptive_mesh import bounds_from_light, lattice_points
 
     triangles = np.array([[[0, 0], [1, 0], [0, 1]]])
     light = np.zeros((lattice_points(triangles).shape[1], 3))

@@ -14,20 +14,20 @@ import numpy as np
 import pytest
 
 import lighteditor
-from lighteditor.accuracy import compare
-from lighteditor.culling import bin_lights, screen_bounds
-from lighteditor.generate import light_field, random_scene
 from lighteditor.gpu.culled import aligned_lists, eps_bins
 from lighteditor.gpu.deferred import VOLUME_CIRCUMRADIUS, VOLUME_INDICES, VOLUME_VERTICES
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.light_storage import capacity_for
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.registry import REGISTRY
-from lighteditor.light_table import LightTable
-from lighteditor.presets import load_preset
-from lighteditor.reference import ground_hits, render_reference
-from lighteditor.resources import default_preset, presets_dir
-from lighteditor.scene import Camera
+from lighteditor.maths.accuracy import compare
+from lighteditor.maths.culling import bin_lights, screen_bounds
+from lighteditor.maths.reference import ground_hits, render_reference
+from lighteditor.scene.generate import light_field, random_scene
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Camera
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import default_preset, presets_dir
 
 pytestmark = pytest.mark.gl
 
@@ -119,7 +119,7 @@ def test_vertex_with_one_cell_is_gouraud_on_the_tutorial_quad(renderer):
 def test_every_method_is_selectable_from_the_api_and_the_command_line(renderer, method, tmp_path: Path):
     from PIL import Image
 
-    from lighteditor.cli import main
+    from lighteditor.cli.commands import main
 
     scene = load_preset(GRID64)
     size = (64, 40)

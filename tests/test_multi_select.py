@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from lighteditor.editor.multi_select import matching, name_prefix, spread_edit
-from lighteditor.scene import Attenuation, Motion, PointLight
+from lighteditor.scene.model import Attenuation, Motion, PointLight
 
 
 def test_name_prefix_groups_by_the_name_without_its_numbers():

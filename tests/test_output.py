@@ -24,14 +24,14 @@ from lighteditor.output.jobs import frame_paths
 from lighteditor.output.pipeline import PILLOW_PNG, FramePipeline, PngSequence, RawFrame
 from lighteditor.output.sequence import render_overlapped, render_plain
 from lighteditor.output.timeline import Timeline
-from lighteditor.resources import default_preset, presets_dir
+from lighteditor.util.resources import default_preset, presets_dir
 
 TUTORIAL = default_preset()
 SIZE = (48, 30)
 
 
 def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "lighteditor.cli", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "lighteditor", *args], capture_output=True, text=True,
                           cwd=cwd, timeout=300)
 
 
@@ -138,9 +138,9 @@ def interrupt(args: list[str], ready: Callable[[], bool]) -> subprocess.Complete
 @pytest.mark.gl
 def test_a_failure_before_the_first_frame_removes_the_videos_temporary(renderer, tmp_path: Path):
     pytest.importorskip("av", reason="the video extra (scripts/setup test installs it)")
-    from lighteditor.errors import RenderError
     from lighteditor.output.formats import video_format
     from lighteditor.output.pipeline import VideoFile
+    from lighteditor.util.errors import RenderError
 
     sink = VideoFile(tmp_path / "clip.mp4", video_format(tmp_path / "clip.mp4"), (64, 40), 30.0)
     assert len(list(tmp_path.glob(".clip.mp4.*.tmp"))) == 1
@@ -336,8 +336,8 @@ def test_generate_is_reproducible_and_every_preset_validates(tmp_path: Path):
 
 
 def test_generated_scenes_cover_their_stated_ranges():
-    from lighteditor.falloff import RANGE_TABLE
-    from lighteditor.generate import dataset_scene
+    from lighteditor.scene.falloff import RANGE_TABLE
+    from lighteditor.scene.generate import dataset_scene
 
     scenes = [dataset_scene(seed=1, index=i) for i in range(60)]
     counts = {len(s.point_lights) for s in scenes}

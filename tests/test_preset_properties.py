@@ -16,7 +16,7 @@ from typing import Any
 from hypothesis import given
 from hypothesis import strategies as st
 
-from lighteditor.presets import (
+from lighteditor.scene.presets import (
     MAX_DEPTH,
     PresetError,
     _parse_json,
@@ -29,7 +29,7 @@ from lighteditor.presets import (
     schema_holds,
     schema_holds_fast,
 )
-from lighteditor.resources import presets_dir
+from lighteditor.util.resources import presets_dir
 
 SHIPPED = {p.stem: json.loads(p.read_text()) for p in sorted(presets_dir().glob("*.json"))
            if not p.name.endswith(".schema.json") and p.stem != "grid64"}  # grid64: 64 lights, slower per example

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from lighteditor import presets
-from lighteditor.presets import PresetError, dumps_preset, load_preset, parse_preset, save_preset
-from lighteditor.resources import default_preset, presets_dir, schema_path
+from lighteditor.scene import presets
+from lighteditor.scene.presets import PresetError, dumps_preset, load_preset, parse_preset, save_preset
+from lighteditor.util.resources import default_preset, presets_dir, schema_path
 
 SHIPPED_PRESETS = sorted(p for p in presets_dir().glob("*.json") if not p.name.endswith(".schema.json"))
 TUTORIAL = json.loads(default_preset().read_text())
@@ -353,7 +353,7 @@ def test_a_new_files_mode_follows_the_umask_without_ever_setting_it(tmp_path, mo
     """Issue 24: learning the umask set it to 0 for a moment, which any other thread creating a file then got."""
     import os
 
-    from lighteditor import atomic
+    from lighteditor.util import atomic
 
     old = os.umask(0o027)
     try:

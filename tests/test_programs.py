@@ -10,8 +10,8 @@ import pytest
 
 from lighteditor.gpu.programs import ShaderError, ShaderLibrary, compile_program, load_source
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.presets import load_preset
-from lighteditor.resources import default_preset, shaders_dir
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import default_preset, shaders_dir
 
 pytestmark = pytest.mark.gl
 

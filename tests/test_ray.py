@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from lighteditor.cli import main
-from lighteditor.resources import default_preset, presets_dir
+from lighteditor.cli.commands import main
+from lighteditor.util.resources import default_preset, presets_dir
 
 ray = pytest.importorskip("ray", reason="the ray extra (scripts/setup test installs it)")
 

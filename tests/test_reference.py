@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from lighteditor.reference import ground_hits, render_reference, sample_linear, to_8bit
-from lighteditor.scene import Attenuation, Camera, DirectionalLight, Ground, Material, PointLight, Scene
+from lighteditor.maths.reference import ground_hits, render_reference, sample_linear, to_8bit
+from lighteditor.scene.model import Attenuation, Camera, DirectionalLight, Ground, Material, PointLight, Scene
 
 
 def top_down_scene(**light) -> Scene:

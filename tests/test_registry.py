@@ -7,11 +7,11 @@ import pytest
 
 import lighteditor
 from lighteditor.bench.chart import marker_styles
-from lighteditor.cli import main
-from lighteditor.generate import light_field
+from lighteditor.cli.commands import main
 from lighteditor.gpu.method import Method
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.registry import REGISTRY, MethodSpec, choice, menu_entries, method_spec, register
+from lighteditor.scene.generate import light_field
 
 
 def test_every_registered_method_loads_a_method_class_and_its_menu_parses_back():

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from lighteditor.cli import main
-from lighteditor.resources import default_preset
+from lighteditor.cli.commands import main
+from lighteditor.util.resources import default_preset
 
 TUTORIAL = str(default_preset())
 

@@ -14,7 +14,7 @@ import pytest
 from PIL import Image
 from signal_children import lighteditor_command
 
-from lighteditor.resources import default_preset, presets_dir
+from lighteditor.util.resources import default_preset, presets_dir
 
 TUTORIAL = default_preset()
 

@@ -12,16 +12,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lighteditor.accuracy import compare, interior
-from lighteditor.falloff import ATTENUATION_FLOOR
-from lighteditor.generate import light_field
 from lighteditor.gpu.deferred import GBufferRangeError
 from lighteditor.gpu.forward import TooManyLightsError
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.presets import load_preset, save_preset
-from lighteditor.reference import render_reference, to_8bit
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Attenuation, Camera, DirectionalLight, Ground, Material, PointLight, Scene
+from lighteditor.maths.accuracy import compare, interior
+from lighteditor.maths.reference import render_reference, to_8bit
+from lighteditor.scene.falloff import ATTENUATION_FLOOR
+from lighteditor.scene.generate import light_field
+from lighteditor.scene.model import Attenuation, Camera, DirectionalLight, Ground, Material, PointLight, Scene
+from lighteditor.scene.presets import load_preset, save_preset
+from lighteditor.util.resources import presets_dir
 
 pytestmark = pytest.mark.gl
 
@@ -289,7 +289,7 @@ def test_ten_thousand_lights_are_refused_clearly_by_the_fixed_storages(renderer,
 
 
 def test_ten_thousand_lights_refused_in_one_line_on_the_command_line(ten_thousand, tmp_path: Path, capsys):
-    from lighteditor.cli import main
+    from lighteditor.cli.commands import main
 
     scene, _, _ = ten_thousand
     preset = tmp_path / "many.json"

@@ -7,9 +7,9 @@ import math
 import pytest
 
 from lighteditor.output.timeline import LoopError, motion_period, timeline
-from lighteditor.presets import load_preset
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Motion, PointLight, Scene
+from lighteditor.scene.model import Motion, PointLight, Scene
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 
 def scene_with_speeds(*speeds: float) -> Scene:

@@ -12,7 +12,7 @@ import pytest
 from PIL import Image
 
 import lighteditor
-from lighteditor.resources import default_preset, presets_dir
+from lighteditor.util.resources import default_preset, presets_dir
 
 av = pytest.importorskip("av", reason="the video extra (scripts/setup test installs it)")
 
@@ -21,7 +21,7 @@ ELEVATED = presets_dir() / "tutorial20-elevated.json"
 
 
 def run(*args: str, code: str | None = None) -> subprocess.CompletedProcess:
-    command = [sys.executable, "-c", code, *args] if code else [sys.executable, "-m", "lighteditor.cli", *args]
+    command = [sys.executable, "-c", code, *args] if code else [sys.executable, "-m", "lighteditor", *args]
     return subprocess.run(command, capture_output=True, text=True, timeout=300)
 
 
@@ -133,7 +133,8 @@ def test_odd_sizes_for_h264_are_one_line(tmp_path: Path):
 
 
 def test_without_pyav_the_message_says_what_to_install(tmp_path: Path):
-    hide_av = "import sys; sys.modules['av'] = None; from lighteditor.cli import main; sys.exit(main(sys.argv[1:]))"
+    hide_av = ("import sys; sys.modules['av'] = None; from lighteditor.cli.commands import main; "
+               "sys.exit(main(sys.argv[1:]))")
     out = tmp_path / "x.webm"
     result = run("render", str(TUTORIAL), "-o", str(out), "--size", "16x10", "--frames", "2", code=hide_av)
     assert result.returncode == 1

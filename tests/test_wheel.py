@@ -39,7 +39,7 @@ def test_installed_wheel_renders_without_the_checkout(wheel: Path, tmp_path: Pat
     work = tmp_path / "elsewhere"
     work.mkdir()
     env = {**os.environ, "PYTHONPATH": str(site)}
-    code = ("import lighteditor, lighteditor.resources as r;"
+    code = ("import lighteditor, lighteditor.util.resources as r;"
             "print(lighteditor.__file__); print(r.shaders_dir()); print(r.default_preset())")
     shown = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=work,
                            check=True).stdout.split()

@@ -20,10 +20,10 @@ from dataclasses import dataclass
 
 import moderngl
 
-from lighteditor.generate import light_field, random_scene
-from lighteditor.presets import load_preset
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Scene
+from lighteditor.scene.generate import light_field, random_scene
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 JOBS = (1, 60, 600)
 SIZE = (960, 600)
@@ -109,9 +109,9 @@ def _steady_ms(jobs: list[tuple[object, str]], scene: Scene) -> list[float]:
 
 def _pinned(scene: Scene, max_error: float) -> list[str]:
     """auto's candidates that hold E on this scene: by their guarantee, a uniform mesh where its check passes."""
-    from lighteditor.adaptive_mesh import check_uniform
     from lighteditor.gpu.choosing.guarantees import VERTEX_LIGHT_LIMIT, candidates, uniform_cells, whole_budget
-    from lighteditor.light_table import LightTable
+    from lighteditor.maths.adaptive_mesh import check_uniform
+    from lighteditor.scene.light_table import LightTable
 
     lights = LightTable.from_scene(scene)
     out = []
@@ -152,9 +152,9 @@ def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], every
 
 
 def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print) -> list[ChoiceRow]:  # noqa: ANN001
-    from lighteditor.budget import load_kernels
     from lighteditor.gpu.choosing.calibration import kernel_load_ms
     from lighteditor.gpu.choosing.guarantees import candidates
+    from lighteditor.maths.budget import load_kernels
 
     load_kernels()
     kernels = kernel_load_ms()

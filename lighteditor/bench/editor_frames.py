@@ -23,7 +23,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from lighteditor.resources import presets_dir
+from lighteditor.util.resources import presets_dir
 
 VIEWPORT = (1280, 720)
 WINDOW = (1280, 800)
@@ -132,8 +132,8 @@ def edit_cost_table(count: int = MANY) -> str:
     from imgui_bundle.immapp import testing
 
     from lighteditor.editor.app import EditorApp, allow_slow_tests
-    from lighteditor.generate import light_field
-    from lighteditor.presets import dumps_preset
+    from lighteditor.scene.generate import light_field
+    from lighteditor.scene.presets import dumps_preset
 
     with tempfile.TemporaryDirectory() as folder:
         preset = Path(folder) / f"lights{count}.json"
@@ -202,8 +202,8 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
     from imgui_bundle.immapp import testing
 
     from lighteditor.editor.app import EditorApp, allow_slow_tests
-    from lighteditor.generate import light_field
-    from lighteditor.presets import dumps_preset
+    from lighteditor.scene.generate import light_field
+    from lighteditor.scene.presets import dumps_preset
 
     ctrl, key = imgui.Key.mod_ctrl, imgui.Key
     with tempfile.TemporaryDirectory() as folder:

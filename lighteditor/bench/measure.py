@@ -9,15 +9,15 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from lighteditor.accuracy import compare, interior
 from lighteditor.bench.plan import UPLOADS, BenchPlan, bench_scenes, spread_field
 from lighteditor.bench.records import Results, Row, UploadRow
 from lighteditor.bench.timing import time_frames
-from lighteditor.generate import light_field
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.light_table import LightTable
-from lighteditor.reference import render_reference, to_8bit
-from lighteditor.scene import Scene
+from lighteditor.maths.accuracy import compare, interior
+from lighteditor.maths.reference import render_reference, to_8bit
+from lighteditor.scene.generate import light_field
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
 
 
 def measure_plan(plan: BenchPlan, flip: Callable) -> Results:

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import time
 
-from lighteditor.accuracy import compare
-from lighteditor.presets import load_preset
-from lighteditor.reference import render_reference
-from lighteditor.resources import presets_dir
+from lighteditor.maths.accuracy import compare
+from lighteditor.maths.reference import render_reference
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 PRESETS = ("tutorial20", "studio", "grid64")
 UNIFORM = (4, 16, 64, 256)

@@ -19,13 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lighteditor.budget import DEFAULT_BUDGET, pixel_minimum
-from lighteditor.generate import random_scene
-from lighteditor.light_table import LightTable
-from lighteditor.presets import load_preset
-from lighteditor.reference import ground_hits, render_reference
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Scene
+from lighteditor.maths.budget import DEFAULT_BUDGET, pixel_minimum
+from lighteditor.maths.reference import ground_hits, render_reference
+from lighteditor.scene.generate import random_scene
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 PRESETS = ("tutorial20", "studio", "torches")
 EFFICIENCY_SAMPLES = 300

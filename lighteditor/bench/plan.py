@@ -5,11 +5,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from lighteditor.generate import light_field
 from lighteditor.gpu.registry import UPLOADS as UPLOAD_SETTINGS
-from lighteditor.presets import load_preset
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Scene
+from lighteditor.scene.generate import light_field
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 UPLOADS = tuple(u for u in UPLOAD_SETTINGS if u != "auto")  # the light storages whose upload cost is measured
 

@@ -12,12 +12,12 @@ from dataclasses import asdict
 from datetime import UTC, datetime
 from pathlib import Path
 
-from lighteditor.atomic import write_atomically
 from lighteditor.bench.chart import speed_vs_accuracy_html, speed_vs_accuracy_png
 from lighteditor.bench.page import benchmarks_page
 from lighteditor.bench.plan import UPLOADS
 from lighteditor.bench.records import Results
-from lighteditor.falloff import CULL_THRESHOLD
+from lighteditor.scene.falloff import CULL_THRESHOLD
+from lighteditor.util.atomic import write_atomically
 
 CSV_COLUMNS = ("method", "lights", "scene", "size", "median_ms", "cpu_ms", "reps", "accuracy_size",
                "rmse_steps", "max_steps", "within_one", "mean_flip", "non_finite")

@@ -58,16 +58,16 @@ class TreeRow:
 
 
 def tree_rows(plan: TreePlan, progress: bool = True) -> list[TreeRow]:
-    from lighteditor.accuracy import compare, interior
-    from lighteditor.budget import load_kernels, pixel_minimum
-    from lighteditor.falloff import STEP_8BIT
     from lighteditor.gpu.culled import bound_inputs, frame_bins
     from lighteditor.gpu.frame import frame_inputs
     from lighteditor.gpu.headless import headless_renderer
     from lighteditor.gpu.options import RenderOptions
-    from lighteditor.light_table import LightTable
-    from lighteditor.light_tree import TreeCache
-    from lighteditor.reference import ground_hits, render_reference
+    from lighteditor.maths.accuracy import compare, interior
+    from lighteditor.maths.budget import load_kernels, pixel_minimum
+    from lighteditor.maths.light_tree import TreeCache
+    from lighteditor.maths.reference import ground_hits, render_reference
+    from lighteditor.scene.falloff import STEP_8BIT
+    from lighteditor.scene.light_table import LightTable
 
     load_kernels()  # compiling is not binning
     renderer = headless_renderer()
@@ -143,9 +143,9 @@ def preparation_table(counts: tuple[int, ...], repetitions: int = 3) -> str:
 
     from lighteditor.gpu.culled import bound_inputs
     from lighteditor.gpu.frame import frame_inputs
-    from lighteditor.light_table import LightTable
-    from lighteditor.light_tree import LightTree
-    from lighteditor.presets import load_preset, save_preset
+    from lighteditor.maths.light_tree import LightTree
+    from lighteditor.scene.light_table import LightTable
+    from lighteditor.scene.presets import load_preset, save_preset
 
     lines = ["| lights | preset load + validate s | tree build ms | tree refit ms | tree depth |",
              "|---:|---:|---:|---:|---:|"]

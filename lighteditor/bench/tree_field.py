@@ -9,9 +9,9 @@ import math
 import numpy as np
 
 from lighteditor.bench.plan import SPREAD_DENSITY
-from lighteditor.falloff import attenuation_for_range
-from lighteditor.generate import CHECKER
-from lighteditor.scene import Camera, DirectionalLight, Ground, Material, PointLight, Scene
+from lighteditor.scene.falloff import attenuation_for_range
+from lighteditor.scene.generate import CHECKER
+from lighteditor.scene.model import Camera, DirectionalLight, Ground, Material, PointLight, Scene
 
 VIEWS = ("horizon", "above")
 EYE_HEIGHT = 24.0

@@ -5,10 +5,10 @@ from __future__ import annotations
 from lighteditor.bench.timing import time_frames
 from lighteditor.gpu.context import renderer_name
 from lighteditor.gpu.headless import headless_renderer
-from lighteditor.light_table import LightTable
-from lighteditor.presets import load_preset
-from lighteditor.reference import render_reference
-from lighteditor.resources import default_preset
+from lighteditor.maths.reference import render_reference
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import default_preset
 
 SIZE = (1920, 1200)
 

@@ -1,7 +1,7 @@
 """The Accuracy window: the current view against the float64 reference, and the latest bench chart.
 
 The GPU half of a measurement runs on the UI thread (GL lives there); the numpy reference runs in the
-editor's background worker (lighteditor.background: plain data in, latest wins, a failure is the
+editor's background worker (lighteditor.util.background: plain data in, latest wins, a failure is the
 measurement's error and the status bar's), so the editor keeps answering while it computes.
 """
 
@@ -15,14 +15,14 @@ import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
-from lighteditor.accuracy import Accuracy, compare
-from lighteditor.background import Latest
 from lighteditor.editor.panel import LOWER_SIDE_SPACE, Panel
 from lighteditor.editor.state import EditorState
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.light_table import as_lit
-from lighteditor.reference import render_reference
-from lighteditor.scene import Scene
+from lighteditor.maths.accuracy import Accuracy, compare
+from lighteditor.maths.reference import render_reference
+from lighteditor.scene.light_table import as_lit
+from lighteditor.scene.model import Scene
+from lighteditor.util.background import Latest
 
 MEASURE_WIDTH = 320  # the reference is numpy: a reduced size keeps it to a second or two
 BENCH_CHART = Path("bench-results") / "speed_vs_accuracy.png"

@@ -16,7 +16,6 @@ from pathlib import Path
 from imgui_bundle import hello_imgui, imgui, imguizmo, immapp
 from imgui_bundle.glfw_utils import glfw_window_hello_imgui
 
-from lighteditor.background import take_failures
 from lighteditor.editor import backdrop, dialogs, widgets
 from lighteditor.editor.accuracy_panel import AccuracyPanel
 from lighteditor.editor.autosave import Autosave
@@ -37,7 +36,8 @@ from lighteditor.gpu.auto import Choice
 from lighteditor.gpu.context import renderer_name
 from lighteditor.gpu.programs import ShaderError
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.light_table import lit_indices
+from lighteditor.scene.light_table import lit_indices
+from lighteditor.util.background import take_failures
 
 WINDOW_SIZE = (1280, 800)
 POLL_SECONDS = 0.5  # how often the open file and the shaders are checked for changes
@@ -387,7 +387,7 @@ class EditorApp:
             self.question.ask(dialogs.PROBLEM_TITLE, notice.text, [("OK", None)])
 
     def _save_screenshot(self) -> int:
-        from lighteditor.images import write_png
+        from lighteditor.util.images import write_png
 
         image = hello_imgui.final_app_window_screenshot()
         if image is None or image.size == 0:

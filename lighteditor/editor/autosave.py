@@ -28,11 +28,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
-from lighteditor.atomic import write_atomically
-from lighteditor.background import Latest
 from lighteditor.editor.settings import config_dir
-from lighteditor.presets import PresetError, parse_preset, scene_to_document
-from lighteditor.scene import Scene
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import PresetError, parse_preset, scene_to_document
+from lighteditor.util.atomic import write_atomically
+from lighteditor.util.background import Latest
 
 AUTOSAVE_SECONDS = 3.0
 FORMAT = "lighteditor-recovery"

@@ -7,8 +7,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from lighteditor.camera import view_basis
-from lighteditor.scene import Camera, Ground, Scene, Vec3
+from lighteditor.scene.camera import view_basis
+from lighteditor.scene.model import Camera, Ground, Scene, Vec3
 
 MAX_PITCH = math.radians(89.0)  # stay off the poles, where up is parallel to the view
 ZOOM_STEP = 0.9

@@ -12,8 +12,8 @@ import re
 from dataclasses import replace
 from pathlib import Path
 
-from lighteditor.presets import PresetError, validate_scene
-from lighteditor.scene import PointLight, Scene
+from lighteditor.scene.model import PointLight, Scene
+from lighteditor.scene.presets import PresetError, validate_scene
 
 _FIRST_LIGHT = re.compile(r"^point_lights\[0\]")
 

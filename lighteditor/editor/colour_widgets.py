@@ -2,7 +2,7 @@
 
 The preset keeps RGB only: the kelvin shown is the one last set here for that light (view state for this
 session, keyed by the light's identity, not its place in the list), since many colours have no temperature;
-a colour never set by temperature shows none. The conversions are lighteditor.colour's. Every field goes
+a colour never set by temperature shows none. The conversions are lighteditor.scene.colour's. Every field goes
 through widgets' one input path: a value it cannot hold is refused with the reason under the field.
 """
 
@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from lighteditor.colour import KELVIN_MAX, KELVIN_MIN, intensity, kelvin_to_rgb, parse_hex, to_hex, with_intensity
 from lighteditor.editor.widgets import drag_number, refuse, text_input
+from lighteditor.scene.colour import KELVIN_MAX, KELVIN_MIN, intensity, kelvin_to_rgb, parse_hex, to_hex, with_intensity
 
 Vec3 = tuple[float, float, float]
 START_KELVIN = 6504.0  # where a drag starts on a colour that has no temperature yet (D65's white)

@@ -6,9 +6,9 @@ import os
 from pathlib import Path
 
 from lighteditor.editor.history import share_lights
-from lighteditor.presets import load_preset, save_preset
-from lighteditor.resources import default_preset
-from lighteditor.scene import Scene
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import load_preset, save_preset
+from lighteditor.util.resources import default_preset
 
 
 class Document:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass
 
-from lighteditor.scene import Scene
+from lighteditor.scene.model import Scene
 
 DEFAULT_LIMIT = 500
 

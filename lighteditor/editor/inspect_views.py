@@ -19,21 +19,21 @@ import moderngl
 import numpy as np
 from imgui_bundle import imgui
 
-from lighteditor.background import Latest
 from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
 from lighteditor.editor.glfw_library import glfw
 from lighteditor.editor.state import MANY_LIGHTS, EditorState, Notice
 from lighteditor.editor.widgets import text_input
-from lighteditor.errors import RenderError
 from lighteditor.gpu.auto import AutoMethod
 from lighteditor.gpu.evaluated import lights_per_pixel_job
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.inspection import Probe, difference_stats, error_map, heat_colours, probe
-from lighteditor.light_table import LightTable, as_lit
-from lighteditor.presets import PresetError, load_preset
-from lighteditor.reference import render_reference, to_8bit
-from lighteditor.scene import Scene
+from lighteditor.maths.inspection import Probe, difference_stats, error_map, heat_colours, probe
+from lighteditor.maths.reference import render_reference, to_8bit
+from lighteditor.scene.light_table import LightTable, as_lit
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import PresetError, load_preset
+from lighteditor.util.background import Latest
+from lighteditor.util.errors import RenderError
 
 VIEWS = ("picture", "lights per pixel", "one light", "error", "compare")
 AGAINST = ("snapshot A", "preset file", "forward", "reference")
@@ -83,7 +83,7 @@ class InspectViews:
         self._wanted: tuple | None = None
         self._wanted_content: tuple | None = None  # _wanted without its size
         self._wanted_size: tuple[int, int] | None = None
-        # The editor's background worker (lighteditor.background), one for the views and one for the probe:
+        # The editor's background worker (lighteditor.util.background), one for the views and one for the probe:
         # jobs on plain data (scenes, tables, pictures), the newest wins, a failure is logged and said once.
         self._views: Latest[ViewImage] = Latest("inspect view", wake=glfw.post_empty_event)
         self._probes: Latest[tuple[tuple, Probe | None]] = Latest("probe", wake=glfw.post_empty_event)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lighteditor.atomic import write_atomically
 from lighteditor.editor import dialogs
 from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
 from lighteditor.editor.state import EditorState, Notice, unique_name
@@ -19,8 +18,9 @@ from lighteditor.interop.clipboard import light_from_text, light_to_text
 from lighteditor.interop.code_export import CPP_SUFFIXES, GLSL_SUFFIXES, cpp_code, cpp_light, glsl_code
 from lighteditor.interop.gltf_export import export_gltf
 from lighteditor.interop.gltf_import import import_gltf, texture_beside
-from lighteditor.presets import PresetError
-from lighteditor.scene import PointLight, Scene
+from lighteditor.scene.model import PointLight, Scene
+from lighteditor.scene.presets import PresetError
+from lighteditor.util.atomic import write_atomically
 
 IMPORT_TITLE = "Import glTF"
 EXPORT_TITLE = "Export glTF"

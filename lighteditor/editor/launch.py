@@ -32,8 +32,8 @@ def launch(preset: Path, screenshot: Path | None, frames: int) -> int:
 
 def render_instead(preset: Path, reason: str) -> int:
     from lighteditor.gpu.headless import headless
-    from lighteditor.images import write_png
-    from lighteditor.presets import load_preset
+    from lighteditor.scene.presets import load_preset
+    from lighteditor.util.images import write_png
 
     scene = load_preset(preset)
     FALLBACK_OUTPUT.mkdir(exist_ok=True)

@@ -28,7 +28,7 @@ from lighteditor.editor.widgets import (
     text_input,
     vec3_drag,
 )
-from lighteditor.falloff import (
+from lighteditor.scene.falloff import (
     STEP_8BIT,
     VISIBLE_SHARE,
     attenuation_for_range,
@@ -36,8 +36,8 @@ from lighteditor.falloff import (
     light_radius,
     share_radius,
 )
-from lighteditor.light_table import is_lit, lit_indices
-from lighteditor.scene import Motion, PointLight, normalized
+from lighteditor.scene.light_table import is_lit, lit_indices
+from lighteditor.scene.model import Motion, PointLight, normalized
 
 RADIUS_THRESHOLD = STEP_8BIT  # the editor's outer ring: where the largest channel falls below 1/255
 

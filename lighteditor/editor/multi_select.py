@@ -17,7 +17,7 @@ from imgui_bundle import imgui
 
 from lighteditor.editor.state import EditorState
 from lighteditor.editor.widgets import text_input
-from lighteditor.scene import PointLight
+from lighteditor.scene.model import PointLight
 
 RELATIVE = ("ambient_intensity", "diffuse_intensity")
 _PREFIX = re.compile(r"^(.*?)[\s\d._:#-]*$")

@@ -9,8 +9,8 @@ import contextlib
 import json
 from pathlib import Path
 
-from lighteditor.atomic import write_atomically
-from lighteditor.config import config_dir
+from lighteditor.util.atomic import write_atomically
+from lighteditor.util.config import config_dir
 
 RECENT_LIMIT = 8
 

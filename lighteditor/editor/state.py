@@ -21,9 +21,9 @@ from lighteditor.editor.checks import SceneChecker
 from lighteditor.editor.document import Document
 from lighteditor.editor.history import History, Snapshot, share_lights
 from lighteditor.gpu.options import DEFAULT_METHOD, RenderOptions
-from lighteditor.light_table import lit_indices
-from lighteditor.presets import PresetError
-from lighteditor.scene import Camera, PointLight, Scene
+from lighteditor.scene.light_table import lit_indices
+from lighteditor.scene.model import Camera, PointLight, Scene
+from lighteditor.scene.presets import PresetError
 
 DEFAULT_PERIOD = 60.0  # animation slider length when no light moves
 # Above this many lit lights forward (every light at every pixel) takes seconds a frame on a CPU

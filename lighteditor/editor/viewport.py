@@ -18,16 +18,16 @@ import moderngl
 import numpy as np
 from imgui_bundle import imgui, imguizmo
 
-from lighteditor.camera import look_at, perspective, view_basis, view_projection
 from lighteditor.editor.backdrop import Backdrop
 from lighteditor.editor.camera_control import orbit, pan
 from lighteditor.editor.inspect_views import InspectViews
 from lighteditor.editor.state import MANY_LIGHTS, EditorState
-from lighteditor.errors import RenderError
-from lighteditor.falloff import STEP_8BIT, VISIBLE_SHARE, light_radius, share_radius
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.light_table import LightTable, is_lit, lit_indices
-from lighteditor.scene import PointLight, Scene
+from lighteditor.scene.camera import look_at, perspective, view_basis, view_projection
+from lighteditor.scene.falloff import STEP_8BIT, VISIBLE_SHARE, light_radius, share_radius
+from lighteditor.scene.light_table import LightTable, is_lit, lit_indices
+from lighteditor.scene.model import PointLight, Scene
+from lighteditor.util.errors import RenderError
 
 gizmo = imguizmo.im_guizmo
 

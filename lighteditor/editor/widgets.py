@@ -16,7 +16,7 @@ import time
 import numpy as np
 from imgui_bundle import imgui
 
-from lighteditor.presets import text_problem
+from lighteditor.scene.presets import text_problem
 
 Vec3 = tuple[float, float, float]
 

@@ -19,7 +19,6 @@ from functools import lru_cache
 
 import moderngl
 
-from lighteditor.background import Latest
 from lighteditor.gpu.choosing.choice import (
     EDITOR_HORIZON_FRAMES,
     INTERIM_FORWARD_LIGHTS,
@@ -61,8 +60,9 @@ from lighteditor.gpu.frame import FrameInputs
 from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources
-from lighteditor.light_table import digest
-from lighteditor.scene import Scene
+from lighteditor.scene.light_table import digest
+from lighteditor.scene.model import Scene
+from lighteditor.util.background import Latest
 
 __all__ = ["BOUND_EVALUATIONS", "CALIBRATION_FILE", "CALIBRATION_VERSION",
            "EDITOR_HORIZON_FRAMES", "FALLBACK", "FAMILIES", "FLOAT_MARGIN", "INTERIM_FORWARD_LIGHTS", "PLAIN_COST",
@@ -120,7 +120,7 @@ class AutoMethod(Method):
         self._rechecked: tuple[str, bool] | None = None  # a uniform pick's last re-check: (mesh key, passed)
         self._key: str | None = None
         self._model: CostModel | None = None
-        # The editor's background worker (lighteditor.background): the newest choice wins
+        # The editor's background worker (lighteditor.util.background): the newest choice wins
         self._worker: Latest[tuple[str, Choice]] = Latest("auto")
         self._asked: str | None = None  # the key of the choice asked of the worker last
         self.hold = False  # the editor: a value or the view is being dragged; no new choice until it stops
@@ -226,8 +226,8 @@ class AutoMethod(Method):
     def _uniform_holds(self, scene: Scene, frame: FrameInputs, choice: Choice) -> bool:
         """Whether the picked uniform mesh's check passes for this frame's lights and eye (checked again only
         when they differ from the choice's or the last re-check's)."""
-        from lighteditor.adaptive_mesh import check_uniform
         from lighteditor.gpu.vertex import frozen_lights, mesh_key
+        from lighteditor.maths.adaptive_mesh import check_uniform
 
         cells, budget = uniform_cells(choice.method), choice.budget
         key = mesh_key(scene, frame, ("cells", cells, budget))

@@ -9,7 +9,7 @@ from contextlib import contextmanager
 
 import moderngl
 
-from lighteditor.errors import RenderError
+from lighteditor.util.errors import RenderError
 
 REQUIRED_GL = 330
 

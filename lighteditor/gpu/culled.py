@@ -1,9 +1,9 @@
 """`culled`: per-pixel like forward, but each pixel evaluates only the lights that can reach its screen tile.
 
-The binning is lighteditor.budget (compiled loops, every frame; lighteditor.culling at eps); the tile ranges
+The binning is lighteditor.maths.budget (compiled loops, every frame; lighteditor.maths.culling at eps); the tile ranges
 and the index list reach the shader as integer textures, the lights as the uniform block (the texture beyond
 its size), and lighting.fs's TILED_LIGHTS branch loops over them. Under a budget (the default) what a pixel
-leaves out is off by at most `budget` steps together (lighteditor.budget); with eps set, each skipped light is
+leaves out is off by at most `budget` steps together (lighteditor.maths.budget); with eps set, each skipped light is
 beyond its effective radius at eps there, so it would have added less than eps to each channel (but any number
 of them may be skipped).
 """
@@ -13,8 +13,6 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from lighteditor.budget import BoundInputs, BudgetBins, budget_bins
-from lighteditor.culling import TileBins, bin_lights, screen_bounds
 from lighteditor.gpu.forward import draw_ground
 from lighteditor.gpu.frame import FrameInputs
 from lighteditor.gpu.light_storage import LightStorage, LightTexture, UniformBlock, block_holds
@@ -22,9 +20,11 @@ from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources
 from lighteditor.gpu.uniforms import COMMON_DEFINES, set_value
-from lighteditor.light_table import digest
-from lighteditor.light_tree import LightTree, TreeCache
-from lighteditor.scene import Scene
+from lighteditor.maths.budget import BoundInputs, BudgetBins, budget_bins
+from lighteditor.maths.culling import TileBins, bin_lights, screen_bounds
+from lighteditor.maths.light_tree import LightTree, TreeCache
+from lighteditor.scene.light_table import digest
+from lighteditor.scene.model import Scene
 
 INDEX_ROW = 4096  # light indices per row of the index texture
 RANGES_UNIT = 2
@@ -75,7 +75,7 @@ def bound_inputs(scene: Scene, frame: FrameInputs) -> BoundInputs:
 def frame_budget(scene: Scene, frame: FrameInputs, budget: float, tile: int, with_reach: bool = False,
                  approximate: bool = False, tree: LightTree | None = None) -> BudgetBins:
     """The frame's lights per tile so that what a pixel leaves out is off by at most `budget` steps: skipped,
-    or with approximate, added at the middle of its range over the tile (lighteditor.budget; with a light tree
+    or with approximate, added at the middle of its range over the tile (lighteditor.maths.budget; with a light tree
     over bound_inputs(scene, frame).packed(), whole clusters at once)."""
     return budget_bins(bound_inputs(scene, frame), frame.view_projection, frame.ground_world[:3, 3],
                        scene.ground.size, frame.size, tile, budget, with_reach, approximate, tree)

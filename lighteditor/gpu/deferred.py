@@ -6,7 +6,7 @@
    icosahedron around the sphere where it adds at least eps, back faces only (so each pixel it covers is
    shaded once), depth-tested against the ground; the sun, and the lights whose volume would reach the
    near plane (or whose radius is infinite), in one full-screen pass that loops over them. Lights that
-   reach no visible ground (lighteditor.culling) are not drawn.
+   reach no visible ground (lighteditor.maths.culling) are not drawn.
 3. Final pass: albedo times light into the caller's target, as lighting.fs's last line.
 
 Settings: `normals` = u8 | f16 | f32 is the format of the normal and albedo targets, `position` = f16 | f32
@@ -22,9 +22,6 @@ from itertools import combinations
 import moderngl
 import numpy as np
 
-from lighteditor.camera import view_basis
-from lighteditor.culling import screen_bounds
-from lighteditor.errors import RenderError
 from lighteditor.gpu.culled import frame_budget
 from lighteditor.gpu.forward import draw_ground
 from lighteditor.gpu.frame import FrameInputs, gl_matrix
@@ -34,8 +31,11 @@ from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import Defines
 from lighteditor.gpu.resources import GpuResources, nearest_texture
 from lighteditor.gpu.uniforms import COMMON_DEFINES, set_scene_uniforms, set_value
-from lighteditor.light_table import LightTable
-from lighteditor.scene import Scene
+from lighteditor.maths.culling import screen_bounds
+from lighteditor.scene.camera import view_basis
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
+from lighteditor.util.errors import RenderError
 
 GBUFFER_UNITS = {"gAlbedoMap": 4, "gNormalMap": 5, "gPositionMap": 6, "gDepthMap": 6, "gLightMap": 7}
 TEXTURE_DTYPES = {"u8": "f1", "f16": "f2", "f32": "f4"}  # moderngl: f1 is 8-bit unsigned normalised
@@ -281,7 +281,7 @@ class DeferredMethod(Method):
 
         The drawn lights are those that reach visible ground, the full-screen ones first: those with an
         infinite radius, or whose volume would reach the near plane. Under a budget a light's volume reaches
-        the farthest ground of every tile that may not skip it (culled's binning, lighteditor.budget), so a
+        the farthest ground of every tile that may not skip it (culled's binning, lighteditor.maths.budget), so a
         pixel misses only lights its tile skips; with eps set, it is the sphere where the light adds eps.
         """
         table = frame.lights

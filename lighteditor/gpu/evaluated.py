@@ -2,7 +2,7 @@
 
 No GL calls: the culled method's tile lists (culled.frame_bins) and the deferred method's light volumes
 (DeferredMethod.light_instances) are computed for the frame as the methods compute them, then counted by
-lighteditor.inspection. Forward and vertex evaluate every lit light wherever there is ground; auto counts
+lighteditor.maths.inspection. Forward and vertex evaluate every lit light wherever there is ground; auto counts
 as the method it picked.
 """
 
@@ -18,10 +18,10 @@ from lighteditor.gpu.deferred import VOLUME_INDICES, VOLUME_VERTICES
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.inspection import lights_everywhere, volume_coverage
-from lighteditor.light_table import LightTable
-from lighteditor.reference import ground_hits
-from lighteditor.scene import Scene
+from lighteditor.maths.inspection import lights_everywhere, volume_coverage
+from lighteditor.maths.reference import ground_hits
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
 
 
 def lights_per_pixel(renderer: Renderer, scene: Scene, lights: LightTable, size: tuple[int, int],

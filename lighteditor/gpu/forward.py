@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import moderngl
 
-from lighteditor.errors import RenderError
 from lighteditor.gpu.frame import FrameInputs
 from lighteditor.gpu.light_storage import STORAGES, LightStorage, block_holds
 from lighteditor.gpu.method import Method, MethodLookup
@@ -12,7 +11,8 @@ from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import Defines
 from lighteditor.gpu.resources import GpuResources
 from lighteditor.gpu.uniforms import COMMON_DEFINES, GROUND_TEXTURE_UNIT, set_scene_uniforms
-from lighteditor.scene import Scene
+from lighteditor.scene.model import Scene
+from lighteditor.util.errors import RenderError
 
 
 class TooManyLightsError(RenderError):

@@ -10,9 +10,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from lighteditor.camera import view_projection
-from lighteditor.light_table import LightTable
-from lighteditor.scene import Scene, normalized
+from lighteditor.scene.camera import view_projection
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene, normalized
 
 
 @dataclass(frozen=True, slots=True)

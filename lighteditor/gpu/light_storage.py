@@ -11,7 +11,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from lighteditor.light_table import LightTable
+from lighteditor.scene.light_table import LightTable
 
 STD140_FLOATS_PER_LIGHT = 16  # PointLight in std140: Base (32 bytes), Position (16), Atten (16)
 LIGHTS_PER_ROW = 1024  # texture storage: 3 texels each, 3072 texels per row

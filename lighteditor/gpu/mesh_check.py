@@ -1,6 +1,6 @@
 """`vertex:max_error=E` lights its mesh on the GPU's pixel threads and keeps it while a re-check says it holds.
 
-The adaptive mesh (lighteditor.adaptive_mesh) is built on the CPU in float64, about 70 ms for 18 lights; a scene
+The adaptive mesh (lighteditor.maths.adaptive_mesh) is built on the CPU in float64, about 70 ms for 18 lights; a scene
 whose lights moved needed one every frame. Most frames, the mesh built for an earlier frame still meets E where
 the lights are now (random-2's holds for 5 s of its motion). So when the lights, the eye or the time change,
 the mesh's drawn triangles are checked again with the same bound at the same lattice points (the formula of
@@ -32,7 +32,11 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from lighteditor.adaptive_mesh import (
+from lighteditor.gpu.frame import FrameInputs, frozen_lights
+from lighteditor.gpu.light_storage import STORAGES, LightStorage, block_holds
+from lighteditor.gpu.resources import GpuResources, nearest_texture
+from lighteditor.gpu.uniforms import COMMON_DEFINES, set_scene_uniforms, set_value
+from lighteditor.maths.adaptive_mesh import (
     CORNER_POINTS,
     LATTICE,
     SAFETY,
@@ -45,13 +49,9 @@ from lighteditor.adaptive_mesh import (
     leaf_keys,
     leaf_levels,
 )
-from lighteditor.falloff import STEP_8BIT
-from lighteditor.gpu.frame import FrameInputs, frozen_lights
-from lighteditor.gpu.light_storage import STORAGES, LightStorage, block_holds
-from lighteditor.gpu.resources import GpuResources, nearest_texture
-from lighteditor.gpu.uniforms import COMMON_DEFINES, set_scene_uniforms, set_value
-from lighteditor.light_table import LightTable, digest
-from lighteditor.scene import Scene
+from lighteditor.scene.falloff import STEP_8BIT
+from lighteditor.scene.light_table import LightTable, digest
+from lighteditor.scene.model import Scene
 
 ROW = 256  # lattice points per row of the textures (vertex_lattice.vs reads gl_VertexID's texel)
 # texture units: 0 is the ground's, 1 the light storage's

@@ -12,7 +12,7 @@ if TYPE_CHECKING:  # the interface names these types; importing it loads no GL
     from lighteditor.gpu.frame import FrameInputs
     from lighteditor.gpu.options import RenderOptions
     from lighteditor.gpu.resources import GpuResources
-    from lighteditor.scene import Scene
+    from lighteditor.scene.model import Scene
 
 MethodLookup = Callable[[str], "Method"]  # the renderer's method(name): made on first use, kept
 

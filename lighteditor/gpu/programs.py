@@ -13,8 +13,8 @@ from pathlib import Path
 
 import moderngl
 
-from lighteditor.errors import RenderError
-from lighteditor.resources import shaders_dir
+from lighteditor.util.errors import RenderError
+from lighteditor.util.resources import shaders_dir
 
 Defines = tuple[tuple[str, str], ...]
 

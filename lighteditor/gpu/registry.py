@@ -13,13 +13,9 @@ import importlib
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
-from lighteditor.budget import DEFAULT_BUDGET
-from lighteditor.falloff import CULL_THRESHOLD
-
-if TYPE_CHECKING:
-    from lighteditor.gpu.method import Method
+from lighteditor.maths.budget import DEFAULT_BUDGET
+from lighteditor.scene.falloff import CULL_THRESHOLD
 
 
 @dataclass(frozen=True, slots=True)
@@ -135,7 +131,9 @@ class MethodSpec:
     eps): a method string that gives both is refused."""
 
     name: str
-    loader: str | type[Method]  # "module:Class", imported on first use (or the class itself)
+    # "module:Class", imported on first use, or the class itself: a Method subclass, typed as `type` because
+    # method.py sits above this module (its annotations name RenderOptions, which imports this registry)
+    loader: str | type
     settings: tuple[Setting, ...]
     marker: str
     menu: tuple[str, ...]
@@ -149,7 +147,7 @@ class MethodSpec:
             if first in given and second in given:
                 raise ValueError(f"{self.name}: {first} and {second} are alternatives: give one ({why})")
 
-    def load(self) -> type[Method]:
+    def load(self) -> type:
         if not isinstance(self.loader, str):
             return self.loader
         module, _, attribute = self.loader.partition(":")
@@ -207,7 +205,7 @@ UPLOADS = ("auto", "uniforms", "arrays", "block", "texture")  # lighteditor.gpu.
 UPLOAD = choice("upload", UPLOADS, "auto",
                 "how lights reach the shader: uniforms (tutorial's method 1), arrays (method 2), block, texture; "
                 "auto = block while the lights fit, else texture")
-# A budget bounds what the lights a pixel skips add together (lighteditor.budget); eps > 0 instead ends each
+# A budget bounds what the lights a pixel skips add together (lighteditor.maths.budget); eps > 0 instead ends each
 # light's reach where it adds less than eps (any number of such lights may be skipped): kept to compare.
 BUDGET = real("budget", DEFAULT_BUDGET, 0.0, 255.0,
               "the lights a pixel skips add at most this many 8-bit steps together (unless eps is set)", open=False)

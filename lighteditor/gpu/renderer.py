@@ -8,15 +8,15 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from lighteditor.errors import RenderError
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.method import Method
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import ShaderError, compile_program
 from lighteditor.gpu.registry import method_spec
 from lighteditor.gpu.resources import CLEAR_COLOR, GpuResources
-from lighteditor.light_table import LightTable
-from lighteditor.scene import Scene
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
+from lighteditor.util.errors import RenderError
 
 
 class Renderer:

@@ -7,10 +7,10 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from lighteditor.adaptive_mesh import uniform_triangles
 from lighteditor.gpu.programs import Defines, ShaderLibrary, compile_program
-from lighteditor.scene import CHECKER, Ground
-from lighteditor.textures import TextureError, ground_image
+from lighteditor.maths.adaptive_mesh import uniform_triangles
+from lighteditor.scene.model import CHECKER, Ground
+from lighteditor.scene.textures import TextureError, ground_image
 
 CLEAR_COLOR = (0.0, 0.0, 0.0, 0.0)  # the tutorial clears to black (the renderer before every frame)
 

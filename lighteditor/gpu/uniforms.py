@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import moderngl
 
-from lighteditor.falloff import ATTENUATION_FLOOR
 from lighteditor.gpu.frame import FrameInputs, gl_matrix
-from lighteditor.scene import Scene
+from lighteditor.scene.falloff import ATTENUATION_FLOOR
+from lighteditor.scene.model import Scene
 
 GROUND_TEXTURE_UNIT = 0
 COMMON_DEFINES = (("ATTENUATION_FLOOR", repr(ATTENUATION_FLOOR)),)

@@ -3,7 +3,7 @@
 The same functions of lighting.fs run in the vertex shader; the fragment shader multiplies the
 interpolated light by the texture. Cheap, and wrong wherever the light varies faster than the mesh:
 a light close above a coarse ground loses its highlight (tests/test_stability.py measures it).
-With `max_error=E` the mesh is lighteditor.adaptive_mesh's quadtree, refined until every drawn triangle's
+With `max_error=E` the mesh is lighteditor.maths.adaptive_mesh's quadtree, refined until every drawn triangle's
 check (its docstring says exactly what it guarantees) is within E steps of the CPU's lighting (or a cap is
 reached: see `last_mesh.met`). When the lights, the camera, the material or the time change it is checked again
 on the GPU (lighteditor.gpu.mesh_check, which also lights its vertices) and rebuilt only where that fails.
@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import moderngl
 
-from lighteditor.adaptive_mesh import AdaptiveMesh, build_mesh
 from lighteditor.gpu.forward import ForwardMethod
 from lighteditor.gpu.frame import FrameInputs, frozen_lights
 from lighteditor.gpu.mesh_check import ROW as LATTICE_ROW
@@ -24,8 +23,9 @@ from lighteditor.gpu.method import MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import CLEAR_COLOR, GpuResources, vertex_format
 from lighteditor.gpu.uniforms import COMMON_DEFINES, GROUND_TEXTURE_UNIT, set_scene_uniforms, set_value
-from lighteditor.light_table import digest
-from lighteditor.scene import Scene
+from lighteditor.maths.adaptive_mesh import AdaptiveMesh, build_mesh
+from lighteditor.scene.light_table import digest
+from lighteditor.scene.model import Scene
 
 
 class VertexMethod(ForwardMethod):

@@ -11,8 +11,8 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
-from lighteditor.presets import PresetError, parse_json_text, parse_preset, scene_to_document
-from lighteditor.scene import PointLight, Scene
+from lighteditor.scene.model import PointLight, Scene
+from lighteditor.scene.presets import PresetError, parse_json_text, parse_preset, scene_to_document
 
 
 def light_to_text(light: PointLight) -> str:

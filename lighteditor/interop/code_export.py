@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lighteditor.scene import Camera, Motion, PointLight, Scene, Vec3
+from lighteditor.scene.model import Camera, Motion, PointLight, Scene, Vec3
 
 SCALE_PER_FRAME = 0.0057
 FRAMES_PER_SECOND = 60.0

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import unquote
 
-from lighteditor.presets import PresetError, json_problem
+from lighteditor.scene.presets import PresetError, json_problem
 
 GLB_MAGIC = b"glTF"
 GLB_VERSION = 2

@@ -46,8 +46,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from lighteditor.falloff import STEP_8BIT, attenuation_factor, light_radius, peak_intensity
-from lighteditor.scene import Attenuation, DirectionalLight, Material, PointLight, Vec3
+from lighteditor.scene.falloff import STEP_8BIT, attenuation_factor, light_radius, peak_intensity
+from lighteditor.scene.model import Attenuation, DirectionalLight, Material, PointLight, Vec3
 
 REFERENCE_DISTANCE = 1.0
 """d_ref: where exported intensities match the tutorial's (world units)."""

@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-from lighteditor.reference import total_light
-from lighteditor.scene import Scene
+from lighteditor.maths.reference import total_light
+from lighteditor.scene.model import Scene
 
 EXPOSURE_TARGET = 1.0
 GRID = 64

@@ -27,9 +27,9 @@ from lighteditor.interop.conversion import (
     point_to_gltf,
     tutorial_falloff,
 )
-from lighteditor.presets import load_preset
-from lighteditor.resources import presets_dir
-from lighteditor.scene import PointLight
+from lighteditor.scene.model import PointLight
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 DISTANCES = (1.0, 5.0, 20.0)
 MAX_ROWS = 4

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from lighteditor.scene import CHECKER, Ground
+from lighteditor.scene.model import CHECKER, Ground
 
 FLAT_RATIO = 0.05
 

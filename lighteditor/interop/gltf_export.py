@@ -35,13 +35,13 @@ from typing import Any
 import numpy as np
 
 import lighteditor
-from lighteditor.atomic import write_atomically
 from lighteditor.interop.container import FLOAT32_MAX, GltfError, pack_glb, pack_gltf
 from lighteditor.interop.conversion import REFERENCE_DISTANCE, point_to_gltf, roughness_from_power, sun_to_gltf
 from lighteditor.interop.transforms import quaternion_from_matrix, rotation_looking_along
-from lighteditor.presets import PresetError, scene_to_document, validate_scene
-from lighteditor.scene import Camera, Scene, motion_positions, normalized
-from lighteditor.textures import ground_image
+from lighteditor.scene.model import Camera, Scene, motion_positions, normalized
+from lighteditor.scene.presets import PresetError, scene_to_document, validate_scene
+from lighteditor.scene.textures import ground_image
+from lighteditor.util.atomic import write_atomically
 
 EXTRAS_KEY = "lighteditor"
 ORDER_KEY = "lighteditor_index"

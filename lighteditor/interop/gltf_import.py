@@ -38,8 +38,8 @@ from lighteditor.interop.exposure import EXPOSURE_TARGET, exposure_for, scale_in
 from lighteditor.interop.geometry import GeometryGround, ground_from_geometry, mesh_boxes
 from lighteditor.interop.gltf_export import EXTRAS_KEY, ORDER_KEY, camera_placement, sun_placement
 from lighteditor.interop.transforms import trs_matrix
-from lighteditor.presets import FORMAT, VERSION, PresetError, parse_preset, scene_to_document, validate_scene
-from lighteditor.scene import CHECKER, Camera, DirectionalLight, Ground, Material, PointLight, Scene
+from lighteditor.scene.model import CHECKER, Camera, DirectionalLight, Ground, Material, PointLight, Scene
+from lighteditor.scene.presets import FORMAT, VERSION, PresetError, parse_preset, scene_to_document, validate_scene
 
 FAR_PER_NEAR = 1000.0
 GROUND_MARGIN = 5.0

@@ -1,7 +1,7 @@
 """Node transforms for glTF (float64 numpy, no GL): quaternions [x, y, z, w], TRS and column-vector matrices.
 
 glTF stores a node's matrix column-major; these functions take and give row-major 4x4 numpy arrays acting on
-column vectors (M @ v), like lighteditor.camera.
+column vectors (M @ v), like lighteditor.scene.camera.
 """
 
 from __future__ import annotations

@@ -25,8 +25,8 @@ from lighteditor.output.jobs import RenderSettings, frame_paths
 from lighteditor.output.pipeline import PILLOW_PNG, PngSequence
 from lighteditor.output.sequence import render_only, render_overlapped, render_plain
 from lighteditor.output.timeline import Timeline
-from lighteditor.presets import load_preset
-from lighteditor.resources import default_preset, presets_dir
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import default_preset, presets_dir
 
 SIZE = (1920, 1200)
 FRAMES = 120
@@ -115,7 +115,7 @@ def process_table(size: tuple[int, int], frames: int, rounds: int) -> str:
     seconds: dict[str, list[float]] = {"render": [], "plain": []}
     with tempfile.TemporaryDirectory(prefix="lighteditor-bench-") as folder:
         commands = {
-            "render": [sys.executable, "-m", "lighteditor.cli", "render", preset, "-o", f"{folder}/s.png",
+            "render": [sys.executable, "-m", "lighteditor.cli.commands", "render", preset, "-o", f"{folder}/s.png",
                        "--size", f"{size[0]}x{size[1]}", "--frames", str(frames)],
             "plain": [sys.executable, "-c", PLAIN_LOOP, preset, str(size[0]), str(size[1]), str(frames), folder],
         }

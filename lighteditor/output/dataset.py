@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lighteditor.generate import dataset_scene
-from lighteditor.presets import save_preset
+from lighteditor.scene.generate import dataset_scene
+from lighteditor.scene.presets import save_preset
 
 
 def write_dataset(folder: Path, count: int, seed: int, max_lights: int = 8) -> list[Path]:

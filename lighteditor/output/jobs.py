@@ -20,12 +20,12 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from lighteditor import interrupts
-from lighteditor.errors import RenderError
 from lighteditor.output.formats import check_size, gif_delay, video_format
 from lighteditor.output.timeline import LoopError, Timeline, timeline
-from lighteditor.presets import PresetError, load_preset, parse_preset
-from lighteditor.scene import CHECKER, Ground, Scene
+from lighteditor.scene.model import CHECKER, Ground, Scene
+from lighteditor.scene.presets import PresetError, load_preset, parse_preset
+from lighteditor.util import interrupts
+from lighteditor.util.errors import RenderError
 
 if TYPE_CHECKING:
     from lighteditor.gpu.options import RenderOptions

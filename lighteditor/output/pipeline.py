@@ -19,9 +19,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from lighteditor.atomic import publish, replacing, stage, sync_folder
-from lighteditor.images import encode_png
 from lighteditor.output.formats import VideoFormat
+from lighteditor.util.atomic import publish, replacing, stage, sync_folder
+from lighteditor.util.images import encode_png
 
 # zlib's run-length strategy after PNG's row filters: about 40% less CPU than zlib's default matching
 # for the tutorial's frames, files about 20% larger. Encoding is what bounds a sequence's speed.

@@ -14,9 +14,9 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from lighteditor.atomic import write_atomically
-from lighteditor.errors import RenderError
 from lighteditor.output.jobs import JobResult, RenderJob, run_job
+from lighteditor.util.atomic import write_atomically
+from lighteditor.util.errors import RenderError
 
 RAY_EXTRA_MISSING = ("--cluster ray needs Ray, lighteditor's 'ray' extra: pip install 'lighteditor[ray]' "
                      "(on the driver and on every node)")

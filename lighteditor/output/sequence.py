@@ -7,11 +7,11 @@ from pathlib import Path
 
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.images import write_png
-from lighteditor.light_table import LightTable
 from lighteditor.output.pipeline import FramePipeline, FrameSink, RawFrame
 from lighteditor.output.timeline import Timeline
-from lighteditor.scene import Scene
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
+from lighteditor.util.images import write_png
 
 Progress = Callable[[int], None]  # called with 1 as each frame is committed
 

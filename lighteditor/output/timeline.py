@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
-from lighteditor.scene import Scene
+from lighteditor.scene.model import Scene
 
 # Speeds whose ratio is a fraction with a denominator up to this share a period (1.5 and 0.5 rad/s do);
 # beyond it the common period would be so long that no user means it.

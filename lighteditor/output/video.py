@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from lighteditor.errors import RenderError
 from lighteditor.output.formats import VIDEO_EXTRA_MISSING, VideoFormat, gif_delay
+from lighteditor.util.errors import RenderError
 
 
 class OutputError(RenderError):

@@ -8,9 +8,9 @@ from pathlib import Path
 
 from imgui_bundle.immapp import testing
 
-from lighteditor.atomic import write_atomically
 from lighteditor.editor.app import EditorApp
-from lighteditor.presets import dumps_preset
+from lighteditor.scene.presets import dumps_preset
+from lighteditor.util.atomic import write_atomically
 
 
 def main(preset: Path, expected: Path, name: str = "recovered lamp") -> None:

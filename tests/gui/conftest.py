@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from lighteditor.resources import presets_dir, shaders_dir
+from lighteditor.util.resources import presets_dir, shaders_dir
 
 # The gui marker is given by folder in tests/conftest.py: a collection hook here would see every test.
 

@@ -13,7 +13,7 @@ from gui_steps import CTRL, Key
 
 from lighteditor.editor.app import EditorApp
 from lighteditor.editor.autosave import recovery_files
-from lighteditor.presets import load_preset
+from lighteditor.scene.presets import load_preset
 
 CHILD_SECONDS = 300
 

@@ -53,7 +53,7 @@ def test_drag_the_orange_diffuse_add_delete_undo_redo(workdir: Path, drive):
 
 
 def test_save_reopen_and_compare(workdir: Path, drive):
-    from lighteditor.presets import load_preset
+    from lighteditor.scene.presets import load_preset
 
     preset = workdir / "presets" / "tutorial20.json"
     app = EditorApp(preset)
@@ -123,7 +123,7 @@ def test_viewport_pixels_equal_the_headless_render(workdir: Path, drive):
     markers = np.zeros((h, w), dtype=bool)  # light markers are drawn over the picture: leave them out
     headless = lighteditor.render(kept["scene"], (w, h), time=kept["time"])
     for light in kept["scene"].point_lights:
-        from lighteditor.camera import view_projection
+        from lighteditor.scene.camera import view_projection
 
         clip = view_projection(kept["scene"].camera, (w, h)) @ np.array([*light.position_at(kept["time"]), 1.0])
         if clip[3] > 0:
@@ -177,7 +177,7 @@ def test_a_typed_value_beyond_the_slider_range_is_kept(workdir: Path, drive):
 
 
 def test_range_helper_motion_toggle_and_solo(workdir: Path, drive):
-    from lighteditor.falloff import attenuation_for_range
+    from lighteditor.scene.falloff import attenuation_for_range
 
     app = EditorApp(workdir / "presets" / "tutorial20.json")
     state = app.state
@@ -283,7 +283,7 @@ def test_unsaved_changes_are_never_lost_without_asking(workdir: Path, drive):
         assert state.document.path is None
 
     drive(app, test)
-    from lighteditor.presets import load_preset
+    from lighteditor.scene.presets import load_preset
 
     assert len(load_preset(preset).point_lights) == 3  # "Save" wrote the added light
     assert len(load_preset(workdir / "presets" / "studio.json").point_lights) == 3  # "Discard" did not
@@ -440,7 +440,7 @@ def test_screenshot_flag_draws_frames_saves_the_window_and_exits(workdir: Path):
     from PIL import Image
 
     out = workdir / "editor.png"
-    result = subprocess.run([sys.executable, "-m", "lighteditor.cli", "edit", str(workdir / "presets" / "grid64.json"),
+    result = subprocess.run([sys.executable, "-m", "lighteditor", "edit", str(workdir / "presets" / "grid64.json"),
                              "--screenshot", str(out), "--frames", "8"], capture_output=True, text=True,
                             env=os.environ, timeout=120)
     assert result.returncode == 0, result.stderr
@@ -454,7 +454,7 @@ def test_screenshot_flag_draws_frames_saves_the_window_and_exits(workdir: Path):
 def test_gizmo_drag_moves_the_selected_light(workdir: Path, drive):
     import numpy as np
 
-    from lighteditor.camera import view_projection
+    from lighteditor.scene.camera import view_projection
 
     app = EditorApp(workdir / "presets" / "studio.json")
     state = app.state

@@ -10,7 +10,7 @@ from gui_steps import pause
 
 from lighteditor.editor import widgets
 from lighteditor.editor.app import EditorApp
-from lighteditor.presets import load_preset
+from lighteditor.scene.presets import load_preset
 
 
 def _noted(words: str) -> bool:

@@ -15,7 +15,7 @@ from imgui_bundle.imgui import test_engine
 
 from lighteditor.editor import widgets
 from lighteditor.editor.app import EditorApp
-from lighteditor.presets import check_document, scene_to_document
+from lighteditor.scene.presets import check_document, scene_to_document
 
 INPUTABLE = 1 << 20  # ImGuiItemFlags_Inputable: set by ImGui on every text, drag, slider and scalar field
 LONE_SURROGATE = "\ud800"  # typed as a platform delivers it (UTF-16 to ImGui), not as a str it cannot encode

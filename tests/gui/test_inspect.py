@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 from imgui_bundle import imgui
 
-from lighteditor.colour import kelvin_to_rgb, with_intensity
 from lighteditor.editor.app import EditorApp
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.inspection import error_map, heat_colours, lights_everywhere
-from lighteditor.reference import render_reference
-from lighteditor.scene import Scene
+from lighteditor.maths.inspection import error_map, heat_colours, lights_everywhere
+from lighteditor.maths.reference import render_reference
+from lighteditor.scene.colour import kelvin_to_rgb, with_intensity
+from lighteditor.scene.model import Scene
 
 Key = imgui.Key
 CTRL, SHIFT = Key.mod_ctrl, Key.mod_shift
@@ -86,7 +86,7 @@ def test_lights_per_pixel_view_shows_the_methods_counts(workdir: Path, drive):
 
 def test_one_light_view_leaves_the_scene_and_history_alone(workdir: Path, drive):
     from lighteditor.gpu.headless import headless
-    from lighteditor.light_table import LightTable
+    from lighteditor.scene.light_table import LightTable
 
     app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
     state, views = app.state, app.viewport_panel.inspect
@@ -322,8 +322,8 @@ def test_multi_select_edits_all_relatively_in_one_undo_step(workdir: Path, drive
 
 @pytest.mark.slow
 def test_ten_thousand_lights_select_all_and_edit(workdir: Path, drive):
-    from lighteditor.presets import load_preset, save_preset
-    from lighteditor.scene import PointLight
+    from lighteditor.scene.model import PointLight
+    from lighteditor.scene.presets import load_preset, save_preset
 
     scene = load_preset(workdir / "presets" / "grid64.json")
     scene.point_lights = [PointLight(f"spot {i}", position=(i % 100 * 0.1, 0.5, i // 100 * 0.2),

@@ -16,7 +16,7 @@ from lighteditor.editor.interop_commands import clipboard, set_clipboard
 from lighteditor.interop.code_export import cpp_code
 from lighteditor.interop.gltf_export import export_gltf
 from lighteditor.interop.gltf_import import import_gltf
-from lighteditor.presets import load_preset
+from lighteditor.scene.presets import load_preset
 
 CTRL, Key = imgui.Key.mod_ctrl, imgui.Key
 

@@ -167,8 +167,8 @@ def test_typed_values_are_saved_as_the_shortest_decimal(workdir: Path, drive):
 
 
 def test_a_many_light_preset_opens_with_a_many_light_method(workdir: Path, drive):
-    from lighteditor.generate import light_field
-    from lighteditor.presets import save_preset
+    from lighteditor.scene.generate import light_field
+    from lighteditor.scene.presets import save_preset
 
     crowded = workdir / "crowded.json"
     save_preset(light_field(400), crowded)
@@ -194,7 +194,7 @@ def test_a_many_light_preset_opens_with_a_many_light_method(workdir: Path, drive
 def test_a_switched_off_motion_comes_back_to_its_own_light_only(workdir: Path, drive):
     from gui_steps import open_with_dialog
 
-    from lighteditor.scene import Motion
+    from lighteditor.scene.model import Motion
 
     app = EditorApp(workdir / "presets" / "tutorial20.json")
     state = app.state
@@ -223,7 +223,7 @@ def test_a_switched_off_motion_comes_back_to_its_own_light_only(workdir: Path, d
 
 
 def test_a_new_light_lands_where_it_is_seen(workdir: Path, drive):
-    from lighteditor.camera import view_projection
+    from lighteditor.scene.camera import view_projection
 
     app = EditorApp(workdir / "presets" / "tutorial20.json")
     state = app.state
@@ -400,7 +400,7 @@ def test_the_selected_lights_fields_are_in_view_in_the_default_layout(workdir: P
 
 
 def test_the_radius_rings_say_what_they_mark(workdir: Path, drive):
-    from lighteditor.falloff import STEP_8BIT, VISIBLE_SHARE, light_radius, share_radius
+    from lighteditor.scene.falloff import STEP_8BIT, VISIBLE_SHARE, light_radius, share_radius
 
     app = EditorApp(workdir / "presets" / "torches.json")
     state = app.state

@@ -11,14 +11,14 @@ from pathlib import Path
 import pytest
 
 from lighteditor.interop.figures import main as figures_main
-from lighteditor.presets import load_preset
-from lighteditor.resources import default_preset, presets_dir
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import default_preset, presets_dir
 
 TUTORIAL = default_preset()
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "lighteditor.cli", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "lighteditor", *args], capture_output=True, text=True,
                           env=os.environ.copy(), timeout=300)
 
 
@@ -129,7 +129,7 @@ def test_figures_print_both_models_and_draw_the_plot(tmp_path: Path, capsys):
 
 
 def test_a_bad_preset_is_named_by_its_file(tmp_path: Path, capsys):
-    from lighteditor.cli import main
+    from lighteditor.cli.commands import main
 
     notgltf = tmp_path / "notgltf.gltf"
     notgltf.write_text('{"version": 1}')
@@ -146,7 +146,7 @@ def test_a_bad_preset_is_named_by_its_file(tmp_path: Path, capsys):
 def test_a_huge_foreign_intensity_names_the_gltf_light(tmp_path: Path, capsys):
     import json
 
-    from lighteditor.cli import main
+    from lighteditor.cli.commands import main
 
     scene = tmp_path / "huge.gltf"
     scene.write_text(json.dumps({
@@ -160,7 +160,7 @@ def test_a_huge_foreign_intensity_names_the_gltf_light(tmp_path: Path, capsys):
 
 
 def test_code_is_not_written_into_a_gltf_file(tmp_path: Path, capsys):
-    from lighteditor.cli import main
+    from lighteditor.cli.commands import main
 
     for target in ("cpp", "glsl"):
         out = tmp_path / f"x.{'glb' if target == 'cpp' else 'gltf'}"
@@ -177,7 +177,7 @@ def test_code_is_not_written_into_a_gltf_file(tmp_path: Path, capsys):
 
 
 def test_export_never_writes_over_the_preset_or_a_file_of_another_kind(tmp_path: Path, capsys):
-    from lighteditor.cli import main
+    from lighteditor.cli.commands import main
 
     preset, other = tmp_path / "self.json", tmp_path / "keep.json"
     preset.write_bytes(TUTORIAL.read_bytes())
@@ -197,8 +197,8 @@ def test_export_never_writes_over_the_preset_or_a_file_of_another_kind(tmp_path:
 
 
 def test_ground_like_wins_over_our_own_files_ground(tmp_path: Path):
-    from lighteditor.cli import main
-    from lighteditor.presets import load_preset
+    from lighteditor.cli.commands import main
+    from lighteditor.scene.presets import load_preset
 
     glb, out = tmp_path / "tutorial20.glb", tmp_path / "back.json"
     assert main(["export", str(TUTORIAL), "-o", str(glb)]) == 0
@@ -213,8 +213,8 @@ def test_ground_like_wins_over_our_own_files_ground(tmp_path: Path):
 def test_import_writes_an_embedded_texture_beside_the_preset_and_never_over_a_file(tmp_path: Path, capsys):
     import json
 
-    from lighteditor.cli import main
-    from lighteditor.presets import load_preset
+    from lighteditor.cli.commands import main
+    from lighteditor.scene.presets import load_preset
 
     folder = tmp_path / "tex"
     folder.mkdir()

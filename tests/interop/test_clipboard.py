@@ -8,8 +8,8 @@ import pytest
 
 from lighteditor.interop.clipboard import light_from_text, light_to_text
 from lighteditor.interop.code_export import cpp_code, cpp_light
-from lighteditor.presets import PresetError, load_preset
-from lighteditor.resources import presets_dir
+from lighteditor.scene.presets import PresetError, load_preset
+from lighteditor.util.resources import presets_dir
 
 
 @pytest.mark.parametrize("name", ["tutorial20", "torches", "studio"])

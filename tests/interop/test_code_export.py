@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from lighteditor.interop.code_export import cpp_code, float_literal, glsl_code
-from lighteditor.presets import load_preset
-from lighteditor.resources import presets_dir, shaders_dir
-from lighteditor.scene import Scene
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir, shaders_dir
 
 PRESETS = sorted(p for p in presets_dir().glob("*.json") if not p.name.endswith(".schema.json"))
 AWKWARD = "awkward-names"  # a scene whose names would break a // comment if written as typed

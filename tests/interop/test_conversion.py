@@ -6,7 +6,6 @@ import math
 
 import pytest
 
-from lighteditor.falloff import STEP_8BIT, attenuation_for_range, light_radius
 from lighteditor.interop.conversion import (
     BLENDER_CANDELA_PER_WATT,
     GltfLight,
@@ -19,9 +18,10 @@ from lighteditor.interop.conversion import (
     sun_to_gltf,
     tutorial_falloff,
 )
-from lighteditor.presets import load_preset
-from lighteditor.resources import default_preset, presets_dir
-from lighteditor.scene import Attenuation, DirectionalLight, Material, PointLight
+from lighteditor.scene.falloff import STEP_8BIT, attenuation_for_range, light_radius
+from lighteditor.scene.model import Attenuation, DirectionalLight, Material, PointLight
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import default_preset, presets_dir
 
 
 def test_the_tutorials_light_in_numbers():

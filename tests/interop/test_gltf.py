@@ -17,9 +17,9 @@ from lighteditor.interop.container import GltfError, parse_gltf
 from lighteditor.interop.conversion import gltf_window, point_to_gltf
 from lighteditor.interop.gltf_export import SAMPLE_RATE, SMOOTH_KEYS, export_gltf, gltf_document
 from lighteditor.interop.gltf_import import import_gltf
-from lighteditor.presets import PresetError, dumps_preset, load_preset, save_preset
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Motion, PointLight
+from lighteditor.scene.model import Motion, PointLight
+from lighteditor.scene.presets import PresetError, dumps_preset, load_preset, save_preset
+from lighteditor.util.resources import presets_dir
 
 from .conftest import run_node, validate
 

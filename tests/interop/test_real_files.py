@@ -26,9 +26,9 @@ from lighteditor.gpu.options import RenderOptions
 from lighteditor.interop.exposure import brightest_ground_light
 from lighteditor.interop.gltf_export import export_gltf
 from lighteditor.interop.gltf_import import ImportResult, import_gltf
-from lighteditor.presets import load_preset
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Scene
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 from .conftest import node_tools, run_node
 

@@ -34,8 +34,8 @@ from lighteditor.gpu.choosing.cost_model import (
 from lighteditor.gpu.choosing.guarantees import VERTEX_LIGHT_LIMIT, candidates, uniform_cells
 from lighteditor.gpu.frame import FrameInputs, frame_inputs, frozen_lights
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.light_table import LightTable
-from lighteditor.scene import Scene
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
 
 if TYPE_CHECKING:
     from lighteditor.gpu.renderer import Renderer
@@ -45,7 +45,8 @@ if TYPE_CHECKING:
 CALIBRATION_CASES = ((1, (320, 180)), (1, (640, 360)), (8, (320, 180)), (8, (640, 360)), (32, (320, 180)),
                      (32, (640, 360)), (128, (320, 180)), (128, (640, 360)), (512, (320, 180)))
 CHECKED_CELLS = (16, 32, 64)  # the uniform checks timed (128's costs seconds at 32 lights and adds no new term)
-KERNEL_LOAD = ("import time; t = time.perf_counter(); from lighteditor.budget import load_kernels; load_kernels(); "
+KERNEL_LOAD = ("import time; t = time.perf_counter(); "
+               "from lighteditor.maths.budget import load_kernels; load_kernels(); "
                "print(1000 * (time.perf_counter() - t))")
 
 
@@ -67,7 +68,7 @@ def _time_draw(draw: Callable[[], None], ctx: moderngl.Context, repetitions: int
 
 def kernel_load_ms(repetitions: int = 3) -> float:
     """numba's import and the cached kernels' load, as a fresh process pays it (the kernels are compiled first)."""
-    from lighteditor.budget import load_kernels
+    from lighteditor.maths.budget import load_kernels
 
     load_kernels()
     return statistics.median(float(subprocess.run([sys.executable, "-c", KERNEL_LOAD], capture_output=True,
@@ -99,8 +100,8 @@ def _time_preparations(scene: Scene, frame: FrameInputs, repetitions: int,
                        preparing: dict[str, list[tuple[np.ndarray, float]]]) -> dict[int, float]:
     """Each preparation timed on one light field, as a row of its model (cost_model.PREPARATIONS); the binning's
     ms per tile size."""
-    from lighteditor.adaptive_mesh import UniformChecker, build_mesh, feature_cells, leaf_levels
     from lighteditor.gpu.culled import frame_budget
+    from lighteditor.maths.adaptive_mesh import UniformChecker, build_mesh, feature_cells, leaf_levels
 
     count, size = len(frame.lights), frame.size
     binning = {}
@@ -124,9 +125,9 @@ def _time_preparations(scene: Scene, frame: FrameInputs, repetitions: int,
 
 def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -> CostModel:
     """Time each family and each preparation on the CALIBRATION_CASES' light fields and fit their constants."""
-    from lighteditor.budget import load_kernels
-    from lighteditor.generate import light_field
     from lighteditor.gpu.renderer import Renderer
+    from lighteditor.maths.budget import load_kernels
+    from lighteditor.scene.generate import light_field
 
     started = time.perf_counter()
     load_kernels()

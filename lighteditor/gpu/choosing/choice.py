@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lighteditor.budget import load_kernels, pixel_minimum
 from lighteditor.gpu.choosing.cost_model import (
     BOUND_EVALUATIONS,
     PLAIN_COST,
@@ -45,7 +44,8 @@ from lighteditor.gpu.choosing.guarantees import (
 from lighteditor.gpu.culled import bound_inputs, frame_budget
 from lighteditor.gpu.frame import FrameInputs, frame_inputs, frozen_lights
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.scene import Scene
+from lighteditor.maths.budget import load_kernels, pixel_minimum
+from lighteditor.scene.model import Scene
 
 # What choosing may lose against forward's whole job where a preparation does not pay (its candidate fails its
 # check or is dearer than its floor): a tenth, unless what the candidate can save at its floor is at least ODDS of
@@ -152,7 +152,7 @@ class _Weighing:
         self.uniform_passed = 0
 
     def narrow(self, cells: int) -> bool:
-        from lighteditor.adaptive_mesh import uniform_narrow
+        from lighteditor.maths.adaptive_mesh import uniform_narrow
 
         return uniform_narrow(self.scene, frozen_lights(self.frame), 0.0, cells)
 
@@ -181,7 +181,7 @@ class _Weighing:
         if option.family == "deferred":
             return self.kernels_ms(), self.binning_ms(16) + self.gpu_ms("deferred", pixels)
         if option.family == "adaptive":
-            from lighteditor.adaptive_mesh import least_leaves
+            from lighteditor.maths.adaptive_mesh import least_leaves
 
             # the leaves expected of this light count (calibrated), never fewer than the foot rule needs
             leaves = self.expected_leaves(least_leaves)
@@ -244,8 +244,8 @@ class _Weighing:
         option.note = f"at least {least:.0f} lights a ground pixel"
 
     def _adaptive(self, option: _Option, kernels: float, best_job: float) -> None:
-        from lighteditor.adaptive_mesh import MAX_LEAVES, build_mesh, least_leaves
         from lighteditor.gpu.vertex import mesh_key
+        from lighteditor.maths.adaptive_mesh import MAX_LEAVES, build_mesh, least_leaves
 
         cap = self.affordable_leaves(kernels, best_job)
         if cap < self.expected_leaves(least_leaves):
@@ -273,7 +273,7 @@ class _Weighing:
         """The most leaves at which the mesh pays for finding out: its build costs no more than what its job (build
         and frames, a vertex a leaf about) would save against best_job. The build stops there, so a mesh that
         cannot win loses at most what one that could would have saved."""
-        from lighteditor.adaptive_mesh import MAX_LEAVES
+        from lighteditor.maths.adaptive_mesh import MAX_LEAVES
 
         def job(leaves: int) -> float:  # the build at risk twice (lost if it fails), numba's load once
             build = self.model.prepare("build", build_features(self.n, leaves))
@@ -293,8 +293,8 @@ class _Weighing:
         triangles' bounds on the GPU, at forward's cost per evaluation, PLAIN_COST of it for a material without a
         highlight, BOUND_EVALUATIONS a triangle; the foot rule on the CPU) and a rebuild when it fails: once in as
         many frames as it still holds for, looking REBUILD_HORIZONS ahead. Also what looking ahead costs."""
-        from lighteditor.adaptive_mesh import holds_for
         from lighteditor.gpu.mesh_check import Lattice, moving
+        from lighteditor.maths.adaptive_mesh import holds_for
 
         pixels = self.sample.pixels
         if not self.moving:
@@ -324,8 +324,8 @@ class _Weighing:
                         f"({check_ms:.1f} ms), {rebuilt}"), ahead
 
     def _uniform(self, option: _Option, kernels: float) -> None:
-        from lighteditor.adaptive_mesh import UniformChecker
         from lighteditor.gpu.vertex import mesh_key
+        from lighteditor.maths.adaptive_mesh import UniformChecker
 
         cells = uniform_cells(option.method)
         # its own lattice (what the model prices): the coarsest that passes is the pick, finer ones are not checked

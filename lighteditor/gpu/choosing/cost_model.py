@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from lighteditor.atomic import write_atomically
-from lighteditor.config import config_dir
 from lighteditor.gpu.frame import FrameInputs
-from lighteditor.reference import ground_hits
-from lighteditor.scene import Scene
+from lighteditor.maths.reference import ground_hits
+from lighteditor.scene.model import Scene
+from lighteditor.util.atomic import write_atomically
+from lighteditor.util.config import config_dir
 
 CALIBRATION_FILE = "auto-calibration.json"
 CALIBRATION_VERSION = 6  # 6: preparations are predicted from calibrated models, no longer timed while choosing

@@ -4,7 +4,7 @@ Forward is exact (within 1 step: float32 and the 8-bit rounding); culled and def
 GL that rounds to nearest; E - 1/2 elsewhere) leave out at most that much, below E whole steps, so with the
 rounding they are within E of the rounded reference (whole_budget); vertex with max_error = the same is checked
 (its mesh reports whether every drawn triangle met it; a mesh that did not is dropped), and so is a uniform mesh
-vertex:cells=K (UNIFORM_CELLS; the same check on the triangles it draws, lighteditor.adaptive_mesh.check_uniform).
+vertex:cells=K (UNIFORM_CELLS; the same check on the triangles it draws, lighteditor.maths.adaptive_mesh.check_uniform).
 Below E = 1 nothing is guaranteed, and auto draws forward and says so.
 """
 

@@ -12,8 +12,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from lighteditor.falloff import effective_radius, peak_intensity
-from lighteditor.scene import PointLight, Scene, motion_positions
+from lighteditor.scene.falloff import effective_radius, peak_intensity
+from lighteditor.scene.model import PointLight, Scene, motion_positions
 
 
 def is_lit(light: PointLight, index: int, solo: int | None) -> bool:

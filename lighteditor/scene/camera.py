@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lighteditor.scene import Camera
+from lighteditor.scene.model import Camera
 
 
 @dataclass(frozen=True, slots=True)

@@ -4,7 +4,7 @@ A quadtree over the ground, refined until every triangle that is drawn passes it
 (neighbours differ by at most one level) and triangulated without cracks: a leaf next to finer leaves is a
 fan around its centre through their shared edge midpoints, the others are two triangles (a, c, b), (b, c, d)
 as lighteditor.gpu.resources.ground_mesh_data. The lighting compared is the float64 one
-(lighteditor.reference.total_light) without the texture, which the GPU applies per pixel.
+(lighteditor.maths.reference.total_light) without the texture, which the GPU applies per pixel.
 
 What is checked, exactly. The check runs on the triangles as drawn (a first tree is grown top-down with
 every cell checked as two triangles; then the tree is balanced and triangulated, fans included, every drawn
@@ -33,7 +33,7 @@ the ground, so a cell holding a light's foot or its mirror highlight is split wh
 light's height. The tests check the drawn triangles against a denser lattice, and every interior pixel
 against the reference, on the shipped presets and random scenes.
 
-The guarantee is on the ground's interior (lighteditor.accuracy.interior, 2 pixels in from its silhouette, as
+The guarantee is on the ground's interior (lighteditor.maths.accuracy.interior, 2 pixels in from its silhouette, as
 every accuracy figure here): along the ground's outline a pixel whose centre lies within the rasteriser's
 sub-pixel snapping of the edge may be covered by one mesh and not by another (forward's two triangles against
 the adaptive mesh's many border vertices); that pixel is then ground in one picture and background in the
@@ -57,10 +57,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lighteditor.falloff import STEP_8BIT
-from lighteditor.light_table import LightTable
-from lighteditor.reference import total_light
-from lighteditor.scene import Scene
+from lighteditor.maths.reference import total_light
+from lighteditor.scene.falloff import STEP_8BIT
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
 
 MAX_DEPTH = 9  # at most 512 x 512 cells
 DEEPER = 2  # levels more, once, where the depth alone stopped the mesh short of E
@@ -282,7 +282,7 @@ def bounds_from_light(light: np.ndarray, of_triangle: np.ndarray, triangles: np.
     points are its lattice's (t x p, in lattice_points' order): the one formula of the check on the CPU, whoever
     evaluated the light (compiled by numba: budget_kernel; the GPU's re-check has its copy in
     shaders/lattice_bounds.fs)."""
-    from lighteditor.budget_kernel import lattice_bounds
+    from lighteditor.maths.budget_kernel import lattice_bounds
 
     if not np.isfinite(light).all():  # the kernel's max() would drop a NaN: such a light meets nothing
         return np.full(len(of_triangle), np.inf)

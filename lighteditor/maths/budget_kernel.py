@@ -1,74 +1,26 @@
 """The error budget's inner loops, compiled (numba): one (light, ground box) pair costs a few dozen nanoseconds
 instead of half a microsecond of numpy temporaries, so binning 1024 lights at 1280x720 takes milliseconds.
 
-The bounds themselves are explained in lighteditor.budget's docstring; this module holds their only copy.
+The bounds themselves are explained in lighteditor.maths.budget's docstring; this module holds their only copy.
 Lights and boxes arrive packed as rows of float64 (LIGHT_* and BOX_* columns) to keep the signatures short.
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
-import os
-import shutil
-import tempfile
-import time
 from pathlib import Path
 
-import numba
 import numpy as np
 from numba import njit
 from numba.core import config as numba_config
 
-from lighteditor import falloff
-from lighteditor.config import cache_dir
-from lighteditor.falloff import ATTENUATION_FLOOR, attenuation_polynomial, lit_sum
+from lighteditor.maths.kernel_cache import kernel_folder, point_numba_at
+from lighteditor.scene import falloff
+from lighteditor.scene.falloff import ATTENUATION_FLOOR, attenuation_polynomial, lit_sum
 
-KERNEL_FOLDER_PREFIX = "budget-kernels-"
-UNUSED_DAYS = 30  # a kernel folder no process has used for this long is removed
-
-
-def _cache_folder() -> str | None:
-    """Where numba keeps the compiled kernels (about 10 s of compiling saved a process): a folder named after
-    the sources they are compiled from, this file and falloff.py, whose formulas and floor they take in (numba
-    itself only notices a change to this file), under NUMBA_CACHE_DIR if set, else the user's cache folder.
-    None where no folder can be written: the kernels are then compiled in every process."""
-    try:
-        sources = Path(__file__).read_bytes() + Path(falloff.__file__).read_bytes() + numba.__version__.encode()
-        base = Path(os.environ.get("NUMBA_CACHE_DIR") or cache_dir())
-        folder = base / f"{KERNEL_FOLDER_PREFIX}{hashlib.sha256(sources).hexdigest()[:16]}"
-        folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-        os.utime(folder)  # its last use, which prune_unused_kernel_folders goes by
-    except (OSError, RuntimeError):  # RuntimeError: no home folder
-        return None
-    prune_unused_kernel_folders(folder)
-    return str(folder)
-
-
-def prune_unused_kernel_folders(current: Path, unused_days: float = UNUSED_DAYS) -> list[Path]:
-    """Remove the kernel folders beside `current` (other versions of the sources) that no process has used for
-    `unused_days` (each folder is touched when a process starts with it): without this every edit or upgrade
-    left 1.6 MB behind for good. A folder in recent use may belong to another installed lighteditor, so it stays.
-    The folders removed."""
-    cutoff = time.time() - unused_days * 86400.0
-    removed = []
-    for other in current.parent.glob(f"{KERNEL_FOLDER_PREFIX}*"):
-        try:
-            if other != current and other.is_dir() and not other.is_symlink() and other.stat().st_mtime < cutoff:
-                shutil.rmtree(other)
-                removed.append(other)
-        except OSError:  # another process removed it first, or it is not ours to remove: leave it
-            continue
-    return removed
-
-
-_FOLDER = _cache_folder()
-_PREVIOUS_FOLDER = numba_config.CACHE_DIR
-if _FOLDER is not None:
-    numba_config.CACHE_DIR = _FOLDER  # read as each kernel below is decorated; restored at the end of this file
-CACHE = _FOLDER is not None
+FOLDER = kernel_folder((Path(__file__), Path(falloff.__file__)))  # falloff: its formulas and floor are inlined
+_PREVIOUS_FOLDER = point_numba_at(FOLDER)
+CACHE = FOLDER is not None
 
 # Columns of a packed light row.
 LIGHT_X, LIGHT_Y, LIGHT_Z, LIGHT_CONSTANT, LIGHT_LINEAR, LIGHT_EXP = 0, 1, 2, 3, 4, 5
@@ -80,7 +32,7 @@ BOX_X0, BOX_Z0, BOX_X1, BOX_Z1, BOX_CX, BOX_CY, BOX_CZ, BOX_RADIUS = 0, 1, 2, 3,
 BOX_EYE_X, BOX_EYE_Y, BOX_EYE_Z, BOX_EYE_SIN, BOX_EYE_COS = 8, 9, 10, 11, 12
 BOX_COLUMNS = 13
 
-# Columns of a light tree's node row (lighteditor.light_tree): its lights' box, per channel (RGB, then 1 for
+# Columns of a light tree's node row (lighteditor.maths.light_tree): its lights' box, per channel (RGB, then 1 for
 # the colourless sum) the sums of the colour, of colour x ambient and of colour x diffuse intensity, and the
 # smallest and largest attenuation coefficients.
 NODE_X0, NODE_Y0, NODE_Z0, NODE_X1, NODE_Y1, NODE_Z1 = 0, 1, 2, 3, 4, 5
@@ -255,7 +207,7 @@ def highlight_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specu
 @njit(cache=CACHE, error_model="numpy", inline="always")
 def node_range(nodes: np.ndarray, k: int, boxes: np.ndarray, c: int, specular: float, power: float, plane_y: float,
                low: np.ndarray, high: np.ndarray) -> float:
-    """light_range for every light of a light tree's node k at once (lighteditor.light_tree): per channel (RGB,
+    """light_range for every light of a light tree's node k at once (lighteditor.maths.light_tree): per channel (RGB,
     and the colourless sum fourth), low[ch] and high[ch] bound the sum of its lights' contributions over the box;
     returns the cost of adding that sum at the middle of its range (half the widest RGB width).
 
@@ -531,7 +483,7 @@ def plane_boxes(corners: np.ndarray, plane_y: float, rect: np.ndarray) -> tuple[
 @njit(cache=CACHE, error_model="numpy")
 def lattice_bounds(light: np.ndarray, of_triangle: np.ndarray, steps: np.ndarray, weights: np.ndarray,
                    corners: np.ndarray, triples: np.ndarray, safety: float) -> np.ndarray:
-    """The vertex mesh's check per drawn triangle (lighteditor.adaptive_mesh.bounds_from_light gives the
+    """The vertex mesh's check per drawn triangle (lighteditor.maths.adaptive_mesh.bounds_from_light gives the
     arrays' meaning): the largest gap between the light and its interpolation at the lattice points, plus
     safety x the largest second difference per unit length squared x (longest edge / order)^2 / 8. Its GPU copy,
     for the re-check, is shaders/lattice_bounds.fs (tests/test_mesh_check.py holds the two together)."""

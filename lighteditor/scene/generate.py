@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 
-from lighteditor.falloff import RANGE_TABLE, attenuation_for_range
-from lighteditor.scene import (
+from lighteditor.scene.falloff import RANGE_TABLE, attenuation_for_range
+from lighteditor.scene.model import (
     CHECKER,
     Attenuation,
     Camera,

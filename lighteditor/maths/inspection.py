@@ -14,11 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lighteditor.camera import view_basis
-from lighteditor.light_table import LightTable
-from lighteditor.reference import ground_hits, ground_hits_at, light_parts, pixel_rays, sample_linear
-from lighteditor.scene import Scene
-from lighteditor.textures import ground_image
+from lighteditor.maths.reference import ground_hits, ground_hits_at, light_parts, pixel_rays, sample_linear
+from lighteditor.scene.camera import view_basis
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
+from lighteditor.scene.textures import ground_image
 
 # ------------------------------------------------------------------------------------------ lights per pixel
 

@@ -1,4 +1,4 @@
-"""A binary tree of light clusters for the error budget (culled:tree=true; lighteditor.budget walks it).
+"""A binary tree of light clusters for the error budget (culled:tree=true; lighteditor.maths.budget walks it).
 
 Built in O(n log n): the lights sorted by the Morton code of their position, each range of the order split
 where its codes first differ (a linear BVH), 2n - 1 nodes. Each node holds what the bounds of its lights need
@@ -32,7 +32,7 @@ class LightTree:
     @classmethod
     def build(cls, lights: np.ndarray) -> LightTree:
         """The tree over lights packed as budget_kernel reads them (budget.BoundInputs.packed)."""
-        from lighteditor import tree_kernel  # numba: imported on first use, as budget's kernels are
+        from lighteditor.maths import tree_kernel  # numba: imported on first use, as budget's kernels are
 
         codes = tree_kernel.morton_codes(np.ascontiguousarray(lights[:, :3]))
         order = np.argsort(codes, kind="stable").astype(np.int64)
@@ -48,7 +48,7 @@ class LightTree:
     @classmethod
     def _with(cls, lights: np.ndarray, children: np.ndarray, first: np.ndarray, count: np.ndarray,
               order: np.ndarray) -> LightTree:
-        from lighteditor import tree_kernel
+        from lighteditor.maths import tree_kernel
 
         nodes = tree_kernel.refit(np.ascontiguousarray(lights, dtype=np.float64), children, first, order)
         leaf_light = np.where(children[:, 0] < 0, order[first], -1) if len(order) else np.zeros(0, np.int64)
@@ -57,7 +57,7 @@ class LightTree:
     def extent(self) -> float:
         """The sum over nodes of their boxes' edges (x + y + z): how loose a refit has made the tree, against
         the same sum when it was built (TreeCache rebuilds past REBUILD_GROWTH)."""
-        from lighteditor.budget_kernel import NODE_X0, NODE_X1, NODE_Z0, NODE_Z1
+        from lighteditor.maths.budget_kernel import NODE_X0, NODE_X1, NODE_Z0, NODE_Z1
 
         return float((self.nodes[:, NODE_X1:NODE_Z1 + 1] - self.nodes[:, NODE_X0:NODE_Z0 + 1]).sum())
 

@@ -14,11 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lighteditor.camera import view_basis
-from lighteditor.falloff import attenuation_factor
-from lighteditor.light_table import LightTable
-from lighteditor.scene import Scene, normalized
-from lighteditor.textures import ground_image
+from lighteditor.scene.camera import view_basis
+from lighteditor.scene.falloff import attenuation_factor
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene, normalized
+from lighteditor.scene.textures import ground_image
 
 NORMAL = np.array([0.0, 1.0, 0.0])
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lighteditor.reference import to_8bit
+from lighteditor.maths.reference import to_8bit
 
 
 def interior(mask: np.ndarray, margin: int = 2) -> np.ndarray:

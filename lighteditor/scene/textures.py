@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lighteditor.images import ImageError, read_png
-from lighteditor.scene import CHECKER, Ground
+from lighteditor.scene.model import CHECKER, Ground
+from lighteditor.util.images import ImageError, read_png
 
 BROWN = (153, 102, 51)
 CREAM = (255, 255, 204)

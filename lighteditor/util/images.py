@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lighteditor.atomic import write_atomically
-from lighteditor.errors import RenderError
+from lighteditor.util.atomic import write_atomically
+from lighteditor.util.errors import RenderError
 
 # A texture is at most 8192 texels a side. Every OpenGL 3.3 driver takes 8192 (GL_MAX_TEXTURE_SIZE is 16384 on
 # llvmpipe and most GPUs), 8192 x 8192 RGB is 192 MiB of texels, and a ground drawn without mipmaps at 1920 x 1200

@@ -13,12 +13,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from lighteditor import cli_interop, interrupts
-from lighteditor.errors import RenderError, complain
+from lighteditor.cli import interop_commands
 from lighteditor.output.batch import CLUSTERS
 from lighteditor.output.formats import FORMAT_NAMES, video_format
-from lighteditor.presets import PresetError, load_preset
-from lighteditor.resources import default_preset
+from lighteditor.scene.presets import PresetError, load_preset
+from lighteditor.util import interrupts
+from lighteditor.util.errors import RenderError, complain
+from lighteditor.util.resources import default_preset
 
 if TYPE_CHECKING:
     from lighteditor.output.jobs import RenderSettings
@@ -187,7 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
                             "60 and 600 frames on the bench's scenes: its table, printed")
     bench.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)  # a few-second run, for the tests
 
-    cli_interop.add_parsers(commands)
+    interop_commands.add_parsers(commands)
     return parser
 
 
@@ -414,7 +415,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 _COMMANDS = {"render": cmd_render, "validate": cmd_validate, "edit": cmd_edit, "generate": cmd_generate,
-             "bench": cmd_bench, "export": cli_interop.cmd_export, "import": cli_interop.cmd_import}
+             "bench": cmd_bench, "export": interop_commands.cmd_export, "import": interop_commands.cmd_import}
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,6 +1,6 @@
 """The error families every layer raises and every front end catches (no GL, no UI).
 
-- PresetError (lighteditor.presets): a preset file or scene that breaks the format; `field: problem`.
+- PresetError (lighteditor.scene.presets): a preset file or scene that breaks the format; `field: problem`.
 - RenderError: the scene cannot be drawn as asked (a texture that cannot be decoded or is too large, lights
   that do not fit a storage, a G-buffer range, a shader that does not compile, no OpenGL). The command line,
   the editor's viewport and its accuracy window catch RenderError and show its one-line message.

@@ -11,7 +11,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lighteditor.scene import Attenuation, Material, PointLight
+from lighteditor.scene.model import Attenuation, Material, PointLight
 
 ATTENUATION_FLOOR = 1e-6
 """Smallest divisor used by the shader and the reference.

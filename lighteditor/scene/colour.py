@@ -19,7 +19,7 @@ import re
 
 import numpy as np
 
-from lighteditor.cie1931 import CMF_1931_2DEG, FIRST_NM, STEP_NM
+from lighteditor.scene.cie1931 import CMF_1931_2DEG, FIRST_NM, STEP_NM
 
 Vec3 = tuple[float, float, float]
 

@@ -28,9 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 import jsonschema_rs
 
-from lighteditor.atomic import write_atomically
-from lighteditor.resources import schema_path
-from lighteditor.scene import (
+from lighteditor.scene.model import (
     CHECKER,
     Attenuation,
     Camera,
@@ -41,6 +39,8 @@ from lighteditor.scene import (
     PointLight,
     Scene,
 )
+from lighteditor.util.atomic import write_atomically
+from lighteditor.util.resources import schema_path
 
 if TYPE_CHECKING:
     import jsonschema
@@ -218,7 +218,7 @@ def check_texture_decodes(ground: Ground) -> None:
     """PresetError of ground.texture if its PNG cannot be decoded or is larger than textures allow."""
     if ground.texture is None or ground.texture == CHECKER:
         return
-    from lighteditor.textures import TextureError, load_png
+    from lighteditor.scene.textures import TextureError, load_png
 
     try:
         load_png(ground.texture)

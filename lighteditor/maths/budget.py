@@ -20,7 +20,7 @@ added at the middle of its own range and costs half its width, so the sum above 
 This is done coarse to fine (LEVELS), so that ten thousand lights cost little: big tiles leave out, within a
 share of the budget, the lights that matter little over all of them; each smaller tile sees only what its parent
 kept, with what its ancestors spent already taken from its budget. Coordinates are the frame's. The loops over
-(light, tile) pairs are compiled (lighteditor.budget_kernel, which holds the bounds' formulas).
+(light, tile) pairs are compiled (lighteditor.maths.budget_kernel, which holds the bounds' formulas).
 """
 
 from __future__ import annotations
@@ -34,16 +34,16 @@ from types import ModuleType
 
 import numpy as np
 
-from lighteditor.culling import TileBins, tile_corners, tiles_for
-from lighteditor.falloff import STEP_8BIT
-from lighteditor.light_table import LightTable
-from lighteditor.light_tree import LightTree
+from lighteditor.maths.culling import TileBins, tile_corners, tiles_for
+from lighteditor.maths.light_tree import LightTree
+from lighteditor.scene.falloff import STEP_8BIT
+from lighteditor.scene.light_table import LightTable
 
 
 def _kernel() -> ModuleType:
-    """lighteditor.budget_kernel, imported on first use: numba takes a third of a second to import, which every
+    """lighteditor.maths.budget_kernel, imported on first use: numba takes a third of a second to import, which every
     command would pay (the registry reads DEFAULT_BUDGET from here)."""
-    from lighteditor import budget_kernel
+    from lighteditor.maths import budget_kernel
 
     return budget_kernel
 
@@ -66,7 +66,7 @@ PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
 def load_kernels() -> None:
     """Every kernel compiled or loaded from numba's cache, once a process (about half a second, the first time).
     The light tree's kernels too (tree_kernel imports budget_kernel, so budget_kernel cannot warm them)."""
-    from lighteditor import tree_kernel
+    from lighteditor.maths import tree_kernel
 
     _kernel().warm()
     tree_kernel.warm()
@@ -289,7 +289,7 @@ def _walk_tree(tree: LightTree, lights: np.ndarray, boxes: np.ndarray, parent: n
                material: tuple[float, float, float], finest: bool, split: bool) -> tuple[np.ndarray, ...]:
     """tree_kernel.walk over the tiles, in pieces (_in_pieces): the finest level's lists are lights, a
     coarser level's the nodes its children start from."""
-    from lighteditor import tree_kernel
+    from lighteditor.maths import tree_kernel
 
     def run(part: slice) -> tuple[np.ndarray, ...]:
         return tree_kernel.walk(tree.nodes, tree.children, tree.leaf_light, lights, boxes[part], parent[part],

@@ -12,10 +12,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from lighteditor.atomic import write_atomically
-from lighteditor.errors import complain
-from lighteditor.presets import PresetError, load_preset, save_preset
-from lighteditor.scene import Scene
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import PresetError, load_preset, save_preset
+from lighteditor.util.atomic import write_atomically
+from lighteditor.util.errors import complain
 
 CODE_TARGETS = ("cpp", "glsl")
 GLTF_SUFFIXES = (".gltf", ".glb")
@@ -114,8 +114,8 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 def _warn_where_the_match_moves(scene: Scene, reference: float) -> None:
     """--match-at is kept within half each light's reach (conversion.match_distance): say so where it moved."""
-    from lighteditor.falloff import STEP_8BIT, light_radius
     from lighteditor.interop.conversion import match_distance
+    from lighteditor.scene.falloff import STEP_8BIT, light_radius
 
     moved = []
     for light in scene.point_lights:

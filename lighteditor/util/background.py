@@ -19,7 +19,7 @@ import threading
 from collections.abc import Callable
 from typing import Any, Generic, TypeVar
 
-log = logging.getLogger("lighteditor.background")
+log = logging.getLogger("lighteditor.util.background")
 
 T = TypeVar("T")
 

@@ -1,5 +1,5 @@
-"""The light tree's compiled loops (numba): its build and refit (lighteditor.light_tree) and the budget's walk
-down it per tile (lighteditor.budget). The bounds a node's lights share are budget_kernel.node_range, whose
+"""The light tree's compiled loops (numba): its build and refit (lighteditor.maths.light_tree) and the budget's walk
+down it per tile (lighteditor.maths.budget). The bounds a node's lights share are budget_kernel.node_range, whose
 formulas are the per-light bounds' own; this module only builds, refits and walks.
 """
 
@@ -9,8 +9,8 @@ import numpy as np
 from numba import njit
 from numba.core import config as numba_config
 
-from lighteditor import budget_kernel as bk
-from lighteditor.budget_kernel import (
+from lighteditor.maths import budget_kernel as bk
+from lighteditor.maths.budget_kernel import (
     LIGHT_AMBIENT,
     LIGHT_CHANNEL,
     LIGHT_CONSTANT,
@@ -37,12 +37,11 @@ from lighteditor.budget_kernel import (
     highlight_range,
     node_range,
 )
+from lighteditor.maths.kernel_cache import point_numba_at
 
 # The compiled kernels live beside budget_kernel's (a folder named after its sources and falloff's, whose
 # formulas node_range inlines); numba itself notices a change to this file.
-_PREVIOUS_FOLDER = numba_config.CACHE_DIR
-if bk.CACHE:
-    numba_config.CACHE_DIR = bk._FOLDER
+_PREVIOUS_FOLDER = point_numba_at(bk.FOLDER)
 CACHE = bk.CACHE
 MORTON_BITS = 21  # per axis: 63 bits a code
 

@@ -92,7 +92,7 @@ class TileBins:
     `indices` lists the lights reaching every tile first (`global_count` of them, evaluated at every pixel),
     then each tile's own lights; `ranges[row, column]` is (first, count) into `indices` for that tile, row 0
     at the bottom of the screen as gl_FragCoord counts. Under a budget the last `plain[row, column]` of a
-    tile's lights are evaluated without their highlight (lighteditor.budget); None: every light with it.
+    tile's lights are evaluated without their highlight (lighteditor.maths.budget); None: every light with it.
     """
 
     tile: int

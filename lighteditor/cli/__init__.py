@@ -1,0 +1,1 @@
+"""The command line: the parser and its commands, the interop commands, the entry that handles Ctrl+C."""
