@@ -75,6 +75,28 @@ def test_a_still_of_each_shipped_preset_prepares_nothing_forward_does_not_need(p
     assert "for a still" in choice.explain() and "prepare" in choice.explain()
 
 
+def _studio_choice(frames: int) -> auto.Choice:
+    scene = load_preset(presets_dir() / "studio.json")
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (960, 600), 0.0)
+    return auto.choose(scene, frame, 1.0, fallback_model("llvmpipe (LLVM 15.0.6, 256 bits)"), frames=frames)
+
+
+def test_a_gamble_is_taken_only_at_even_odds():
+    # studio over 60 frames: every mesh's check risks numba's load and more than it could save at its floor
+    choice = _studio_choice(60)
+    assert choice.method == "forward" and choice.prepared_kinds == (), choice.explain()
+    assert "at stake" in choice.explain()
+
+
+def test_a_failed_uniform_check_spares_the_finer_meshes_expected_to_fail():
+    # studio over 600 frames: 32 cells fail at about 65 steps, so 64 and 128 cells (about 16 and 4 expected,
+    # over the budget) are not checked; without the estimate both checks would run and fail too
+    choice = _studio_choice(600)
+    assert "the check of 32 x 32 cells" in choice.prepared_kinds, choice.explain()
+    assert not {"the check of 64 x 64 cells", "the check of 128 x 128 cells"} & set(choice.prepared_kinds)
+    assert choice.explain().count("expected to fall as the cell's area") == 2, choice.explain()
+
+
 def _busy(stop: threading.Event) -> None:
     x = 0
     while not stop.is_set():

@@ -21,14 +21,20 @@ class ViewBasis:
     up: np.ndarray
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    # np.cross's own products, without its axis handling (most of its time on two 3-vectors: auto's choice and
+    # the reference ask for the basis on every frame)
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def view_basis(camera: Camera) -> ViewBasis:
     """Right-handed: +x of the screen is `right`, the camera looks along `forward`."""
     eye = np.asarray(camera.position, dtype=np.float64)
     forward = np.asarray(camera.target, dtype=np.float64) - eye
     forward /= np.linalg.norm(forward)
-    right = np.cross(forward, np.asarray(camera.up, dtype=np.float64))
+    right = _cross(forward, np.asarray(camera.up, dtype=np.float64))
     right /= np.linalg.norm(right)
-    return ViewBasis(eye, forward, right, np.cross(right, forward))
+    return ViewBasis(eye, forward, right, _cross(right, forward))
 
 
 def look_at(camera: Camera, origin: np.ndarray | None = None) -> np.ndarray:

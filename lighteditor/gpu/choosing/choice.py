@@ -49,9 +49,10 @@ from lighteditor.scene.model import Scene
 
 # What choosing may lose against forward's whole job where a preparation does not pay (its candidate fails its
 # check or is dearer than its floor): a tenth, unless what the candidate can save at its floor is at least ODDS of
-# what it risks (a floor is rarely met, but the candidates far below the best usually win by much of the gap).
+# what it risks. Even odds: nothing says beforehand whether a check passes, so a gamble is taken only where what
+# it can win is at least what it can lose.
 REGRET = 0.1
-ODDS = 0.5
+ODDS = 1.0
 EDITOR_HORIZON_FRAMES = 60  # the frames an editor's choice is weighed over: a second or two of work at a view
 INTERIM_FORWARD_LIGHTS = 256  # beyond this, culled draws while the first pick is worked out
 # A moving scene's adaptive mesh is re-checked every frame and rebuilt when the check fails: it is checked at these
@@ -150,6 +151,7 @@ class _Weighing:
         self.prepared_kinds: list[str] = []
         self.checked_key = ""
         self.uniform_passed = 0
+        self.uniform_failed: tuple[int, float] = (0, 0.0)  # the finest uniform mesh whose check failed, its bound
 
     def narrow(self, cells: int) -> bool:
         from lighteditor.maths.adaptive_mesh import uniform_narrow
@@ -195,6 +197,14 @@ class _Weighing:
         check = self.model.prepare("lattice", lattice_features(self.n, uniform_lattice_points(cells)))
         draw = self.gpu_ms("vertex", (cells + 1) ** 2 * (self.n + 1.0))
         return self.kernels_ms() + check, draw + (check if self.moving else 0.0)
+
+    def uniform_expected(self, option: _Option) -> float:
+        """The bound a uniform mesh's check is expected to find, from a coarser one's failure: the bound divided
+        by the ratio of the cells' areas (an estimate: on the bench's scenes halving the cell divided it by 3.1 to
+        3.8, so this expects less than the check finds). 0 where no coarser check has failed."""
+        cells, worst = self.uniform_failed
+        finer = uniform_cells(option.method)
+        return worst * (cells / finer) ** 2 if 0 < cells < finer else 0.0
 
     def expected_leaves(self, least_leaves: object) -> float:
         """The adaptive mesh's leaves expected of this light count (calibrated), never fewer than the foot rule
@@ -277,7 +287,15 @@ class _Weighing:
 
         def job(leaves: int) -> float:  # the build at risk twice (lost if it fails), numba's load once
             build = self.model.prepare("build", build_features(self.n, leaves))
-            return kernels + 2.0 * build + self.frames * self.gpu_ms("adaptive", leaves)
+            return kernels + 2.0 * build + self.frames * (self.gpu_ms("adaptive", leaves) + moving(leaves, build))
+
+        def moving(leaves: int, build: float) -> float:
+            """A moving mesh's least work a frame, as its floor counts it: the re-check, a rebuild once in the
+            longest horizon."""
+            if not self.moving:
+                return 0.0
+            return (self.model.prepare("feature_rule") + self.model.constants["forward"][2] * 1e-6 * leaves * (
+                self.n + 1.0) + build / REBUILD_HORIZONS[-1][1])
 
         low, high = 1, MAX_LEAVES
         if job(high) < best_job:
@@ -337,6 +355,8 @@ class _Weighing:
             failed = ("a cell holding a light's foot or highlight is wider than the light is high" if check.narrow
                       else f"its worst drawn triangle's bound is {check.worst_steps:.2f} steps")
             option.left_out = f"left out: {failed} (over {self.budget:g})"
+            if not check.narrow:
+                self.uniform_failed = max(self.uniform_failed, (cells, check.worst_steps))
             return
         self.uniform_passed = cells
         self.checked_key = mesh_key(self.scene, self.frame, ("cells", cells, self.budget))
@@ -410,6 +430,11 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
         floor_job = prepare + w.frames * frame
         if w.uniform_passed and option.family == "vertex":
             option.done, option.left_out = True, f"not checked: cells={w.uniform_passed} passed, and finer costs more"
+            continue
+        if option.family == "vertex" and (expected := w.uniform_expected(option)) > w.budget:
+            option.done = True
+            option.left_out = (f"not checked: cells={w.uniform_failed[0]} failed at {w.uniform_failed[1]:.2f} steps, "
+                               f"and the bound is expected to fall as the cell's area: to about {expected:.2f} here")
             continue
         risked = spent + prepare - w.kernels_ms() + (0.0 if w.kernels_paid else w.kernels_ms())
         if risked > REGRET * forward_job and best.job(w.frames) - floor_job < ODDS * risked \

@@ -11,6 +11,7 @@ Below E = 1 nothing is guaranteed, and auto draws forward and says so.
 from __future__ import annotations
 
 import math
+from functools import cache
 
 from lighteditor.gpu.options import RenderOptions
 
@@ -52,15 +53,20 @@ def counted(count: float, noun: str) -> str:
 def candidates(max_error: float, nearest: bool = True) -> list[tuple[str, str, str]]:
     """(family, method string, why its error is within max_error) for every candidate that qualifies; nearest:
     whether the GL rounds to nearest (whole_budget)."""
+    return list(_candidates(max_error, nearest))
+
+
+@cache  # a few E and two roundings a process: their method strings parsed once, not on every choice
+def _candidates(max_error: float, nearest: bool) -> tuple[tuple[str, str, str], ...]:
     if max_error < 1.0:
-        return [("forward", "forward", "exact up to float32 and the 8-bit rounding (no method guarantees less "
-                 "than 1 step)")]
+        return (("forward", "forward", "exact up to float32 and the 8-bit rounding (no method guarantees less "
+                 "than 1 step)"),)
     budget = whole_budget(max_error, nearest)
     held = f"below {counted(math.floor(max_error + 1e-9), 'step')}, so after the 8-bit rounding within E"
     approximated = (f"what it leaves out (far lights and highlights at the middle of their range) is off by at "
                     f"most {budget:g} steps at any pixel: {held}")
     skipped = f"what it skips adds at most {budget:g} steps at any pixel: {held}"
-    return [
+    return (
         ("forward", "forward", "exact: within 1 step (float32 and the 8-bit rounding)"),
         ("culled16", RenderOptions.of("culled", budget=budget).label(), approximated),
         ("culled32", RenderOptions.of("culled", budget=budget, tile=32).label(), approximated),
@@ -70,9 +76,10 @@ def candidates(max_error: float, nearest: bool = True) -> list[tuple[str, str, s
         *(("vertex", RenderOptions.of("vertex", cells=cells).label(),
            f"every drawn triangle checked within {budget:g} steps (lattice + curvature bound): {held}")
           for cells in UNIFORM_CELLS),
-    ]
+    )
 
 
+@cache  # the choice asks for each candidate's on every turn of its loop
 def uniform_cells(method: str) -> int:
     """K where the method string is the uniform mesh vertex:cells=K, else 0."""
     options = RenderOptions.parse(method)
