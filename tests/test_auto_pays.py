@@ -12,14 +12,14 @@ import threading
 
 import pytest
 
-from lighteditor.budget import load_kernels
-from lighteditor.generate import light_field
 from lighteditor.gpu import auto
 from lighteditor.gpu.choosing.cost_model import fallback_model
 from lighteditor.gpu.frame import frame_inputs
-from lighteditor.light_table import LightTable
-from lighteditor.presets import load_preset
-from lighteditor.resources import default_preset, presets_dir
+from lighteditor.maths.budget import load_kernels
+from lighteditor.scene.generate import light_field
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import default_preset, presets_dir
 
 SHIPPED = sorted(p for p in presets_dir().glob("*.json") if "schema" not in p.name)
 # What a still never needs: numba (unless a budget is binned), Ray, PyAV, the charts, the second JSON Schema
@@ -28,7 +28,7 @@ HEAVY = ("numba", "llvmlite", "ray", "av", "matplotlib", "plotly", "jsonschema",
          "pygltflib", "trimesh")
 LIST_MODULES = """
 import json, sys
-from lighteditor.cli import main
+from lighteditor.cli.commands import main
 code = main(sys.argv[1:])
 print(json.dumps({"code": code, "modules": sorted({name.split(".")[0] for name in sys.modules})}))
 """
@@ -75,6 +75,28 @@ def test_a_still_of_each_shipped_preset_prepares_nothing_forward_does_not_need(p
     assert "for a still" in choice.explain() and "prepare" in choice.explain()
 
 
+def _studio_choice(frames: int) -> auto.Choice:
+    scene = load_preset(presets_dir() / "studio.json")
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (960, 600), 0.0)
+    return auto.choose(scene, frame, 1.0, fallback_model("llvmpipe (LLVM 15.0.6, 256 bits)"), frames=frames)
+
+
+def test_a_gamble_is_taken_only_at_even_odds():
+    # studio over 60 frames: every mesh's check risks numba's load and more than it could save at its floor
+    choice = _studio_choice(60)
+    assert choice.method == "forward" and choice.prepared_kinds == (), choice.explain()
+    assert "at stake" in choice.explain()
+
+
+def test_a_failed_uniform_check_spares_the_finer_meshes_expected_to_fail():
+    # studio over 600 frames: 32 cells fail at about 65 steps, so 64 and 128 cells (about 16 and 4 expected,
+    # over the budget) are not checked; without the estimate both checks would run and fail too
+    choice = _studio_choice(600)
+    assert "the check of 32 x 32 cells" in choice.prepared_kinds, choice.explain()
+    assert not {"the check of 64 x 64 cells", "the check of 128 x 128 cells"} & set(choice.prepared_kinds)
+    assert choice.explain().count("expected to fall as the cell's area") == 2, choice.explain()
+
+
 def _busy(stop: threading.Event) -> None:
     x = 0
     while not stop.is_set():
@@ -113,13 +135,13 @@ def test_the_same_pick_whatever_the_machine_is_doing(count, frames, uncalibrated
 
 def test_the_defaults_bytes_are_the_same_from_two_processes(tmp_path, uncalibrated):
     field = tmp_path / "field.json"
-    from lighteditor.presets import save_preset
+    from lighteditor.scene.presets import save_preset
 
     save_preset(light_field(300), field)  # culled is picked: binning, the kernels, the bins handed on
     for preset in (default_preset(), field):
         outs = [tmp_path / f"{preset.stem}-{i}.png" for i in range(2)]
         for out in outs:
-            done = subprocess.run([sys.executable, "-m", "lighteditor.cli", "render", str(preset), "-o", str(out),
+            done = subprocess.run([sys.executable, "-m", "lighteditor", "render", str(preset), "-o", str(out),
                                    "--size", "1920x1200", "-v"], capture_output=True, text=True, env=uncalibrated,
                                   timeout=300)
             assert done.returncode == 0, done.stderr

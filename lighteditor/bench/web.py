@@ -14,15 +14,15 @@ from pathlib import Path
 
 from lighteditor.bench.browser import Browser, Page
 from lighteditor.bench.timing import time_frames
-from lighteditor.generate import light_field
 from lighteditor.gpu.context import renderer_name
 from lighteditor.gpu.headless import headless
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.interop.html_export import html_page
-from lighteditor.light_table import LightTable
-from lighteditor.presets import load_preset
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Scene
+from lighteditor.scene.generate import light_field
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 SIZE = (1280, 720)
 TIME = 2.0

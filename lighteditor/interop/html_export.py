@@ -25,11 +25,11 @@ import re
 from pathlib import Path
 from typing import Any
 
-from lighteditor.images import ImageError, encode_png
 from lighteditor.interop.web_shaders import web_shaders
-from lighteditor.presets import PresetError, scene_to_document
-from lighteditor.scene import CHECKER, Scene
-from lighteditor.textures import ground_image
+from lighteditor.scene.model import CHECKER, Scene
+from lighteditor.scene.presets import PresetError, scene_to_document
+from lighteditor.scene.textures import ground_image
+from lighteditor.util.images import ImageError, encode_png
 
 HTML_SUFFIXES = (".html", ".htm")
 ASPECT = (1920, 1200)  # the canvas's shape where the URL pins no size: `lighteditor render`'s default size

@@ -22,8 +22,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from lighteditor.falloff import ATTENUATION_FLOOR
-from lighteditor.resources import shaders_dir
+from lighteditor.scene.falloff import ATTENUATION_FLOOR
+from lighteditor.util.resources import shaders_dir
 
 VERTEX = "lighting.vs"
 FRAGMENT = "lighting.fs"

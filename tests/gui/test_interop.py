@@ -17,7 +17,7 @@ from lighteditor.interop.code_export import cpp_code
 from lighteditor.interop.gltf_export import export_gltf
 from lighteditor.interop.gltf_import import import_gltf
 from lighteditor.interop.html_export import html_page
-from lighteditor.presets import load_preset
+from lighteditor.scene.presets import load_preset
 
 CTRL, Key = imgui.Key.mod_ctrl, imgui.Key
 

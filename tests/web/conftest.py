@@ -11,7 +11,7 @@ import pytest
 
 from lighteditor.bench.browser import Browser, Page
 from lighteditor.interop.html_export import html_page
-from lighteditor.scene import Scene
+from lighteditor.scene.model import Scene
 
 READY = "window.lighteditorPage && lighteditorPage.ready"
 

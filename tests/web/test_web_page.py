@@ -14,16 +14,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lighteditor.accuracy import interior
 from lighteditor.bench.browser import Page
-from lighteditor.camera import view_projection
-from lighteditor.generate import light_field, random_scene
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.images import write_png
-from lighteditor.presets import PresetError, load_preset, save_preset
-from lighteditor.reference import ground_hits
-from lighteditor.resources import presets_dir
-from lighteditor.scene import Scene
+from lighteditor.maths.accuracy import interior
+from lighteditor.maths.reference import ground_hits
+from lighteditor.scene.camera import view_projection
+from lighteditor.scene.generate import light_field, random_scene
+from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import PresetError, load_preset, save_preset
+from lighteditor.util.images import write_png
+from lighteditor.util.resources import presets_dir
 from tests.web.conftest import READY, canvas_pixels, open_scene
 
 SIZE = (640, 400)

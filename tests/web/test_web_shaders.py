@@ -14,8 +14,8 @@ from lighteditor.gpu.uniforms import COMMON_DEFINES
 from lighteditor.interop import web_shaders
 from lighteditor.interop.html_export import html_page, page_data, script_json
 from lighteditor.interop.web_shaders import ShaderTransformError, expand_includes, to_gles
-from lighteditor.presets import load_preset
-from lighteditor.resources import presets_dir, shaders_dir
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir, shaders_dir
 
 SNIPPET = (Path(web_shaders.__file__).parent / "web" / "ground_point.glsl").read_text().rstrip().splitlines()
 

@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lighteditor.budget import load_kernels, pixel_minimum
 from lighteditor.gpu.choosing.cost_model import (
     BOUND_EVALUATIONS,
     PLAIN_COST,
@@ -45,13 +44,15 @@ from lighteditor.gpu.choosing.guarantees import (
 from lighteditor.gpu.culled import bound_inputs, frame_budget
 from lighteditor.gpu.frame import FrameInputs, frame_inputs, frozen_lights
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.scene import Scene
+from lighteditor.maths.budget import load_kernels, pixel_minimum
+from lighteditor.scene.model import Scene
 
 # What choosing may lose against forward's whole job where a preparation does not pay (its candidate fails its
 # check or is dearer than its floor): a tenth, unless what the candidate can save at its floor is at least ODDS of
-# what it risks (a floor is rarely met, but the candidates far below the best usually win by much of the gap).
+# what it risks. Even odds: nothing says beforehand whether a check passes, so a gamble is taken only where what
+# it can win is at least what it can lose.
 REGRET = 0.1
-ODDS = 0.5
+ODDS = 1.0
 EDITOR_HORIZON_FRAMES = 60  # the frames an editor's choice is weighed over: a second or two of work at a view
 INTERIM_FORWARD_LIGHTS = 256  # beyond this, culled draws while the first pick is worked out
 # A moving scene's adaptive mesh is re-checked every frame and rebuilt when the check fails: it is checked at these
@@ -150,9 +151,10 @@ class _Weighing:
         self.prepared_kinds: list[str] = []
         self.checked_key = ""
         self.uniform_passed = 0
+        self.uniform_failed: tuple[int, float] = (0, 0.0)  # the finest uniform mesh whose check failed, its bound
 
     def narrow(self, cells: int) -> bool:
-        from lighteditor.adaptive_mesh import uniform_narrow
+        from lighteditor.maths.adaptive_mesh import uniform_narrow
 
         return uniform_narrow(self.scene, frozen_lights(self.frame), 0.0, cells)
 
@@ -181,7 +183,7 @@ class _Weighing:
         if option.family == "deferred":
             return self.kernels_ms(), self.binning_ms(16) + self.gpu_ms("deferred", pixels)
         if option.family == "adaptive":
-            from lighteditor.adaptive_mesh import least_leaves
+            from lighteditor.maths.adaptive_mesh import least_leaves
 
             # the leaves expected of this light count (calibrated), never fewer than the foot rule needs
             leaves = self.expected_leaves(least_leaves)
@@ -195,6 +197,14 @@ class _Weighing:
         check = self.model.prepare("lattice", lattice_features(self.n, uniform_lattice_points(cells)))
         draw = self.gpu_ms("vertex", (cells + 1) ** 2 * (self.n + 1.0))
         return self.kernels_ms() + check, draw + (check if self.moving else 0.0)
+
+    def uniform_expected(self, option: _Option) -> float:
+        """The bound a uniform mesh's check is expected to find, from a coarser one's failure: the bound divided
+        by the ratio of the cells' areas (an estimate: on the bench's scenes halving the cell divided it by 3.1 to
+        3.8, so this expects less than the check finds). 0 where no coarser check has failed."""
+        cells, worst = self.uniform_failed
+        finer = uniform_cells(option.method)
+        return worst * (cells / finer) ** 2 if 0 < cells < finer else 0.0
 
     def expected_leaves(self, least_leaves: object) -> float:
         """The adaptive mesh's leaves expected of this light count (calibrated), never fewer than the foot rule
@@ -244,8 +254,8 @@ class _Weighing:
         option.note = f"at least {least:.0f} lights a ground pixel"
 
     def _adaptive(self, option: _Option, kernels: float, best_job: float) -> None:
-        from lighteditor.adaptive_mesh import MAX_LEAVES, build_mesh, least_leaves
         from lighteditor.gpu.vertex import mesh_key
+        from lighteditor.maths.adaptive_mesh import MAX_LEAVES, build_mesh, least_leaves
 
         cap = self.affordable_leaves(kernels, best_job)
         if cap < self.expected_leaves(least_leaves):
@@ -273,11 +283,19 @@ class _Weighing:
         """The most leaves at which the mesh pays for finding out: its build costs no more than what its job (build
         and frames, a vertex a leaf about) would save against best_job. The build stops there, so a mesh that
         cannot win loses at most what one that could would have saved."""
-        from lighteditor.adaptive_mesh import MAX_LEAVES
+        from lighteditor.maths.adaptive_mesh import MAX_LEAVES
 
         def job(leaves: int) -> float:  # the build at risk twice (lost if it fails), numba's load once
             build = self.model.prepare("build", build_features(self.n, leaves))
-            return kernels + 2.0 * build + self.frames * self.gpu_ms("adaptive", leaves)
+            return kernels + 2.0 * build + self.frames * (self.gpu_ms("adaptive", leaves) + moving(leaves, build))
+
+        def moving(leaves: int, build: float) -> float:
+            """A moving mesh's least work a frame, as its floor counts it: the re-check, a rebuild once in the
+            longest horizon."""
+            if not self.moving:
+                return 0.0
+            return (self.model.prepare("feature_rule") + self.model.constants["forward"][2] * 1e-6 * leaves * (
+                self.n + 1.0) + build / REBUILD_HORIZONS[-1][1])
 
         low, high = 1, MAX_LEAVES
         if job(high) < best_job:
@@ -293,8 +311,8 @@ class _Weighing:
         triangles' bounds on the GPU, at forward's cost per evaluation, PLAIN_COST of it for a material without a
         highlight, BOUND_EVALUATIONS a triangle; the foot rule on the CPU) and a rebuild when it fails: once in as
         many frames as it still holds for, looking REBUILD_HORIZONS ahead. Also what looking ahead costs."""
-        from lighteditor.adaptive_mesh import holds_for
         from lighteditor.gpu.mesh_check import Lattice, moving
+        from lighteditor.maths.adaptive_mesh import holds_for
 
         pixels = self.sample.pixels
         if not self.moving:
@@ -324,8 +342,8 @@ class _Weighing:
                         f"({check_ms:.1f} ms), {rebuilt}"), ahead
 
     def _uniform(self, option: _Option, kernels: float) -> None:
-        from lighteditor.adaptive_mesh import UniformChecker
         from lighteditor.gpu.vertex import mesh_key
+        from lighteditor.maths.adaptive_mesh import UniformChecker
 
         cells = uniform_cells(option.method)
         # its own lattice (what the model prices): the coarsest that passes is the pick, finer ones are not checked
@@ -337,6 +355,8 @@ class _Weighing:
             failed = ("a cell holding a light's foot or highlight is wider than the light is high" if check.narrow
                       else f"its worst drawn triangle's bound is {check.worst_steps:.2f} steps")
             option.left_out = f"left out: {failed} (over {self.budget:g})"
+            if not check.narrow:
+                self.uniform_failed = max(self.uniform_failed, (cells, check.worst_steps))
             return
         self.uniform_passed = cells
         self.checked_key = mesh_key(self.scene, self.frame, ("cells", cells, self.budget))
@@ -410,6 +430,11 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
         floor_job = prepare + w.frames * frame
         if w.uniform_passed and option.family == "vertex":
             option.done, option.left_out = True, f"not checked: cells={w.uniform_passed} passed, and finer costs more"
+            continue
+        if option.family == "vertex" and (expected := w.uniform_expected(option)) > w.budget:
+            option.done = True
+            option.left_out = (f"not checked: cells={w.uniform_failed[0]} failed at {w.uniform_failed[1]:.2f} steps, "
+                               f"and the bound is expected to fall as the cell's area: to about {expected:.2f} here")
             continue
         risked = spent + prepare - w.kernels_ms() + (0.0 if w.kernels_paid else w.kernels_ms())
         if risked > REGRET * forward_job and best.job(w.frames) - floor_job < ODDS * risked \

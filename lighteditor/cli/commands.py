@@ -13,12 +13,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from lighteditor import cli_interop, interrupts
-from lighteditor.errors import RenderError, complain
+from lighteditor.cli import interop_commands
 from lighteditor.output.batch import CLUSTERS
 from lighteditor.output.formats import FORMAT_NAMES, video_format
-from lighteditor.presets import PresetError, load_preset
-from lighteditor.resources import default_preset
+from lighteditor.scene.presets import PresetError, load_preset
+from lighteditor.util import interrupts
+from lighteditor.util.errors import RenderError, complain
+from lighteditor.util.resources import default_preset
 
 if TYPE_CHECKING:
     from lighteditor.output.jobs import RenderSettings
@@ -192,7 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="with --web: also a screenshot of the page, as the browser shows it (docs/web-page.png)")
     bench.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)  # a few-second run, for the tests
 
-    cli_interop.add_parsers(commands)
+    interop_commands.add_parsers(commands)
     return parser
 
 
@@ -429,7 +430,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 _COMMANDS = {"render": cmd_render, "validate": cmd_validate, "edit": cmd_edit, "generate": cmd_generate,
-             "bench": cmd_bench, "export": cli_interop.cmd_export, "import": cli_interop.cmd_import}
+             "bench": cmd_bench, "export": interop_commands.cmd_export, "import": interop_commands.cmd_import}
 
 if __name__ == "__main__":
     sys.exit(main())
