@@ -24,7 +24,7 @@ from lighteditor.scene.model import Scene
 from lighteditor.scene.presets import PresetError, load_preset, save_preset
 from lighteditor.util.images import write_png
 from lighteditor.util.resources import presets_dir
-from tests.web.conftest import READY, canvas_pixels, open_scene
+from tests.web.conftest import canvas_pixels, open_scene
 
 SIZE = (640, 400)
 TIME = 2.0
@@ -238,4 +238,10 @@ def test_orbit_pan_and_zoom_move_the_camera_and_download_keeps_it(page: Page, tm
                         rel_tol=1e-9)
     assert camera["position"][0] != scene.camera.position[0]
     assert not np.array_equal(canvas_pixels(page), before)
-    assert page.evaluate(READY)
+    for kind, dy in (("mousePressed", 0), ("mouseMoved", 30), ("mouseReleased", 30)):  # shift-drag: pan
+        page.call("Input.dispatchMouseEvent", {"type": kind, "x": x, "y": y + dy, "button": "left", "buttons": 1,
+                                               "clickCount": 1, "modifiers": 8})
+    panned = page.evaluate("lighteditorPage.preset.camera")
+    moved = np.asarray(panned["target"]) - np.asarray(camera["target"])
+    assert np.linalg.norm(moved) > 0.1  # target and eye move together
+    assert np.allclose(np.asarray(panned["position"]) - np.asarray(camera["position"]), moved, atol=1e-9)
