@@ -24,7 +24,7 @@ from lighteditor.scene.model import Scene
 from lighteditor.scene.presets import PresetError, load_preset, save_preset
 from lighteditor.util.images import write_png
 from lighteditor.util.resources import presets_dir
-from tests.web.conftest import canvas_pixels, open_scene
+from tests.web.pages import canvas_pixels, open_scene
 
 SIZE = (640, 400)
 TIME = 2.0
