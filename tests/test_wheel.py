@@ -27,7 +27,9 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_wheel_contains_shaders_presets_and_schema(wheel: Path):
     names = set(zipfile.ZipFile(wheel).namelist())
     for required in ("lighteditor/shaders/lighting.vs", "lighteditor/shaders/lighting.fs",
-                     "lighteditor/presets/tutorial20.json", "lighteditor/presets/lighteditor-preset.schema.json"):
+                     "lighteditor/presets/tutorial20.json", "lighteditor/presets/lighteditor-preset.schema.json",
+                     *(f"lighteditor/interop/web/{name}" for name in ("page.html", "page.js", "page.css",
+                                                                       "ground_point.glsl"))):
         assert required in names
     assert not any(name.startswith("tests/") for name in names)
 
@@ -51,3 +53,9 @@ def test_installed_wheel_renders_without_the_checkout(wheel: Path, tmp_path: Pat
                              "--size", "160x100"], capture_output=True, text=True, env=env, cwd=work)
     assert result.returncode == 0, result.stderr
     assert out.stat().st_size > 1000
+    # the web page: its template and script from the package, its shaders from the package's shaders/
+    page = work / "page.html"
+    result = subprocess.run([str(site / "bin" / "lighteditor"), "export", str(preset), "--to", "html", "-o",
+                             str(page)], capture_output=True, text=True, env=env, cwd=work)
+    assert result.returncode == 0, result.stderr
+    assert "#version 300 es" in page.read_text() and "lighteditorPage" in page.read_text()
