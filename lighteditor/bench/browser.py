@@ -13,6 +13,7 @@ import contextlib
 import json
 import os
 import shutil
+import signal
 import subprocess
 import tempfile
 import threading
@@ -55,21 +56,20 @@ class Browser:
                                "apt-get install chromium-headless-shell)")
         self.timeout = timeout
         self._profile = tempfile.TemporaryDirectory(prefix="lighteditor-chromium-")
-        # Four new descriptors fill the lowest free numbers, so 3 and 4 are open here: pass_fds may name them.
         to_browser_r, to_browser_w = os.pipe()
         from_browser_r, from_browser_w = os.pipe()
-
-        def plumb() -> None:  # in the child: the protocol's descriptors 3 (in) and 4 (out)
-            reading, writing = os.dup(to_browser_r), os.dup(from_browser_w)  # above 4, whatever 3 and 4 were
-            os.dup2(reading, 3)
-            os.dup2(writing, 4)
-
+        # The protocol's descriptors 3 (in) and 4 (out) are set by a shell's redirections, not a preexec_fn (a fork
+        # of this threaded process). to_browser_r is the lowest of the four new numbers (>= 3), from_browser_w the
+        # highest (>= 6): `3<&r` cannot clobber w, and the originals are closed unless one is 3 itself.
+        close = "" if to_browser_r == 3 else f" {to_browser_r}<&-"
+        plumbing = f'exec "$0" "$@" 3<&{to_browser_r} 4>&{from_browser_w}{close} {from_browser_w}>&-'
         # Chromium refuses to start as root with its sandbox (containers, CI): only then is it turned off.
         sandbox = ("--no-sandbox",) if os.geteuid() == 0 else ()
         self.process = subprocess.Popen(
-            [executable, *FLAGS, *sandbox, f"--user-data-dir={self._profile.name}", "about:blank"],
+            ["/bin/sh", "-c", plumbing, executable, *FLAGS, *sandbox, f"--user-data-dir={self._profile.name}",
+             "about:blank"],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-            pass_fds=(3, 4), preexec_fn=plumb)  # 3 and 4 kept open: made by plumb, before the close
+            pass_fds=(to_browser_r, from_browser_w), start_new_session=True)  # a group: see close()
         os.close(to_browser_r)
         os.close(from_browser_w)
         self._out = os.fdopen(to_browser_w, "wb", buffering=0)
@@ -160,7 +160,9 @@ class Browser:
             try:
                 self.process.wait(5)
             except subprocess.TimeoutExpired:
-                self.process.kill()
+                # Debian's chromium-headless-shell is a shell script running the browser as its child: the group
+                # started here, not only the script
+                os.killpg(self.process.pid, signal.SIGKILL)
                 self.process.wait()
         for stream in (self._out, self._in):
             with contextlib.suppress(OSError):
