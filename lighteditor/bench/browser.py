@@ -26,7 +26,7 @@ BROWSERS = ("chromium-headless-shell", "chromium", "chromium-browser", "google-c
 FLAGS = ("--headless", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-first-run",
          "--no-default-browser-check", "--disable-gpu-vsync", "--disable-background-networking",
          "--disable-component-update", "--disable-extensions", "--disable-sync", "--mute-audio",
-         "--remote-debugging-pipe")
+         "--disable-dev-shm-usage", "--remote-debugging-pipe")  # /dev/shm is small in containers
 Event = dict[str, Any]
 
 
@@ -56,19 +56,21 @@ class Browser:
                                "apt-get install chromium-headless-shell)")
         self.timeout = timeout
         self._profile = tempfile.TemporaryDirectory(prefix="lighteditor-chromium-")
+        self._log = open(Path(self._profile.name) / "stderr.txt", "wb")  # noqa: SIM115 (closed in close())
         to_browser_r, to_browser_w = os.pipe()
         from_browser_r, from_browser_w = os.pipe()
         # The protocol's descriptors 3 (in) and 4 (out) are set by a shell's redirections, not a preexec_fn (a fork
-        # of this threaded process). to_browser_r is the lowest of the four new numbers (>= 3), from_browser_w the
-        # highest (>= 6): `3<&r` cannot clobber w, and the originals are closed unless one is 3 itself.
-        close = "" if to_browser_r == 3 else f" {to_browser_r}<&-"
+        # of this threaded process). The four new numbers are taken lowest free first, so to_browser_r is the
+        # smallest (>= 3) and from_browser_w the largest (>= 6): `3<&r` cannot clobber w, and r, once copied to 3,
+        # is closed unless it is 3 or 4 itself (then the redirections have replaced it).
+        close = "" if to_browser_r in (3, 4) else f" {to_browser_r}<&-"
         plumbing = f'exec "$0" "$@" 3<&{to_browser_r} 4>&{from_browser_w}{close} {from_browser_w}>&-'
         # Chromium refuses to start as root with its sandbox (containers, CI): only then is it turned off.
         sandbox = ("--no-sandbox",) if os.geteuid() == 0 else ()
         self.process = subprocess.Popen(
             ["/bin/sh", "-c", plumbing, executable, *FLAGS, *sandbox, f"--user-data-dir={self._profile.name}",
              "about:blank"],
-            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self._log,
             pass_fds=(to_browser_r, from_browser_w), start_new_session=True)  # a group: see close()
         os.close(to_browser_r)
         os.close(from_browser_w)
@@ -116,12 +118,12 @@ class Browser:
         try:
             self._out.write(json.dumps(message).encode() + b"\0")
         except OSError as error:
-            raise BrowserError(f"the browser is gone ({error})") from None
+            raise BrowserError(f"the browser closed ({error.strerror or error}){self._last_words()}") from None
         deadline = time.monotonic() + (timeout or self.timeout)
         with self._lock:
             while ident not in self._replies:
                 if self._closed:
-                    raise BrowserError(f"the browser closed during {method}")
+                    raise BrowserError(f"the browser closed during {method}{self._last_words()}")
                 left = deadline - time.monotonic()
                 if left <= 0:
                     raise BrowserError(f"{method}: no reply within {timeout or self.timeout:g} s")
@@ -130,6 +132,14 @@ class Browser:
         if "error" in reply:
             raise BrowserError(f"{method}: {reply['error'].get('message')}")
         return reply.get("result", {})
+
+    def _last_words(self) -> str:
+        """The end of the browser's stderr, for a browser that stopped (why it would not start, say)."""
+        try:
+            lines = (Path(self._profile.name) / "stderr.txt").read_text(errors="replace").strip().splitlines()
+        except OSError:
+            return ""
+        return f": {lines[-1]}" if lines else ""
 
     def wait_event(self, test: Callable[[Event], bool], timeout: float | None = None) -> Event:
         """The first event kept so far or to come that passes `test`."""
@@ -167,6 +177,7 @@ class Browser:
         for stream in (self._out, self._in):
             with contextlib.suppress(OSError):
                 stream.close()
+        self._log.close()
         self._profile.cleanup()
 
     def __enter__(self) -> Browser:

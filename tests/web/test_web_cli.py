@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -16,9 +17,9 @@ from lighteditor.util.resources import presets_dir
 TUTORIAL = presets_dir() / "tutorial20.json"
 
 
-def lighteditor(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+def lighteditor(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "lighteditor", *args], capture_output=True, text=True,
-                          timeout=300, cwd=cwd)
+                          timeout=300, env={**os.environ, **(env or {})})
 
 
 def test_export_to_html_writes_the_converters_page_and_refuses_other_names(tmp_path: Path):
@@ -47,3 +48,12 @@ def test_bench_web_prints_frame_times_and_page_sizes_and_takes_the_screenshot(tm
     image = read_png(shot)
     assert image.shape == (600, 1100, 3) and len(np.unique(image.reshape(-1, 3), axis=0)) > 100
     assert lighteditor("bench", "--screenshot", str(shot)).returncode != 0  # the page's: needs --web
+
+
+def test_a_browser_that_will_not_start_is_one_line_with_its_reason(tmp_path: Path):
+    broken = tmp_path / "chromium"
+    broken.write_text("#!/bin/sh\necho 'chromium: cannot start: no such profile' >&2\nexit 1\n")
+    broken.chmod(0o755)
+    done = lighteditor("bench", "--web", "--smoke", env={"LIGHTEDITOR_BROWSER": str(broken)})
+    assert done.returncode != 0 and done.stderr.count("\n") == 1
+    assert "bench --web: the browser closed" in done.stderr and "no such profile" in done.stderr
