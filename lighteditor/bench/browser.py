@@ -15,6 +15,7 @@ import os
 import shutil
 import signal
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -59,16 +60,17 @@ class Browser:
         self._log = open(Path(self._profile.name) / "stderr.txt", "wb")  # noqa: SIM115 (closed in close())
         to_browser_r, to_browser_w = os.pipe()
         from_browser_r, from_browser_w = os.pipe()
-        # The protocol's descriptors 3 (in) and 4 (out) are set by a shell's redirections, not a preexec_fn (a fork
-        # of this threaded process). The four new numbers are taken lowest free first, so to_browser_r is the
-        # smallest (>= 3) and from_browser_w the largest (>= 6): `3<&r` cannot clobber w, and r, once copied to 3,
-        # is closed unless it is 3 or 4 itself (then the redirections have replaced it).
-        close = "" if to_browser_r in (3, 4) else f" {to_browser_r}<&-"
-        plumbing = f'exec "$0" "$@" 3<&{to_browser_r} 4>&{from_browser_w}{close} {from_browser_w}>&-'
+        # The protocol's descriptors 3 (in) and 4 (out) are set in a small Python trampoline that then execs the
+        # browser, not in a preexec_fn (a fork of this threaded process) nor by a shell (dash takes one digit).
+        # The four new numbers are taken lowest free first: to_browser_r is the smallest (>= 3) and from_browser_w
+        # the largest (>= 6), so dup2 onto 3 cannot clobber w, and neither original is left open.
+        trampoline = (f"import os, sys; os.dup2({to_browser_r}, 3); os.dup2({from_browser_w}, 4); "
+                      f"[os.close(fd) for fd in {{{to_browser_r}, {from_browser_w}}} - {{3, 4}}]; "
+                      "os.set_inheritable(3, True); os.set_inheritable(4, True); os.execvp(sys.argv[1], sys.argv[1:])")
         # Chromium refuses to start as root with its sandbox (containers, CI): only then is it turned off.
         sandbox = ("--no-sandbox",) if os.geteuid() == 0 else ()
         self.process = subprocess.Popen(
-            ["/bin/sh", "-c", plumbing, executable, *FLAGS, *sandbox, f"--user-data-dir={self._profile.name}",
+            [sys.executable, "-c", trampoline, executable, *FLAGS, *sandbox, f"--user-data-dir={self._profile.name}",
              "about:blank"],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self._log,
             pass_fds=(to_browser_r, from_browser_w), start_new_session=True)  # a group: see close()
