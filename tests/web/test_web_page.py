@@ -182,12 +182,19 @@ def test_download_preset_writes_what_validate_accepts_with_the_edits(page: Page,
     scene = load_preset(presets_dir() / "tutorial20.json")
     open_scene(page, scene, tmp_path, PINNED, file_name="tutorial20.json")
     page.allow_downloads(downloads)
-    # an edit through the panel: the second light, its linear attenuation, as a user types it
-    page.evaluate("""(() => { const select = document.getElementById('lights');
+    # edits through the panel, as a user types them: the second light's linear attenuation, and values the format
+    # refuses (marked, not kept): a constant of 0, a negative diffuse, a sun direction of zero, not a number
+    typed = page.evaluate("""(() => { const select = document.getElementById('lights');
         select.value = '1'; select.dispatchEvent(new Event('change'));
-        const field = [...document.querySelectorAll('#light label')].find((l) => l.textContent === 'linear')
-            .querySelector('input');
-        field.value = '0.25'; field.dispatchEvent(new Event('input')); })()""")
+        const type = (box, label, value, i = 0) => {
+            const row = [...document.querySelectorAll(`#${box} label`)].find((l) => l.textContent === label);
+            const field = row.querySelectorAll('input')[i];
+            field.value = value; field.dispatchEvent(new Event('input'));
+            return field.classList.contains('bad'); };
+        return [type('light', 'linear', '0.25'), type('light', 'constant', '0'), type('light', 'diffuse', '-1'),
+                type('sun', 'direction', '0', 0), type('sun', 'direction', '0', 1), type('sun', 'ambient', '1e39'),
+                type('sun', 'diffuse', '')]; })()""")
+    assert typed == [False, True, True, False, True, True, True]  # the sun's x of 0 leaves (0, -1, 0): kept
     page.click("#download")
     page.wait_download()
     saved = downloads / "tutorial20.json"
@@ -196,6 +203,7 @@ def test_download_preset_writes_what_validate_accepts_with_the_edits(page: Page,
     assert checked.returncode == 0, checked.stderr
     expected = scene.copy()
     expected.point_lights[1].attenuation.linear = 0.25
+    expected.sun.direction = (0.0, -1.0, 0.0)
     assert load_preset(saved) == expected  # what `lighteditor edit` opens
 
 
@@ -219,7 +227,7 @@ def test_past_what_the_browser_holds_the_page_says_so(browser, tmp_path: Path):
         browser.call("Target.closeTarget", {"targetId": tab.target})
 
 
-def test_orbit_pan_and_zoom_move_the_camera_and_download_keeps_it(page: Page, tmp_path: Path):
+def test_orbit_zoom_and_pan_move_the_presets_camera(page: Page, tmp_path: Path):
     scene = load_preset(presets_dir() / "tutorial20-elevated.json")
     open_scene(page, scene, tmp_path, PINNED)
     before = canvas_pixels(page)

@@ -407,9 +407,16 @@
   }, { passive: false });
 
   // ---------------------------------------------------------------- the panel
-  // A number input bound to object()[key] (or object()[key][index]); a value the preset format refuses is marked,
-  // not kept. Returns the function that shows the bound value again.
-  function numberInput(parent, title, object, key, index, min) {
+  // What the preset format accepts (its schema and the loader's checks): finite float32 numbers, intensities
+  // >= 0, an attenuation constant > 0, a direction that is not zero.
+  const FLT_MAX = 3.4028234663852886e38;
+  const finite = (v) => Number.isFinite(v) && Math.abs(v) <= FLT_MAX;
+  const atLeastZero = (v) => finite(v) && v >= 0;
+  const aboveZero = (v) => finite(v) && v > 0;
+
+  // A number input bound to object()[key] (or object()[key][index]); a value the preset format refuses is marked
+  // and not kept, so Download preset always writes a valid preset. Returns the function that shows the value again.
+  function numberInput(parent, title, object, key, index, valid, nonZeroVector) {
     const input = document.createElement("input");
     input.type = "number";
     input.step = "any";
@@ -419,7 +426,12 @@
     input.value = String(read());
     input.addEventListener("input", () => {
       const value = input.valueAsNumber;
-      const ok = Number.isFinite(value) && (min === undefined || value >= min);
+      let ok = valid(value);
+      if (ok && nonZeroVector) {
+        const vector = object()[key].slice();
+        vector[index] = value;
+        ok = norm(vector) > 0;
+      }
       input.classList.toggle("bad", !ok);
       if (!ok) return;
       if (index === undefined) object()[key] = value; else object()[key][index] = value;
@@ -438,22 +450,22 @@
     return row;
   }
 
-  const numberField = (parent, label, object, key, index, min) =>
-    numberInput(fieldRow(parent, label), label, object, key, index, min);
+  const numberField = (parent, label, object, key, valid) =>
+    numberInput(fieldRow(parent, label), label, object, key, undefined, valid);
 
   // Three inputs on one row: a colour's r, g, b or a vector's x, y, z.
-  function vectorFields(parent, label, object, key, min) {
+  function vectorFields(parent, label, object, key, valid, nonZero) {
     const row = fieldRow(parent, label);
     const axes = key === "color" ? ["r", "g", "b"] : ["x", "y", "z"];
-    return axes.map((axis, i) => numberInput(row, `${label} ${axis}`, object, key, i, min));
+    return axes.map((axis, i) => numberInput(row, `${label} ${axis}`, object, key, i, valid, nonZero));
   }
 
   const sunBox = $("sun");
   const sun = () => preset.sun;
-  vectorFields(sunBox, "colour", sun, "color", 0);
-  numberField(sunBox, "ambient", sun, "ambient_intensity", undefined, 0);
-  numberField(sunBox, "diffuse", sun, "diffuse_intensity", undefined, 0);
-  vectorFields(sunBox, "direction", sun, "direction");
+  vectorFields(sunBox, "colour", sun, "color", atLeastZero);
+  numberField(sunBox, "ambient", sun, "ambient_intensity", atLeastZero);
+  numberField(sunBox, "diffuse", sun, "diffuse_intensity", atLeastZero);
+  vectorFields(sunBox, "direction", sun, "direction", finite, true);
 
   const lights = preset.point_lights;
   const select = $("lights");
@@ -478,13 +490,13 @@
     enabled.append(box);
     lightBox.append(enabled);
     refreshLight.push(() => { box.checked = current().enabled; });
-    refreshLight.push(...vectorFields(lightBox, "colour", current, "color", 0));
-    refreshLight.push(numberField(lightBox, "ambient", current, "ambient_intensity", undefined, 0));
-    refreshLight.push(numberField(lightBox, "diffuse", current, "diffuse_intensity", undefined, 0));
-    refreshLight.push(...vectorFields(lightBox, "position", current, "position"));
-    refreshLight.push(numberField(lightBox, "constant", attenuation, "constant", undefined, 0));
-    refreshLight.push(numberField(lightBox, "linear", attenuation, "linear", undefined, 0));
-    refreshLight.push(numberField(lightBox, "exp", attenuation, "exp", undefined, 0));
+    refreshLight.push(...vectorFields(lightBox, "colour", current, "color", atLeastZero));
+    refreshLight.push(numberField(lightBox, "ambient", current, "ambient_intensity", atLeastZero));
+    refreshLight.push(numberField(lightBox, "diffuse", current, "diffuse_intensity", atLeastZero));
+    refreshLight.push(...vectorFields(lightBox, "position", current, "position", finite));
+    refreshLight.push(numberField(lightBox, "constant", attenuation, "constant", aboveZero));
+    refreshLight.push(numberField(lightBox, "linear", attenuation, "linear", atLeastZero));
+    refreshLight.push(numberField(lightBox, "exp", attenuation, "exp", atLeastZero));
   } else {
     lightBox.hidden = true;
   }
