@@ -118,7 +118,7 @@
 
   // ---------------------------------------------------------------- WebGL2
   const gl = canvas.getContext("webgl2", { alpha: false, antialias: false, depth: false, stencil: false,
-                                            premultipliedAlpha: false, preserveDrawingBuffer: false });
+                                            premultipliedAlpha: false, preserveDrawingBuffer: true });
   const STD140_FLOATS_PER_LIGHT = 16;  // light_storage.py's PointLight in std140
   let program = null;
   let programKey = "";
@@ -520,9 +520,9 @@
   });
 
   // ---------------------------------------------------------------- the tests' and the bench's hooks
-  // pixels(): draw now and read the canvas back (RGBA, bottom row first, base64), in the same task as the draw.
+  // pixels(): the canvas as it shows now (RGBA, bottom row first, base64); the drawing buffer is preserved, so the
+  // last frame is there to read (a software GL takes seconds to draw hundreds of lights: no second draw for this).
   page.pixels = () => {
-    draw();
     const out = new Uint8Array(canvas.width * canvas.height * 4);
     gl.readPixels(0, 0, canvas.width, canvas.height, gl.RGBA, gl.UNSIGNED_BYTE, out);
     let text = "";
