@@ -33,7 +33,7 @@ from lighteditor.util.images import ImageError, encode_png
 
 HTML_SUFFIXES = (".html", ".htm")
 ASPECT = (1920, 1200)  # the canvas's shape where the URL pins no size: `lighteditor render`'s default size
-CELLS = 1
+CELLS = 1  # the ground's quads across: forward's one (ground_point.glsl makes the shading independent of it)
 _WEB = Path(__file__).resolve().parent / "web"
 
 

@@ -219,10 +219,16 @@ def test_past_what_the_browser_holds_the_page_says_so(browser, tmp_path: Path):
     tab.call("Page.addScriptToEvaluateOnNewDocument", {"source": lowered})
     try:
         open_scene(tab, load_preset(presets_dir() / "grid64.json"), tmp_path, PINNED)
-        message = tab.evaluate("[lighteditorPage.error, document.getElementById('message').hidden]")
-        assert message[1] is False
-        assert message[0].startswith("64 point lights are more than this browser's WebGL2 holds (16")
+        shown = tab.evaluate("[document.getElementById('message').textContent, "
+                             "document.getElementById('message').hidden, lighteditorPage.error]")
+        assert shown[0].startswith("64 point lights are more than this browser's WebGL2 holds (16 ")
+        assert shown[1:] == [False, None]
         assert canvas_pixels(tab).max() == 0
+        # muted down to the limit, the picture comes back and the message goes
+        tab.evaluate("lighteditorPage.preset.point_lights.slice(16).forEach((l) => { l.enabled = false; }); "
+                     "lighteditorPage.redraw()")
+        assert tab.evaluate("document.getElementById('message').hidden") is True
+        assert canvas_pixels(tab).max() > 0
     finally:
         browser.call("Target.closeTarget", {"targetId": tab.target})
 

@@ -12,10 +12,14 @@
   window.lighteditorPage = page;
   document.addEventListener("securitypolicyviolation", (e) => page.violations.push(e.violatedDirective));
 
+  // A message above the canvas: `fail` for what stops the page, `say` for what the user can undo (too many lights).
+  function say(text) {
+    $("message").textContent = text;
+    $("message").hidden = !text;
+  }
   function fail(text) {
     page.error = text;
-    $("message").textContent = text;
-    $("message").hidden = false;
+    say(text);
   }
 
   // ---------------------------------------------------------------- the URL's fragment: #t=2&size=640x400&paused
@@ -299,11 +303,13 @@
     gl.clearColor(0, 0, 0, 0);
     gl.clear(gl.COLOR_BUFFER_BIT);
     const storage = storageFor(frame.lights.length);
+    page.tooMany = storage === null;
     if (storage === null) {
-      fail(`${frame.lights.length} point lights are more than this browser's WebGL2 holds (${page.limit} in a ` +
-           "float texture of its largest size): mute some, or render with lighteditor's culled method");
+      say(`${frame.lights.length} point lights are more than this browser's WebGL2 holds (${page.limit} in a ` +
+          "float texture of its largest size): mute some, or render with lighteditor's culled method");
       return;
     }
+    say("");
     page.storage = storage.name;
     gl.useProgram(programFor(storage, frame.lights.length));
     uploadLights(storage, frame);
@@ -543,6 +549,7 @@
   };
   page.matrices = (w, h) => { const f = frameInputs(time, [w, h]); return { vp: f.viewProjection, wvp: f.wvp }; };
   page.preset = preset;
+  page.redraw = redraw;
 
   // ---------------------------------------------------------------- start: the texture, then the first frame
   document.title = `${preset.name} - lighteditor`;
