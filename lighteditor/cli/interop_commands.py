@@ -80,6 +80,9 @@ def cmd_export(args: argparse.Namespace) -> int:
     from lighteditor.interop.gltf_export import export_gltf
 
     scene = _load(args.preset)
+    if args.output is not None and args.output.resolve() == args.preset.resolve():
+        # whatever its suffix (a preset may be named x.html or x.h): the preset is never written over
+        raise PresetError("--output", f"{str(args.output)!r} is the preset being exported; choose another file")
     if args.to == "html":
         return _export_html(args, scene)
     if args.to is not None:
@@ -107,8 +110,6 @@ def cmd_export(args: argparse.Namespace) -> int:
         return 0
     if args.output is None or args.output.suffix.lower() not in GLTF_SUFFIXES:
         raise PresetError("--output", "give -o OUT.gltf or -o OUT.glb, or --to cpp|glsl for code")
-    if args.output.resolve() == args.preset.resolve():  # a preset named x.gltf: never written over
-        raise PresetError("--output", f"{str(args.output)!r} is the preset being exported; choose another file")
     reference = args.match_at or REFERENCE_DISTANCE
     if args.match_at is not None:  # the default's min(1, range/2) is the documented conversion: no warning
         _warn_where_the_match_moves(scene, reference)

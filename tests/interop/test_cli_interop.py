@@ -183,10 +183,11 @@ def test_export_never_writes_over_the_preset_or_a_file_of_another_kind(tmp_path:
     preset.write_bytes(TUTORIAL.read_bytes())
     other.write_text("{}")
     # code went into the preset itself, or any .json, without a word; then the preset no longer loaded
-    for target, out in (("cpp", preset), ("glsl", other), ("cpp", tmp_path / "lights.txt")):
+    for target, out, why in (("cpp", preset, "is the preset being exported"), ("glsl", other, "give a "),
+                             ("cpp", tmp_path / "lights.txt", "give a ")):
         assert main(["export", str(preset), "--to", target, "-o", str(out)]) == 1
         err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and f"--to {target} writes" in err[0] and "give a " in err[0], err
+        assert len(err) == 1 and why in err[0], err
     assert preset.read_bytes() == TUTORIAL.read_bytes() and other.read_text() == "{}"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.json", "self.json"]
     named_gltf = tmp_path / "scene.gltf"  # a preset may have any name; glTF export must not replace it
@@ -194,6 +195,12 @@ def test_export_never_writes_over_the_preset_or_a_file_of_another_kind(tmp_path:
     assert main(["export", str(named_gltf), "-o", str(tmp_path / "." / "scene.gltf")]) == 1
     assert "is the preset being exported" in capsys.readouterr().err
     assert named_gltf.read_bytes() == TUTORIAL.read_bytes()
+    for name, to in (("scene.html", "html"), ("scene.h", "cpp"), ("scene.glsl", "glsl")):  # every --to alike
+        named = tmp_path / name
+        named.write_bytes(TUTORIAL.read_bytes())
+        assert main(["export", str(named), "--to", to, "-o", str(tmp_path / "." / name)]) == 1
+        assert "is the preset being exported" in capsys.readouterr().err
+        assert named.read_bytes() == TUTORIAL.read_bytes()
 
 
 def test_ground_like_wins_over_our_own_files_ground(tmp_path: Path):

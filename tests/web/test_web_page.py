@@ -109,6 +109,29 @@ def test_the_fragment_pins_time_size_and_pause_and_play_moves_on(page: Page, tmp
     assert page.evaluate("document.getElementById('play').textContent") == "Pause"
 
 
+def test_a_fragment_the_page_cannot_use_is_named_and_the_slider_keeps_to_the_time(page: Page, tmp_path: Path):
+    scene = load_preset(presets_dir() / "tutorial20.json")
+    open_scene(page, scene, tmp_path, "#t=abc&size=0x0&bogus&paused")
+    shown = page.evaluate("document.getElementById('note').textContent")
+    assert "t=abc: t is a time" in shown and "size=0x0: size is W x H" in shown and "bogus: not one of" in shown
+    assert page.evaluate("document.getElementById('note').hidden") is False
+    open_scene(page, scene, tmp_path, "#t=%32&paused")  # %-encoded: t=2
+    assert page.evaluate("[document.getElementById('time').value, document.getElementById('note').hidden]") \
+        == ["2", True]
+    for pinned in (99999, -3):  # past the period, before 0: the slider and the text say the same moment
+        open_scene(page, scene, tmp_path, f"#t={pinned}&size=32x20&paused")
+        slider, text = page.evaluate("[document.getElementById('time').value, "
+                                     "document.getElementById('time-text').textContent]")
+        assert float(slider) == pinned and text == f"{pinned:.2f} s"
+    # a size the browser's drawing buffer cannot hold: the canvas is the buffer's size, and the page says so
+    open_scene(page, scene, tmp_path, "#size=8192x8192&paused")
+    canvas, buffer = page.evaluate("[[document.getElementById('view').width, document.getElementById('view').height],"
+                                   " lighteditorPage.buffer()]")
+    assert canvas == buffer
+    if buffer != [8192, 8192]:
+        assert "this browser draws at most" in page.evaluate("document.getElementById('note').textContent")
+
+
 # Names a preset may hold, each trying to run code: the page sets window.__injected if any of it runs.
 HOSTILE = [
     "</script><script>window.__injected = 'script'</script>",

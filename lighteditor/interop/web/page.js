@@ -24,19 +24,35 @@
 
   // ---------------------------------------------------------------- the URL's fragment: #t=2&size=640x400&paused
   function fragment() {
-    const pinned = { time: null, size: null, paused: false };
-    for (const part of location.hash.replace(/^#/, "").split("&")) {
-      const [key, value] = part.split("=", 2);
-      if (key === "t" && value !== undefined && Number.isFinite(Number(value)) && value.trim() !== "") {
+    // A part the page cannot use is named in the note above the canvas, never silently dropped.
+    const pinned = { time: null, size: null, paused: false, ignored: [] };
+    for (const raw of location.hash.replace(/^#/, "").split("&")) {
+      if (!raw) continue;
+      let part;
+      try { part = decodeURIComponent(raw); } catch (error) { pinned.ignored.push(`${raw}: not valid %-encoding`); continue; }
+      const at = part.indexOf("=");
+      const key = at < 0 ? part : part.slice(0, at);
+      const value = at < 0 ? undefined : part.slice(at + 1);
+      if (key === "t" && value !== undefined && value.trim() !== "" && Number.isFinite(Number(value))) {
         pinned.time = Number(value);
-      } else if (key === "size" && /^\d{1,5}x\d{1,5}$/.test(value || "")) {
-        const [w, h] = value.split("x").map(Number);
-        if (w >= 1 && h >= 1 && w <= 8192 && h <= 8192) pinned.size = [w, h];
-      } else if (key === "paused") {
+      } else if (key === "t") {
+        pinned.ignored.push(`${part}: t is a time in seconds, such as t=2`);
+      } else if (key === "size" && /^\d{1,5}x\d{1,5}$/.test(value || "") &&
+                 value.split("x").map(Number).every((n) => n >= 1 && n <= 8192)) {
+        pinned.size = value.split("x").map(Number);
+      } else if (key === "size") {
+        pinned.ignored.push(`${part}: size is W x H device pixels, 1 to 8192 a side, such as size=640x400`);
+      } else if (key === "paused" && value === undefined) {
         pinned.paused = true;
+      } else {
+        pinned.ignored.push(`${part}: not one of t=SECONDS, size=WxH, paused`);
       }
     }
     return pinned;
+  }
+  function note(lines) {
+    $("note").textContent = lines.join("; ");
+    $("note").hidden = !lines.length;
   }
   const pinned = fragment();
 
@@ -169,13 +185,19 @@
     const key = JSON.stringify(defines);
     if (key === programKey) return program;
     const made = gl.createProgram();
-    gl.attachShader(made, compile(gl.VERTEX_SHADER, withDefines(data.shaders.vertex, defines)));
-    gl.attachShader(made, compile(gl.FRAGMENT_SHADER, withDefines(data.shaders.fragment, defines)));
+    const shaders = [compile(gl.VERTEX_SHADER, withDefines(data.shaders.vertex, defines)),
+                     compile(gl.FRAGMENT_SHADER, withDefines(data.shaders.fragment, defines))];
+    for (const shader of shaders) gl.attachShader(made, shader);
     gl.linkProgram(made);
+    for (const shader of shaders) { gl.detachShader(made, shader); gl.deleteShader(shader); }  // the program keeps its code
     if (!gl.getProgramParameter(made, gl.LINK_STATUS)) throw new Error(`link: ${gl.getProgramInfoLog(made)}`);
     if (program) gl.deleteProgram(program);
     program = made;
     programKey = key;
+    if (groundArray) {  // made again for the new program's attributes: the old one's buffers go with it
+      gl.deleteVertexArray(groundArray);
+      for (const buffer of groundArray.buffers) gl.deleteBuffer(buffer);
+    }
     groundArray = null;
     return program;
   }
@@ -214,6 +236,7 @@
     gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indexBuffer);
     gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, indices, gl.STATIC_DRAW);
     groundArray.count = indices.length;
+    groundArray.buffers = [buffer, indexBuffer];
     gl.bindVertexArray(null);
     return groundArray;
   }
@@ -335,6 +358,17 @@
     }
     canvas.width = size[0];
     canvas.height = size[1];
+    // A browser may give a smaller drawing buffer than the canvas asks for (its own area limit): the canvas then
+    // takes the buffer's size, so the viewport, the picture and a read back all mean the same pixels.
+    const notes = [...pinned.ignored];
+    if (gl && (gl.drawingBufferWidth !== size[0] || gl.drawingBufferHeight !== size[1])) {
+      notes.push(`this browser draws at most ${gl.drawingBufferWidth} x ${gl.drawingBufferHeight} here, not ` +
+                 `${size[0]} x ${size[1]}: the canvas is that size`);
+      size = [gl.drawingBufferWidth, gl.drawingBufferHeight];
+      canvas.width = size[0];
+      canvas.height = size[1];
+    }
+    note(notes);
     canvas.style.width = `${size[0] / ratio}px`;
     canvas.style.height = `${size[1] / ratio}px`;
   }
@@ -342,9 +376,13 @@
   // ---------------------------------------------------------------- animation: play/pause and the time slider
   const moving = preset.point_lights.filter((l) => l.motion && l.motion.speed !== 0 && l.motion.amplitude !== 0);
   const period = moving.length ? Math.max(...moving.map((l) => 2 * Math.PI / Math.abs(l.motion.speed))) : 20;
-  $("time").max = String(Math.min(Math.max(period, time, 1), 3600));
+  $("time").max = String(Math.max(period, 1));
 
   function showTime() {
+    // the slider's range grows to hold the time (a pinned t past the period, or playing on), so the slider and
+    // the text always say the same moment
+    if (time > Number($("time").max)) $("time").max = String(time);
+    if (time < Number($("time").min)) $("time").min = String(time);
     $("time").value = String(time);
     $("time-text").textContent = `${time.toFixed(2)} s`;
     $("play").textContent = playing ? "Pause" : "Play";
@@ -395,11 +433,14 @@
       camera.position = add(camera.position, move);
       camera.target = add(camera.target, move);
     } else {
-      // about the target: yaw around +y, pitch kept short of the poles so that `up` is never the view direction
+      // about the target as the editor's camera_control.orbit: yaw around the ground's +y, pitch kept short of the
+      // poles, and `up` made +y (a preset's other up would turn the orbit about the wrong axis)
       const yaw = Math.atan2(offset[0], offset[2]) - dx * 0.01;
-      const pitch = Math.min(Math.max(Math.asin(offset[1] / distance) + dy * 0.01, -1.55), 1.55);
+      const pitch = Math.min(Math.max(Math.asin(Math.min(1, Math.max(-1, offset[1] / distance))) + dy * 0.01,
+                                      -1.55), 1.55);
       camera.position = add(camera.target, [distance * Math.cos(pitch) * Math.sin(yaw), distance * Math.sin(pitch),
                                             distance * Math.cos(pitch) * Math.cos(yaw)]);
+      camera.up = [0, 1, 0];
     }
     redraw();
   });
@@ -535,6 +576,8 @@
     for (let i = 0; i < out.length; i += 0x8000) text += String.fromCharCode.apply(null, out.subarray(i, i + 0x8000));
     return btoa(text);
   };
+  // buffer(): the drawing buffer's size, which the canvas keeps to
+  page.buffer = () => [gl.drawingBufferWidth, gl.drawingBufferHeight];
   // frameTimes(n): n draws, each waited for (a one-pixel read back), in milliseconds.
   page.frameTimes = (n) => {
     const one = new Uint8Array(4);
