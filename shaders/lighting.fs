@@ -211,6 +211,23 @@ void AddTileLights(int First, int Count, bool WithSpecular, vec3 Normal, inout v
 // Under a budget, the lights and highlights a tile leaves out, summed at the middle of each one's range over it.
 uniform sampler2D gTileFarLights;
 #endif
+#ifdef TILE_FAR_BILINEAR
+// culled:bilinear=true: per tile five texels, its ground box (x0, z0, x1, z1) then the far light at the box's
+// corners (x0, z0), (x1, z0), (x0, z1), (x1, z1); in between it is their bilinear interpolation over the frame's
+// ground coordinates (each fragment's point lies in its tile's box; the clamp only keeps float rounding there).
+uniform sampler2D gTileFarLights;
+vec4 TileFarLight(ivec2 Tile)
+{
+    ivec2 At = ivec2(5 * Tile.x, Tile.y);
+    vec4 Box = texelFetch(gTileFarLights, At, 0);
+    vec2 Size = Box.zw - Box.xy;
+    vec2 T = vec2(Size.x > 0.0 ? clamp((WorldPos0.x - Box.x) / Size.x, 0.0, 1.0) : 0.0,
+                  Size.y > 0.0 ? clamp((WorldPos0.z - Box.y) / Size.y, 0.0, 1.0) : 0.0);
+    vec4 Near = mix(texelFetch(gTileFarLights, At + ivec2(1, 0), 0), texelFetch(gTileFarLights, At + ivec2(2, 0), 0), T.x);
+    vec4 Far = mix(texelFetch(gTileFarLights, At + ivec2(3, 0), 0), texelFetch(gTileFarLights, At + ivec2(4, 0), 0), T.x);
+    return mix(Near, Far, T.y);
+}
+#endif
 #endif
 
 void main()
@@ -224,6 +241,9 @@ void main()
     ivec4 Range = texelFetch(gTileLightRanges, Tile, 0);
 #ifdef TILE_FAR_LIGHTS
     TotalLight += texelFetch(gTileFarLights, Tile, 0);
+#endif
+#ifdef TILE_FAR_BILINEAR
+    TotalLight += TileFarLight(Tile);
 #endif
     AddTileLights(Range.x, Range.y, true, Normal, TotalLight);
     AddTileLights(Range.z, Range.w, false, Normal, TotalLight);

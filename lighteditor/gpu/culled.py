@@ -40,14 +40,16 @@ def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions,
                trees: TreeCache | None = None) -> tuple[TileBins, np.ndarray | None]:
     """The frame's lights binned into tiles of options.tile pixels, and the far light per tile (None at eps):
     within options.budget, or at eps if set. With options.tree, through a light tree kept in `trees` (a new
-    one each call without it)."""
+    one each call without it). With options.bilinear the far light is BudgetBins.far_bilinear (rows x columns x
+    5 x 4: each tile's box and its corners) instead of one value per tile (rows x columns x 4)."""
     if options.eps > 0.0:
         return eps_bins(scene, frame, options.eps, options.tile), None
     tree = None
     if options.tree:
         tree = (trees or TreeCache()).tree_for(bound_inputs(scene, frame).packed())
-    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True, tree=tree)
-    return budget.bins, budget.far_light
+    bilinear = bool(options.bilinear)
+    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True, tree=tree, bilinear=bilinear)
+    return budget.bins, budget.far_bilinear if bilinear else budget.far_light
 
 
 def bins_key(scene: Scene, frame: FrameInputs, options: RenderOptions) -> str:
@@ -56,7 +58,7 @@ def bins_key(scene: Scene, frame: FrameInputs, options: RenderOptions) -> str:
     return digest((frame.light_positions + frame.origin, frame.view_projection, frame.eye + frame.origin,
                    *frame.lights.shading()),
                   (frame.size, scene.material, scene.ground.origin, scene.ground.size, options.budget, options.eps,
-                   options.tile, options.tree))
+                   options.tile, options.tree, options.bilinear))
 
 
 def eps_bins(scene: Scene, frame: FrameInputs, eps: float, tile: int) -> TileBins:
@@ -73,12 +75,12 @@ def bound_inputs(scene: Scene, frame: FrameInputs) -> BoundInputs:
 
 
 def frame_budget(scene: Scene, frame: FrameInputs, budget: float, tile: int, with_reach: bool = False,
-                 approximate: bool = False, tree: LightTree | None = None) -> BudgetBins:
+                 approximate: bool = False, tree: LightTree | None = None, bilinear: bool = False) -> BudgetBins:
     """The frame's lights per tile so that what a pixel leaves out is off by at most `budget` steps: skipped,
     or with approximate, added at the middle of its range over the tile (lighteditor.maths.budget; with a light tree
     over bound_inputs(scene, frame).packed(), whole clusters at once)."""
     return budget_bins(bound_inputs(scene, frame), frame.view_projection, frame.ground_world[:3, 3],
-                       scene.ground.size, frame.size, tile, budget, with_reach, approximate, tree)
+                       scene.ground.size, frame.size, tile, budget, with_reach, approximate, tree, bilinear)
 
 
 class DataTexture:
@@ -126,7 +128,7 @@ class CulledMethod(Method):
     def adopt(self, key: str, budget: BudgetBins) -> None:
         """Bins made elsewhere for the frame of bins_key `key` (auto's choice made them): drawn instead of binning
         that frame again."""
-        self._binned = (key, budget.bins, budget.far_light)
+        self._binned = (key, budget.bins, budget.far_light if budget.far_bilinear is None else budget.far_bilinear)
 
     def draw(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
              options: RenderOptions) -> None:
@@ -151,7 +153,10 @@ class CulledMethod(Method):
                    + (("TILED_LIGHTS", "1"), ("TILE_SIZE", str(options.tile)), ("INDEX_ROW", str(INDEX_ROW))))
         if mean_list(ranges) >= BY_FOUR_FROM:
             defines += (("TILE_LISTS_BY_FOUR", "1"),)
-        if far_lights is not None:
+        if far_lights is not None and far_lights.ndim == 4:  # bilinear: a tile's box and corners, five texels
+            defines += (("TILE_FAR_BILINEAR", "1"),)
+            self.far_lights.write(far_lights.reshape(far_lights.shape[0], -1, 4), FAR_LIGHTS_UNIT)
+        elif far_lights is not None:
             defines += (("TILE_FAR_LIGHTS", "1"),)
             self.far_lights.write(far_lights, FAR_LIGHTS_UNIT)
         program = self.gpu.program(self.vertex_shader, self.fragment_shader, defines)

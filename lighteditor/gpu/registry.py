@@ -233,11 +233,16 @@ register(MethodSpec(
     "culled", "lighteditor.gpu.culled:CulledMethod",
     (BUDGET, EPS, whole("tile", 16, 1, 256, "screen tile edge in pixels"),
      flag("tree", False, "under the budget, tiles walk a light tree: whole clusters of lights are added as one "
-          "constant where they vary little over the tile (binning follows the tree's cut, not the light count)")),
+          "constant where they vary little over the tile (binning follows the tree's cut, not the light count)"),
+     flag("bilinear", False, "under the budget, a light left out may be added as the bilinear interpolation of "
+          "its exact values at the corners of the tile's ground box, charged its curvature bound: far lights "
+          "vary smoothly, so coarse tiles leave out many more and binning and evaluations fall")),
     marker="^",
     menu=("culled", "culled:eps=0.02"),
     summary="per pixel, only the lights its screen tile cannot skip within the error budget (or at eps)",
-    alternatives=(BUDGET_OR_EPS, ("eps", "tree", "the tree's clusters are weighed under the budget, not at eps")),
+    alternatives=(BUDGET_OR_EPS, ("eps", "tree", "the tree's clusters are weighed under the budget, not at eps"),
+                  ("eps", "bilinear", "the bilinear far light is weighed under the budget, not at eps"),
+                  ("tree", "bilinear", "the bilinear far light is one light at a time, not yet the tree's")),
 ))
 register(MethodSpec(
     "deferred", "lighteditor.gpu.deferred:DeferredMethod",

@@ -56,6 +56,11 @@ LEVELS = ((16, 0.05), (4, 0.1), (2, 0.2), (1, 1.0))
 # the highlights of lights they keep instead: most kept lights' highlights cannot reach the tile, and a light
 # evaluated without its specular term costs less (auto.PLAIN_COST). Nothing is kept back without highlights.
 HIGHLIGHT_SHARE = 0.1
+# With bilinear far lights: far lights cost a coarse tile much less (a curvature bound over its box instead of
+# half their range), so coarse tiles get larger shares and hand their children far fewer lights to weigh. On the
+# 10,000-light bench field from above (1280x720) against LEVELS' shares: 56 evaluations a ground pixel instead of
+# 46 and 3.2 million (light, tile) pairs weighed instead of 4.3 million; (0.3, 0.45, 0.6): 75 and 2.7 million.
+BILINEAR_LEVELS = ((16, 0.2), (4, 0.3), (2, 0.4), (1, 1.0))
 # With a light tree, a coarser tile opens its cut until the costs left add up to this many times what its
 # descendants may still spend: a cut no finer than theirs will be, which they refine over their smaller boxes.
 COARSE_GOAL = 1.0
@@ -192,13 +197,18 @@ class BudgetBins:
     reach: np.ndarray  # per light: farthest distance to a tile that keeps it (0 where none does)
     # rows x columns x 4 (float32), with approximate=True: per tile, the RGB (and the colourless sum, as alpha)
     # of the lights it does not evaluate and of the highlights it leaves out, each at the middle of its range over
-    # the tile; None when skipping
+    # the tile; None when skipping or bilinear
     far_light: np.ndarray | None = None
+    # rows x columns x 5 x 4 (float32), with bilinear=True instead of far_light: per tile its ground box (x0, z0,
+    # x1, z1) and the far light's RGB and colourless sum at the box's corners (x0, z0), (x1, z0), (x0, z1),
+    # (x1, z1), interpolated bilinearly in between (lighting.fs's TILE_FAR_BILINEAR); None otherwise
+    far_bilinear: np.ndarray | None = None
 
 
 def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
                 ground_size: tuple[float, float], size: tuple[int, int], tile: int, budget_steps: float,
-                with_reach: bool = False, approximate: bool = False, tree: LightTree | None = None) -> BudgetBins:
+                with_reach: bool = False, approximate: bool = False, tree: LightTree | None = None,
+                bilinear: bool = False) -> BudgetBins:
     """Per tile of `tile` pixels, the lights to evaluate so that what is left out costs at most budget_steps / 255.
 
     approximate=False skips the lights left out; approximate=True adds each at the middle of its range over the
@@ -207,6 +217,10 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     tree (with approximate): a light tree over these lights (inputs.packed()); each tile then walks it instead
     of weighing its parent's lights one by one (_walk_tree): whole clusters are added at the middle of their
     range, so a tile's work follows its cut through the tree, not the light count.
+    bilinear (with approximate, one light at a time): a light left out may instead be added through its exact
+    values at the tile's ground box's corners, interpolated bilinearly, which costs its curvature bound there
+    (budget_kernel.curvature_cost) instead of half its range: far lights vary smoothly, so coarse tiles leave
+    out far more of them and their children weigh fewer (far_bilinear instead of far_light).
     """
     kernel = _kernel()
     budget = budget_steps * STEP_8BIT
@@ -215,6 +229,8 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     columns, rows = tiles_for(size, tile)
     if tree is not None and not approximate:
         raise ValueError("a light tree's clusters are added at the middle of their range: it needs approximate")
+    if bilinear and (tree is not None or not approximate):
+        raise ValueError("a bilinear far light is one light at a time, approximating (no tree, approximate)")
     if tree is not None and len(tree.order) != n:
         raise ValueError(f"the light tree holds {len(tree.order)} lights, the frame {n}")
     # Level by level, coarse to fine: each tile takes its parent's survivors (all lights at the top; with a tree,
@@ -225,8 +241,11 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     if tree is not None:
         count, kept = np.array([min(n, 1)], dtype=np.int64), np.zeros(min(n, 1), dtype=np.int64)
     spent, far = np.zeros(1), np.zeros((1, 4))
-    for scale, share in LEVELS:
-        finest = scale == LEVELS[-1][0]
+    corners, corner_box = np.zeros((1, 4, 4)), np.zeros((1, 4))  # bilinear: per tile, the far light's corners
+    eye = np.asarray(inputs.eye, dtype=np.float64)
+    levels = BILINEAR_LEVELS if bilinear else LEVELS
+    for scale, share in levels:
+        finest = scale == levels[-1][0]
         prints = ground_footprints(view_projection, ground_origin, ground_size, size, tile * scale)
         level_columns = prints.box.shape[1]
         ys, xs = np.nonzero(prints.sees_ground)
@@ -241,22 +260,27 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
             # kernel reads parents unchecked, so make sure rather than read past the list.
             if len(wanted) and (parent.max() >= len(parent_tiles) or (parent_tiles[parent] != wanted).any()):
                 raise RuntimeError(f"budget binning: a {tile * scale}-pixel tile sees ground its parent does not")
-        boxes = Boxes.of(prints.box.reshape(-1, 4)[tiles], inputs)
+        level_box = prints.box.reshape(-1, 4)[tiles]
+        boxes = Boxes.of(level_box, inputs)
         inherited = spent[parent]
         allowance = np.maximum(budget * share - inherited, 0.0)
         split = finest and approximate  # the highlights of what the finest tiles keep
         shiny = inputs.specular_intensity > 0.0  # else every highlight is 0: leaving it out costs nothing
         held_back = budget * HIGHLIGHT_SHARE if split and shiny else 0.0
         if tree is None:
-            start, count, kept, plain, level_spent, level_far = _leave_out(
+            start, count, kept, plain, level_spent, level_far, level_corners = _leave_out(
                 lights, boxes.packed, parent, start, count, kept, allowance, held_back, inputs.material,
-                approximate, split)
+                approximate, split, bilinear, eye)
         else:
             goal = np.maximum(budget - inherited, 0.0) * COARSE_GOAL
-            start, count, kept, plain, level_spent, level_far = _walk_tree(
+            start, count, kept, plain, level_spent, level_far, level_corners = _walk_tree(
                 tree, lights, boxes.packed, parent, start, count, kept, allowance, goal, held_back, inputs.material,
                 finest, split)
         spent, far = inherited + level_spent, far[parent] + level_far
+        if bilinear:
+            corners = (inherit_corners(corner_box[parent], corners[parent], level_box) + level_corners
+                       + level_far[:, None, :])
+            corner_box = level_box
         parent_tiles, parent_columns, parent_scale = tiles, level_columns, scale
 
     reach = kernel.farthest_reach(lights, boxes.packed, start, count, kept, n) if with_reach else np.zeros(0)
@@ -267,19 +291,45 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         far_light = np.zeros((rows * columns, 4), dtype=np.float32)
         far_light[parent_tiles] = far
         far_light = far_light.reshape(rows, columns, 4)
+    far_bilinear = None
+    if bilinear:
+        far_light = None
+        far_bilinear = np.zeros((rows * columns, 5, 4), dtype=np.float32)
+        far_bilinear[parent_tiles, 0] = corner_box
+        far_bilinear[parent_tiles, 1:] = corners
+        far_bilinear = far_bilinear.reshape(rows, columns, 5, 4)
     return BudgetBins(_tile_bins(tile, rows, columns, parent_tiles, start, count, kept, plain, n), skipped_bound,
-                      reach, far_light)
+                      reach, far_light, far_bilinear)
+
+
+def inherit_corners(parent_box: np.ndarray, parent_corners: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """Per tile, its parent's bilinear far light (parent_corners, m x 4 corners x 4, over parent_box) at the
+    corners of its own box (m x 4): a bilinear function restricted to a smaller box is the bilinear
+    interpolation of its values at that box's corners, so the child reproduces its parent's exactly. The box
+    lies within its parent's (a tile's frustum within its parent's); the clip only keeps float rounding there."""
+    out = np.empty_like(parent_corners)
+    width = parent_box[:, 2] - parent_box[:, 0]
+    depth = parent_box[:, 3] - parent_box[:, 1]
+    for corner in range(4):
+        x = box[:, 2] if corner & 1 else box[:, 0]
+        z = box[:, 3] if corner & 2 else box[:, 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.clip(np.where(width > 0, (x - parent_box[:, 0]) / width, 0.0), 0.0, 1.0)[:, None]
+            u = np.clip(np.where(depth > 0, (z - parent_box[:, 1]) / depth, 0.0), 0.0, 1.0)[:, None]
+        out[:, corner] = ((1 - t) * (1 - u) * parent_corners[:, 0] + t * (1 - u) * parent_corners[:, 1]
+                          + (1 - t) * u * parent_corners[:, 2] + t * u * parent_corners[:, 3])
+    return out
 
 
 def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start: np.ndarray, count: np.ndarray,
                kept: np.ndarray, allowance: np.ndarray, held_back: float, material: tuple[float, float, float],
-               approximate: bool, split: bool) -> tuple[np.ndarray, ...]:
+               approximate: bool, split: bool, bilinear: bool, eye: np.ndarray) -> tuple[np.ndarray, ...]:
     """kernel.leave_out over the tiles, in pieces (_in_pieces)."""
     kernel = _kernel()
 
     def run(part: slice) -> tuple[np.ndarray, ...]:
         return kernel.leave_out(lights, boxes[part], parent[part], start, count, kept, allowance[part],
-                                held_back, *material, approximate, split)
+                                held_back, *material, approximate, split, bilinear, eye)
 
     return _in_pieces(parent, count, run)
 
@@ -292,9 +342,10 @@ def _walk_tree(tree: LightTree, lights: np.ndarray, boxes: np.ndarray, parent: n
     from lighteditor.maths import tree_kernel
 
     def run(part: slice) -> tuple[np.ndarray, ...]:
-        return tree_kernel.walk(tree.nodes, tree.children, tree.leaf_light, lights, boxes[part], parent[part],
-                                start, count, kept, allowance[part], goal[part], held_back, *material, finest,
-                                split)
+        walked = tree_kernel.walk(tree.nodes, tree.children, tree.leaf_light, lights, boxes[part], parent[part],
+                                  start, count, kept, allowance[part], goal[part], held_back, *material, finest,
+                                  split)
+        return (*walked, np.zeros((0, 4, 4)))  # no bilinear corners
 
     return _in_pieces(parent, count, run)
 
@@ -303,7 +354,7 @@ def _in_pieces(parent: np.ndarray, count: np.ndarray,
                run: Callable[[slice], tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
     """A kernel over the tiles in one piece per core (the kernels let go of the GIL; each piece is serial, so
     no parallel runtime is needed), joined in order: run(tiles) gives (start, count, list, and per tile plain,
-    spent, far)."""
+    spent, far, and bilinear corners)."""
     pieces = min(_cores(), max(1, len(parent) // PIECE_TILES))
     # Pieces of equal work: tiles near the horizon keep many more lights than those at the bottom.
     work = np.cumsum(count[parent])
@@ -316,7 +367,7 @@ def _in_pieces(parent: np.ndarray, count: np.ndarray,
     results = list(_pool().map(piece, range(pieces))) if pieces > 1 else [piece(0)]
     offsets = np.cumsum([0] + [len(r[2]) for r in results[:-1]])
     return (np.concatenate([r[0] + offset for r, offset in zip(results, offsets, strict=True)]),
-            *(np.concatenate([r[k] for r in results]) for k in range(1, 6)))
+            *(np.concatenate([r[k] for r in results]) for k in range(1, 7)))
 
 
 def _cores() -> int:
@@ -356,8 +407,8 @@ def pixel_minimum(inputs: BoundInputs, points: np.ndarray, budget_steps: float) 
     kernel = _kernel()
     n = len(inputs.positions)
     boxes = Boxes.of(np.stack([points[:, 0], points[:, 2], points[:, 0], points[:, 2]], axis=1), inputs)
-    _, count, _, _, _, _ = kernel.leave_out(
+    _, count, _, _, _, _, _ = kernel.leave_out(
         inputs.packed(), boxes.packed, np.zeros(len(points), dtype=np.int64), np.zeros(1, dtype=np.int64),
         np.array([n], dtype=np.int64), np.arange(n, dtype=np.int64), np.full(len(points), budget_steps * STEP_8BIT),
-        0.0, *inputs.material, False, False)
+        0.0, *inputs.material, False, False, False, np.asarray(inputs.eye, dtype=np.float64))
     return count

@@ -261,6 +261,125 @@ def node_range(nodes: np.ndarray, k: int, boxes: np.ndarray, c: int, specular: f
     return cost
 
 
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def light_value(lights: np.ndarray, j: int, x: float, z: float, plane_y: float, eye: np.ndarray, specular: float,
+                power: float) -> float:
+    """The light's exact (Ka + Kd * D + Ks * S) / attenuation at the ground point (x, plane_y, z), before its
+    colour and the texture, as lighting.fs and the float64 reference compute it (a bilinear far light's corners)."""
+    lx, ly, lz = x - lights[j, LIGHT_X], plane_y - lights[j, LIGHT_Y], z - lights[j, LIGHT_Z]
+    distance = math.sqrt(lx * lx + ly * ly + lz * lz)
+    if distance > 0.0:
+        lx, ly, lz = lx / distance, ly / distance, lz / distance
+    else:  # a light on the surface shines straight down the normal
+        lx, ly, lz = 0.0, -1.0, 0.0
+    diffuse_factor = -ly
+    strength = lights[j, LIGHT_AMBIENT]
+    if diffuse_factor > 0.0:
+        strength += lights[j, LIGHT_DIFFUSE] * diffuse_factor
+        if specular > 0.0:
+            vx, vy, vz = eye[0] - x, eye[1] - plane_y, eye[2] - z
+            to_eye = math.sqrt(vx * vx + vy * vy + vz * vz)
+            if to_eye > 0.0:
+                # reflect(L, N) with N = +y flips L's y; L is unit, so is its reflection
+                s = (vx * lx - vy * ly + vz * lz) / to_eye
+                if s > 0.0:
+                    strength += specular * _power(s, power)
+    return strength / max(_polynomial(lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP],
+                                      distance), ATTENUATION_FLOOR)
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def curvature_cost(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float,
+                   plane_y: float, eye: np.ndarray) -> float:
+    """Bound of how far the bilinear interpolation of the light's exact values at the box's four corners is from
+    the light over the box, before its colour and the texture (_curvature_from with the box's nearest distance
+    and highlight bound)."""
+    h = lights[j, LIGHT_Y] - plane_y
+    specular_high = _specular_range(lights, j, boxes, c, h, power, False)[1] if specular > 0.0 else 0.0
+    return _curvature_from(lights, j, boxes, c, specular, power, plane_y, eye, _nearest(lights, j, boxes, c, h),
+                           specular_high)
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def _curvature_from(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float,
+                    plane_y: float, eye: np.ndarray, d: float, specular_high: float) -> float:
+    """curvature_cost given the light's nearest distance d to the box and the bound of s^p over it.
+
+    The interpolation along x, then along z, is each off by at most its edge^2 / 8 times the second derivative
+    along it, so the bilinear one by (dx^2 + dz^2) / 8 times a bound H of the light's second derivative along a
+    ground axis anywhere in the box. inf where H is not bounded here (the light at or below the plane or on the
+    box, a negative coefficient, the attenuation's floor reached, the eye on the box, a highlight with a power
+    below 2, whose second derivative is unbounded where s = 0).
+
+    With d >= d_n the distance to the light, h its height, A the attenuation polynomial (no coefficient
+    negative, so A' = kl + 2 ke d <= 2A/d and 2 ke <= 2A/d^2), d' (unit speed along the plane) at most 1 and
+    d'' <= 1/d: for Q = 1/A, |Q'| <= 2/(dA), |Q''| <= 12/(d^2 A); for D = h/d, |D'| <= h/d^2, |D''| <= 3h/d^3;
+    the unit vectors towards the light and the eye turn at most 1/d (1/L) and bend at most 4/d^2 (4/L^2), so
+    s = V.R has |s'| <= a1 = 1/L + 1/d and |s''| <= a2 = 4/L^2 + 2/(L d) + 4/d^2, and S = s^p (p >= 2, s in
+    [0, m]) has |S'| <= p m^(p-1) a1, |S''| <= p (p-1) m^(p-2) a1^2 + p m^(p-1) a2. Each product's second
+    derivative is bounded by Leibniz's rule; every bound falls with d and L, so d_n and L_n (the nearest
+    distances to the box) bound them over it."""
+    h = lights[j, LIGHT_Y] - plane_y
+    constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
+    if not h > 0.0 or constant < 0.0 or linear < 0.0 or exp < 0.0:
+        return np.inf
+    a = _polynomial(constant, linear, exp, d)
+    if not d > 0.0 or not a > ATTENUATION_FLOOR:
+        return np.inf
+    q, q1, q2 = 1.0 / a, 2.0 / (d * a), 12.0 / (d * d * a)
+    bound = lights[j, LIGHT_AMBIENT] * q2
+    diffuse_factor = min(h / d, 1.0)
+    d1, d2 = h / (d * d), 3.0 * h / (d * d * d)
+    bound += lights[j, LIGHT_DIFFUSE] * (d2 * q + 2.0 * d1 * q1 + diffuse_factor * q2)
+    if specular > 0.0 and specular_high > 0.0:
+        if not power >= 2.0:
+            return np.inf
+        ex = max(max(boxes[c, BOX_X0] - eye[0], eye[0] - boxes[c, BOX_X1]), 0.0)
+        ez = max(max(boxes[c, BOX_Z0] - eye[2], eye[2] - boxes[c, BOX_Z1]), 0.0)
+        ey = eye[1] - plane_y
+        eye_near = math.sqrt(ex * ex + ey * ey + ez * ez)
+        if not eye_near > 0.0:
+            return np.inf
+        # m, the bound of s, from that of s^p (rounded up: SLACK)
+        m = min(math.pow(specular_high, 1.0 / power) * (1.0 + 1e-12) + SLACK, 1.0)
+        below = _power(m, power - 2.0)  # m^(p-2)
+        a1 = 1.0 / eye_near + 1.0 / d
+        a2 = 4.0 / (eye_near * eye_near) + 2.0 / (eye_near * d) + 4.0 / (d * d)
+        s1 = power * below * m * a1
+        s2 = power * (power - 1.0) * below * a1 * a1 + power * below * m * a2
+        bound += specular * (s2 * q + 2.0 * s1 * q1 + below * m * m * q2)
+    dx, dz = boxes[c, BOX_X1] - boxes[c, BOX_X0], boxes[c, BOX_Z1] - boxes[c, BOX_Z0]
+    return bound * (dx * dx + dz * dz) * 0.125 * (1.0 + 1e-9)
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def light_range_and_curvature(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float,
+                              plane_y: float, eye: np.ndarray) -> tuple[float, float, float]:
+    """(low, high) as light_range (with its low) and curvature_cost, sharing the distance and highlight bounds."""
+    nearest, farthest, diffuse_low, diffuse_high, specular_low, specular_high = _factors(
+        lights, j, boxes, c, specular, power, plane_y, True)
+    constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
+    ambient, diffuse = lights[j, LIGHT_AMBIENT], lights[j, LIGHT_DIFFUSE]
+    high = _light_over(ambient, diffuse, diffuse_high, specular, specular_high, constant, linear, exp, nearest)
+    low = _light_over(ambient, diffuse, diffuse_low, specular, specular_low, constant, linear, exp, farthest)
+    curvature = _curvature_from(lights, j, boxes, c, specular, power, plane_y, eye, nearest, specular_high)
+    return min(low * LOW_SAFETY, high), high, curvature
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def add_corners(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, plane_y: float, eye: np.ndarray,
+                specular: float, power: float, corners: np.ndarray) -> None:
+    """Adds the light's exact value (RGB, and colourless fourth) at the box's corners to corners[c] (4 corners:
+    (x0, z0), (x1, z0), (x0, z1), (x1, z1), by 4 channels)."""
+    for corner in range(4):
+        x = boxes[c, BOX_X1] if corner & 1 else boxes[c, BOX_X0]
+        z = boxes[c, BOX_Z1] if corner & 2 else boxes[c, BOX_Z0]
+        value = light_value(lights, j, x, z, plane_y, eye, specular, power)
+        for channel in range(3):
+            corners[c, corner, channel] += value * lights[j, LIGHT_RED + channel]
+        corners[c, corner, 3] += value
+
+
 @njit(cache=CACHE, error_model="numpy")
 def pair_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light_of: np.ndarray,
                 specular: float, power: float, plane_y: float, with_low: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -269,6 +388,16 @@ def pair_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light
     for k in range(len(box_of)):
         low[k], high[k] = light_range(lights, light_of[k], boxes, box_of[k], specular, power, plane_y, with_low)
     return low, high
+
+
+@njit(cache=CACHE, error_model="numpy")
+def curvature_costs(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light_of: np.ndarray,
+                    specular: float, power: float, plane_y: float, eye: np.ndarray) -> np.ndarray:
+    """curvature_cost for each pair (box_of[k], light_of[k])."""
+    out = np.zeros(len(box_of))
+    for k in range(len(box_of)):
+        out[k] = curvature_cost(lights, light_of[k], boxes, box_of[k], specular, power, plane_y, eye)
+    return out
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -348,8 +477,8 @@ def cheapest_within(cost: np.ndarray, n: int, limit: float, scratch: np.ndarray,
 @njit(cache=CACHE, error_model="numpy", nogil=True)  # nogil: budget.py runs pieces on threads
 def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, parent_start: np.ndarray,
               parent_count: np.ndarray, parent_lights: np.ndarray, allowance: np.ndarray, held_back: float,
-              specular: float, power: float, plane_y: float, approximate: bool,
-              split: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+              specular: float, power: float, plane_y: float, approximate: bool, split: bool,
+              bilinear: bool, eye: np.ndarray) -> tuple[np.ndarray, ...]:
     """Per box c, of the lights its parent kept (parent_lights[parent_start[p]:][:parent_count[p]], p =
     parent_of[c]), leave out the cheapest first while their costs add up to at most allowance[c] less
     held_back; then, with split (and approximate), of the lights kept, leave out the highlight (their
@@ -360,6 +489,9 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
     Returns (start, count, lights) of what each box keeps, in its parent's order except that the lights without
     their highlight come last, how many of each box's come without it, the cost spent per box, and per box the
     sum of what was approximated (RGB, and the colourless sum as the fourth value; zeros when skipping).
+    bilinear (with approximate): a light may instead be added as the bilinear interpolation of its exact values
+    at the box's corners (curvature_cost, where that is cheaper than the middle of its range): the seventh
+    result, per box its 4 corners x 4 channels of those exact values (zeros without bilinear).
     """
     m = len(parent_of)
     start = np.empty(m, np.int64)
@@ -373,6 +505,8 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
     plain = np.zeros(m, np.int64)
     spent = np.zeros(m)
     far = np.zeros((m, 4))
+    corners = np.zeros((m if bilinear else 0, 4, 4))
+    exact = np.zeros(widest, np.bool_)  # bilinear: this light is added through its corners' exact values
     cost, middle, scratch = np.empty(widest), np.empty(widest), np.empty(widest)
     highlight_middle = np.empty(widest)
     kept_cost, at = np.empty(widest), np.empty(widest, np.int64)
@@ -381,6 +515,14 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
         first, n = parent_start[parent_of[c]], parent_count[parent_of[c]]
         for i in range(n):
             j = parent_lights[first + i]
+            if bilinear:
+                low, high, curved = light_range_and_curvature(lights, j, boxes, c, specular, power, plane_y, eye)
+                cost[i], middle[i] = approximated(lights[j, LIGHT_CHANNEL], low, high)
+                curved *= lights[j, LIGHT_CHANNEL]
+                exact[i] = curved < cost[i]
+                if exact[i]:
+                    cost[i] = curved
+                continue
             low, high = light_range(lights, j, boxes, c, specular, power, plane_y, approximate)
             if approximate:
                 cost[i], middle[i] = approximated(lights[j, LIGHT_CHANNEL], low, high)
@@ -403,7 +545,9 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
             for q in range(k):
                 without[at[q]] = kept_without[q]
         for i in range(n):
-            if approximate and (left_out[i] or without[i]):
+            if bilinear and left_out[i] and exact[i]:
+                add_corners(lights, parent_lights[first + i], boxes, c, plane_y, eye, specular, power, corners)
+            elif approximate and (left_out[i] or without[i]):
                 value = middle[i] if left_out[i] else highlight_middle[i]
                 j = parent_lights[first + i]
                 for channel in range(3):
@@ -421,7 +565,7 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
                 k += 1
                 plain[c] += 1
         count[c] = k
-    return start, count, kept, plain, spent, far
+    return start, count, kept, plain, spent, far, corners
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -521,7 +665,7 @@ def warm() -> None:
     for approximate in (False, True):
         pair_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0, approximate)
         leave_out(lights, boxes, index, index, np.ones(1, np.int64), index, np.ones(1), 0.0, 0.5, 16.0,
-                  0.0, approximate, approximate)
+                  0.0, approximate, approximate, approximate, np.ones(3))
     highlight_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0)
     farthest_reach(lights, boxes, index, np.ones(1, np.int64), index, 1)
     plane_boxes(np.zeros((1, 1, 2, 2, 2, 3)), 0.0, np.zeros(4))
