@@ -1,0 +1,207 @@
+"""culled:bilinear=true: a light left out may be added as the bilinear interpolation of its exact values at the
+corners of its tile's ground box, charged budget_kernel.curvature_cost. Checked here: the curvature bound against
+the interpolation's real error at points of boxes near and far from random lights (shiny, dull, ambient, lights
+that never fade); the budget's guarantee at every ground pixel and channel against the float64 sum of the lights
+(the tree's random fields and the bench's field towards the horizon and from above, moving lights too); the GL
+image within one step of the reference and within B/255 of forward."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from test_light_tree import FIELDS  # the tree's random fields (pytest puts tests/ on the path)
+
+from lighteditor.bench.tree_field import tree_field
+from lighteditor.gpu.culled import frame_budget
+from lighteditor.gpu.frame import frame_inputs
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.maths import budget_kernel as bk
+from lighteditor.maths.accuracy import compare, interior
+from lighteditor.maths.budget import Boxes, inherit_corners
+from lighteditor.maths.reference import ground_hits, light_parts, render_reference
+from lighteditor.scene.falloff import STEP_8BIT, attenuation_for_range
+from lighteditor.scene.generate import light_field
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Attenuation, Camera, Material
+
+SIZE = (192, 108)  # tiles small enough against these fields for bilinear far lights to pay
+
+
+def _bench_field(view: str) -> object:
+    return tree_field(1500, view)
+
+
+CASES = {**FIELDS, "bench-horizon": lambda: _bench_field("horizon"), "bench-above": lambda: _bench_field("above")}
+
+
+def _interpolated(far: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """lighting.fs's TileFarLight in float64: far is 5 x 4 (box, corners); x, z the points (k)."""
+    x0, z0, x1, z1 = far[0]
+    t = np.clip((x - x0) / (x1 - x0), 0, 1) if x1 > x0 else np.zeros_like(x)
+    u = np.clip((z - z0) / (z1 - z0), 0, 1) if z1 > z0 else np.zeros_like(z)
+    t, u = t[:, None], u[:, None]
+    return (1 - t) * (1 - u) * far[1] + t * (1 - u) * far[2] + (1 - t) * u * far[3] + t * u * far[4]
+
+
+def _worst_bilinear(scene, time: float, size=SIZE, budget_steps: float = 0.5, tile: int = 16):
+    """The largest gap, over every pixel seeing ground and every channel, between the exact float64 sum of the
+    point lights and what culled:bilinear=true adds there (its listed lights exactly, with or without their
+    highlight, plus the tile's bilinear far light at the pixel's ground point); the pixels checked; and how many
+    tiles' far light is not one constant (the bilinear part is used)."""
+    frame = frame_inputs(scene, LightTable.from_scene(scene), size, time)
+    bins = frame_budget(scene, frame, budget_steps, tile, approximate=True, bilinear=True)
+    assert bins.far_light is None and bins.far_bilinear is not None
+    assert bins.skipped_bound.max() <= budget_steps * STEP_8BIT
+    hits = ground_hits(scene, size)
+    per_light = np.stack(list(light_parts(scene, hits.points, time))[1:])  # n x k x 3
+    dull = scene.copy()
+    dull.material.specular_intensity = 0.0
+    per_light_plain = np.stack(list(light_parts(dull, hits.points, time))[1:])
+    points = hits.points - frame.origin  # the frame's coordinates, as the boxes are
+    rows, columns = np.nonzero(hits.mask)
+    tile_rows, tile_columns = (size[1] - 1 - rows) // tile, columns // tile
+    ranges, plain = bins.bins.ranges, bins.bins.plain
+    far = bins.far_bilinear.astype(np.float64)
+    worst = 0.0
+    for p in range(len(rows)):
+        r, c = tile_rows[p], tile_columns[p]
+        first, count = ranges[r, c]
+        listed = bins.bins.indices[first:first + count]
+        without = plain[r, c]
+        added = per_light[listed[:count - without], p].sum(axis=0) + per_light_plain[listed[count - without:],
+                                                                                    p].sum(axis=0)
+        added = added + _interpolated(far[r, c], points[p:p + 1, 0], points[p:p + 1, 2])[0, :3]
+        worst = max(worst, float(np.abs(per_light[:, p].sum(axis=0) - added).max()))
+    corners = far[..., 1:, :3]
+    varying = int((np.abs(corners - corners[..., :1, :]).max(axis=(2, 3)) > 1e-6).sum())
+    return worst / STEP_8BIT, len(rows), varying
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_the_budget_holds_at_every_pixel_with_bilinear_far_lights(name):
+    scene = CASES[name]()
+    for time in ((0.0, 0.8, 2.9) if name == "moving" else (0.0,)):
+        worst, pixels, varying = _worst_bilinear(scene, time)
+        assert pixels > 1000
+        assert worst <= 0.5 + 1e-6, (name, time, worst)
+        assert worst > 0.05, (name, worst)  # it does leave lights out
+        assert varying > 0, name  # and some through their corners
+
+
+def test_bilinear_far_lights_evaluate_fewer_lights_on_the_bench_field():
+    """At 640x360 in tiles of 8 (the footprints of 1280x720's tiles of 16)."""
+    scene = tree_field(3000, "above")
+    size = (640, 360)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), size, 0.0)
+    hits = ground_hits(scene, size)
+    constant = frame_budget(scene, frame, 0.5, 8, approximate=True)
+    bilinear = frame_budget(scene, frame, 0.5, 8, approximate=True, bilinear=True)
+    done, bilinear_done = (b.bins.lights_per_pixel(size)[hits.mask].mean() for b in (constant, bilinear))
+    assert bilinear_done < 0.8 * done, (done, bilinear_done)
+
+
+def _random_pairs(seed: int, count: int, specular: float, power: float):
+    """Random lights (ranges a third of a unit to sixty, some ambient, a few that never fade) and ground boxes
+    (sizes a hundredth of a unit to ten, near and far), packed as the kernels read them."""
+    rng = np.random.default_rng(seed)
+    lights = np.zeros((count, bk.LIGHT_COLUMNS))
+    lights[:, bk.LIGHT_X] = rng.uniform(-20, 20, count)
+    lights[:, bk.LIGHT_Y] = rng.uniform(0.02, 3.0, count)
+    lights[:, bk.LIGHT_Z] = rng.uniform(-20, 20, count)
+    for i in range(count):
+        a = attenuation_for_range(float(rng.choice([0.3, 1.0, 4.0, 20.0, 60.0])))
+        if i % 7 == 0:
+            a = Attenuation(float(rng.uniform(0.5, 4.0)), 0.0, 0.0)
+        lights[i, bk.LIGHT_CONSTANT:bk.LIGHT_EXP + 1] = a.constant, a.linear, a.exp
+    lights[:, bk.LIGHT_AMBIENT] = rng.uniform(0, 0.2, count) * (rng.random(count) < 0.5)
+    lights[:, bk.LIGHT_DIFFUSE] = rng.uniform(0.2, 1.0, count)
+    lights[:, bk.LIGHT_RED:bk.LIGHT_RED + 3] = rng.uniform(0, 1, (count, 3))
+    lights[:, bk.LIGHT_CHANNEL] = lights[:, bk.LIGHT_RED:bk.LIGHT_RED + 3].max(axis=1)
+    centre = rng.uniform(-30, 30, (count, 2))
+    half = np.exp(rng.uniform(np.log(0.005), np.log(5.0), (count, 2)))
+    box = np.concatenate([centre - half, centre + half], axis=1)[:, [0, 1, 2, 3]]
+    eye = np.array([rng.uniform(-10, 10), rng.uniform(1.0, 30.0), rng.uniform(-10, 10)])
+    return lights, box, eye
+
+
+@pytest.mark.parametrize("specular, power", [(0.0, 16.0), (0.5, 2.0), (0.3, 16.0), (1.0, 64.0)])
+def test_the_curvature_bound_holds_over_its_box(specular, power):
+    lights, box, eye = _random_pairs(int(power) + int(10 * specular), 400, specular, power)
+    scene_material = Material(specular, power)
+    boxes = Boxes.of(box, SimpleNamespace(eye=eye, plane_y=0.0))  # Boxes.of reads only these of the inputs
+    index = np.arange(len(lights))
+    cost = bk.curvature_costs(lights, boxes.packed, index, index, specular, power, 0.0, eye)
+    finite = np.isfinite(cost)
+    assert finite.mean() > 0.5  # most pairs are bounded
+    steps = np.linspace(0.0, 1.0, 9)
+    ratios = []
+    for k in np.flatnonzero(finite):
+        x0, z0, x1, z1 = box[k]
+        xs, zs = np.meshgrid(x0 + steps * (x1 - x0), z0 + steps * (z1 - z0))
+        xs, zs = xs.ravel(), zs.ravel()
+        exact = np.array([bk.light_value(lights, k, x, z, 0.0, eye, specular, power)
+                          for x, z in zip(xs, zs, strict=True)])
+        far = np.zeros((5, 4))
+        far[0] = box[k]
+        for corner, (x, z) in enumerate([(x0, z0), (x1, z0), (x0, z1), (x1, z1)]):
+            far[1 + corner] = bk.light_value(lights, k, x, z, 0.0, eye, specular, power)
+        gap = np.abs(exact - _interpolated(far, xs, zs)[:, 0]).max()
+        assert gap <= cost[k] * (1 + 1e-9) + 1e-15, (k, gap, cost[k])
+        if cost[k] > 1e-12:
+            ratios.append(gap / cost[k])
+    assert max(ratios) > 1e-3  # the bound is not vacuous: some gaps come within a thousandth of it
+    # light_value is the reference's formula
+    scene = light_field(1)
+    scene.material = scene_material
+    scene.camera = Camera(tuple(eye), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 60.0, 0.5, 400.0)
+    for k in range(0, len(lights), 40):
+        light = scene.point_lights[0]
+        light.position = tuple(lights[k, :3])
+        light.color = tuple(lights[k, bk.LIGHT_RED:bk.LIGHT_RED + 3])
+        light.ambient_intensity, light.diffuse_intensity = lights[k, bk.LIGHT_AMBIENT], lights[k, bk.LIGHT_DIFFUSE]
+        light.attenuation = Attenuation(*lights[k, bk.LIGHT_CONSTANT:bk.LIGHT_EXP + 1])
+        light.motion = None
+        points = np.array([[box[k, 0], 0.0, box[k, 1]], [box[k, 2], 0.0, box[k, 3]]])
+        expected = list(light_parts(scene, points, 0.0))[1]
+        got = [bk.light_value(lights, k, p[0], p[2], 0.0, eye, specular, power) for p in points]
+        np.testing.assert_allclose(np.array(got)[:, None] * lights[k, bk.LIGHT_RED:bk.LIGHT_RED + 3], expected,
+                                   rtol=1e-12, atol=1e-15)
+
+
+def test_a_child_reproduces_its_parents_bilinear_far_light():
+    rng = np.random.default_rng(5)
+    parent_box = np.array([[0.0, 0.0, 4.0, 2.0]])
+    corners = rng.uniform(0, 1, (1, 4, 4))
+    child = np.array([[1.0, 0.5, 3.0, 1.5]])
+    inherited = inherit_corners(parent_box, corners, child)
+    xs, zs = rng.uniform(1.0, 3.0, 50), rng.uniform(0.5, 1.5, 50)
+    parent_far = np.concatenate([parent_box[:, None], corners], axis=1)[0]
+    child_far = np.concatenate([child[:, None], inherited], axis=1)[0]
+    np.testing.assert_allclose(_interpolated(child_far, xs, zs), _interpolated(parent_far, xs, zs), atol=1e-12)
+
+
+def test_bilinear_is_a_setting_of_culled_under_the_budget_only():
+    assert RenderOptions.parse("culled:bilinear=true").bilinear is True
+    for refused in ("culled:eps=0.01,bilinear=true", "culled:tree=true,bilinear=true"):
+        with pytest.raises(ValueError, match="alternatives"):
+            RenderOptions.parse(refused)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", ["clustered", "horizon", "moving", "bench-above"])
+def test_culled_with_bilinear_far_lights_stays_within_a_step_of_the_reference(renderer, name):
+    scene = CASES[name]()
+    options = RenderOptions.parse("culled:bilinear=true")
+    for time in ((0.0, 1.3) if name == "moving" else (0.0,)):
+        reference, mask = render_reference(scene, SIZE, time)
+        forward = renderer.render(scene, SIZE, time, RenderOptions.parse("forward"), linear=True)
+        image = renderer.render(scene, SIZE, time, options)
+        linear = renderer.render(scene, SIZE, time, options, linear=True)
+        result = compare(image, reference, mask, linear)
+        assert result.non_finite == 0
+        assert result.max_steps <= 1, (name, time, result)
+        cut = (forward - linear)[interior(mask)]
+        assert np.abs(cut).max() <= 0.5 * STEP_8BIT + 2e-5, (name, np.abs(cut).max() / STEP_8BIT)
+        assert np.abs(cut).max() > 0.02 * STEP_8BIT  # it does leave lights out
