@@ -56,11 +56,6 @@ LEVELS = ((16, 0.05), (4, 0.1), (2, 0.2), (1, 1.0))
 # the highlights of lights they keep instead: most kept lights' highlights cannot reach the tile, and a light
 # evaluated without its specular term costs less (auto.PLAIN_COST). Nothing is kept back without highlights.
 HIGHLIGHT_SHARE = 0.1
-# With bilinear far lights: far lights cost a coarse tile much less (a curvature bound over its box instead of
-# half their range), so coarse tiles get larger shares and hand their children far fewer lights to weigh. On the
-# 10,000-light bench field from above (1280x720) against LEVELS' shares: 56 evaluations a ground pixel instead of
-# 46 and 3.2 million (light, tile) pairs weighed instead of 4.3 million; (0.3, 0.45, 0.6): 75 and 2.7 million.
-BILINEAR_LEVELS = ((16, 0.2), (4, 0.3), (2, 0.4), (1, 1.0))
 # With a light tree, a coarser tile opens its cut until the costs left add up to this many times what its
 # descendants may still spend: a cut no finer than theirs will be, which they refine over their smaller boxes.
 COARSE_GOAL = 1.0
@@ -243,9 +238,8 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     spent, far = np.zeros(1), np.zeros((1, 4))
     corners, corner_box = np.zeros((1, 4, 4)), np.zeros((1, 4))  # bilinear: per tile, the far light's corners
     eye = np.asarray(inputs.eye, dtype=np.float64)
-    levels = BILINEAR_LEVELS if bilinear else LEVELS
-    for scale, share in levels:
-        finest = scale == levels[-1][0]
+    for scale, share in LEVELS:
+        finest = scale == LEVELS[-1][0]
         prints = ground_footprints(view_projection, ground_origin, ground_size, size, tile * scale)
         level_columns = prints.box.shape[1]
         ys, xs = np.nonzero(prints.sees_ground)

@@ -513,13 +513,16 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
     left_out, without, kept_without = np.empty(widest, np.bool_), np.zeros(widest, np.bool_), np.empty(widest, np.bool_)
     for c in range(m):
         first, n = parent_start[parent_of[c]], parent_count[parent_of[c]]
+        # bilinear: a light whose constant costs at most this is added as a constant all the same (its corners
+        # cost four evaluations for a saving of at most an eighth of the allowance, all such lights together)
+        trivial = allowance[c] * SAFETY / (8.0 * max(n, 1))
         for i in range(n):
             j = parent_lights[first + i]
             if bilinear:
                 low, high, curved = light_range_and_curvature(lights, j, boxes, c, specular, power, plane_y, eye)
                 cost[i], middle[i] = approximated(lights[j, LIGHT_CHANNEL], low, high)
                 curved *= lights[j, LIGHT_CHANNEL]
-                exact[i] = curved < cost[i]
+                exact[i] = curved < cost[i] and cost[i] > trivial
                 if exact[i]:
                     cost[i] = curved
                 continue
