@@ -17,6 +17,7 @@ from lighteditor.bench.tree_field import tree_field
 from lighteditor.gpu.culled import frame_budget
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.options import RenderOptions
+from lighteditor.maths import budget
 from lighteditor.maths import budget_kernel as bk
 from lighteditor.maths.accuracy import compare, interior
 from lighteditor.maths.budget import Boxes, inherit_corners
@@ -45,13 +46,13 @@ def _interpolated(far: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
     return (1 - t) * (1 - u) * far[1] + t * (1 - u) * far[2] + (1 - t) * u * far[3] + t * u * far[4]
 
 
-def _worst_bilinear(scene, time: float, size=SIZE, budget_steps: float = 0.5, tile: int = 16):
+def _worst_bilinear(scene, time: float, size=SIZE, budget_steps: float = 0.5, tile: int = 16, split: int = 1):
     """The largest gap, over every pixel seeing ground and every channel, between the exact float64 sum of the
     point lights and what culled:bilinear=true adds there (its listed lights exactly, with or without their
     highlight, plus the tile's bilinear far light at the pixel's ground point); the pixels checked; and how many
     tiles' far light is not one constant (the bilinear part is used)."""
     frame = frame_inputs(scene, LightTable.from_scene(scene), size, time)
-    bins = frame_budget(scene, frame, budget_steps, tile, approximate=True, bilinear=True)
+    bins = frame_budget(scene, frame, budget_steps, tile, approximate=True, bilinear=True, split=split)
     assert bins.far_light is None and bins.far_bilinear is not None
     assert bins.skipped_bound.max() <= budget_steps * STEP_8BIT
     hits = ground_hits(scene, size)
@@ -61,7 +62,8 @@ def _worst_bilinear(scene, time: float, size=SIZE, budget_steps: float = 0.5, ti
     per_light_plain = np.stack(list(light_parts(dull, hits.points, time))[1:])
     points = hits.points - frame.origin  # the frame's coordinates, as the boxes are
     rows, columns = np.nonzero(hits.mask)
-    tile_rows, tile_columns = (size[1] - 1 - rows) // tile, columns // tile
+    listed_tile = bins.bins.tile  # tile / SPLIT_BY where deep tiles were split
+    tile_rows, tile_columns = (size[1] - 1 - rows) // listed_tile, columns // listed_tile
     ranges, plain = bins.bins.ranges, bins.bins.plain
     far = bins.far_bilinear.astype(np.float64)
     worst = 0.0
@@ -84,6 +86,28 @@ def test_the_budget_holds_at_every_pixel_with_bilinear_far_lights(name):
     scene = CASES[name]()
     for time in ((0.0, 0.8, 2.9) if name == "moving" else (0.0,)):
         worst, pixels, varying = _worst_bilinear(scene, time)
+        assert pixels > 1000
+        assert worst <= 0.5 + 1e-6, (name, time, worst)
+        assert worst > 0.05, (name, worst)  # it does leave lights out
+        assert varying > 0, name  # and some through their corners
+
+
+@pytest.mark.parametrize("name", ["horizon", "ranges", "bench-horizon"])
+def test_the_budget_holds_at_every_pixel_with_split_tiles(name, monkeypatch):
+    """split=4: the tiles that would weigh many lights split into sub-tiles of 4 pixels, each its own list (from
+    fewer lights than at 1280x720: these fields are small)."""
+    monkeypatch.setattr(budget, "SPLIT_FROM", 48)
+    scene = CASES[name]()
+    frame = frame_inputs(scene, LightTable.from_scene(scene), SIZE, 0.0)
+    split = frame_budget(scene, frame, 0.5, 16, approximate=True, bilinear=True, split=4)
+    assert split.bins.tile == 4  # some tiles were split: the lists are per sub-tile
+    tiles = -(-SIZE[0] // 16) * -(-SIZE[1] // 16)
+    assert len(np.unique(split.bins.ranges.reshape(-1, 2), axis=0)) > tiles  # more lists than 16-pixel tiles
+    hits = ground_hits(scene, SIZE)
+    whole = frame_budget(scene, frame, 0.5, 16, approximate=True, bilinear=True)
+    assert split.bins.lights_per_pixel(SIZE)[hits.mask].mean() < whole.bins.lights_per_pixel(SIZE)[hits.mask].mean()
+    for time in (0.0,):
+        worst, pixels, varying = _worst_bilinear(scene, time, split=4)
         assert pixels > 1000
         assert worst <= 0.5 + 1e-6, (name, time, worst)
         assert worst > 0.05, (name, worst)  # it does leave lights out
@@ -190,10 +214,13 @@ def test_bilinear_is_a_setting_of_culled_under_the_budget_only():
 
 
 @pytest.mark.gl
-@pytest.mark.parametrize("name", ["clustered", "horizon", "moving", "bench-above"])
-def test_culled_with_bilinear_far_lights_stays_within_a_step_of_the_reference(renderer, name):
+@pytest.mark.parametrize("name, method", [("clustered", "culled:bilinear=true"), ("horizon", "culled:bilinear=true"),
+                                          ("moving", "culled:bilinear=true"), ("bench-above", "culled:bilinear=true"),
+                                          ("horizon", "culled:bilinear=true,split=4"),
+                                          ("bench-horizon", "culled:bilinear=true,split=4")])
+def test_culled_with_bilinear_far_lights_stays_within_a_step_of_the_reference(renderer, name, method):
     scene = CASES[name]()
-    options = RenderOptions.parse("culled:bilinear=true")
+    options = RenderOptions.parse(method)
     for time in ((0.0, 1.3) if name == "moving" else (0.0,)):
         reference, mask = render_reference(scene, SIZE, time)
         forward = renderer.render(scene, SIZE, time, RenderOptions.parse("forward"), linear=True)

@@ -48,7 +48,10 @@ def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions,
     if options.tree:
         tree = (trees or TreeCache()).tree_for(bound_inputs(scene, frame).packed())
     bilinear = bool(options.bilinear)
-    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True, tree=tree, bilinear=bilinear)
+    # split is a refinement of bilinear's binning: nothing without it, nor where it does not divide the tile
+    split = options.split if bilinear and options.tile % options.split == 0 else 1
+    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True, tree=tree, bilinear=bilinear,
+                          split=split)
     return budget.bins, budget.far_bilinear if bilinear else budget.far_light
 
 
@@ -58,7 +61,7 @@ def bins_key(scene: Scene, frame: FrameInputs, options: RenderOptions) -> str:
     return digest((frame.light_positions + frame.origin, frame.view_projection, frame.eye + frame.origin,
                    *frame.lights.shading()),
                   (frame.size, scene.material, scene.ground.origin, scene.ground.size, options.budget, options.eps,
-                   options.tile, options.tree, options.bilinear))
+                   options.tile, options.tree, options.bilinear, options.split))
 
 
 def eps_bins(scene: Scene, frame: FrameInputs, eps: float, tile: int) -> TileBins:
@@ -75,12 +78,13 @@ def bound_inputs(scene: Scene, frame: FrameInputs) -> BoundInputs:
 
 
 def frame_budget(scene: Scene, frame: FrameInputs, budget: float, tile: int, with_reach: bool = False,
-                 approximate: bool = False, tree: LightTree | None = None, bilinear: bool = False) -> BudgetBins:
+                 approximate: bool = False, tree: LightTree | None = None, bilinear: bool = False,
+                 split: int = 1) -> BudgetBins:
     """The frame's lights per tile so that what a pixel leaves out is off by at most `budget` steps: skipped,
     or with approximate, added at the middle of its range over the tile (lighteditor.maths.budget; with a light tree
     over bound_inputs(scene, frame).packed(), whole clusters at once)."""
     return budget_bins(bound_inputs(scene, frame), frame.view_projection, frame.ground_world[:3, 3],
-                       scene.ground.size, frame.size, tile, budget, with_reach, approximate, tree, bilinear)
+                       scene.ground.size, frame.size, tile, budget, with_reach, approximate, tree, bilinear, split)
 
 
 class DataTexture:
@@ -150,7 +154,7 @@ class CulledMethod(Method):
 
         lights = self.storage(len(kept))
         defines = (COMMON_DEFINES + lights.defines(len(kept))
-                   + (("TILED_LIGHTS", "1"), ("TILE_SIZE", str(options.tile)), ("INDEX_ROW", str(INDEX_ROW))))
+                   + (("TILED_LIGHTS", "1"), ("TILE_SIZE", str(bins.tile)), ("INDEX_ROW", str(INDEX_ROW))))
         if mean_list(ranges) >= BY_FOUR_FROM:
             defines += (("TILE_LISTS_BY_FOUR", "1"),)
         if far_lights is not None and far_lights.ndim == 4:  # bilinear: a tile's box and corners, five texels
@@ -190,9 +194,13 @@ def aligned_lists(ranges: np.ndarray, indices: np.ndarray, global_count: int,
     last `plain` of each tile's list), and the index list laid out so that the global lights and both parts of
     every tile's list start at a multiple of four (lighting.fs may read four indices a fetch); the gaps are never
     read."""
-    counts = ranges[..., 1].ravel().astype(np.int64)
-    old_first = ranges[..., 0].ravel().astype(np.int64)
-    without = np.zeros_like(counts) if plain is None else plain.ravel().astype(np.int64)
+    # Tiles may share a list (bilinear far lights' split tiles: every sub-tile of a tile not split): each distinct
+    # list is laid out once.
+    rows_of = np.stack([ranges[..., 0].ravel(), ranges[..., 1].ravel(),
+                        np.zeros(ranges[..., 0].size, np.int32) if plain is None else plain.ravel()], axis=1)
+    distinct, inverse = np.unique(rows_of, axis=0, return_inverse=True)
+    inverse = inverse.ravel()
+    old_first, counts, without = (distinct[:, k].astype(np.int64) for k in range(3))
     full = counts - without
     padded_full = -(-full // 4) * 4
     padded = padded_full + -(-without // 4) * 4
@@ -203,7 +211,7 @@ def aligned_lists(ranges: np.ndarray, indices: np.ndarray, global_count: int,
     within = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
     gap = np.where(within >= np.repeat(full, counts), np.repeat(padded_full - full, counts), 0)
     out[np.repeat(first, counts) + within + gap] = indices[np.repeat(old_first, counts) + within]
-    parts = np.stack([first, full, first + padded_full, without], axis=1)
+    parts = np.stack([first, full, first + padded_full, without], axis=1)[inverse]
     return parts.reshape(*ranges.shape[:-1], 4).astype(np.int32), out
 
 

@@ -236,7 +236,10 @@ register(MethodSpec(
           "constant where they vary little over the tile (binning follows the tree's cut, not the light count)"),
      flag("bilinear", False, "under the budget, a light left out may be added as the bilinear interpolation of "
           "its exact values at the corners of the tile's ground box, charged its curvature bound: far lights "
-          "vary smoothly, so coarse tiles leave out many more and binning and evaluations fall")),
+          "vary smoothly, so coarse tiles leave out many more and binning and evaluations fall"),
+     whole("split", 1, 1, 16, "with bilinear: a tile that would weigh many lights (a deep ground box, towards the "
+           "horizon) is split into split x split sub-tiles, each with its own list: fewer evaluations, more "
+           "binning (1: none; ignored without bilinear or where it does not divide tile)")),
     marker="^",
     menu=("culled", "culled:eps=0.02"),
     summary="per pixel, only the lights its screen tile cannot skip within the error budget (or at eps)",

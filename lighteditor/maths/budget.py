@@ -59,6 +59,13 @@ HIGHLIGHT_SHARE = 0.1
 # With a light tree, a coarser tile opens its cut until the costs left add up to this many times what its
 # descendants may still spend: a cut no finer than theirs will be, which they refine over their smaller boxes.
 COARSE_GOAL = 1.0
+# With bilinear far lights and split=k, a finest tile that would weigh more than SPLIT_FROM lights (a deep ground
+# box, towards the horizon: every light in it varies over the tile by its whole value) is split into k x k
+# sub-tiles, each a finest tile below it, the tile itself spending at most DEEP_SHARE of the budget
+# (_split_finest). Tried on the 10,000-light field towards the horizon: SPLIT_FROM 256, 512, 1024 and DEEP_SHARE
+# 0.5, 0.7 gave 238, 321 and 249 evaluations a ground pixel; all split most of the horizon's tiles.
+SPLIT_FROM = 256
+DEEP_SHARE = 0.5
 PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
 
 
@@ -203,7 +210,7 @@ class BudgetBins:
 def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
                 ground_size: tuple[float, float], size: tuple[int, int], tile: int, budget_steps: float,
                 with_reach: bool = False, approximate: bool = False, tree: LightTree | None = None,
-                bilinear: bool = False) -> BudgetBins:
+                bilinear: bool = False, split_by: int = 1) -> BudgetBins:
     """Per tile of `tile` pixels, the lights to evaluate so that what is left out costs at most budget_steps / 255.
 
     approximate=False skips the lights left out; approximate=True adds each at the middle of its range over the
@@ -216,6 +223,8 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     values at the tile's ground box's corners, interpolated bilinearly, which costs its curvature bound there
     (budget_kernel.curvature_cost) instead of half its range: far lights vary smoothly, so coarse tiles leave
     out far more of them and their children weigh fewer (far_bilinear instead of far_light).
+    split_by (with bilinear): finest tiles that would weigh more than SPLIT_FROM lights are split into split_by x
+    split_by sub-tiles (_split_finest); the bins are then at tile / split_by pixels.
     """
     kernel = _kernel()
     budget = budget_steps * STEP_8BIT
@@ -226,6 +235,8 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         raise ValueError("a light tree's clusters are added at the middle of their range: it needs approximate")
     if bilinear and (tree is not None or not approximate):
         raise ValueError("a bilinear far light is one light at a time, approximating (no tree, approximate)")
+    if split_by != 1 and (not bilinear or split_by < 1 or tile % split_by):
+        raise ValueError(f"split={split_by} needs bilinear far lights and a tile ({tile}) that it divides")
     if tree is not None and len(tree.order) != n:
         raise ValueError(f"the light tree holds {len(tree.order)} lights, the frame {n}")
     # Level by level, coarse to fine: each tile takes its parent's survivors (all lights at the top; with a tree,
@@ -261,6 +272,11 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         split = finest and approximate  # the highlights of what the finest tiles keep
         shiny = inputs.specular_intensity > 0.0  # else every highlight is 0: leaving it out costs nothing
         held_back = budget * HIGHLIGHT_SHARE if split and shiny else 0.0
+        if finest and split_by > 1 and (count[parent] > SPLIT_FROM).any():
+            return _split_finest(inputs, view_projection, ground_origin, ground_size, size, tile, split_by, budget,
+                                 lights,
+                                 prints, tiles, level_box, boxes, parent, start, count, kept, inherited, held_back,
+                                 corners[parent], corner_box[parent], far[parent], n)
         if tree is None:
             start, count, kept, plain, level_spent, level_far, level_corners = _leave_out(
                 lights, boxes.packed, parent, start, count, kept, allowance, held_back, inputs.material,
@@ -294,6 +310,101 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         far_bilinear = far_bilinear.reshape(rows, columns, 5, 4)
     return BudgetBins(_tile_bins(tile, rows, columns, parent_tiles, start, count, kept, plain, n), skipped_bound,
                       reach, far_light, far_bilinear)
+
+
+def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
+                  ground_size: tuple[float, float], size: tuple[int, int], tile: int, split_by: int, budget: float,
+                  lights: np.ndarray, prints: Footprints, tiles: np.ndarray, level_box: np.ndarray, boxes: Boxes,
+                  parent: np.ndarray, start: np.ndarray, count: np.ndarray, kept: np.ndarray,
+                  inherited: np.ndarray, held_back: float, up_corners: np.ndarray, up_box: np.ndarray,
+                  up_far: np.ndarray, n: int) -> BudgetBins:
+    """The finest level with bilinear far lights where some tiles would weigh more than SPLIT_FROM lights (their
+    ground box is deep: towards the horizon). Those tiles act as a coarser level (DEEP_SHARE of the budget, less
+    what their ancestors spent) and each of their tile / split_by-pixel sub-tiles is then a finest tile below
+    them, weighing only what they kept; every other tile is a finest tile as usual. The bins are made at the
+    sub-tiles' size, a tile that was not split sharing its list (and far light) with all its sub-tiles. The
+    guarantee is argued as for any level: a sub-tile's footprint lies within its tile's, whose spending it
+    inherits."""
+    material, eye = inputs.material, np.asarray(inputs.eye, dtype=np.float64)
+    deep = count[parent] > SPLIT_FROM
+    results = {}
+    for part, is_deep in ((np.flatnonzero(~deep), False), (np.flatnonzero(deep), True)):
+        share = DEEP_SHARE if is_deep else 1.0
+        allowance = np.maximum(budget * share - inherited[part], 0.0)
+        results[is_deep] = _leave_out(lights, boxes.packed[part], parent[part], start, count, kept, allowance,
+                                      0.0 if is_deep else held_back, material, True, not is_deep, True, eye)
+    whole, split = np.flatnonzero(~deep), np.flatnonzero(deep)
+
+    def corners_of(part: np.ndarray, result: tuple[np.ndarray, ...]) -> np.ndarray:
+        return inherit_corners(up_box[part], up_corners[part], level_box[part]) + result[6] + result[5][:, None, :]
+
+    whole_corners, deep_corners = corners_of(whole, results[False]), corners_of(split, results[True])
+    deep_spent = inherited[split] + results[True][4]
+    # The sub-tiles below the deep tiles.
+    small = tile // split_by
+    sub_prints = ground_footprints(view_projection, ground_origin, ground_size, size, small)
+    sub_columns = sub_prints.box.shape[1]
+    level_columns = prints.box.shape[1]
+    ys, xs = np.nonzero(sub_prints.sees_ground)
+    above = (ys // split_by) * level_columns + xs // split_by  # the tile each sub-tile lies in
+    deep_tiles = tiles[split]
+    at = np.searchsorted(deep_tiles, above)
+    below_deep = (at < len(deep_tiles)) & (deep_tiles[np.minimum(at, len(deep_tiles) - 1)] == above)
+    ys, xs, sub_parent = ys[below_deep], xs[below_deep], at[below_deep]
+    sub_box = sub_prints.box.reshape(-1, 4)[ys * sub_columns + xs]
+    sub_boxes = Boxes.of(sub_box, inputs)
+    d_start, d_count, d_kept = results[True][0], results[True][1], results[True][2]
+    sub_allowance = np.maximum(budget - deep_spent[sub_parent], 0.0)
+    s_start, s_count, s_kept, s_plain, s_spent, s_far, s_corners = _leave_out(
+        lights, sub_boxes.packed, sub_parent, d_start, d_count, d_kept, sub_allowance, held_back, material, True,
+        True, True, eye)
+    sub_corners = (inherit_corners(level_box[split][sub_parent], deep_corners[sub_parent], sub_box) + s_corners
+                   + s_far[:, None, :])
+    # One list per tile not split and per sub-tile; every sub-tile of a tile not split points at its tile's.
+    w_start, w_count, w_kept, w_plain = results[False][0], results[False][1], results[False][2], results[False][3]
+    lists_start = np.concatenate([w_start, s_start + len(w_kept)])
+    lists_count = np.concatenate([w_count, s_count])
+    lists_plain = np.concatenate([w_plain, s_plain])
+    all_kept = np.concatenate([w_kept, s_kept])
+    lists_spent = np.concatenate([inherited[whole] + results[False][4], deep_spent[sub_parent] + s_spent])
+    lists_far = np.concatenate([np.concatenate([level_box[whole][:, None], whole_corners], axis=1),
+                                np.concatenate([sub_box[:, None], sub_corners], axis=1)])
+    sub_rows = sub_prints.box.shape[0]
+    list_of = np.full(sub_rows * sub_columns, -1, dtype=np.int64)
+    # sub-tiles of the tiles not split (clipped to the screen's sub-tile grid)
+    rows_w, columns_w = tiles[whole] // level_columns, tiles[whole] % level_columns
+    for dy in range(split_by):
+        for dx in range(split_by):
+            sy, sx = rows_w * split_by + dy, columns_w * split_by + dx
+            inside = (sy < sub_rows) & (sx < sub_columns)
+            list_of[sy[inside] * sub_columns + sx[inside]] = np.flatnonzero(inside)
+    list_of[ys * sub_columns + xs] = len(whole) + np.arange(len(ys))
+    bins = _shared_tile_bins(small, sub_rows, sub_columns, list_of, lists_start, lists_count, all_kept, lists_plain,
+                             n)
+    has = list_of >= 0
+    skipped_bound = np.zeros(sub_rows * sub_columns)
+    skipped_bound[has] = lists_spent[list_of[has]]
+    far_bilinear = np.zeros((sub_rows * sub_columns, 5, 4), dtype=np.float32)
+    far_bilinear[has] = lists_far[list_of[has]]
+    return BudgetBins(bins, skipped_bound.reshape(sub_rows, sub_columns), np.zeros(0), None,
+                      far_bilinear.reshape(sub_rows, sub_columns, 5, 4))
+
+
+def _shared_tile_bins(tile: int, rows: int, columns: int, list_of: np.ndarray, start: np.ndarray,
+                      count: np.ndarray, kept: np.ndarray, plain: np.ndarray, n: int) -> TileBins:
+    """TileBins where several tiles share one list: list_of[tile] (-1: none) into the lists (start, count) of
+    `kept`, laid out once each (the last plain[k] of list k without their highlight)."""
+    first = np.cumsum(count) - count
+    indices = kept[np.repeat(start - first, count) + np.arange(int(count.sum()))]
+    ranges = np.zeros((rows * columns, 2), dtype=np.int32)
+    without = np.zeros(rows * columns, dtype=np.int32)
+    has = list_of >= 0
+    ranges[has, 0], ranges[has, 1] = first[list_of[has]], count[list_of[has]]
+    without[has] = plain[list_of[has]]
+    used = np.zeros(n, dtype=bool)
+    used[indices] = True
+    return TileBins(tile, ranges.reshape(rows, columns, 2), indices.astype(np.int32), 0, used,
+                    without.reshape(rows, columns))
 
 
 def inherit_corners(parent_box: np.ndarray, parent_corners: np.ndarray, box: np.ndarray) -> np.ndarray:
