@@ -20,7 +20,8 @@ import numpy as np
 
 from lighteditor.bench.tree_field import VIEWS, tree_field
 
-METHODS = ("culled:budget=0.5", "culled:budget=0.5,tree=true", "culled:budget=0.5,bilinear=true")
+METHODS = ("culled:budget=0.5", "culled:budget=0.5,tree=true", "culled:budget=0.5,bilinear=true",
+           "culled:budget=0.5,bilinear=true,split=4")
 FLOOR_SAMPLES = 400  # ground pixels at which the skip-only floor is found (each weighs every light)
 
 
