@@ -347,6 +347,8 @@ def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origi
     level_columns = prints.box.shape[1]
     ys, xs = np.nonzero(sub_prints.sees_ground)
     above = (ys // split_by) * level_columns + xs // split_by  # the tile each sub-tile lies in
+    if not np.isin(above, tiles).all():  # as budget_bins checks each level: never a silent miss
+        raise RuntimeError(f"budget binning: a {tile // split_by}-pixel tile sees ground its parent does not")
     deep_tiles = tiles[split]
     at = np.searchsorted(deep_tiles, above)
     below_deep = (at < len(deep_tiles)) & (deep_tiles[np.minimum(at, len(deep_tiles) - 1)] == above)
