@@ -354,16 +354,19 @@ def _curvature_from(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specu
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
 def light_range_and_curvature(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float,
-                              plane_y: float, eye: np.ndarray) -> tuple[float, float, float]:
-    """(low, high) as light_range (with its low) and curvature_cost, sharing the distance and highlight bounds."""
+                              plane_y: float, eye: np.ndarray, trivial: float) -> tuple[float, float, float]:
+    """(low, high) as light_range (with its low) and curvature_cost, sharing the distance and highlight bounds;
+    the curvature is not worked out (inf) where the light's constant costs at most `trivial`."""
     nearest, farthest, diffuse_low, diffuse_high, specular_low, specular_high = _factors(
         lights, j, boxes, c, specular, power, plane_y, True)
     constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
     ambient, diffuse = lights[j, LIGHT_AMBIENT], lights[j, LIGHT_DIFFUSE]
     high = _light_over(ambient, diffuse, diffuse_high, specular, specular_high, constant, linear, exp, nearest)
     low = _light_over(ambient, diffuse, diffuse_low, specular, specular_low, constant, linear, exp, farthest)
-    curvature = _curvature_from(lights, j, boxes, c, specular, power, plane_y, eye, nearest, specular_high)
-    return min(low * LOW_SAFETY, high), high, curvature
+    low = min(low * LOW_SAFETY, high)
+    if lights[j, LIGHT_CHANNEL] * (high - low) * 0.5 <= trivial:
+        return low, high, np.inf
+    return low, high, _curvature_from(lights, j, boxes, c, specular, power, plane_y, eye, nearest, specular_high)
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
@@ -519,7 +522,8 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
         for i in range(n):
             j = parent_lights[first + i]
             if bilinear:
-                low, high, curved = light_range_and_curvature(lights, j, boxes, c, specular, power, plane_y, eye)
+                low, high, curved = light_range_and_curvature(lights, j, boxes, c, specular, power, plane_y, eye,
+                                                              trivial)
                 cost[i], middle[i] = approximated(lights[j, LIGHT_CHANNEL], low, high)
                 curved *= lights[j, LIGHT_CHANNEL]
                 exact[i] = curved < cost[i] and cost[i] > trivial
