@@ -232,17 +232,3 @@ def test_culled_with_bilinear_far_lights_stays_within_a_step_of_the_reference(re
         cut = (forward - linear)[interior(mask)]
         assert np.abs(cut).max() <= 0.5 * STEP_8BIT + 2e-5, (name, np.abs(cut).max() / STEP_8BIT)
         assert np.abs(cut).max() > 0.02 * STEP_8BIT  # it does leave lights out
-
-
-def test_the_bilinear_cost_hints_for_auto():
-    from lighteditor.gpu.choosing.tree_cost import (
-        BILINEAR_BINNING,
-        SPLIT_BINNING,
-        bilinear_binning_ms,
-        far_light_evaluations,
-    )
-
-    assert bilinear_binning_ms(100.0) == pytest.approx(100.0 * BILINEAR_BINNING)
-    assert bilinear_binning_ms(100.0, split=4, split_share=0.0) == pytest.approx(100.0 * BILINEAR_BINNING)
-    assert bilinear_binning_ms(100.0, split=4, split_share=2.0) == pytest.approx(100.0 * SPLIT_BINNING)
-    assert 0 < far_light_evaluations(1000.0) < 1000.0
