@@ -28,7 +28,11 @@ from lighteditor.util.resources import presets_dir
 JOBS = (1, 60, 600)
 SIZE = (960, 600)
 STEADY_FRAMES = 5
-ROUNDS = 3  # each scene measured three times: the medians (a first frame is one sample of a noisy clock)
+ROUNDS = 3  # each scene measured at least three times: the medians (a first frame is one sample of a noisy clock)
+# A cheap scene is measured again until SCENE_SECONDS are spent, up to MAX_ROUNDS: a still of a few lights takes
+# milliseconds, where one late wake-up of the clock is a ratio of 2
+MAX_ROUNDS = 11
+SCENE_SECONDS = 4.0
 TARGET = 1.1  # auto's whole job at most this much of the best pinned one's (issue 20)
 PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
 FIELDS = (16, 128, 1024)
@@ -164,7 +168,10 @@ def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print
     rows = []
     for name, scene in choice_scenes():
         pinned = _pinned(scene, max_error)
-        measured = [_measure_scene(ctx, scene, pinned, everything, auto_method) for _ in range(ROUNDS)]
+        measured, started = [], time.perf_counter()
+        while len(measured) < ROUNDS or (len(measured) < MAX_ROUNDS
+                                         and time.perf_counter() - started < SCENE_SECONDS):
+            measured.append(_measure_scene(ctx, scene, pinned, everything, auto_method))
         choices = measured[-1][1]
         times = [JobTime(statistics.median(m[0][k].first_ms for m in measured),
                          statistics.median(m[0][k].steady_ms for m in measured)) for k in range(len(measured[0][0]))]
