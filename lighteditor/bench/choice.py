@@ -4,7 +4,8 @@
 A job's time is its first frame (the preparation: a binning, a mesh build, auto's choice) plus the frames after it
 at their steady time: first + (N - 1) x steady. Each first frame is drawn by a renderer that has drawn nothing of
 that scene (its programs compiled beforehand on another scene, as a process's first frame has them after its
-start); the steady frames of all of a scene's renderers take turns frame by frame. The
+start); the steady frames of all of a scene's renderers take turns frame by frame (a moving scene's as the mean
+of a second of frames in a row, so that a mesh's rebuilds count as often as they come). The
 pinned methods are auto's candidates whose error is within E by their guarantee (for a uniform mesh: where its
 check passes on the scene, as auto would check it); the best is the least whole job among them at each N. auto is
 measured afresh for each N: the frame count is part of its choice. numba's kernels are loaded before anything is
@@ -28,6 +29,7 @@ from lighteditor.util.resources import presets_dir
 JOBS = (1, 60, 600)
 SIZE = (960, 600)
 STEADY_FRAMES = 5
+MOVING_FRAMES = 30  # a second of motion: the torches' adaptive mesh is rebuilt about every 5 frames
 ROUNDS = 3  # each scene measured at least three times: the medians (a first frame is one sample of a noisy clock)
 # A cheap scene is measured again until SCENE_SECONDS are spent, up to MAX_ROUNDS: a still of a few lights takes
 # milliseconds, where one late wake-up of the clock is a ratio of 2
@@ -95,20 +97,23 @@ def _first_ms(renderer, scene: Scene, method: str) -> float:  # noqa: ANN001 - a
 
 
 def _steady_ms(jobs: list[tuple[object, str]], scene: Scene) -> list[float]:
-    """Each (renderer, method)'s median frame after its first, the jobs taking turns frame by frame (the machine's
-    load drifts alike over all of them), each round in another order."""
+    """Each (renderer, method)'s frame after its first, the jobs taking turns frame by frame (the machine's load
+    drifts alike over all of them), each round in another order: the median of STEADY_FRAMES for a still scene;
+    for a moving one the mean of MOVING_FRAMES in a row, so that a mesh's rebuild every few frames (hundreds of
+    ms, where the frames between take twenty) counts as often as it happens in a job."""
     from lighteditor.gpu.options import RenderOptions
 
+    count = MOVING_FRAMES if scene.has_motion else STEADY_FRAMES
     times: list[list[float]] = [[] for _ in jobs]
-    for i in range(1, STEADY_FRAMES + 1):
+    for i in range(1, count + 1):
         # each round starts elsewhere: a frame right after a CPU-heavy one (a mesh's re-check) runs slower
-        start = (i * len(jobs)) // STEADY_FRAMES
+        start = (i * len(jobs)) // count
         for k in [*range(start, len(jobs)), *range(start)]:
             renderer, method = jobs[k]
             t0 = time.perf_counter()
             renderer.render(scene, SIZE, i / FPS, RenderOptions.parse(method))
             times[k].append(1000.0 * (time.perf_counter() - t0))
-    return [statistics.median(t) for t in times]
+    return [statistics.fmean(t) if scene.has_motion else statistics.median(t) for t in times]
 
 
 def _pinned(scene: Scene, max_error: float) -> list[str]:
