@@ -1,4 +1,6 @@
-"""The command line end to end, in subprocesses as a user runs it."""
+"""The command line: most tests call main([...]) in this process (tests/cli_run.py); the end-to-end ones start
+`python -m lighteditor` as a user does, where the real process matters (its exit status and stderr, GL that
+cannot load, no display)."""
 
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_run import Ran, run_main
 from PIL import Image
 
 from lighteditor.util.resources import default_preset
@@ -19,7 +22,11 @@ ZERO_CONSTANT = ("must be > 0, got 0: the attenuation constant + linear*d + exp*
                  "division by zero)")
 
 
-def run(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None) -> subprocess.CompletedProcess:
+run = run_main
+
+
+def process(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """`python -m lighteditor ARGS`, end to end."""
     return subprocess.run([sys.executable, "-m", "lighteditor", *args], capture_output=True, text=True,
                           env={**os.environ, **(env or {})}, cwd=cwd, timeout=300)
 
@@ -29,7 +36,7 @@ def read_png(path: Path) -> np.ndarray:
         return np.asarray(image).copy()
 
 
-def assert_one_line_error(result: subprocess.CompletedProcess, *words: str) -> None:
+def assert_one_line_error(result: subprocess.CompletedProcess | Ran, *words: str) -> None:
     assert result.returncode != 0
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
@@ -44,7 +51,7 @@ def test_render_writes_the_same_pixels_as_the_api(tmp_path: Path):
     import lighteditor
 
     out = tmp_path / "tutorial.png"
-    result = run("render", str(TUTORIAL), "-o", str(out), "--size", "320x200", "--time", "2.5")
+    result = process("render", str(TUTORIAL), "-o", str(out), "--size", "320x200", "--time", "2.5")
     assert result.returncode == 0, result.stderr
     pixels = read_png(out)
     assert pixels.shape == (200, 320, 3)
@@ -180,13 +187,14 @@ def test_no_opengl_says_how_to_get_it(tmp_path: Path):
     out = tmp_path / "out.png"
     out.write_bytes(b"previous image")
     # glvnd finds no EGL vendor library: what a machine without Mesa's EGL looks like.
-    result = run("render", str(TUTORIAL), "-o", str(out), env={"__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent.json"})
+    result = process("render", str(TUTORIAL), "-o", str(out),
+                     env={"__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent.json"})
     assert_one_line_error(result, "OpenGL", "libegl-mesa0")
     assert out.read_bytes() == b"previous image"
 
 
 def test_no_command_prints_help():
-    result = run()
+    result = process()
     assert result.returncode == 2
     assert "render" in result.stderr and "validate" in result.stderr
 
