@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_run import run_main
 from PIL import Image
 from signal_children import lighteditor_command
 
@@ -30,7 +31,11 @@ TUTORIAL = default_preset()
 SIZE = (48, 30)
 
 
-def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+run = run_main  # the command line in this process (tests/cli_run.py)
+
+
+def process(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """`python -m lighteditor ARGS` in a process of its own: --jobs starts workers, the bench whole processes."""
     return subprocess.run([sys.executable, "-m", "lighteditor", *args], capture_output=True, text=True,
                           cwd=cwd, timeout=300)
 
@@ -254,7 +259,7 @@ def test_two_jobs_write_the_same_bytes_as_one(tmp_path: Path):
     presets = [str(TUTORIAL), str(presets_dir() / "studio.json")]
     common = ["--size", "48x30", "--frames", "10", "--fps", "5"]
     one = run("render", *presets, "--out-dir", str(tmp_path / "one"), *common)
-    two = run("render", *presets, "--out-dir", str(tmp_path / "two"), *common, "--jobs", "2")
+    two = process("render", *presets, "--out-dir", str(tmp_path / "two"), *common, "--jobs", "2")
     assert one.returncode == 0 and two.returncode == 0, one.stderr + two.stderr
     names = sorted(p.name for p in (tmp_path / "one").iterdir())
     assert len(names) == 20
@@ -351,7 +356,7 @@ def test_generated_scenes_cover_their_stated_ranges():
 
 @pytest.mark.gl
 def test_the_output_bench_prints_every_row(tmp_path: Path):
-    result = run("bench", "--output", "--smoke", cwd=tmp_path)
+    result = process("bench", "--output", "--smoke", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     rows = {line.split("|")[1].strip(): line.split("|")[2].strip() for line in result.stdout.splitlines()
             if line.startswith("| ") and not line.startswith(("| loop", "| --jobs", "| process"))}

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_run import Ran, run_main
 from PIL import Image
 
 import lighteditor
@@ -20,9 +21,11 @@ TUTORIAL = default_preset()
 ELEVATED = presets_dir() / "tutorial20-elevated.json"
 
 
-def run(*args: str, code: str | None = None) -> subprocess.CompletedProcess:
-    command = [sys.executable, "-c", code, *args] if code else [sys.executable, "-m", "lighteditor", *args]
-    return subprocess.run(command, capture_output=True, text=True, timeout=300)
+def run(*args: str, code: str | None = None) -> subprocess.CompletedProcess | Ran:
+    """The command line in this process (tests/cli_run.py), or `code` run as a script with ARGS."""
+    if code is None:
+        return run_main(*args)
+    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=300)
 
 
 def decode(path: Path) -> tuple[list[np.ndarray], dict]:

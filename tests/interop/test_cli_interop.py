@@ -1,14 +1,13 @@
-"""lighteditor export | import end to end, in subprocesses as a user runs them."""
+"""lighteditor export | import through the command line's main([...]) in this process (tests/cli_run.py); the
+command line as a process is tested in tests/test_cli.py."""
 
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from cli_run import Ran, run_main
 
 from lighteditor.interop.figures import main as figures_main
 from lighteditor.scene.presets import load_preset
@@ -17,12 +16,11 @@ from lighteditor.util.resources import default_preset, presets_dir
 TUTORIAL = default_preset()
 
 
-def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "lighteditor", *args], capture_output=True, text=True,
-                          env=os.environ.copy(), timeout=300)
+def run(*args: str) -> Ran:
+    return run_main(*args)
 
 
-def assert_one_line_error(result: subprocess.CompletedProcess, *words: str) -> None:
+def assert_one_line_error(result: Ran, *words: str) -> None:
     assert result.returncode != 0
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
