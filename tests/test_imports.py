@@ -29,6 +29,10 @@ FORBIDDEN = {
     "cli": (),
 }
 GLFW_MODULE = "lighteditor.editor.glfw_library"
+# The layers below the GPU import no GL and no UI library either (their own rule above keeps them off the
+# lighteditor modules that do): the float64 reference and the file format run where no GL loads
+NO_GL_FOLDERS = ("util", "scene", "maths")
+GL_AND_UI = ("moderngl", "glcontext", "imgui_bundle", "glfw")
 
 
 def folder(module: str) -> str | None:
@@ -78,6 +82,22 @@ def import_graph(type_checking: bool = False) -> dict[str, set[str]]:
                 if found and found != module and found != "lighteditor":
                     graph[module].add(found)
     return graph
+
+
+def outside_imports(source: str) -> set[str]:
+    """The top-level names of the packages outside lighteditor that `source` imports where it runs (anywhere but
+    under `if TYPE_CHECKING:`)."""
+    tree = ast.parse(source)
+    type_only = {id(n) for block in ast.walk(tree) if _is_type_checking_block(block) for n in ast.walk(block)}
+    names = set()
+    for node in ast.walk(tree):
+        if id(node) in type_only:
+            continue
+        if isinstance(node, ast.Import):
+            names |= {alias.name.split(".")[0] for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module.split(".")[0])
+    return names - {"lighteditor"}
 
 
 def _is_type_checking_block(node: ast.AST) -> bool:
@@ -170,6 +190,20 @@ def test_the_rule_sees_a_data_module_that_reaches_the_gpu_through_another():
              "lighteditor.gpu.auto": set(), "lighteditor.editor.app": {"lighteditor.gpu.auto"}}
     assert layer_violations(graph) == ["lighteditor.scene.colour (scene) reaches ['lighteditor.gpu.auto']",
                                        "lighteditor.scene.light_table (scene) reaches ['lighteditor.gpu.auto']"]
+
+
+def test_the_layers_below_the_gpu_import_no_gl_and_no_ui():
+    found = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        if folder(module_name(path)) in NO_GL_FOLDERS:
+            heavy = outside_imports(path.read_text()) & set(GL_AND_UI)
+            if heavy:
+                found[module_name(path)] = sorted(heavy)
+    assert found == {}
+    # the reader sees imports inside functions and leaves out the annotation-only ones
+    assert outside_imports("def f():\n    import moderngl.context\nif TYPE_CHECKING:\n    import glfw\n"
+                           "from imgui_bundle import imgui\nfrom lighteditor.gpu import auto\n") == {
+        "moderngl", "imgui_bundle"}
 
 
 def test_the_cycle_finder_finds_cycles():

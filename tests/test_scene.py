@@ -1,25 +1,14 @@
-"""The scene model: plain data that imports neither GL nor UI."""
+"""The scene model: plain data (that it imports neither GL nor UI is tests/test_imports.py's rule)."""
 
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 
 import pytest
 
 from lighteditor.scene.model import Motion, PointLight
 from lighteditor.scene.presets import load_preset
 from lighteditor.util.resources import default_preset
-
-
-def test_scene_layer_imports_no_gl_and_no_ui():
-    code = ("import sys, lighteditor.scene.model, lighteditor.scene.presets, lighteditor.maths.reference, "
-            "lighteditor.scene.falloff;"
-            "bad = [m for m in sys.modules if m.split('.')[0] in ('moderngl', 'glcontext', 'imgui_bundle', 'glfw')"
-            " or m.startswith('lighteditor.gpu') or m.startswith('lighteditor.editor')]; print(bad)")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert result.stdout.strip() == "[]"
 
 
 def test_motion_follows_the_documented_formula():
