@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 TESTS = Path(__file__).parent
 REPORTER = '''
 def pytest_collection_finish(session):
@@ -27,8 +29,19 @@ def collected_markers(tmp_path: Path, *args: str) -> dict[str, set[str]]:
     return {parts[1]: set(filter(None, parts[2].split(","))) if len(parts) > 2 else set() for parts in items}
 
 
-def test_gui_marks_exactly_the_gui_folder_and_gl_every_test_that_takes_the_context(tmp_path: Path):
-    markers = collected_markers(tmp_path)
+def session_markers(session: pytest.Session) -> dict[str, set[str]] | None:
+    """Each test's markers as this session collected them, when it collected every test file (the whole suite,
+    as scripts/test runs it, each xdist worker too); None for a part of the suite."""
+    files = {Path(item.path) for item in session.items}
+    if not {path for path in TESTS.rglob("test_*.py") if "node_modules" not in path.parts} <= files:
+        return None
+    return {item.nodeid: {marker.name for marker in item.iter_markers()} for item in session.items}
+
+
+def test_gui_marks_exactly_the_gui_folder_and_gl_every_test_that_takes_the_context(request: pytest.FixtureRequest,
+                                                                                 tmp_path: Path):
+    # The whole suite's own collection when there is one: collecting it again in a process costs 10 s
+    markers = session_markers(request.session) or collected_markers(tmp_path)
     gui = {test for test, names in markers.items() if "gui" in names}
     rest = set(markers) - gui
     assert len(gui) >= 10 and len(rest) >= 100
