@@ -116,3 +116,20 @@ def test_difference_stats_and_heat_colours():
     assert worst == 12 and rmse == pytest.approx(12 / np.sqrt(48))
     colours = heat_colours(np.array([0.0, 5.0, 10.0]), 10.0)
     assert colours[0].tolist() == [0, 0, 0] and colours[2].tolist() == [255, 255, 255]
+
+
+def test_compare_pictures_are_computed_without_the_ui():
+    from lighteditor.maths.inspection import difference_steps, hottest, side_by_side, wipe
+
+    a = np.zeros((4, 6, 3), np.uint8)
+    b = np.full((4, 6, 3), 10, np.uint8)
+    b[2, 5] = (10, 40, 10)
+    assert wipe(a, b, 0.5)[:, :3].max() == 0 and (wipe(a, b, 0.5)[:, 3:] == b[:, 3:]).all()
+    steps = difference_steps(a, b)
+    assert steps.shape == (4, 6) and steps[2, 5] == 40 and steps[0, 0] == 10
+    assert hottest(steps) == (40, (5, 2))  # (column, row)
+    assert hottest(np.zeros((3, 3), np.int32)) == (0, (0, 0))
+    halves = side_by_side(a, b)
+    assert halves.shape == (4, 6, 3)
+    assert halves[1:3, :3].max() == 0 and (halves[1:3, 3:] >= 10).all()  # A left, B right, half height, centred
+    assert halves[0].max() == 0 and halves[3].max() == 0

@@ -27,7 +27,17 @@ from lighteditor.gpu.auto import AutoMethod
 from lighteditor.gpu.evaluated import lights_per_pixel_job
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.maths.inspection import Probe, difference_stats, error_map, heat_colours, probe
+from lighteditor.maths.inspection import (
+    Probe,
+    difference_stats,
+    difference_steps,
+    error_map,
+    heat_colours,
+    hottest,
+    probe,
+    side_by_side,
+    wipe,
+)
 from lighteditor.maths.reference import render_reference, to_8bit
 from lighteditor.scene.light_table import LightTable, as_lit
 from lighteditor.scene.model import Scene
@@ -389,9 +399,8 @@ def _reduced(size: tuple[int, int]) -> tuple[int, int]:
 
 def _lights_view(key: tuple, counting: Callable[[], np.ndarray], label: str, lights: int) -> ViewImage:
     counts = counting()
-    top = int(counts.max(initial=0))
-    row, column = np.unravel_index(int(np.argmax(counts)), counts.shape)
-    return ViewImage(key, heat_colours(counts, max(top, 1)), "lights per pixel", top, (int(column), int(row)),
+    top, place = hottest(counts)
+    return ViewImage(key, heat_colours(counts, max(top, 1)), "lights per pixel", top, place,
                      f"{label}: up to {top} of {lights} lights per pixel")
 
 
@@ -444,22 +453,6 @@ def lighting_over(a: Scene, b: Scene) -> Scene:
     return dataclasses.replace(b, point_lights=a.point_lights, sun=a.sun)
 
 
-def side_by_side(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """A and B each at half scale (the view's own aspect), side by side, centred in the view's height."""
-    height, width = a.shape[:2]
-    half_h, half_w = max(1, height // 2), max(1, width // 2)
-    out = np.zeros((height, 2 * half_w, 3), np.uint8)
-    top = (height - half_h) // 2
-    for k, picture in enumerate((a, b)):
-        crop = picture[:2 * half_h, :2 * half_w].astype(np.uint16)
-        if crop.shape[0] >= 2 and crop.shape[1] >= 2:
-            small = (crop[0::2, 0::2] + crop[1::2, 0::2] + crop[0::2, 1::2] + crop[1::2, 1::2] + 2) // 4
-        else:
-            small = crop[:half_h, :half_w]
-        out[top:top + small.shape[0], k * half_w:k * half_w + small.shape[1]] = small
-    return out
-
-
 def _composed(key: tuple, a: np.ndarray, b: np.ndarray, s: InspectState) -> ViewImage:
     rmse, worst = difference_stats(a, b)
     what = {"snapshot A": "snapshot A's", "preset file": f"{s.snapshot_name}'s"}.get(s.against)
@@ -468,13 +461,10 @@ def _composed(key: tuple, a: np.ndarray, b: np.ndarray, s: InspectState) -> View
     if s.show == "side by side":
         return ViewImage(key, side_by_side(a, b), summary=summary, parts=(a, b))
     if s.show == "difference":
-        steps = np.abs(a.astype(np.int32) - b.astype(np.int32)).max(axis=2)
-        row, column = np.unravel_index(int(np.argmax(steps)), steps.shape)
+        steps = difference_steps(a, b)
         return ViewImage(key, heat_colours(steps, max(worst, 1)), "|A - B|, 8-bit steps", max(worst, 1),
-                         (int(column), int(row)) if worst else None, summary, parts=(a, b))
-    split = round(s.wipe * a.shape[1])
-    pixels = np.concatenate([a[:, :split], b[:, split:]], axis=1)
-    return ViewImage(key, pixels, summary=summary, parts=(a, b), wipe=s.wipe)
+                         hottest(steps)[1] if worst else None, summary, parts=(a, b))
+    return ViewImage(key, wipe(a, b, s.wipe), summary=summary, parts=(a, b), wipe=s.wipe)
 
 
 def _colour_bar(draw: imgui.ImDrawList, image_min: imgui.ImVec2, size: tuple[float, float], legend: str,

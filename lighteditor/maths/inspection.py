@@ -5,6 +5,7 @@
   (culling.TileBins, as the shader reads them); deferred its full-screen lights plus each light volume
   whose back faces pass the depth test there (the same icosahedra and test as gpu/deferred.py);
 - error: per-pixel difference in 8-bit steps between a picture and the float64 reference;
+- compare: two pictures as a wipe, side by side or their per-pixel difference;
 - probe: the float64 reference at one pixel, split into the sun's part and each point light's.
 """
 
@@ -86,6 +87,42 @@ def difference_stats(a: np.ndarray, b: np.ndarray) -> tuple[float, int]:
     """(RMSE, worst) in 8-bit steps between two 8-bit pictures of one size, over every channel."""
     difference = a.astype(np.float64) - b.astype(np.float64)
     return float(np.sqrt(np.mean(difference ** 2))), int(np.abs(difference).max(initial=0))
+
+
+def hottest(values: np.ndarray) -> tuple[int, tuple[int, int]]:
+    """The largest of an H x W map (0 for an empty one) and its first pixel (column, row), row 0 at the top."""
+    row, column = np.unravel_index(int(np.argmax(values)), values.shape)
+    return int(values.max(initial=0)), (int(column), int(row))
+
+
+# ------------------------------------------------------------------------------------------ compare
+
+
+def difference_steps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """H x W: the largest channel's |A - B| in 8-bit steps, between two 8-bit pictures of one size."""
+    return np.abs(a.astype(np.int32) - b.astype(np.int32)).max(axis=2)
+
+
+def wipe(a: np.ndarray, b: np.ndarray, fraction: float) -> np.ndarray:
+    """A left of `fraction` of the width, B right of it."""
+    split = round(fraction * a.shape[1])
+    return np.concatenate([a[:, :split], b[:, split:]], axis=1)
+
+
+def side_by_side(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """A and B each at half scale (the view's own aspect), side by side, centred in the view's height."""
+    height, width = a.shape[:2]
+    half_h, half_w = max(1, height // 2), max(1, width // 2)
+    out = np.zeros((height, 2 * half_w, 3), np.uint8)
+    top = (height - half_h) // 2
+    for k, picture in enumerate((a, b)):
+        crop = picture[:2 * half_h, :2 * half_w].astype(np.uint16)
+        if crop.shape[0] >= 2 and crop.shape[1] >= 2:
+            small = (crop[0::2, 0::2] + crop[1::2, 0::2] + crop[0::2, 1::2] + crop[1::2, 1::2] + 2) // 4
+        else:
+            small = crop[:half_h, :half_w]
+        out[top:top + small.shape[0], k * half_w:k * half_w + small.shape[1]] = small
+    return out
 
 
 # ------------------------------------------------------------------------------------------ probe

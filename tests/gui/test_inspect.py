@@ -217,7 +217,7 @@ def test_compare_snapshot_wipe_side_by_side_and_difference(workdir: Path, drive)
     assert kept["side"].shape[1] == 2 * (a.shape[1] // 2)
     # Issue 24: side by side rendered each half at another aspect, so its RMSE differed from wipe's: now every
     # display shows the same two pictures of the full view (side by side at half scale) and one figure
-    from lighteditor.editor.inspect_views import side_by_side
+    from lighteditor.maths.inspection import side_by_side
 
     assert (kept["side"] == side_by_side(a, b)).all()
     figures = [re.search(r"RMSE [0-9.]+ steps, worst [0-9]+ steps", kept[k]).group(0)
