@@ -7,6 +7,7 @@ positions loses a few steps where light changes fast. Failure regions are in tes
 
 from __future__ import annotations
 
+import functools
 import itertools
 from pathlib import Path
 
@@ -43,6 +44,15 @@ RANDOM_SCENES = 25
 SMALL = (96, 64)
 
 
+@functools.cache
+def preset_reference(preset: str, size: tuple[int, int], time: float) -> tuple[np.ndarray, np.ndarray]:
+    """A shipped preset's float64 reference, computed once for all the methods held to it (read-only: shared)."""
+    ref, mask = render_reference(load_preset(presets_dir() / preset), size, time)
+    ref.setflags(write=False)
+    mask.setflags(write=False)
+    return ref, mask
+
+
 def measure(renderer, scene, size, method, time=0.0, reference=None):
     options = RenderOptions.parse(method)
     image = renderer.render(scene, size, time, options)
@@ -66,7 +76,8 @@ def random_cases():
 @pytest.mark.parametrize("method", EXACT)
 @pytest.mark.parametrize("preset", ["tutorial20.json", "tutorial20-elevated.json", "grid64.json"])
 def test_exact_methods_hold_one_step_on_the_presets(renderer, method, preset):
-    result = measure(renderer, load_preset(presets_dir() / preset), (320, 200), method, time=1.3)
+    result = measure(renderer, load_preset(presets_dir() / preset), (320, 200), method, time=1.3,
+                     reference=preset_reference(preset, (320, 200), 1.3))
     assert result.pixels > 2000
     assert result.non_finite == 0
     assert result.max_steps <= 1, result
@@ -86,7 +97,8 @@ def test_exact_methods_hold_one_step_on_random_scenes(renderer, random_cases, me
 def test_float16_positions_cost_a_few_steps(renderer, random_cases, method):
     # Measured: worst 4 steps on these scenes, 5 on grid64 at 320x200, with 99% of pixels within one.
     results = [measure(renderer, scene, SMALL, method, time, ref) for scene, time, ref in random_cases]
-    results.append(measure(renderer, load_preset(GRID64), (320, 200), method))
+    results.append(measure(renderer, load_preset(GRID64), (320, 200), method,
+                           reference=preset_reference(GRID64.name, (320, 200), 0.0)))
     assert all(r.non_finite == 0 for r in results)
     assert max(r.max_steps for r in results) <= 8
     assert min(r.within_one_step for r in results if r.pixels) >= 0.98
