@@ -44,7 +44,7 @@ class _Parser(argparse.ArgumentParser):
 
 def _scene_names(text: str) -> list[str]:
     names = [name.strip() for name in text.split(",") if name.strip()]
-    if not names:  # an empty list ran the whole 15-minute bench
+    if not names:  # an empty list would mean every scene: the whole 15-minute bench, surely not what was meant
         raise argparse.ArgumentTypeError("give one or more bench scenes, comma-separated (e.g. random-2,tutorial20)")
     return names
 

@@ -331,7 +331,7 @@ def _render_job(job: RenderJob, progress: Callable[[int], None] | None) -> int:
 def _explain(preset: str, renderer: Renderer, options: RenderOptions) -> None:
     """With -v and --method auto: what auto picked for the preset and why, on stderr (a line of its own: the
     progress bar may hold the line)."""
-    if options.method != "auto":  # it said nothing at all: a -v that prints nothing looks broken
+    if options.method != "auto":  # a pinned method has no choice to explain, but a -v that prints nothing looks broken
         print(f"\n{preset}: drew with {options.label()}, as --method gave (only auto picks, and -v says why)",
               file=sys.stderr)
         return

@@ -26,7 +26,7 @@ from lighteditor.util.images import encode_png
 # zlib's run-length strategy after PNG's row filters: about 40% less CPU than zlib's default matching
 # for the tutorial's frames, files about 20% larger. Encoding is what bounds a sequence's speed.
 FAST_PNG = {"compress_type": zlib.Z_RLE}
-PILLOW_PNG: dict[str, int] = {}  # Pillow's defaults (zlib level 6), as `render` wrote frames before
+PILLOW_PNG: dict[str, int] = {}  # Pillow's defaults (zlib level 6): the bench's baseline for FAST_PNG
 
 
 @dataclass(frozen=True, slots=True)

@@ -9,6 +9,7 @@ import os
 import time
 from pathlib import Path
 
+import pytest
 from gui_steps import Key, pause
 from imgui_bundle import imgui
 from imgui_bundle.imgui import test_engine
@@ -22,6 +23,9 @@ LONE_SURROGATE = "\ud800"  # typed as a platform delivers it (UTF-16 to ImGui), 
 HOSTILE = ["nan", "inf", "-inf", "1e308", "-1e308", "1e-320", "-0", "", "x" * 10_000, LONE_SURROGATE, "%s",
            "a\0b"]
 NOT_FINITE = {"nan", "inf", "-inf", "1e308", "-1e308"}  # 1e308 is inf in ImGui's float32 fields
+# The walk in three parts, each an editor of its own: every field still takes every value, and the parts (the
+# suite's longest test as one) run on both workers
+WALK_PARTS = [HOSTILE[:4], HOSTILE[4:8], HOSTILE[8:]]
 
 
 def _input_items(ctx) -> dict[int, int]:
@@ -53,7 +57,8 @@ def _type(ctx, item: int, value: str) -> None:
     ctx.yield_(1)
 
 
-def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch):
+@pytest.mark.parametrize("values", WALK_PARTS, ids=["nan-to-1e308", "-1e308-to-empty", "long-to-nul"])
+def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch, values: list[str]):
     # Notes stay for the whole walk: one expiring moves the fields below it while the engine aims at them
     monkeypatch.setattr(widgets, "NOTE_SECONDS", 1e6)
     app = EditorApp(workdir / "presets" / "tutorial20.json")
@@ -91,7 +96,7 @@ def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch
             kinds[item] = kind
             name = f"{kind[1] if kind else item}"
             walked[item] = []
-            for value in HOSTILE:
+            for value in values:
                 moment = time.monotonic()
                 _type(ctx, item, value)
                 walked[item].append(value)
@@ -110,13 +115,17 @@ def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch
     finally:
         if os.environ.get("HOSTILE_WALK_LOG"):  # the whole list, when a run finds many
             Path(os.environ["HOSTILE_WALK_LOG"]).write_text("\n".join(trouble))
-    print(f"hostile walk: {len(walked)} input items x {len(HOSTILE)} values")
+    print(f"hostile walk: {len(walked)} input items x {len(values)} values")
     assert len(walked) >= 30, walked  # tutorial20 with a light selected: the Lights panel's fields and more
     assert all(kind is not None for kind in kinds.values()), f"fields not drawn through widgets: {kinds}"
     assert trouble == [], "\n".join(trouble)
-    assert all(values == HOSTILE for values in walked.values())
+    assert all(typed == values for typed in walked.values())
     out = workdir / "after-the-walk.json"
     assert state.save(out), state.notice
+
+
+def test_the_walks_parts_are_every_hostile_value_once():
+    assert [value for part in WALK_PARTS for value in part] == HOSTILE
 
 
 # (the dialog's path field, the keys that open it)
