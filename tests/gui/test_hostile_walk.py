@@ -23,9 +23,9 @@ LONE_SURROGATE = "\ud800"  # typed as a platform delivers it (UTF-16 to ImGui), 
 HOSTILE = ["nan", "inf", "-inf", "1e308", "-1e308", "1e-320", "-0", "", "x" * 10_000, LONE_SURROGATE, "%s",
            "a\0b"]
 NOT_FINITE = {"nan", "inf", "-inf", "1e308", "-1e308"}  # 1e308 is inf in ImGui's float32 fields
-# The walk in three parts, each an editor of its own: every field still takes every value, and the parts (the
+# The walk in four parts, each an editor of its own: every field still takes every value, and the parts (the
 # suite's longest test as one) run on both workers
-WALK_PARTS = [HOSTILE[:4], HOSTILE[4:8], HOSTILE[8:]]
+WALK_PARTS = [HOSTILE[:3], HOSTILE[3:6], HOSTILE[6:9], HOSTILE[9:]]
 
 
 def _input_items(ctx) -> dict[int, int]:
@@ -57,7 +57,7 @@ def _type(ctx, item: int, value: str) -> None:
     ctx.yield_(1)
 
 
-@pytest.mark.parametrize("values", WALK_PARTS, ids=["nan-to-1e308", "-1e308-to-empty", "long-to-nul"])
+@pytest.mark.parametrize("values", WALK_PARTS, ids=["nan-inf", "huge-tiny", "zero-empty-long", "surrogate-format-nul"])
 def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch, values: list[str]):
     # Notes stay for the whole walk: one expiring moves the fields below it while the engine aims at them
     monkeypatch.setattr(widgets, "NOTE_SECONDS", 1e6)
