@@ -31,6 +31,18 @@ def workdir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 
 @pytest.fixture
+def editor(workdir: Path) -> Callable:
+    """editor(name="tutorial20.json", **options): the editor on one of the workdir's copies of the shipped presets
+    (EditorApp's other arguments as keywords), to be run by drive or run_until_the_app_quits."""
+    from lighteditor.editor.app import EditorApp
+
+    def open_editor(name: str = "tutorial20.json", **options: object) -> EditorApp:
+        return EditorApp(workdir / "presets" / name, **options)
+
+    return open_editor
+
+
+@pytest.fixture
 def drive() -> Callable:
     """drive(app, test): run the editor with the test engine calling test(ctx) once it is up."""
     from gui_steps import patient

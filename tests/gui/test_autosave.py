@@ -98,7 +98,7 @@ def test_discarding_the_recovered_edits_removes_them(workdir: Path, drive):
     assert recovery_files(preset) == []
 
 
-def test_a_preset_opened_later_offers_its_recovery_instead_of_dropping_it(workdir: Path, drive):
+def test_a_preset_opened_later_offers_its_recovery_instead_of_dropping_it(editor, workdir: Path, drive):
     from lighteditor.editor.autosave import Autosave
     from lighteditor.editor.document import Document
     from lighteditor.editor.state import EditorState
@@ -111,7 +111,7 @@ def test_a_preset_opened_later_offers_its_recovery_instead_of_dropping_it(workdi
     autosave.tick(left)
     autosave.end_abruptly()
     [recovery] = recovery_files(preset)
-    app = EditorApp(workdir / "presets" / "studio.json")  # nothing to recover for studio at start-up
+    app = editor("studio.json")  # nothing to recover for studio at start-up
     state = app.state
     seen = {}
 

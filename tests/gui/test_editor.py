@@ -12,8 +12,8 @@ from lighteditor.editor import widgets
 from lighteditor.editor.app import EditorApp
 
 
-def test_drag_the_orange_diffuse_add_delete_undo_redo(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+def test_drag_the_orange_diffuse_add_delete_undo_redo(editor, drive):
+    app = editor()
     state = app.state
     seen = {}
 
@@ -89,14 +89,14 @@ def test_save_reopen_and_compare(workdir: Path, drive):
     assert str(preset.resolve()) in json.loads((workdir / "config" / "recent.json").read_text())
 
 
-def test_viewport_pixels_equal_the_headless_render(workdir: Path, drive):
+def test_viewport_pixels_equal_the_headless_render(editor, workdir: Path, drive):
     import numpy as np
     from imgui_bundle.immapp import testing
     from PIL import Image
 
     import lighteditor
 
-    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
+    app = editor("tutorial20-elevated.json")
     state = app.state
     shot = workdir / "window.png"
     kept = {}
@@ -137,11 +137,11 @@ def test_viewport_pixels_equal_the_headless_render(workdir: Path, drive):
     assert (headless[~markers] > 0).any()  # a real picture, not two black ones
 
 
-def test_a_broken_preset_shows_its_error_and_changes_nothing(workdir: Path, drive):
+def test_a_broken_preset_shows_its_error_and_changes_nothing(editor, workdir: Path, drive):
     broken = workdir / "broken.json"
     text = (workdir / "presets" / "torches.json").read_text().replace('"fov_y": 60', '"fov_y": 0')
     broken.write_text(text)
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     state = app.state
 
     def test(ctx):
@@ -158,8 +158,8 @@ def test_a_broken_preset_shows_its_error_and_changes_nothing(workdir: Path, driv
     drive(app, test)
 
 
-def test_a_typed_value_beyond_the_slider_range_is_kept(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+def test_a_typed_value_beyond_the_slider_range_is_kept(editor, drive):
+    app = editor()
     state = app.state
 
     def test(ctx):
@@ -176,10 +176,10 @@ def test_a_typed_value_beyond_the_slider_range_is_kept(workdir: Path, drive):
     drive(app, test)
 
 
-def test_range_helper_motion_toggle_and_solo(workdir: Path, drive):
+def test_range_helper_motion_toggle_and_solo(editor, drive):
     from lighteditor.scene.falloff import attenuation_for_range
 
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     state = app.state
     kept = {}
 
@@ -306,10 +306,10 @@ def test_quit_after_discarding_exits(workdir: Path):
     assert preset.read_text() == before
 
 
-def test_shader_hot_reload_shows_the_error_and_keeps_drawing(workdir: Path, drive):
+def test_shader_hot_reload_shows_the_error_and_keeps_drawing(editor, workdir: Path, drive):
     shader = workdir / "shaders" / "lighting.fs"
     good = shader.read_text()
-    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json", shader_dir=workdir / "shaders")
+    app = editor("tutorial20-elevated.json", shader_dir=workdir / "shaders")
     state = app.state
     kept = {}
 
@@ -339,8 +339,8 @@ def test_shader_hot_reload_shows_the_error_and_keeps_drawing(workdir: Path, driv
     assert 0 < kept["after"].max() < kept["during"].max()  # the edited shader is in use
 
 
-def test_mouse_orbits_pans_and_zooms_the_view_not_the_preset(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
+def test_mouse_orbits_pans_and_zooms_the_view_not_the_preset(editor, drive):
+    app = editor("tutorial20-elevated.json")
     state = app.state
     original = state.scene.camera
 
@@ -372,8 +372,8 @@ def test_mouse_orbits_pans_and_zooms_the_view_not_the_preset(workdir: Path, driv
     drive(app, test)
 
 
-def test_nothing_is_redrawn_while_nothing_changes(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+def test_nothing_is_redrawn_while_nothing_changes(editor, drive):
+    app = editor()
     state = app.state
 
     def test(ctx):
@@ -393,8 +393,8 @@ def test_nothing_is_redrawn_while_nothing_changes(workdir: Path, drive):
     drive(app, test)
 
 
-def test_the_accuracy_window_measures_without_freezing(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "grid64.json")
+def test_the_accuracy_window_measures_without_freezing(editor, drive):
+    app = editor("grid64.json")
 
     def test(ctx):
         pause(ctx)
@@ -409,8 +409,8 @@ def test_the_accuracy_window_measures_without_freezing(workdir: Path, drive):
     drive(app, test)
 
 
-def test_status_bar_reports_frame_time_lights_and_renderer(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "torches.json")
+def test_status_bar_reports_frame_time_lights_and_renderer(editor, workdir: Path, drive):
+    app = editor("torches.json")
     kept = {}
 
     def test(ctx):
@@ -451,12 +451,12 @@ def test_screenshot_flag_draws_frames_saves_the_window_and_exits(workdir: Path):
     assert right.max() > 100 and len(np.unique(right.reshape(-1, 3), axis=0)) > 500
 
 
-def test_gizmo_drag_moves_the_selected_light(workdir: Path, drive):
+def test_gizmo_drag_moves_the_selected_light(editor, drive):
     import numpy as np
 
     from lighteditor.scene.camera import view_projection
 
-    app = EditorApp(workdir / "presets" / "studio.json")
+    app = editor("studio.json")
     state = app.state
 
     def test(ctx):
@@ -494,11 +494,11 @@ def test_gizmo_drag_moves_the_selected_light(workdir: Path, drive):
     drive(app, test)
 
 
-def test_slow_frames_drop_resolution_while_dragging_and_refine_after(workdir: Path, drive, monkeypatch):
+def test_slow_frames_drop_resolution_while_dragging_and_refine_after(editor, drive, monkeypatch):
     import lighteditor.editor.viewport as viewport
 
     monkeypatch.setattr(viewport, "FRAME_BUDGET_MS", 0.01)  # every frame is too slow, as with many lights
-    app = EditorApp(workdir / "presets" / "grid64.json")
+    app = editor("grid64.json")
     kept = {}
 
     def test(ctx):
@@ -518,12 +518,12 @@ def test_slow_frames_drop_resolution_while_dragging_and_refine_after(workdir: Pa
     assert any(size[0] < full[0] for size in sizes[:-1])  # reduced while dragging
 
 
-def test_switching_the_method_live(workdir: Path, drive):
+def test_switching_the_method_live(editor, drive):
     import numpy as np
 
     from lighteditor.gpu.options import RenderOptions
 
-    app = EditorApp(workdir / "presets" / "grid64.json")
+    app = editor("grid64.json")
     state = app.state
     assert state.options.method == "auto" and state.options.max_error == 1.0  # the default
     state.options = RenderOptions.parse("forward")

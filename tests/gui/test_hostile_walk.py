@@ -15,7 +15,6 @@ from imgui_bundle import imgui
 from imgui_bundle.imgui import test_engine
 
 from lighteditor.editor import widgets
-from lighteditor.editor.app import EditorApp
 from lighteditor.scene.presets import check_document, scene_to_document
 
 INPUTABLE = 1 << 20  # ImGuiItemFlags_Inputable: set by ImGui on every text, drag, slider and scalar field
@@ -58,10 +57,10 @@ def _type(ctx, item: int, value: str) -> None:
 
 
 @pytest.mark.parametrize("values", WALK_PARTS, ids=["nan-inf", "huge-tiny", "zero-empty-long", "surrogate-format-nul"])
-def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch, values: list[str]):
+def test_every_field_takes_every_hostile_value(editor, workdir: Path, drive, monkeypatch, values: list[str]):
     # Notes stay for the whole walk: one expiring moves the fields below it while the engine aims at them
     monkeypatch.setattr(widgets, "NOTE_SECONDS", 1e6)
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     state = app.state
     selection = app.lights_panel.panel.selection
     walked: dict[int, list[str]] = {}
@@ -133,10 +132,10 @@ DIALOG_FIELDS = [("//Open preset/##path", imgui.Key.mod_ctrl | Key.o),
                  ("//Save preset as/##path", imgui.Key.mod_ctrl | imgui.Key.mod_shift | Key.s)]
 
 
-def test_the_file_dialogs_path_field_takes_every_hostile_value(workdir: Path, drive):
+def test_the_file_dialogs_path_field_takes_every_hostile_value(editor, drive):
     """The walk above sees the windows of the layout; the file dialogs' path field (a modal) gets the same
     values, each with Enter: a path that cannot be opened or saved is one message, never a crash."""
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     state = app.state
     before = state.scene.copy()
     typed: dict[str, list[str]] = {field: [] for field, _ in DIALOG_FIELDS}
@@ -168,10 +167,10 @@ def test_the_file_dialogs_path_field_takes_every_hostile_value(workdir: Path, dr
     assert state.scene == before and state.problem is None
 
 
-def test_the_menus_text_fields_take_every_hostile_value(workdir: Path, drive):
+def test_the_menus_text_fields_take_every_hostile_value(editor, drive):
     """Fields inside menus (the walk above sees the open windows only): View > Compare settings > A from preset,
     and the viewport toolbar's Method > custom method; each value with Enter."""
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     state = app.state
     before = state.scene.copy()
     typed: list[str] = []

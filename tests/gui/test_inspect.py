@@ -7,6 +7,7 @@ import json
 import re
 from pathlib import Path
 
+import gui_steps
 import numpy as np
 import pytest
 from imgui_bundle import imgui
@@ -47,10 +48,10 @@ def window_region(app, shot: Path) -> np.ndarray:
         return np.asarray(image.convert("RGB"))[y:y + h, x:x + w]
 
 
-def test_lights_per_pixel_view_shows_the_methods_counts(workdir: Path, drive):
+def test_lights_per_pixel_view_shows_the_methods_counts(editor, workdir: Path, drive):
     from imgui_bundle.immapp import testing
 
-    app = EditorApp(workdir / "presets" / "grid64.json")
+    app = editor("grid64.json")
     state, views = app.state, app.viewport_panel.inspect
     shot = workdir / "window.png"
     kept = {}
@@ -84,11 +85,11 @@ def test_lights_per_pixel_view_shows_the_methods_counts(workdir: Path, drive):
     assert same > 0.97
 
 
-def test_one_light_view_leaves_the_scene_and_history_alone(workdir: Path, drive):
+def test_one_light_view_leaves_the_scene_and_history_alone(editor, drive):
     from lighteditor.gpu.headless import headless
     from lighteditor.scene.light_table import LightTable
 
-    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
+    app = editor("tutorial20-elevated.json")
     state, views = app.state, app.viewport_panel.inspect
     kept = {}
 
@@ -117,8 +118,8 @@ def test_one_light_view_leaves_the_scene_and_history_alone(workdir: Path, drive)
     assert kept["pixels"][..., 2].max() > 50 and kept["pixels"][..., 0].max() < 10  # the blue light only
 
 
-def test_error_view_marks_the_worst_pixel(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "grid64.json")
+def test_error_view_marks_the_worst_pixel(editor, drive):
+    app = editor("grid64.json")
     state, views = app.state, app.viewport_panel.inspect
     kept = {}
 
@@ -146,8 +147,8 @@ def test_error_view_marks_the_worst_pixel(workdir: Path, drive):
     assert f"worst {expected.worst} steps" in shown.summary
 
 
-def test_the_error_view_and_compare_measure_a_soloed_light_against_itself(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
+def test_the_error_view_and_compare_measure_a_soloed_light_against_itself(editor, drive):
+    app = editor("tutorial20-elevated.json")
     state, views = app.state, app.viewport_panel.inspect
     kept = {}
 
@@ -174,8 +175,8 @@ def test_the_error_view_and_compare_measure_a_soloed_light_against_itself(workdi
     assert kept["snapshot"]  # A is the lighting as it was when asked
 
 
-def test_compare_snapshot_wipe_side_by_side_and_difference(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
+def test_compare_snapshot_wipe_side_by_side_and_difference(editor, drive):
+    app = editor("tutorial20-elevated.json")
     state, views = app.state, app.viewport_panel.inspect
     kept = {}
 
@@ -227,8 +228,8 @@ def test_compare_snapshot_wipe_side_by_side_and_difference(workdir: Path, drive)
     assert difference.legend.startswith("|A - B|") and difference.top == worst
 
 
-def test_probe_tooltip_is_the_reference_at_that_pixel(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "grid64.json")
+def test_probe_tooltip_is_the_reference_at_that_pixel(editor, drive):
+    app = editor("grid64.json")
     state, views = app.state, app.viewport_panel.inspect
     kept = {}
 
@@ -257,8 +258,8 @@ def test_probe_tooltip_is_the_reference_at_that_pixel(workdir: Path, drive):
     assert len(found.lights) == 5 and found.lights[0].share >= found.lights[-1].share > 0
 
 
-def test_kelvin_hex_and_intensity_entry(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+def test_kelvin_hex_and_intensity_entry(editor, drive):
+    app = editor()
     state = app.state
     kept = {}
 
@@ -282,8 +283,8 @@ def test_kelvin_hex_and_intensity_entry(workdir: Path, drive):
     assert kept["undone"] == pytest.approx(kept["hex"])
 
 
-def test_multi_select_edits_all_relatively_in_one_undo_step(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "grid64.json")
+def test_multi_select_edits_all_relatively_in_one_undo_step(editor, drive):
+    app = editor("grid64.json")
     state = app.state
     selection = app.lights_panel.panel.selection
     kept = {}
@@ -354,8 +355,8 @@ def test_ten_thousand_lights_select_all_and_edit(workdir: Path, drive):
     assert kept["frames"] > 2
 
 
-def test_every_key_is_in_its_menu_entry_and_in_help_keys(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+def test_every_key_is_in_its_menu_entry_and_in_help_keys(editor, drive):
+    app = editor()
     table = app.commands.table
     kept = {}
 
@@ -396,10 +397,10 @@ def test_a_from_a_preset_file_is_its_lighting_over_bs_ground_and_material(workdi
     assert "lights and sun over B's ground, material and camera" in kept["status"]
 
 
-def test_compare_is_progressive_as_the_picture_is(workdir: Path, drive):
+def test_compare_is_progressive_as_the_picture_is(editor, drive):
     """Issue 24: compare's A and B were drawn at full size every frame of a drag (at 10,000 lights seconds
     each); now at half size while the hand moves, at full size once it stops."""
-    app = EditorApp(workdir / "presets" / "tutorial20-elevated.json")
+    app = editor("tutorial20-elevated.json")
     state, views = app.state, app.viewport_panel.inspect
     kept = {}
 
@@ -424,3 +425,52 @@ def test_compare_is_progressive_as_the_picture_is(workdir: Path, drive):
     height, width = kept["still"][:2]
     assert kept["dragging"][:2] == (height // 2, width // 2), kept
     assert kept["released"] == kept["still"], kept
+
+
+def test_the_accuracy_result_is_whole_and_marked_stale_after_an_edit(editor, drive):
+    from gui_steps import wait_until
+
+    app = editor("tutorial20-elevated.json")
+    state = app.state
+    kept = {}
+
+    def test(ctx):
+        gui_steps.pause(ctx)
+        ctx.set_ref("Accuracy")
+        ctx.item_click("**/Measure error")
+        assert wait_until(ctx, lambda: app.accuracy.measurement.result is not None, 2000)
+        ctx.yield_(2)
+        kept["rect"] = app.accuracy.result_rect
+        assert not app.accuracy.stale(state)
+        ctx.set_ref("Lights")
+        ctx.item_input_value("**/light0/Diffuse", 0.9)
+        ctx.yield_(2)
+        assert app.accuracy.stale(state) and app.accuracy.shown_text.startswith("Stale")
+
+    drive(app, test)
+    right, window_right = kept["rect"]
+    assert right <= window_right  # wrapped inside the window, not cut at its edge
+
+
+def test_the_accuracy_window_measures_what_the_viewport_lights_a_soloed_light_alone(editor, drive):
+    from gui_steps import wait_until
+
+    from lighteditor.gpu.options import RenderOptions
+
+    app = editor("torches.json")
+    measured = {}
+
+    def test(ctx):
+        gui_steps.pause(ctx)
+        app.state.options = RenderOptions.parse("vertex:cells=1")  # two triangles: each light's error differs
+        for solo in (None, 0):
+            app.state.solo = solo
+            ctx.yield_(2)
+            ctx.set_ref("Accuracy")
+            ctx.item_click("**/Measure error")
+            assert wait_until(ctx, lambda: app.accuracy.measurement.result is not None, 2000)
+            measured[solo] = app.accuracy.measurement.result
+
+    drive(app, test)
+    # At 320x180: all eight torches 11% within a step, the first alone 46% (it measured all eight, soloed or not)
+    assert measured[0].within_one_step > measured[None].within_one_step + 0.2

@@ -11,7 +11,6 @@ from pathlib import Path
 
 from imgui_bundle import hello_imgui, imgui
 
-from lighteditor.editor.app import EditorApp
 from lighteditor.editor.interop_commands import clipboard, set_clipboard
 from lighteditor.interop.code_export import cpp_code
 from lighteditor.interop.gltf_export import export_gltf
@@ -59,8 +58,8 @@ def choose_path(ctx, title: str, path: Path, button: str) -> None:
     ctx.yield_(2)
 
 
-def test_export_gltf_and_code_import_back_and_undo(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+def test_export_gltf_and_code_import_back_and_undo(editor, workdir: Path, drive):
+    app = editor()
     state = app.state
     studio = load_preset(workdir / "presets" / "studio.json")
     export_gltf(studio, workdir / "studio.glb")
@@ -98,8 +97,8 @@ def test_export_gltf_and_code_import_back_and_undo(workdir: Path, drive):
     assert "Cannot import broken.glb" in seen["notice"] and "truncated" in seen["notice"]
 
 
-def test_copy_paste_lights_through_the_clipboard_and_copy_as_cpp(workdir: Path, drive):
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+def test_copy_paste_lights_through_the_clipboard_and_copy_as_cpp(editor, workdir: Path, drive):
+    app = editor()
     state = app.state
     seen = {}
 
@@ -143,10 +142,10 @@ def test_copy_paste_lights_through_the_clipboard_and_copy_as_cpp(workdir: Path, 
     assert seen["undone_new"] == ["orange", "blue"]
 
 
-def test_an_export_onto_an_existing_file_asks_first(workdir: Path, drive):
+def test_an_export_onto_an_existing_file_asks_first(editor, workdir: Path, drive):
     mine = workdir / "mytutorial.cpp"
     mine.write_text("// the user's own code\n")
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     seen = {}
 
     def test(ctx):
@@ -166,14 +165,14 @@ def test_an_export_onto_an_existing_file_asks_first(workdir: Path, drive):
     assert mine.read_text() == cpp_code(app.state.scene)  # replaced when asked to
 
 
-def test_an_imports_warnings_reach_the_status_bar(workdir: Path, drive):
+def test_an_imports_warnings_reach_the_status_bar(editor, workdir: Path, drive):
     spot = workdir / "spot.gltf"
     spot.write_text(json.dumps({
         "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
         "nodes": [{"translation": [1, 2, 3], "extensions": {"KHR_lights_punctual": {"light": 0}}}],
         "extensionsUsed": ["KHR_lights_punctual"],
         "extensions": {"KHR_lights_punctual": {"lights": [{"type": "spot", "name": "s1", "intensity": 5}]}}}))
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     seen = {}
 
     def test(ctx):
@@ -191,7 +190,7 @@ def test_an_imports_warnings_reach_the_status_bar(workdir: Path, drive):
     assert "exposure: the file's intensities x " in app.state.notice.text
 
 
-def test_an_imported_files_embedded_texture_is_kept_when_its_own_is_gone(workdir: Path, drive):
+def test_an_imported_files_embedded_texture_is_kept_when_its_own_is_gone(editor, workdir: Path, drive):
     # The editor dropped it: the ground turned plain white while the notice said the embedded copy was used.
     document = json.loads((workdir / "presets" / "tutorial20.json").read_text())
     document["ground"]["texture"] = "g.png"
@@ -202,7 +201,7 @@ def test_an_imported_files_embedded_texture_is_kept_when_its_own_is_gone(workdir
     glb = workdir / "textured.glb"
     export_gltf(load_preset(source), glb)
     picture.unlink()
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     kept = workdir / "presets" / "tutorial20.ground.png"
     kept.write_bytes(b"the user's own file")  # never written over: the next free name is taken
     seen = {}

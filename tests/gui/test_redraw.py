@@ -4,13 +4,10 @@ cost three frames of seconds: a reduced picture while the row was active, then t
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 from gui_steps import pause, wait_until
 
 from lighteditor.editor import viewport as viewport_module
-from lighteditor.editor.app import EditorApp
 
 
 @pytest.fixture
@@ -20,8 +17,8 @@ def every_frame_over_budget(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(viewport_module, "FRAME_BUDGET_MS", 1e-6)
 
 
-def test_clicks_and_typing_that_change_nothing_drawn_never_redraw(workdir: Path, drive, every_frame_over_budget):
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+def test_clicks_and_typing_that_change_nothing_drawn_never_redraw(editor, drive, every_frame_over_budget):
+    app = editor()
     state = app.state
     seen = {}
 
