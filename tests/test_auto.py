@@ -186,7 +186,8 @@ def test_render_method_auto_verbose_says_what_it_picked(tmp_path, config):
     pinned = subprocess.run([sys.executable, "-m", "lighteditor", "render", str(default_preset()), "-o", str(out),
                              "--size", "64x40", "--method", "vertex:cells=8", "-v"], capture_output=True, text=True,
                             env={**os.environ, "LIGHTEDITOR_CONFIG_DIR": str(config)}, timeout=120)
-    assert pinned.returncode == 0, pinned.stderr  # it printed nothing at all: -v looked broken
+    # a pinned method prints a line too: a -v that prints nothing looks broken
+    assert pinned.returncode == 0, pinned.stderr
     assert f"{default_preset()}: drew with vertex:cells=8, as --method gave" in pinned.stderr
 
 

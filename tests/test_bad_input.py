@@ -147,7 +147,7 @@ def test_output_paths_that_would_lose_data(tmp_path, capsys):
     assert main(["render", str(preset), "-o", str(tmp_path / "ground.png"), "--size", "16x10"]) == 1
     assert f"{tmp_path / 'ground.png'} is the preset's ground texture; choose another output" in one_line(capsys)
     assert (tmp_path / "ground.png").read_bytes() == GOOD
-    # --out-dir names the output after the preset, and a sequence after its frames: both were written over it
+    # --out-dir names the output after the preset, and a sequence after its frames: neither may land on it
     (tmp_path / "preset.png").write_bytes(GOOD)
     textured_preset(tmp_path, "preset.png")
     assert main(["render", str(preset), "--out-dir", str(tmp_path), "--size", "16x10"]) == 1

@@ -84,7 +84,7 @@ def test_frames_write_a_numbered_animation(tmp_path: Path):
     patterned = run("render", str(TUTORIAL), "-o", str(tmp_path / "f%03d.png"), "--size", "8x8", "--frames", "2")
     assert patterned.returncode == 0
     assert (tmp_path / "f000.png").is_file() and (tmp_path / "f001.png").is_file()
-    # a % that is no field: literal in a still's name (it was refused), %% in a sequence's
+    # a % that is no field: literal in a still's name (a name, not an error), %% in a sequence's
     assert run("render", str(TUTORIAL), "-o", str(tmp_path / "50%.png"), "--size", "8x8").returncode == 0
     assert run("render", str(TUTORIAL), "-o", str(tmp_path / "g%%_%d.png"), "--size", "8x8", "--frames", "1"
                ).returncode == 0
@@ -109,11 +109,11 @@ def test_a_sequence_name_takes_only_a_frame_number_field_and_double_percents(nam
 
 @pytest.mark.gl
 def test_double_percent_is_one_percent_in_every_output_name(tmp_path: Path):
-    # a sequence with no field: %% is one %, and the _NNNN suffix is added (it was refused as no "%d-style field")
+    # a sequence with no field: %% is one %, and the _NNNN suffix is added (no "%d-style field" to refuse)
     sequence = run("render", str(TUTORIAL), "-o", "r%%.png", "--frames", "2", "--size", "32x20", cwd=tmp_path)
     assert sequence.returncode == 0, sequence.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r%_0000.png", "r%_0001.png"]
-    # a still: %% is one % too (it wrote "pct%%.png"); a lone % that is no field stays literal
+    # a still: %% is one % too (never a file named "pct%%.png"); a lone % that is no field stays literal
     for name, written in (("pct%%.png", "pct%.png"), ("50%.png", "50%.png"), ("n%%d.png", "n%d.png")):
         still = run("render", str(TUTORIAL), "-o", name, "--size", "32x20", cwd=tmp_path)
         assert still.returncode == 0, still.stderr
@@ -135,7 +135,7 @@ def test_validate_reports_each_file(tmp_path: Path):
     result = run("validate", str(TUTORIAL), str(bad))
     assert result.returncode == 1
     assert result.stderr.strip() == f"{bad}: point_lights[1].attenuation.constant: {ZERO_CONSTANT}"
-    # folders and globs, as render takes them (it said "cannot read: it is a folder")
+    # folders and globs, as render takes them (not "cannot read: it is a folder")
     folder = run("validate", str(TUTORIAL.parent), str(tmp_path / "*.json"), str(tmp_path / "none*.json"))
     assert folder.returncode == 1
     assert f"{TUTORIAL}: ok" in folder.stdout.splitlines()
@@ -151,10 +151,10 @@ BAD_RENDER_ARGS = [
     (["render", "TUTORIAL", "-o", "OUT", "--time", "nan"], ["--time", "finite"]),
     (["render", "TUTORIAL", "-o", "OUT", "--frames", "0"], ["--frames", "at least 1"]),
     (["render", "TUTORIAL", "-o", "OUT", "--frames", "2", "--fps", "0"], ["--fps", "> 0"]),
-    # tracebacks before: Fraction(1, 0) for the container's rate, numpy's SeedSequence for a negative seed
+    # refused before Fraction(1, 0) (the container's rate) or numpy's SeedSequence (a negative seed) raise a traceback
     (["render", "TUTORIAL", "-o", "clip.mp4", "--frames", "2", "--fps", "1e-9"], ["--fps must be 0.01 to 1000"]),
     (["generate", "--count", "2", "--seed", "-5", "-o", "data"], ["--seed", "at least 0"]),
-    (["generate", "--count", "2", "-o", "OUT"], ["is a file, not a folder"]),  # it said "File exists"
+    (["generate", "--count", "2", "-o", "OUT"], ["is a file, not a folder"]),  # not Python's "File exists"
     (["render", "TUTORIAL", "-o", "OUT", "--method", "magic"], ["--method", "method must be one of"]),
     (["render", "TUTORIAL", "-o", "OUT", "--method", "culled:eps=2"], ["eps must be a number in 0..1"]),
     (["render", "TUTORIAL", "-o", "nowhere/x.png"], ["does not exist"]),
@@ -164,7 +164,7 @@ BAD_RENDER_ARGS = [
     (["render", "TUTORIAL", "-o", "x_%04d.mp4", "--frames", "2"], [".mp4 output is one file", "drop the field"]),
     (["render", "TUTORIAL", "-o", "x_%04d.png"], ["a still", "drop the field"]),
     (["frobnicate"], ["invalid choice"]),
-    (["bench", "--oracle", ""], ["--oracle", "one or more bench scenes"]),  # it ran the whole 15-minute bench
+    (["bench", "--oracle", ""], ["--oracle", "one or more bench scenes"]),  # not the whole 15-minute bench
     (["bench", "--oracle", "tutorial20", "--out", "OUT"], ["writes no files", "leave out --out"]),
 ]
 
@@ -211,7 +211,7 @@ def test_edit_without_a_display_says_so_and_renders_instead(tmp_path: Path):
 
 
 def test_edit_of_a_broken_preset_names_the_file(tmp_path: Path):
-    # it said "preset: not valid JSON: Invalid control character at at line 1 column 5", naming no file
+    # the file is named: "preset: not valid JSON: Invalid control character ..." alone would not say which
     broken = tmp_path / "broken.json"
     broken.write_text('{"a\n')
     env = {key: value for key, value in os.environ.items() if key not in ("DISPLAY", "WAYLAND_DISPLAY")}
@@ -225,10 +225,10 @@ def test_edit_of_a_broken_preset_names_the_file(tmp_path: Path):
 
 
 @pytest.mark.parametrize(("target", "extra", "words"), [
-    ("preset", [], ["--screenshot", "needs the .png suffix"]),  # it wrote PNG data over the open preset
-    ("shot.jpg", [], ["--screenshot", "needs the .png suffix"]),  # PNG data under a .jpg name
+    ("preset", [], ["--screenshot", "needs the .png suffix"]),  # not PNG data over the open preset
+    ("shot.jpg", [], ["--screenshot", "needs the .png suffix"]),  # not PNG data under a .jpg name
     ("texture", [], ["--screenshot", "the preset's ground texture"]),
-    (None, ["--frames", "3"], ["--frames", "give --screenshot OUT.png too"]),  # the editor ran, --frames ignored
+    (None, ["--frames", "3"], ["--frames", "give --screenshot OUT.png too"]),  # not the editor with --frames ignored
 ])
 def test_edit_refuses_a_screenshot_that_would_replace_a_file_it_needs(tmp_path: Path, target, extra, words):
     preset, texture = tmp_path / "p.json", tmp_path / "g.png"

@@ -281,7 +281,7 @@ def test_a_shorter_rerun_names_the_frames_left_from_the_longer_one(tmp_path: Pat
     assert (tmp_path / "chase_0002.png").exists()  # the user's file: named, never deleted
     once = run("render", str(TUTORIAL), "-o", str(out), "--frames", "1", "--size", "16x10")
     assert once.returncode == 0, once.stderr
-    assert "(this one wrote 1 frame): remove it" in once.stderr.strip().splitlines()[-1]  # it said "1 frames"
+    assert "(this one wrote 1 frame): remove it" in once.stderr.strip().splitlines()[-1]  # "1 frame", not "1 frames"
 
 
 @pytest.mark.gl

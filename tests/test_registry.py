@@ -47,7 +47,7 @@ def test_the_editors_menu_and_the_charts_shapes_come_from_the_registry():
     ("culled:eps", "needs a value"),
     ("deferred:position=f64", "position must be one of f16, f32, depth"),
     ("forward:camera_relative=maybe", "is not true or false"),
-    # Alternatives given together were silently resolved one way; now each is refused, naming both.
+    # Alternatives given together are refused, naming both: resolving them one way would be a silent guess.
     ("culled:budget=0.5,eps=0.1", "culled: budget and eps are alternatives: give one"),
     ("culled:eps=0.1,tile=8,budget=2", "culled: budget and eps are alternatives: give one"),
     ("deferred:budget=1,eps=0.01", "deferred: budget and eps are alternatives: give one"),

@@ -155,7 +155,7 @@ def test_pasting_deeply_nested_text_as_a_light_says_why(editor, drive):
 
 
 def test_ctrl_c_and_ctrl_v_copy_and_paste_lights_but_not_while_typing(editor, drive):
-    # Issue 24: Copy/Paste light had no shortcuts: Ctrl+C and Ctrl+V did nothing for lights.
+    # Copy/Paste light have the shortcuts a user tries first: Ctrl+C and Ctrl+V.
     from gui_steps import CTRL, Key
 
     from lighteditor.editor.interop_commands import clipboard, set_clipboard
@@ -190,7 +190,7 @@ def test_ctrl_c_and_ctrl_v_copy_and_paste_lights_but_not_while_typing(editor, dr
 
 
 def test_a_preset_deleted_on_disk_while_open_is_mentioned_and_saved_again(workdir: Path, drive):
-    # Issue 24: a preset deleted on disk while open went unmentioned.
+    # A preset deleted on disk while open is said: otherwise the editor shows a file that is no longer there.
     from gui_steps import CTRL, Key, wait_until
 
     preset = workdir / "presets" / "tutorial20.json"
@@ -211,7 +211,7 @@ def test_a_preset_deleted_on_disk_while_open_is_mentioned_and_saved_again(workdi
 
 
 def test_select_shown_is_whole_at_the_default_width(editor, drive):
-    # Issue 24: "Select shown" was cut off at the Lights panel's default width.
+    # "Select shown" fits the Lights panel's default width: a button cut off there hides what it does.
     app = editor()
     seen = {}
 
@@ -235,7 +235,7 @@ def test_non_finite_typed_values_are_refused_and_say_why(editor, drive):
         pause(ctx)
         state.time = 1.5
         ctx.yield_(1)
-        ctx.item_input_value("**/Time", "nan")  # turned the whole ground white
+        ctx.item_input_value("**/Time", "nan")  # taken, it would turn the whole ground white
         assert state.time == 1.5
         kept["time"] = app.status_text() + " | " + (state.notice.text if state.notice else "")
         ctx.set_ref("Lights")
@@ -274,7 +274,7 @@ def test_a_refusal_says_where_an_inf_came_from_and_goes_with_the_next_edit(edito
         seen["refused"] = state.notice.text if state.notice else ""
         ctx.item_input_value("**/light0/Diffuse", 0.7)
         ctx.yield_(2)
-        seen["after"] = state.notice  # "kept 0.5" no longer described the field
+        seen["after"] = state.notice  # after an edit, "kept 0.5" would not describe the field
 
     drive(app, test)
     assert seen["refused"].startswith("Diffuse: inf is not a finite number (past 3.4e38, the largest float32")

@@ -145,7 +145,7 @@ def test_delete_removes_every_selected_light_in_one_undo_step(editor, drive):
         ctx.item_click(f"**/{names[0]}")
         ctx.key_press(CTRL | Key.a)  # all of them
         ctx.mouse_teleport_to_pos((4, 796))  # off every text field: Delete is a bare key
-        ctx.key_press(Key.delete)  # it used to delete only the one the fields show
+        ctx.key_press(Key.delete)  # every selected light, not only the one the fields show
         ctx.yield_(2)
         seen["after delete"] = len(state.scene.point_lights)
         ctx.key_press(CTRL | Key.z)

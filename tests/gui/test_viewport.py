@@ -56,7 +56,7 @@ def test_the_radius_rings_say_what_they_mark(editor, drive):
 
 
 def test_the_ring_labels_never_overlap_when_the_rings_are_small(editor, drive):
-    # Issue 24: the ring labels overlapped when the rings were small (the view far from the light).
+    # Small rings (the view far from the light) leave little room between the labels: they must still not overlap.
     import dataclasses
 
     app = editor("torches.json")

@@ -180,7 +180,7 @@ def test_export_never_writes_over_the_preset_or_a_file_of_another_kind(tmp_path:
     preset, other = tmp_path / "self.json", tmp_path / "keep.json"
     preset.write_bytes(TUTORIAL.read_bytes())
     other.write_text("{}")
-    # code went into the preset itself, or any .json, without a word; then the preset no longer loaded
+    # code never goes into the preset itself, or any .json, without a word: the preset would not load again
     for target, out in (("cpp", preset), ("glsl", other), ("cpp", tmp_path / "lights.txt")):
         assert main(["export", str(preset), "--to", target, "-o", str(out)]) == 1
         err = capsys.readouterr().err.strip().splitlines()
