@@ -331,7 +331,9 @@ def test_ten_thousand_lights_select_all_and_edit(workdir: Path, drive):
                                      diffuse_intensity=0.01 * (1 + i % 7)) for i in range(10_000)]
     path = workdir / "many.json"
     save_preset(scene, path)
-    app = EditorApp(path)
+    # The picture at 320x200 (the window's size is the same): what is tested is the selection and the edit, and
+    # on llvmpipe a full-size picture of 10,000 culled lights costs seconds a frame, most of this test's time
+    app = EditorApp(path, render_size=(320, 200))
     state = app.state
     state.options = RenderOptions.parse("culled")  # forward would shade 10,000 lights at every pixel
     state.show_markers = False
