@@ -1,4 +1,4 @@
-"""`lighteditor bench --tree`: issue 23's table. On tree_field's fields (1,000, 10,000 and 100,000 lights at
+"""`lighteditor bench --tree`: the light tree's table. On tree_field's fields (1,000, 10,000 and 100,000 lights at
 field-1024's density, from 24 units up towards the horizon and from above), culled:budget=0.5 one light at a time
 against culled:budget=0.5,tree=true, in the same run: frame time, binning time, evaluations per ground pixel
 (mean, 99th percentile) next to the skip-only floor (budget.pixel_minimum at sampled ground pixels), and the worst

@@ -1,4 +1,4 @@
-"""The fields of issue 23's light-tree bench: point lights at field-1024's density (0.64 a square unit), heights
+"""The fields of the light-tree bench (bench --tree): point lights at field-1024's density (0.64 a square unit), heights
 0.1 to 1 and ranges 1 to 4 units, on a square ground grown with the count, seen from 24 units up towards the
 horizon or from above."""
 

@@ -377,7 +377,7 @@ class InspectViews:
         for against in AGAINST:
             if imgui.menu_item(f"Compare against {against}", "", s.against == against)[0]:
                 if against in ("snapshot A", "preset file") and s.snapshot is None:
-                    self.take_snapshot(state)  # no A yet (B was compared with itself: a perfect 0): A is now
+                    self.take_snapshot(state)  # no A: B against itself would say a perfect 0, so A is the lighting now
                     continue  # "A: snapshot" until a preset file is typed in below
                 s.against = against
                 s.view = "compare"
