@@ -59,6 +59,13 @@ HIGHLIGHT_SHARE = 0.1
 # With a light tree, a coarser tile opens its cut until the costs left add up to this many times what its
 # descendants may still spend: a cut no finer than theirs will be, which they refine over their smaller boxes.
 COARSE_GOAL = 1.0
+# With bilinear far lights and split=k, a finest tile that would weigh more than SPLIT_FROM lights (a deep ground
+# box, towards the horizon: every light in it varies over the tile by its whole value) is split into k x k
+# sub-tiles, each a finest tile below it, the tile itself spending at most DEEP_SHARE of the budget
+# (_split_finest). Tried on the 10,000-light field towards the horizon: SPLIT_FROM 256, 512, 1024 and DEEP_SHARE
+# 0.5, 0.7 gave 238, 321 and 249 evaluations a ground pixel; all split most of the horizon's tiles.
+SPLIT_FROM = 256
+DEEP_SHARE = 0.5
 PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
 
 
@@ -192,13 +199,18 @@ class BudgetBins:
     reach: np.ndarray  # per light: farthest distance to a tile that keeps it (0 where none does)
     # rows x columns x 4 (float32), with approximate=True: per tile, the RGB (and the colourless sum, as alpha)
     # of the lights it does not evaluate and of the highlights it leaves out, each at the middle of its range over
-    # the tile; None when skipping
+    # the tile; None when skipping or bilinear
     far_light: np.ndarray | None = None
+    # rows x columns x 5 x 4 (float32), with bilinear=True instead of far_light: per tile its ground box (x0, z0,
+    # x1, z1) and the far light's RGB and colourless sum at the box's corners (x0, z0), (x1, z0), (x0, z1),
+    # (x1, z1), interpolated bilinearly in between (lighting.fs's TILE_FAR_BILINEAR); None otherwise
+    far_bilinear: np.ndarray | None = None
 
 
 def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
                 ground_size: tuple[float, float], size: tuple[int, int], tile: int, budget_steps: float,
-                with_reach: bool = False, approximate: bool = False, tree: LightTree | None = None) -> BudgetBins:
+                with_reach: bool = False, approximate: bool = False, tree: LightTree | None = None,
+                bilinear: bool = False, split_by: int = 1) -> BudgetBins:
     """Per tile of `tile` pixels, the lights to evaluate so that what is left out costs at most budget_steps / 255.
 
     approximate=False skips the lights left out; approximate=True adds each at the middle of its range over the
@@ -207,6 +219,12 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     tree (with approximate): a light tree over these lights (inputs.packed()); each tile then walks it instead
     of weighing its parent's lights one by one (_walk_tree): whole clusters are added at the middle of their
     range, so a tile's work follows its cut through the tree, not the light count.
+    bilinear (with approximate, one light at a time): a light left out may instead be added through its exact
+    values at the tile's ground box's corners, interpolated bilinearly, which costs its curvature bound there
+    (budget_kernel.curvature_cost) instead of half its range: far lights vary smoothly, so coarse tiles leave
+    out far more of them and their children weigh fewer (far_bilinear instead of far_light).
+    split_by (with bilinear): finest tiles that would weigh more than SPLIT_FROM lights are split into split_by x
+    split_by sub-tiles (_split_finest); the bins are then at tile / split_by pixels.
     """
     kernel = _kernel()
     budget = budget_steps * STEP_8BIT
@@ -215,6 +233,10 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     columns, rows = tiles_for(size, tile)
     if tree is not None and not approximate:
         raise ValueError("a light tree's clusters are added at the middle of their range: it needs approximate")
+    if bilinear and (tree is not None or not approximate):
+        raise ValueError("a bilinear far light is one light at a time, approximating (no tree, approximate)")
+    if split_by != 1 and (not bilinear or split_by < 1 or tile % split_by):
+        raise ValueError(f"split={split_by} needs bilinear far lights and a tile ({tile}) that it divides")
     if tree is not None and len(tree.order) != n:
         raise ValueError(f"the light tree holds {len(tree.order)} lights, the frame {n}")
     # Level by level, coarse to fine: each tile takes its parent's survivors (all lights at the top; with a tree,
@@ -225,6 +247,8 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     if tree is not None:
         count, kept = np.array([min(n, 1)], dtype=np.int64), np.zeros(min(n, 1), dtype=np.int64)
     spent, far = np.zeros(1), np.zeros((1, 4))
+    corners, corner_box = np.zeros((1, 4, 4)), np.zeros((1, 4))  # bilinear: per tile, the far light's corners
+    eye = np.asarray(inputs.eye, dtype=np.float64)
     for scale, share in LEVELS:
         finest = scale == LEVELS[-1][0]
         prints = ground_footprints(view_projection, ground_origin, ground_size, size, tile * scale)
@@ -241,22 +265,32 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
             # kernel reads parents unchecked, so make sure rather than read past the list.
             if len(wanted) and (parent.max() >= len(parent_tiles) or (parent_tiles[parent] != wanted).any()):
                 raise RuntimeError(f"budget binning: a {tile * scale}-pixel tile sees ground its parent does not")
-        boxes = Boxes.of(prints.box.reshape(-1, 4)[tiles], inputs)
+        level_box = prints.box.reshape(-1, 4)[tiles]
+        boxes = Boxes.of(level_box, inputs)
         inherited = spent[parent]
         allowance = np.maximum(budget * share - inherited, 0.0)
         split = finest and approximate  # the highlights of what the finest tiles keep
         shiny = inputs.specular_intensity > 0.0  # else every highlight is 0: leaving it out costs nothing
         held_back = budget * HIGHLIGHT_SHARE if split and shiny else 0.0
+        if finest and split_by > 1 and (count[parent] > SPLIT_FROM).any():
+            return _split_finest(inputs, view_projection, ground_origin, ground_size, size, tile, split_by, budget,
+                                 lights,
+                                 prints, tiles, level_box, boxes, parent, start, count, kept, inherited, held_back,
+                                 corners[parent], corner_box[parent], far[parent], n)
         if tree is None:
-            start, count, kept, plain, level_spent, level_far = _leave_out(
+            start, count, kept, plain, level_spent, level_far, level_corners = _leave_out(
                 lights, boxes.packed, parent, start, count, kept, allowance, held_back, inputs.material,
-                approximate, split)
+                approximate, split, bilinear, eye)
         else:
             goal = np.maximum(budget - inherited, 0.0) * COARSE_GOAL
-            start, count, kept, plain, level_spent, level_far = _walk_tree(
+            start, count, kept, plain, level_spent, level_far, level_corners = _walk_tree(
                 tree, lights, boxes.packed, parent, start, count, kept, allowance, goal, held_back, inputs.material,
                 finest, split)
         spent, far = inherited + level_spent, far[parent] + level_far
+        if bilinear:
+            corners = (inherit_corners(corner_box[parent], corners[parent], level_box) + level_corners
+                       + level_far[:, None, :])
+            corner_box = level_box
         parent_tiles, parent_columns, parent_scale = tiles, level_columns, scale
 
     reach = kernel.farthest_reach(lights, boxes.packed, start, count, kept, n) if with_reach else np.zeros(0)
@@ -267,19 +301,142 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         far_light = np.zeros((rows * columns, 4), dtype=np.float32)
         far_light[parent_tiles] = far
         far_light = far_light.reshape(rows, columns, 4)
+    far_bilinear = None
+    if bilinear:
+        far_light = None
+        far_bilinear = np.zeros((rows * columns, 5, 4), dtype=np.float32)
+        far_bilinear[parent_tiles, 0] = corner_box
+        far_bilinear[parent_tiles, 1:] = corners
+        far_bilinear = far_bilinear.reshape(rows, columns, 5, 4)
     return BudgetBins(_tile_bins(tile, rows, columns, parent_tiles, start, count, kept, plain, n), skipped_bound,
-                      reach, far_light)
+                      reach, far_light, far_bilinear)
+
+
+def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
+                  ground_size: tuple[float, float], size: tuple[int, int], tile: int, split_by: int, budget: float,
+                  lights: np.ndarray, prints: Footprints, tiles: np.ndarray, level_box: np.ndarray, boxes: Boxes,
+                  parent: np.ndarray, start: np.ndarray, count: np.ndarray, kept: np.ndarray,
+                  inherited: np.ndarray, held_back: float, up_corners: np.ndarray, up_box: np.ndarray,
+                  up_far: np.ndarray, n: int) -> BudgetBins:
+    """The finest level with bilinear far lights where some tiles would weigh more than SPLIT_FROM lights (their
+    ground box is deep: towards the horizon). Those tiles act as a coarser level (DEEP_SHARE of the budget, less
+    what their ancestors spent) and each of their tile / split_by-pixel sub-tiles is then a finest tile below
+    them, weighing only what they kept; every other tile is a finest tile as usual. The bins are made at the
+    sub-tiles' size, a tile that was not split sharing its list (and far light) with all its sub-tiles. The
+    guarantee is argued as for any level: a sub-tile's footprint lies within its tile's, whose spending it
+    inherits."""
+    material, eye = inputs.material, np.asarray(inputs.eye, dtype=np.float64)
+    deep = count[parent] > SPLIT_FROM
+    results = {}
+    for part, is_deep in ((np.flatnonzero(~deep), False), (np.flatnonzero(deep), True)):
+        share = DEEP_SHARE if is_deep else 1.0
+        allowance = np.maximum(budget * share - inherited[part], 0.0)
+        results[is_deep] = _leave_out(lights, boxes.packed[part], parent[part], start, count, kept, allowance,
+                                      0.0 if is_deep else held_back, material, True, not is_deep, True, eye)
+    whole, split = np.flatnonzero(~deep), np.flatnonzero(deep)
+
+    def corners_of(part: np.ndarray, result: tuple[np.ndarray, ...]) -> np.ndarray:
+        return inherit_corners(up_box[part], up_corners[part], level_box[part]) + result[6] + result[5][:, None, :]
+
+    whole_corners, deep_corners = corners_of(whole, results[False]), corners_of(split, results[True])
+    deep_spent = inherited[split] + results[True][4]
+    # The sub-tiles below the deep tiles.
+    small = tile // split_by
+    sub_prints = ground_footprints(view_projection, ground_origin, ground_size, size, small)
+    sub_columns = sub_prints.box.shape[1]
+    level_columns = prints.box.shape[1]
+    ys, xs = np.nonzero(sub_prints.sees_ground)
+    above = (ys // split_by) * level_columns + xs // split_by  # the tile each sub-tile lies in
+    if not np.isin(above, tiles).all():  # as budget_bins checks each level: never a silent miss
+        raise RuntimeError(f"budget binning: a {tile // split_by}-pixel tile sees ground its parent does not")
+    deep_tiles = tiles[split]
+    at = np.searchsorted(deep_tiles, above)
+    below_deep = (at < len(deep_tiles)) & (deep_tiles[np.minimum(at, len(deep_tiles) - 1)] == above)
+    ys, xs, sub_parent = ys[below_deep], xs[below_deep], at[below_deep]
+    sub_box = sub_prints.box.reshape(-1, 4)[ys * sub_columns + xs]
+    sub_boxes = Boxes.of(sub_box, inputs)
+    d_start, d_count, d_kept = results[True][0], results[True][1], results[True][2]
+    sub_allowance = np.maximum(budget - deep_spent[sub_parent], 0.0)
+    s_start, s_count, s_kept, s_plain, s_spent, s_far, s_corners = _leave_out(
+        lights, sub_boxes.packed, sub_parent, d_start, d_count, d_kept, sub_allowance, held_back, material, True,
+        True, True, eye)
+    sub_corners = (inherit_corners(level_box[split][sub_parent], deep_corners[sub_parent], sub_box) + s_corners
+                   + s_far[:, None, :])
+    # One list per tile not split and per sub-tile; every sub-tile of a tile not split points at its tile's.
+    w_start, w_count, w_kept, w_plain = results[False][0], results[False][1], results[False][2], results[False][3]
+    lists_start = np.concatenate([w_start, s_start + len(w_kept)])
+    lists_count = np.concatenate([w_count, s_count])
+    lists_plain = np.concatenate([w_plain, s_plain])
+    all_kept = np.concatenate([w_kept, s_kept])
+    lists_spent = np.concatenate([inherited[whole] + results[False][4], deep_spent[sub_parent] + s_spent])
+    lists_far = np.concatenate([np.concatenate([level_box[whole][:, None], whole_corners], axis=1),
+                                np.concatenate([sub_box[:, None], sub_corners], axis=1)])
+    sub_rows = sub_prints.box.shape[0]
+    list_of = np.full(sub_rows * sub_columns, -1, dtype=np.int64)
+    # sub-tiles of the tiles not split (clipped to the screen's sub-tile grid)
+    rows_w, columns_w = tiles[whole] // level_columns, tiles[whole] % level_columns
+    for dy in range(split_by):
+        for dx in range(split_by):
+            sy, sx = rows_w * split_by + dy, columns_w * split_by + dx
+            inside = (sy < sub_rows) & (sx < sub_columns)
+            list_of[sy[inside] * sub_columns + sx[inside]] = np.flatnonzero(inside)
+    list_of[ys * sub_columns + xs] = len(whole) + np.arange(len(ys))
+    bins = _shared_tile_bins(small, sub_rows, sub_columns, list_of, lists_start, lists_count, all_kept, lists_plain,
+                             n)
+    has = list_of >= 0
+    skipped_bound = np.zeros(sub_rows * sub_columns)
+    skipped_bound[has] = lists_spent[list_of[has]]
+    far_bilinear = np.zeros((sub_rows * sub_columns, 5, 4), dtype=np.float32)
+    far_bilinear[has] = lists_far[list_of[has]]
+    return BudgetBins(bins, skipped_bound.reshape(sub_rows, sub_columns), np.zeros(0), None,
+                      far_bilinear.reshape(sub_rows, sub_columns, 5, 4))
+
+
+def _shared_tile_bins(tile: int, rows: int, columns: int, list_of: np.ndarray, start: np.ndarray,
+                      count: np.ndarray, kept: np.ndarray, plain: np.ndarray, n: int) -> TileBins:
+    """TileBins where several tiles share one list: list_of[tile] (-1: none) into the lists (start, count) of
+    `kept`, laid out once each (the last plain[k] of list k without their highlight)."""
+    first = np.cumsum(count) - count
+    indices = kept[np.repeat(start - first, count) + np.arange(int(count.sum()))]
+    ranges = np.zeros((rows * columns, 2), dtype=np.int32)
+    without = np.zeros(rows * columns, dtype=np.int32)
+    has = list_of >= 0
+    ranges[has, 0], ranges[has, 1] = first[list_of[has]], count[list_of[has]]
+    without[has] = plain[list_of[has]]
+    used = np.zeros(n, dtype=bool)
+    used[indices] = True
+    return TileBins(tile, ranges.reshape(rows, columns, 2), indices.astype(np.int32), 0, used,
+                    without.reshape(rows, columns))
+
+
+def inherit_corners(parent_box: np.ndarray, parent_corners: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """Per tile, its parent's bilinear far light (parent_corners, m x 4 corners x 4, over parent_box) at the
+    corners of its own box (m x 4): a bilinear function restricted to a smaller box is the bilinear
+    interpolation of its values at that box's corners, so the child reproduces its parent's exactly. The box
+    lies within its parent's (a tile's frustum within its parent's); the clip only keeps float rounding there."""
+    out = np.empty_like(parent_corners)
+    width = parent_box[:, 2] - parent_box[:, 0]
+    depth = parent_box[:, 3] - parent_box[:, 1]
+    for corner in range(4):
+        x = box[:, 2] if corner & 1 else box[:, 0]
+        z = box[:, 3] if corner & 2 else box[:, 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.clip(np.where(width > 0, (x - parent_box[:, 0]) / width, 0.0), 0.0, 1.0)[:, None]
+            u = np.clip(np.where(depth > 0, (z - parent_box[:, 1]) / depth, 0.0), 0.0, 1.0)[:, None]
+        out[:, corner] = ((1 - t) * (1 - u) * parent_corners[:, 0] + t * (1 - u) * parent_corners[:, 1]
+                          + (1 - t) * u * parent_corners[:, 2] + t * u * parent_corners[:, 3])
+    return out
 
 
 def _leave_out(lights: np.ndarray, boxes: np.ndarray, parent: np.ndarray, start: np.ndarray, count: np.ndarray,
                kept: np.ndarray, allowance: np.ndarray, held_back: float, material: tuple[float, float, float],
-               approximate: bool, split: bool) -> tuple[np.ndarray, ...]:
+               approximate: bool, split: bool, bilinear: bool, eye: np.ndarray) -> tuple[np.ndarray, ...]:
     """kernel.leave_out over the tiles, in pieces (_in_pieces)."""
     kernel = _kernel()
 
     def run(part: slice) -> tuple[np.ndarray, ...]:
         return kernel.leave_out(lights, boxes[part], parent[part], start, count, kept, allowance[part],
-                                held_back, *material, approximate, split)
+                                held_back, *material, approximate, split, bilinear, eye)
 
     return _in_pieces(parent, count, run)
 
@@ -292,9 +449,10 @@ def _walk_tree(tree: LightTree, lights: np.ndarray, boxes: np.ndarray, parent: n
     from lighteditor.maths import tree_kernel
 
     def run(part: slice) -> tuple[np.ndarray, ...]:
-        return tree_kernel.walk(tree.nodes, tree.children, tree.leaf_light, lights, boxes[part], parent[part],
-                                start, count, kept, allowance[part], goal[part], held_back, *material, finest,
-                                split)
+        walked = tree_kernel.walk(tree.nodes, tree.children, tree.leaf_light, lights, boxes[part], parent[part],
+                                  start, count, kept, allowance[part], goal[part], held_back, *material, finest,
+                                  split)
+        return (*walked, np.zeros((0, 4, 4)))  # no bilinear corners
 
     return _in_pieces(parent, count, run)
 
@@ -303,7 +461,7 @@ def _in_pieces(parent: np.ndarray, count: np.ndarray,
                run: Callable[[slice], tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
     """A kernel over the tiles in one piece per core (the kernels let go of the GIL; each piece is serial, so
     no parallel runtime is needed), joined in order: run(tiles) gives (start, count, list, and per tile plain,
-    spent, far)."""
+    spent, far, and bilinear corners)."""
     pieces = min(_cores(), max(1, len(parent) // PIECE_TILES))
     # Pieces of equal work: tiles near the horizon keep many more lights than those at the bottom.
     work = np.cumsum(count[parent])
@@ -316,7 +474,7 @@ def _in_pieces(parent: np.ndarray, count: np.ndarray,
     results = list(_pool().map(piece, range(pieces))) if pieces > 1 else [piece(0)]
     offsets = np.cumsum([0] + [len(r[2]) for r in results[:-1]])
     return (np.concatenate([r[0] + offset for r, offset in zip(results, offsets, strict=True)]),
-            *(np.concatenate([r[k] for r in results]) for k in range(1, 6)))
+            *(np.concatenate([r[k] for r in results]) for k in range(1, 7)))
 
 
 def _cores() -> int:
@@ -356,8 +514,8 @@ def pixel_minimum(inputs: BoundInputs, points: np.ndarray, budget_steps: float) 
     kernel = _kernel()
     n = len(inputs.positions)
     boxes = Boxes.of(np.stack([points[:, 0], points[:, 2], points[:, 0], points[:, 2]], axis=1), inputs)
-    _, count, _, _, _, _ = kernel.leave_out(
+    _, count, _, _, _, _, _ = kernel.leave_out(
         inputs.packed(), boxes.packed, np.zeros(len(points), dtype=np.int64), np.zeros(1, dtype=np.int64),
         np.array([n], dtype=np.int64), np.arange(n, dtype=np.int64), np.full(len(points), budget_steps * STEP_8BIT),
-        0.0, *inputs.material, False, False)
+        0.0, *inputs.material, False, False, False, np.asarray(inputs.eye, dtype=np.float64))
     return count
