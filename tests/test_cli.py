@@ -1,4 +1,6 @@
-"""The command line end to end, in subprocesses as a user runs it."""
+"""The command line: most tests call main([...]) in this process (tests/cli_run.py); the end-to-end ones start
+`python -m lighteditor` as a user does, where the real process matters (its exit status and stderr, GL that
+cannot load, no display)."""
 
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_run import Ran, run_main
 from PIL import Image
 
 from lighteditor.util.resources import default_preset
@@ -19,7 +22,11 @@ ZERO_CONSTANT = ("must be > 0, got 0: the attenuation constant + linear*d + exp*
                  "division by zero)")
 
 
-def run(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None) -> subprocess.CompletedProcess:
+run = run_main
+
+
+def process(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """`python -m lighteditor ARGS`, end to end."""
     return subprocess.run([sys.executable, "-m", "lighteditor", *args], capture_output=True, text=True,
                           env={**os.environ, **(env or {})}, cwd=cwd, timeout=300)
 
@@ -29,7 +36,7 @@ def read_png(path: Path) -> np.ndarray:
         return np.asarray(image).copy()
 
 
-def assert_one_line_error(result: subprocess.CompletedProcess, *words: str) -> None:
+def assert_one_line_error(result: subprocess.CompletedProcess | Ran, *words: str) -> None:
     assert result.returncode != 0
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
@@ -44,7 +51,7 @@ def test_render_writes_the_same_pixels_as_the_api(tmp_path: Path):
     import lighteditor
 
     out = tmp_path / "tutorial.png"
-    result = run("render", str(TUTORIAL), "-o", str(out), "--size", "320x200", "--time", "2.5")
+    result = process("render", str(TUTORIAL), "-o", str(out), "--size", "320x200", "--time", "2.5")
     assert result.returncode == 0, result.stderr
     pixels = read_png(out)
     assert pixels.shape == (200, 320, 3)
@@ -77,7 +84,7 @@ def test_frames_write_a_numbered_animation(tmp_path: Path):
     patterned = run("render", str(TUTORIAL), "-o", str(tmp_path / "f%03d.png"), "--size", "8x8", "--frames", "2")
     assert patterned.returncode == 0
     assert (tmp_path / "f000.png").is_file() and (tmp_path / "f001.png").is_file()
-    # a % that is no field: literal in a still's name (it was refused), %% in a sequence's
+    # a % that is no field: literal in a still's name (a name, not an error), %% in a sequence's
     assert run("render", str(TUTORIAL), "-o", str(tmp_path / "50%.png"), "--size", "8x8").returncode == 0
     assert run("render", str(TUTORIAL), "-o", str(tmp_path / "g%%_%d.png"), "--size", "8x8", "--frames", "1"
                ).returncode == 0
@@ -102,11 +109,11 @@ def test_a_sequence_name_takes_only_a_frame_number_field_and_double_percents(nam
 
 @pytest.mark.gl
 def test_double_percent_is_one_percent_in_every_output_name(tmp_path: Path):
-    # a sequence with no field: %% is one %, and the _NNNN suffix is added (it was refused as no "%d-style field")
+    # a sequence with no field: %% is one %, and the _NNNN suffix is added (no "%d-style field" to refuse)
     sequence = run("render", str(TUTORIAL), "-o", "r%%.png", "--frames", "2", "--size", "32x20", cwd=tmp_path)
     assert sequence.returncode == 0, sequence.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r%_0000.png", "r%_0001.png"]
-    # a still: %% is one % too (it wrote "pct%%.png"); a lone % that is no field stays literal
+    # a still: %% is one % too (never a file named "pct%%.png"); a lone % that is no field stays literal
     for name, written in (("pct%%.png", "pct%.png"), ("50%.png", "50%.png"), ("n%%d.png", "n%d.png")):
         still = run("render", str(TUTORIAL), "-o", name, "--size", "32x20", cwd=tmp_path)
         assert still.returncode == 0, still.stderr
@@ -128,7 +135,7 @@ def test_validate_reports_each_file(tmp_path: Path):
     result = run("validate", str(TUTORIAL), str(bad))
     assert result.returncode == 1
     assert result.stderr.strip() == f"{bad}: point_lights[1].attenuation.constant: {ZERO_CONSTANT}"
-    # folders and globs, as render takes them (it said "cannot read: it is a folder")
+    # folders and globs, as render takes them (not "cannot read: it is a folder")
     folder = run("validate", str(TUTORIAL.parent), str(tmp_path / "*.json"), str(tmp_path / "none*.json"))
     assert folder.returncode == 1
     assert f"{TUTORIAL}: ok" in folder.stdout.splitlines()
@@ -144,10 +151,10 @@ BAD_RENDER_ARGS = [
     (["render", "TUTORIAL", "-o", "OUT", "--time", "nan"], ["--time", "finite"]),
     (["render", "TUTORIAL", "-o", "OUT", "--frames", "0"], ["--frames", "at least 1"]),
     (["render", "TUTORIAL", "-o", "OUT", "--frames", "2", "--fps", "0"], ["--fps", "> 0"]),
-    # tracebacks before: Fraction(1, 0) for the container's rate, numpy's SeedSequence for a negative seed
+    # refused before Fraction(1, 0) (the container's rate) or numpy's SeedSequence (a negative seed) raise a traceback
     (["render", "TUTORIAL", "-o", "clip.mp4", "--frames", "2", "--fps", "1e-9"], ["--fps must be 0.01 to 1000"]),
     (["generate", "--count", "2", "--seed", "-5", "-o", "data"], ["--seed", "at least 0"]),
-    (["generate", "--count", "2", "-o", "OUT"], ["is a file, not a folder"]),  # it said "File exists"
+    (["generate", "--count", "2", "-o", "OUT"], ["is a file, not a folder"]),  # not Python's "File exists"
     (["render", "TUTORIAL", "-o", "OUT", "--method", "magic"], ["--method", "method must be one of"]),
     (["render", "TUTORIAL", "-o", "OUT", "--method", "culled:eps=2"], ["eps must be a number in 0..1"]),
     (["render", "TUTORIAL", "-o", "nowhere/x.png"], ["does not exist"]),
@@ -157,7 +164,7 @@ BAD_RENDER_ARGS = [
     (["render", "TUTORIAL", "-o", "x_%04d.mp4", "--frames", "2"], [".mp4 output is one file", "drop the field"]),
     (["render", "TUTORIAL", "-o", "x_%04d.png"], ["a still", "drop the field"]),
     (["frobnicate"], ["invalid choice"]),
-    (["bench", "--oracle", ""], ["--oracle", "one or more bench scenes"]),  # it ran the whole 15-minute bench
+    (["bench", "--oracle", ""], ["--oracle", "one or more bench scenes"]),  # not the whole 15-minute bench
     (["bench", "--oracle", "tutorial20", "--out", "OUT"], ["writes no files", "leave out --out"]),
 ]
 
@@ -180,13 +187,14 @@ def test_no_opengl_says_how_to_get_it(tmp_path: Path):
     out = tmp_path / "out.png"
     out.write_bytes(b"previous image")
     # glvnd finds no EGL vendor library: what a machine without Mesa's EGL looks like.
-    result = run("render", str(TUTORIAL), "-o", str(out), env={"__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent.json"})
+    result = process("render", str(TUTORIAL), "-o", str(out),
+                     env={"__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent.json"})
     assert_one_line_error(result, "OpenGL", "libegl-mesa0")
     assert out.read_bytes() == b"previous image"
 
 
 def test_no_command_prints_help():
-    result = run()
+    result = process()
     assert result.returncode == 2
     assert "render" in result.stderr and "validate" in result.stderr
 
@@ -203,7 +211,7 @@ def test_edit_without_a_display_says_so_and_renders_instead(tmp_path: Path):
 
 
 def test_edit_of_a_broken_preset_names_the_file(tmp_path: Path):
-    # it said "preset: not valid JSON: Invalid control character at at line 1 column 5", naming no file
+    # the file is named: "preset: not valid JSON: Invalid control character ..." alone would not say which
     broken = tmp_path / "broken.json"
     broken.write_text('{"a\n')
     env = {key: value for key, value in os.environ.items() if key not in ("DISPLAY", "WAYLAND_DISPLAY")}
@@ -217,10 +225,10 @@ def test_edit_of_a_broken_preset_names_the_file(tmp_path: Path):
 
 
 @pytest.mark.parametrize(("target", "extra", "words"), [
-    ("preset", [], ["--screenshot", "needs the .png suffix"]),  # it wrote PNG data over the open preset
-    ("shot.jpg", [], ["--screenshot", "needs the .png suffix"]),  # PNG data under a .jpg name
+    ("preset", [], ["--screenshot", "needs the .png suffix"]),  # not PNG data over the open preset
+    ("shot.jpg", [], ["--screenshot", "needs the .png suffix"]),  # not PNG data under a .jpg name
     ("texture", [], ["--screenshot", "the preset's ground texture"]),
-    (None, ["--frames", "3"], ["--frames", "give --screenshot OUT.png too"]),  # the editor ran, --frames ignored
+    (None, ["--frames", "3"], ["--frames", "give --screenshot OUT.png too"]),  # not the editor with --frames ignored
 ])
 def test_edit_refuses_a_screenshot_that_would_replace_a_file_it_needs(tmp_path: Path, target, extra, words):
     preset, texture = tmp_path / "p.json", tmp_path / "g.png"

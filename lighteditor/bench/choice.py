@@ -35,7 +35,7 @@ ROUNDS = 3  # each scene measured at least three times: the medians (a first fra
 # milliseconds, where one late wake-up of the clock is a ratio of 2
 MAX_ROUNDS = 11
 SCENE_SECONDS = 4.0
-TARGET = 1.1  # auto's whole job at most this much of the best pinned one's (issue 20)
+TARGET = 1.1  # auto's whole job at most this much of the best pinned one's: the bench says "NOT met" past it
 PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
 FIELDS = (16, 128, 1024)
 FPS = 30.0  # a frame's step in scene time: moving lights move as in a clip

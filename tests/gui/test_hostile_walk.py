@@ -9,12 +9,12 @@ import os
 import time
 from pathlib import Path
 
+import pytest
 from gui_steps import Key, pause
 from imgui_bundle import imgui
 from imgui_bundle.imgui import test_engine
 
 from lighteditor.editor import widgets
-from lighteditor.editor.app import EditorApp
 from lighteditor.scene.presets import check_document, scene_to_document
 
 INPUTABLE = 1 << 20  # ImGuiItemFlags_Inputable: set by ImGui on every text, drag, slider and scalar field
@@ -22,6 +22,9 @@ LONE_SURROGATE = "\ud800"  # typed as a platform delivers it (UTF-16 to ImGui), 
 HOSTILE = ["nan", "inf", "-inf", "1e308", "-1e308", "1e-320", "-0", "", "x" * 10_000, LONE_SURROGATE, "%s",
            "a\0b"]
 NOT_FINITE = {"nan", "inf", "-inf", "1e308", "-1e308"}  # 1e308 is inf in ImGui's float32 fields
+# The walk in four parts, each an editor of its own: every field still takes every value, and the parts (the
+# suite's longest test as one) run on both workers
+WALK_PARTS = [HOSTILE[:3], HOSTILE[3:6], HOSTILE[6:9], HOSTILE[9:]]
 
 
 def _input_items(ctx) -> dict[int, int]:
@@ -53,10 +56,11 @@ def _type(ctx, item: int, value: str) -> None:
     ctx.yield_(1)
 
 
-def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch):
+@pytest.mark.parametrize("values", WALK_PARTS, ids=["nan-inf", "huge-tiny", "zero-empty-long", "surrogate-format-nul"])
+def test_every_field_takes_every_hostile_value(editor, workdir: Path, drive, monkeypatch, values: list[str]):
     # Notes stay for the whole walk: one expiring moves the fields below it while the engine aims at them
     monkeypatch.setattr(widgets, "NOTE_SECONDS", 1e6)
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     state = app.state
     selection = app.lights_panel.panel.selection
     walked: dict[int, list[str]] = {}
@@ -91,7 +95,7 @@ def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch
             kinds[item] = kind
             name = f"{kind[1] if kind else item}"
             walked[item] = []
-            for value in HOSTILE:
+            for value in values:
                 moment = time.monotonic()
                 _type(ctx, item, value)
                 walked[item].append(value)
@@ -110,13 +114,17 @@ def test_every_field_takes_every_hostile_value(workdir: Path, drive, monkeypatch
     finally:
         if os.environ.get("HOSTILE_WALK_LOG"):  # the whole list, when a run finds many
             Path(os.environ["HOSTILE_WALK_LOG"]).write_text("\n".join(trouble))
-    print(f"hostile walk: {len(walked)} input items x {len(HOSTILE)} values")
+    print(f"hostile walk: {len(walked)} input items x {len(values)} values")
     assert len(walked) >= 30, walked  # tutorial20 with a light selected: the Lights panel's fields and more
     assert all(kind is not None for kind in kinds.values()), f"fields not drawn through widgets: {kinds}"
     assert trouble == [], "\n".join(trouble)
-    assert all(values == HOSTILE for values in walked.values())
+    assert all(typed == values for typed in walked.values())
     out = workdir / "after-the-walk.json"
     assert state.save(out), state.notice
+
+
+def test_the_walks_parts_are_every_hostile_value_once():
+    assert [value for part in WALK_PARTS for value in part] == HOSTILE
 
 
 # (the dialog's path field, the keys that open it)
@@ -124,10 +132,10 @@ DIALOG_FIELDS = [("//Open preset/##path", imgui.Key.mod_ctrl | Key.o),
                  ("//Save preset as/##path", imgui.Key.mod_ctrl | imgui.Key.mod_shift | Key.s)]
 
 
-def test_the_file_dialogs_path_field_takes_every_hostile_value(workdir: Path, drive):
+def test_the_file_dialogs_path_field_takes_every_hostile_value(editor, drive):
     """The walk above sees the windows of the layout; the file dialogs' path field (a modal) gets the same
     values, each with Enter: a path that cannot be opened or saved is one message, never a crash."""
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     state = app.state
     before = state.scene.copy()
     typed: dict[str, list[str]] = {field: [] for field, _ in DIALOG_FIELDS}
@@ -159,10 +167,10 @@ def test_the_file_dialogs_path_field_takes_every_hostile_value(workdir: Path, dr
     assert state.scene == before and state.problem is None
 
 
-def test_the_menus_text_fields_take_every_hostile_value(workdir: Path, drive):
+def test_the_menus_text_fields_take_every_hostile_value(editor, drive):
     """Fields inside menus (the walk above sees the open windows only): View > Compare settings > A from preset,
     and the viewport toolbar's Method > custom method; each value with Enter."""
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = editor()
     state = app.state
     before = state.scene.copy()
     typed: list[str] = []
