@@ -43,13 +43,14 @@ class FrameCost:
 
 
 class FrameClock:
-    """Stamps taken at the start of every frame; medians of the intervals between them."""
+    """Stamps taken at the start of every frame (wall, process CPU, the UI thread's own CPU: the clock ticks on
+    the UI thread); medians of the intervals between them."""
 
     def __init__(self) -> None:
-        self.stamps: list[tuple[float, float]] = []
+        self.stamps: list[tuple[float, float, float]] = []
 
     def tick(self) -> None:
-        self.stamps.append((time.perf_counter(), time.process_time()))
+        self.stamps.append((time.perf_counter(), time.process_time(), time.thread_time()))
 
     def clear(self) -> None:
         self.stamps.clear()
@@ -193,11 +194,14 @@ def edit_cost_table(count: int = MANY) -> str:
 
 ACTIVITY_REPEATS = 3
 SETTLE_FRAMES = 4  # after each step: the frames in which its redraws (reduced, then full) would come
+PICTURE_WAIT_S = 120.0  # the longest a step waits for its picture drawn off the UI thread
 
 
 def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, repeats: int = ACTIVITY_REPEATS) -> str:
     """At `count` lights and a `size` viewport, driven as a person does: each step's worst frame (UI-thread
-    wall time, the freeze one sees) and the viewport draws it caused, the full-size ones apart."""
+    wall time, the freeze one sees, over every frame until the step's picture is up, the one drawn off the UI
+    thread included), the viewport draws it caused on the UI thread, the full-size ones apart, the pictures
+    drawn off the UI thread (offscreen.py) and how long the step's picture took to come."""
     from imgui_bundle import imgui
     from imgui_bundle.immapp import testing
 
@@ -215,19 +219,34 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
         app.runner_params.ini_disable = True
         clock = FrameClock()
         app.runner_params.callbacks.show_gui = _timed(app.runner_params.callbacks.show_gui, clock)
-        results: dict[str, list[tuple[float, int, int]]] = {"click in the list": [], "keystroke in the filter": [],
-                                                              "undo": [], "redo": []}
+        results: dict[str, list[tuple[float, float, int, int, int, float]]] = {
+            "click in the list": [], "keystroke in the filter": [], "undo": [], "redo": []}
+
+        def settle(ctx) -> None:  # noqa: ANN001 - the test engine's context
+            """The step's frames, then until no picture is being drawn off the UI thread."""
+            ctx.yield_(SETTLE_FRAMES)
+            waited = time.perf_counter()
+            while not getattr(app.viewport, "up_to_date", True) and time.perf_counter() - waited < PICTURE_WAIT_S:
+                ctx.yield_(1)
 
         def measured(ctx, what: str, step: Callable[[], None]) -> None:  # noqa: ANN001 - test engine context
             viewport = app.viewport
-            drawn, sizes = viewport.frames_drawn, len(viewport.drawn_sizes)
+            painted_sizes = getattr(viewport, "painted_sizes", ())  # () where nothing draws off the UI thread
+            drawn, sizes, painted = viewport.frames_drawn, len(viewport.drawn_sizes), len(painted_sizes)
             clock.clear()
+            began = time.perf_counter()
             step()
-            ctx.yield_(SETTLE_FRAMES)
+            settle(ctx)
+            ended = time.perf_counter()
             worst = max(b[0] - a[0] for a, b in itertools.pairwise(clock.stamps))
+            # The UI thread's own CPU in its worst frame: what the step costs there, whatever else the machine
+            # runs (a shared machine's load stretches the wall time of every frame alike)
+            worst_cpu = max(b[2] - a[2] for a, b in itertools.pairwise(clock.stamps))
             new_sizes = list(viewport.drawn_sizes)[sizes:] if sizes < viewport.drawn_sizes.maxlen else []
             full = sum(1 for drawn_size in new_sizes if drawn_size == viewport.image_size)
-            results[what].append((1000.0 * worst, viewport.frames_drawn - drawn, full))
+            off = len(painted_sizes) - painted
+            results[what].append((1000.0 * worst, 1000.0 * worst_cpu, viewport.frames_drawn - drawn - off, full, off,
+                                  ended - began if off else 0.0))
 
         def edit(k: int) -> None:
             light = app.state.editable_light(k * 97 % count)
@@ -240,9 +259,11 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
             while app.viewport is None or app.viewport.frames_drawn == 0:
                 ctx.yield_(1)
             auto = app.renderer.method("auto") if app.state.options.method == "auto" else None
-            while auto is not None and auto.poll() is None:  # auto's first pick, made in the background
+            # auto's first pick, made in the background (unless the picture is drawn off the UI thread, where
+            # the painter's own renderer picks)
+            while auto is not None and auto.poll() is None and not getattr(app.viewport, "painted_sizes", ()):
                 ctx.yield_(1)
-            ctx.yield_(SETTLE_FRAMES)
+            settle(ctx)
             ctx.set_ref("Lights")
             for k in range(repeats):
                 row = k + 1
@@ -256,18 +277,22 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
             ctx.key_press(key.escape)
             for k in range(repeats):
                 app.call_in_frame(lambda k=k: edit(k))
-                ctx.yield_(SETTLE_FRAMES)
+                settle(ctx)
                 measured(ctx, "undo", lambda: ctx.key_press(ctrl | key.z))
                 measured(ctx, "redo", lambda: ctx.key_press(ctrl | key.y))
 
         allow_slow_tests(app.runner_params)
         testing.run(test_function=test, runner_params=app.runner_params, add_ons_params=app.add_ons)
     rows = [f"{count} lights at a {size[0]}x{size[1]} viewport ({app.state.options.label()}): a person's steps",
-            "", "| step | worst frame ms (median of steps) | viewport draws | of them full size |",
-            "|---|---:|---:|---:|"]
+            "", "| step | worst frame ms (median of steps) | worst UI-thread CPU ms | UI-thread draws "
+            "| of them full size | drawn off the UI thread | picture up after s |",
+            "|---|---:|---:|---:|---:|---:|---:|"]
     for what, seen in results.items():
-        rows.append(f"| {what} | {statistics.median(w for w, _, _ in seen):.0f} | "
-                    f"{'/'.join(str(d) for _, d, _ in seen)} | {'/'.join(str(f) for _, _, f in seen)} |")
+        rows.append(f"| {what} | {statistics.median(w for w, *_ in seen):.0f} | "
+                    f"{statistics.median(c for _, c, *_ in seen):.0f} | "
+                    f"{'/'.join(str(d) for _, _, d, *_ in seen)} | {'/'.join(str(f) for _, _, _, f, *_ in seen)} | "
+                    f"{'/'.join(str(o) for *_, o, _ in seen)} | "
+                    f"{'/'.join(f'{s:.1f}' if o else '-' for *_, o, s in seen)} |")
     return "\n".join(rows)
 
 

@@ -36,7 +36,6 @@ from lighteditor.gpu.auto import Choice
 from lighteditor.gpu.context import renderer_name
 from lighteditor.gpu.programs import ShaderError
 from lighteditor.gpu.renderer import Renderer
-from lighteditor.scene.light_table import lit_indices
 from lighteditor.util.background import take_failures
 
 WINDOW_SIZE = (1280, 800)
@@ -160,6 +159,8 @@ class EditorApp:
         self.renderer.method("auto").background = True  # a changed scene is re-chosen without a stall
         for panel in self.panels:
             panel.start(self.ctx, self.renderer)
+        if self.screenshot is not None and self.viewport is not None:
+            self.viewport.painter = None  # the n-th frame is the screenshot: every picture drawn in its frame
         self._shader_state = self.renderer.gpu.shaders.files_state()
         # Drags inside windows orbit, pan and move gizmos; windows move by their title bar only.
         imgui.get_io().config_windows_move_from_title_bar_only = True
@@ -270,7 +271,7 @@ class EditorApp:
         if self.viewport is not None and self.viewport.median_draw_ms is not None:
             parts.append(f"view {self.viewport.median_draw_ms:.1f} ms")
         lights = self.state.scene.point_lights
-        parts.append(f"{len(lit_indices(lights, self.state.solo))} of {len(lights)} lights lit")
+        parts.append(f"{self.state.lit_count} of {len(lights)} lights lit")
         parts.append(self.state.options.label() + self._auto_pick())
         if self.viewport_panel.inspect.status():
             parts.append(self.viewport_panel.inspect.status())  # the view's RMSE and worst difference

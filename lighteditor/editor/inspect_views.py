@@ -155,7 +155,7 @@ class InspectViews:
 
     def _key(self, state: EditorState, size: tuple[int, int]) -> tuple:
         s = self.state
-        scene_key = (state.revision, copy.copy(state.view_camera), state.time if state.scene.has_motion else 0.0,
+        scene_key = (state.revision, copy.copy(state.view_camera), state.time if state.has_motion else 0.0,
                      state.options, state.solo, size)
         if s.view == "one light":
             return (s.view, scene_key, state.selected)

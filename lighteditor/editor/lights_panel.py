@@ -36,7 +36,7 @@ from lighteditor.scene.falloff import (
     light_radius,
     share_radius,
 )
-from lighteditor.scene.light_table import is_lit, lit_indices
+from lighteditor.scene.light_table import is_lit
 from lighteditor.scene.model import Motion, PointLight, normalized
 
 RADIUS_THRESHOLD = STEP_8BIT  # the editor's outer ring: where the largest channel falls below 1/255
@@ -143,7 +143,7 @@ def draw_light_list(state: EditorState, panel: PanelState) -> None:
     imgui.set_item_tooltip("Delete the selected lights (Delete)")
     imgui.end_disabled()
     imgui.same_line()
-    imgui.text_disabled(f"{len(lit_indices(lights, state.solo))} of {len(lights)} lit")
+    imgui.text_disabled(f"{state.lit_count} of {len(lights)} lit")
     selection.draw_filter(state)
     shown = selection.shown(state)
 

@@ -63,6 +63,8 @@ class EditorState:
     _problem_cache: tuple[int, str | None] = (-1, None)
     _dirty_cache: tuple[int, bool] = (-1, False)
     _period_cache: tuple[int, float] = (-1, DEFAULT_PERIOD)
+    _lit_cache: tuple[tuple[int, int | None], int] = ((-1, None), 0)
+    _motion_cache: tuple[int, bool] = (-1, False)
     _private: dict[int, PointLight] = field(default_factory=dict)  # lights copied out of the history
     _keys: dict[int, tuple[PointLight, int]] = field(default_factory=dict)  # a light's identity (light_key)
     _checker: SceneChecker = field(default_factory=SceneChecker)
@@ -331,6 +333,22 @@ class EditorState:
                       if light.motion is not None and light.motion.speed != 0]
             self._period_cache = (self.revision, 2 * math.pi / min(speeds) if speeds else DEFAULT_PERIOD)
         return self._period_cache[1]
+
+    @property
+    def lit_count(self) -> int:
+        """How many lights are lit (light_table.is_lit), once per scene change or solo: several widgets show
+        it every frame, and a count costs ~7 ms at 10,000 lights."""
+        key = (self.revision, self.solo)
+        if self._lit_cache[0] != key:
+            self._lit_cache = (key, len(lit_indices(self.scene.point_lights, self.solo)))
+        return self._lit_cache[1]
+
+    @property
+    def has_motion(self) -> bool:
+        """Whether a light moves, once per scene change (the picture's key asks every frame)."""
+        if self._motion_cache[0] != self.revision:
+            self._motion_cache = (self.revision, self.scene.has_motion)
+        return self._motion_cache[1]
 
     def advance(self, seconds: float) -> None:
         if self.playing:

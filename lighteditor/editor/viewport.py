@@ -2,7 +2,10 @@
 
 Nothing is re-rendered when nothing that the picture depends on changed. While something is
 dragged (or the animation plays) and a full-size frame would blow the frame budget, the frame is
-drawn at a lower resolution and refined when the interaction ends.
+drawn at a lower resolution and refined when the interaction ends. A full-size picture that would blow
+the budget (thousands of lights: seconds on a CPU rasteriser) is drawn off the UI thread (offscreen.py):
+the last picture stays up until it comes, and the editor keeps answering meanwhile (an undo at 10,000
+lights cost seconds of UI-thread time before this, now milliseconds).
 """
 
 from __future__ import annotations
@@ -21,7 +24,11 @@ from imgui_bundle import imgui, imguizmo
 from lighteditor.editor.backdrop import Backdrop
 from lighteditor.editor.camera_control import orbit, pan
 from lighteditor.editor.inspect_views import InspectViews
+from lighteditor.editor.offscreen import Painted, Painter, paint_picture
 from lighteditor.editor.state import MANY_LIGHTS, EditorState
+from lighteditor.gpu.auto import AutoMethod
+from lighteditor.gpu.frame import frame_inputs
+from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
 from lighteditor.scene.camera import look_at, perspective, view_basis, view_projection
 from lighteditor.scene.falloff import STEP_8BIT, VISIBLE_SHARE, light_radius, share_radius
@@ -96,6 +103,12 @@ class Viewport:
         self.draw_ms: deque[float] = deque(maxlen=30)
         self.drawn_sizes: deque[tuple[int, int]] = deque(maxlen=120)
         self.frames_drawn = 0
+        # Full-size pictures drawn off the UI thread (None: never, e.g. for a screenshot taken after n frames)
+        self.painter: Painter[Painted] | None = Painter("viewport picture", _wake,
+                                                                renderer.gpu.shaders.directory)
+        self.painted_sizes: deque[tuple[int, int]] = deque(maxlen=120)  # of the pictures the painter drew
+        self._asked: DrawKey | None = None  # the picture asked of the painter last
+        self.up_to_date = False  # the last frame showed what the picture should be now, at full size
         self._targets: dict[tuple[int, int], tuple[moderngl.Texture, moderngl.Framebuffer]] = {}
         self._shown: moderngl.Texture | None = None
         self._shown_fbo: moderngl.Framebuffer | None = None
@@ -142,13 +155,23 @@ class Viewport:
         A reduced picture is drawn again at full size once the interaction ends."""
         pick = self.renderer.method("auto").poll() if state.options.method == "auto" else None
         wanted = DrawKey(state.revision, copy.copy(state.view_camera), full_size,
-                         state.time if state.scene.has_motion else 0.0, state.options, state.solo,
+                         state.time if state.has_motion else 0.0, state.options, state.solo,
                          self.shader_generation, pick)
-        if wanted == self._drawn:
+        self._take_painted(wanted)
+        self.up_to_date = wanted == self._drawn
+        if self.up_to_date:
             return
         same_picture = self._drawn is not None and replace(self._drawn, size=full_size) == wanted
         if same_picture and (interactive or self.error is not None):
             return  # a reduced picture of this very content is shown: refined when the interaction ends
+        if not interactive and self._paint_elsewhere(state, full_size):
+            if wanted != self._asked:  # the last picture stays up until the painter's comes
+                self._asked = wanted
+                table, scene = self.light_table(state), painted_scene(state)
+                self.painter.submit(self.shader_generation, paint_picture, wanted, scene, full_size, state.time,
+                                    self._painter_options(state, scene, table, full_size), table)
+            return
+        self._asked = None  # drawn here: a picture still being painted is no longer wanted
         scale = 1.0
         if interactive and self._ms_per_pixel is not None:
             predicted = self._ms_per_pixel * full_size[0] * full_size[1]
@@ -178,6 +201,64 @@ class Viewport:
         self._shown, self._shown_fbo = texture, fbo
         self._drawn = key
         self.frames_drawn += 1
+
+    def _paint_elsewhere(self, state: EditorState, full_size: tuple[int, int]) -> bool:
+        """Whether this full-size picture goes to the painter: it would blow the frame budget here (or its cost
+        is unknown yet at many lights) and the painter can draw."""
+        if self.painter is None or not self.painter.available:
+            return False
+        if self._ms_per_pixel is None:
+            return len(state.scene.point_lights) > MANY_LIGHTS
+        return self._ms_per_pixel * full_size[0] * full_size[1] > FRAME_BUDGET_MS
+
+    def _painter_options(self, state: EditorState, scene: Scene, table: LightTable,
+                         size: tuple[int, int]) -> RenderOptions:
+        """The method the painter draws with: auto's pick for this frame (asked of the UI renderer's auto, which
+        chooses in its background worker and meanwhile gives its last pick), or what auto draws while it has
+        none. The painter's own auto would choose in the painter's thread: seconds of Python holding the lock
+        the UI thread runs on."""
+        options = state.options
+        if options.method != "auto":
+            return options
+        auto = self.renderer.method("auto")
+        frame = frame_inputs(scene, table, size, state.time, options.camera_relative)
+        choice = auto.choice(scene, frame, options.max_error)
+        pick = choice.method if choice is not None else AutoMethod.interim(len(table), options.max_error)
+        return replace(RenderOptions.parse(pick), camera_relative=options.camera_relative)
+
+    def _take_painted(self, wanted: DrawKey) -> None:
+        """Show the painter's picture if it is of what is wanted now (an older one is dropped: newer is shown)."""
+        if self.painter is None:
+            return
+        painted = self.painter.poll()
+        if painted is None:
+            if self._asked is not None and not self.painter.busy and self.painter.error is not None:
+                self._asked = None  # it failed (logged, said in the status bar): draw here next
+                if not self.painter.available:
+                    self.painter = None
+            return
+        if painted.key != wanted or painted.key != self._asked:
+            return
+        self._asked = None
+        if painted.pixels is None:
+            self.error = painted.error
+            self._drawn = painted.key
+            return
+        height, width = painted.pixels.shape[:2]
+        texture, fbo = self.target((width, height))
+        texture.write(painted.pixels.tobytes())  # its alpha is swizzled away (target)
+        self.painted_sizes.append((width, height))
+        cost = painted.ms / (width * height)
+        self._ms_per_pixel = cost if self._ms_per_pixel is None else 0.7 * self._ms_per_pixel + 0.3 * cost
+        self.error = None
+        self._shown, self._shown_fbo = texture, fbo
+        self._drawn = painted.key
+        self.frames_drawn += 1
+
+    @property
+    def painting(self) -> bool:
+        """A picture is being drawn off the UI thread (the one shown is older)."""
+        return self._asked is not None
 
     @property
     def shown_size(self) -> tuple[int, int] | None:
@@ -389,3 +470,18 @@ class Viewport:
             state.touch()
         return gizmo.is_using()
 
+
+
+def _wake() -> None:
+    from lighteditor.editor.glfw_library import glfw
+
+    glfw.post_empty_event()  # the idling loop draws the painter's picture at once
+
+
+def painted_scene(state: EditorState) -> Scene:
+    """The view's scene as the painter gets it: nothing the UI thread changes afterwards. Committed lights are
+    never changed (history.py) and are shared; one still being edited in place is copied, as is the list."""
+    scene = state.scene
+    lights = [light.copy() if state.is_private(light) else light for light in scene.point_lights]
+    return Scene(scene.name, copy.copy(state.view_camera), copy.copy(scene.ground), copy.copy(scene.material),
+                 copy.copy(scene.sun), lights)

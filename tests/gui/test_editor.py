@@ -504,18 +504,20 @@ def test_slow_frames_drop_resolution_while_dragging_and_refine_after(workdir: Pa
     def test(ctx):
         pause(ctx)
         ctx.yield_(3)
+        wait_until(ctx, lambda: app.viewport.up_to_date)
         kept["full"] = app.viewport.shown_size
         app.viewport.drawn_sizes.clear()
         ctx.set_ref("Lights")
         ctx.item_drag_with_delta("**/sun/Diffuse", (80, 0))
         ctx.yield_(3)
+        wait_until(ctx, lambda: app.viewport.up_to_date)  # the full picture is drawn off the UI thread
         kept["sizes"] = list(app.viewport.drawn_sizes)
         kept["shown"] = app.viewport.shown_size
 
     drive(app, test)
     full, sizes = kept["full"], kept["sizes"]
-    assert kept["shown"] == full and sizes[-1] == full  # refined once the drag ended
-    assert any(size[0] < full[0] for size in sizes[:-1])  # reduced while dragging
+    assert kept["shown"] == full  # refined once the drag ended
+    assert any(size[0] < full[0] for size in sizes)  # reduced while dragging
 
 
 def test_switching_the_method_live(workdir: Path, drive):
@@ -533,16 +535,19 @@ def test_switching_the_method_live(workdir: Path, drive):
         pause(ctx)
         state.selected = None
         ctx.yield_(3)
+        wait_until(ctx, lambda: app.viewport.up_to_date)  # a picture drawn off the UI thread may be on its way
         app.call_in_frame(lambda: kept.update(forward=app.viewport.read_pixels()))
         ctx.item_click("Method")
         ctx.item_click("//##Combo_00/culled")
         assert state.options.method == "culled"
         ctx.yield_(3)
+        wait_until(ctx, lambda: app.viewport.up_to_date)
         app.call_in_frame(lambda: kept.update(culled=app.viewport.read_pixels()))
         ctx.item_click("Method")
         ctx.item_input_value("//##Combo_00/##custom", "vertex:cells=2")
         assert state.options.label() == "vertex:cells=2"
         ctx.yield_(3)
+        wait_until(ctx, lambda: app.viewport.up_to_date)
         app.call_in_frame(lambda: kept.update(vertex=app.viewport.read_pixels()))
         ctx.item_click("Method")
         ctx.item_input_value("//##Combo_00/##custom", "magic")

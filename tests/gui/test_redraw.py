@@ -33,6 +33,7 @@ def test_clicks_and_typing_that_change_nothing_drawn_never_redraw(workdir: Path,
         # auto's first pick arrives from the background and redraws (the method changed): wait for it
         assert wait_until(ctx, lambda: app.renderer.method("auto").poll() is not None)
         ctx.yield_(5)
+        assert wait_until(ctx, lambda: app.viewport.up_to_date)  # a picture drawn off the UI thread is up
         full = app.viewport.image_size
         seen["full"] = app.viewport.shown_size == full
         before = drawn()
@@ -53,6 +54,7 @@ def test_clicks_and_typing_that_change_nothing_drawn_never_redraw(workdir: Path,
         # a change of the picture: drawn, and at full size once at rest
         ctx.item_input_value(f"**/light{state.selected}/Diffuse", 0.37)
         ctx.yield_(5)
+        assert wait_until(ctx, lambda: app.viewport.up_to_date)
         seen["edit frames"] = drawn() - before
         seen["full after edit"] = app.viewport.shown_size == full
         seen["selected"] = state.selected
