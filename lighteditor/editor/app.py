@@ -379,6 +379,7 @@ class EditorApp:
         self.shader_error = None
         assert self.viewport is not None
         self.viewport.shader_generation += 1
+        self.viewport_panel.inspect.shader_generation += 1  # compare's painter reloads them too
         self.state.notice = Notice(f"Shaders reloaded ({count} programs)", error=False)
 
     def _show_notice(self) -> None:

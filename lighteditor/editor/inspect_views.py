@@ -1,9 +1,11 @@
 """The viewport's inspect views and A/B compare: pictures computed from the real data, shown in place of the
 rendered picture (by the same blit), with a colour bar, a marked pixel and a status line.
 
-GPU renders run here on the UI thread (GL lives there); the float64 reference and the counting run in one
-worker thread, so the editor keeps answering; the last finished image stays up meanwhile. Nothing here
-edits the scene: one light's view and compare renders use copies, so the undo history never sees them.
+The views' GPU renders run here on the UI thread (GL lives there); the float64 reference and the counting run
+in one worker thread, so the editor keeps answering; the last finished image stays up meanwhile. Compare draws
+A and B off the UI thread (offscreen.py: a worker with a context of its own), each with a method fit for its
+light count: a 10,000-light A took seconds a frame here. Nothing here edits the scene: one light's view and
+compare renders use copies, so the undo history never sees them.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from imgui_bundle import imgui
 
 from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
 from lighteditor.editor.glfw_library import glfw
+from lighteditor.editor.offscreen import Painter, WorkerGL, render_pixels
 from lighteditor.editor.state import MANY_LIGHTS, EditorState, Notice
 from lighteditor.editor.widgets import text_input
 from lighteditor.gpu.auto import AutoMethod
@@ -87,6 +90,7 @@ class InspectViews:
         # jobs on plain data (scenes, tables, pictures), the newest wins, a failure is logged and said once.
         self._views: Latest[ViewImage] = Latest("inspect view", wake=glfw.post_empty_event)
         self._probes: Latest[tuple[tuple, Probe | None]] = Latest("probe", wake=glfw.post_empty_event)
+        self._painter: Painter[ViewImage] | None = None  # compare's A and B, drawn off the UI thread (start)
         self._failure_shown: str | None = None
         self._texture: moderngl.Texture | None = None
         self._fbo: moderngl.Framebuffer | None = None
@@ -95,6 +99,8 @@ class InspectViews:
 
     def start(self, ctx: moderngl.Context, renderer: Renderer) -> None:
         self.ctx, self.renderer = ctx, renderer
+        self._painter = Painter("compare", glfw.post_empty_event, renderer.gpu.shaders.directory)
+        self.shader_generation = 0  # the viewport's: the painter's renderer follows a shader reload
 
     # ------------------------------------------------------------------------------ choosing and computing
 
@@ -122,7 +128,7 @@ class InspectViews:
         return None
 
     def busy(self) -> bool:
-        return self._views.busy or self._probes.busy
+        return self._views.busy or self._probes.busy or (self._painter is not None and self._painter.busy)
 
     def framebuffer(self, state: EditorState, size: tuple[int, int],
                     interactive: bool = False) -> moderngl.Framebuffer | None:
@@ -197,20 +203,36 @@ class InspectViews:
             size = _reduced(size)
         # Every display (wipe, side by side, difference) from the same two pictures of the full view: one RMSE
         # and one worst figure whatever the display; side by side shows each at half scale, at the view's aspect.
-        render_size = size
-        b = self.renderer.render(scene, render_size, time, options, lights=table)
-        if s.against == "reference":
-            self._queue(_against_reference, key, scene, render_size, time, b, copy.copy(s))
-            return
+        b_options = self._concrete(options, len(table))
+        a_scene: Scene | None = None
+        a_options = b_options
         if s.against == "forward":
-            a = self.renderer.render(scene, render_size, time, FORWARD, lights=table)
-        elif s.snapshot is not None:
+            a_scene, a_options = scene, FORWARD
+        elif s.against in ("snapshot A", "preset file") and s.snapshot is not None:
             kept = solo if solo is not None and solo < len(s.snapshot.point_lights) else None  # A soloed alike
             a_scene = as_lit(lighting_over(s.snapshot, scene), kept)  # A's lighting in B's world
-            a = self.renderer.render(a_scene, render_size, time, options_for_a(options, len(a_scene.point_lights)))
-        else:
-            a = b
+            a_options = options_for_a(options, len(a_scene.point_lights))  # fit for A's light count
+        if self._painter is not None and self._painter.available:
+            self._views.drop()  # a view asked of the other worker before this is no longer wanted
+            self._painter.submit(self.shader_generation, _compare_off_ui_thread, key, scene, table, a_scene, size,
+                                 time, b_options, a_options, copy.copy(s))
+            return
+        # No context for the painter here: both on the UI thread, as before
+        b = self.renderer.render(scene, size, time, b_options, lights=table)
+        if s.against == "reference":
+            self._queue(_against_reference, key, scene, size, time, b, copy.copy(s))
+            return
+        a = b if a_scene is None else self.renderer.render(a_scene, size, time, a_options,
+                                                            lights=table if a_scene is scene else None)
         self._finish(_composed(key, a, b, s))
+
+    def _concrete(self, options: RenderOptions, lights: int) -> RenderOptions:
+        """B's method as the painter draws it: auto's current pick (the UI renderer's auto chooses), or what auto
+        draws while it has none; any other method as it is."""
+        if options.method != "auto" or self.renderer is None:
+            return options
+        pick = self.renderer.method("auto").poll() or AutoMethod.interim(lights, options.max_error)
+        return dataclasses.replace(RenderOptions.parse(pick), camera_relative=options.camera_relative)
 
     def _rewipe(self) -> None:
         """The wipe moved: compose again from the kept halves (no render)."""
@@ -220,9 +242,24 @@ class InspectViews:
         self.shown = _composed(shown.key, shown.parts[0], shown.parts[1], self.state)
 
     def _queue(self, job: Callable[..., ViewImage], *args: object) -> None:
+        if self._painter is not None:
+            self._painter.drop()  # a compare asked of the painter before this is no longer wanted
         self._views.submit(job, *args)
 
     def _collect(self) -> None:
+        painted = self._painter.poll() if self._painter is not None else None
+        if painted is not None:
+            self._finish(painted)
+            self._failure_shown = None
+            return
+        if self._painter is not None and self._painter.error is not None and not self._painter.busy \
+                and self._painter.error != self._failure_shown:
+            self._failure_shown = self._painter.error  # logged, and said once in the status bar: here too
+            self._finish(ViewImage(self._wanted or (), np.zeros((1, 1, 3), np.uint8),
+                                   summary=f"cannot compute: {self._painter.error}"))
+            if not self._painter.available:
+                self._painter, self._wanted = None, None  # no context: compare draws on the UI thread from now
+            return
         image = self._views.poll()
         if image is not None:
             self._finish(image)
@@ -458,6 +495,21 @@ def side_by_side(a: np.ndarray, b: np.ndarray) -> np.ndarray:
             small = crop[:half_h, :half_w]
         out[top:top + small.shape[0], k * half_w:k * half_w + small.shape[1]] = small
     return out
+
+
+def _compare_off_ui_thread(gl: WorkerGL, key: tuple, scene: Scene, table: LightTable, a_scene: Scene | None,
+                           size: tuple[int, int], time: float, b_options: RenderOptions, a_options: RenderOptions,
+                           shown: InspectState) -> ViewImage:
+    """Compare's pictures in the painter (offscreen.py): B, then A (or the reference), then the composed view."""
+    try:
+        b = render_pixels(gl, scene, size, time, b_options, table)
+        if shown.against == "reference":
+            return _against_reference(key, scene, size, time, b, shown)
+        a = b if a_scene is None else render_pixels(gl, a_scene, size, time, a_options,
+                                                    table if a_scene is scene else None)
+    except RenderError as error:  # a method that cannot draw this scene says why, in the status bar
+        return ViewImage(key, np.zeros((1, 1, 3), np.uint8), summary=f"cannot show compare: {error}")
+    return _composed(key, a, b, shown)
 
 
 def _composed(key: tuple, a: np.ndarray, b: np.ndarray, s: InspectState) -> ViewImage:

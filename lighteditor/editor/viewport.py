@@ -203,12 +203,12 @@ class Viewport:
         self.frames_drawn += 1
 
     def _paint_elsewhere(self, state: EditorState, full_size: tuple[int, int]) -> bool:
-        """Whether this full-size picture goes to the painter: it would blow the frame budget here (or its cost
-        is unknown yet at many lights) and the painter can draw."""
+        """Whether this full-size picture goes to the painter: it would blow the frame budget here and the
+        painter can draw."""
         if self.painter is None or not self.painter.available:
             return False
         if self._ms_per_pixel is None:
-            return len(state.scene.point_lights) > MANY_LIGHTS
+            return False  # the first picture, reduced at many lights, is drawn here: it comes soon, and says the cost
         return self._ms_per_pixel * full_size[0] * full_size[1] > FRAME_BUDGET_MS
 
     def _painter_options(self, state: EditorState, scene: Scene, table: LightTable,
