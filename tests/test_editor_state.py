@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
 
@@ -16,11 +17,21 @@ def fresh() -> EditorState:
     return EditorState(Document.open(default_preset()))
 
 
+def edit_light(state: EditorState, index: int, **changes: object) -> None:
+    """What a panel does: the light at `index` with some fields changed (scenes are frozen)."""
+    state.set_light(index, replace(state.scene.point_lights[index], **changes))
+
+
+def broken_constant(state: EditorState, index: int) -> None:
+    light = state.scene.point_lights[index]
+    edit_light(state, index, attenuation=replace(light.attenuation, constant=0.0))
+
+
 def test_a_drag_over_many_frames_is_one_undo_step():
     state = fresh()
     before = state.scene.point_lights[0].diffuse_intensity
     for value in (0.6, 0.7, 0.8):  # three frames of one drag: the slider is still active
-        state.editable_light(0).diffuse_intensity = value
+        edit_light(state, 0, diffuse_intensity=value)
         state.touch()
         state.end_frame(interacting=True)
     assert not state.history.can_undo
@@ -35,7 +46,7 @@ def test_a_drag_over_many_frames_is_one_undo_step():
 def test_unsaved_changes_and_the_save_problem_follow_committed_edits():
     state = fresh()
     assert not state.dirty and state.problem is None
-    state.editable_light(0).attenuation.constant = 0.0
+    broken_constant(state, 0)
     state.touch()
     assert state.dirty  # an edit in progress counts as unsaved
     state.end_frame(interacting=False)
@@ -91,8 +102,7 @@ def test_the_view_camera_is_not_the_preset_until_saved():
 def test_undo_takes_the_view_back_with_the_camera_it_undoes_while_the_view_shows_it():
     state = fresh()  # as an import does: a new preset camera, the view reset to it
     original, imported = state.scene.camera, orbit(state.scene.camera, 1.0, 0.3)
-    state.scene.camera = imported
-    state.touch()
+    state.set_scene(replace(state.scene, camera=imported))
     state.reset_camera()
     state.end_frame(interacting=False)
     state.undo()
@@ -125,7 +135,7 @@ def test_the_animation_loops_over_the_slowest_period():
 def test_the_history_shares_the_lights_an_edit_did_not_change():
     state = fresh()
     before = state.committed
-    state.editable_light(1).diffuse_intensity = 0.9
+    edit_light(state, 1, diffuse_intensity=0.9)
     state.touch()
     state.end_frame(interacting=False)
     after = state.committed
@@ -134,13 +144,13 @@ def test_the_history_shares_the_lights_an_edit_did_not_change():
     assert before.point_lights[1].diffuse_intensity == 0.5  # the history's copy never changed
     state.undo()
     assert state.scene.point_lights[1].diffuse_intensity == 0.5 and not state.dirty
-    state.editable_light(1).diffuse_intensity = 0.7  # an edit after an undo copies again
+    edit_light(state, 1, diffuse_intensity=0.7)  # an edit after an undo makes a new light again
     assert state.committed is before and before.point_lights[1].diffuse_intensity == 0.5
 
 
 def test_the_save_check_names_the_light_by_its_place_now():
     state = fresh()
-    state.editable_light(1).attenuation.constant = 0.0
+    broken_constant(state, 1)
     state.touch()
     state.end_frame(interacting=False)
     assert state.problem.startswith("point_lights[1].attenuation.constant: must be > 0")
@@ -155,13 +165,13 @@ def test_the_save_check_names_the_light_by_its_place_now():
 def test_a_lights_identity_survives_copies_commits_and_undo():
     state = fresh()
     key = state.light_key(state.scene.point_lights[1])
-    state.editable_light(1).name = "renamed"
+    edit_light(state, 1, name="renamed")
     state.touch()
     state.end_frame(interacting=False)
     state.delete_light(0)
     state.end_frame(interacting=False)
-    assert state.light_key(state.editable_light(0)) == key  # the same light, at another index now
-    assert state.light_key(state.editable_light(0)) != state.light_key(state.scene.point_lights[0].copy())
+    assert state.light_key(state.scene.point_lights[0]) == key  # the same light, at another index now
+    assert state.light_key(replace(state.scene.point_lights[0])) != key  # an equal light made anew is another
 
 
 def test_autosave_writes_the_committed_edits_and_clears_them_when_saved(tmp_path, monkeypatch):
@@ -176,7 +186,7 @@ def test_autosave_writes_the_committed_edits_and_clears_them_when_saved(tmp_path
     autosave = Autosave(interval=0.0)
     autosave.tick(state)
     assert recovery_files(preset) == []  # nothing unsaved
-    state.editable_light(0).diffuse_intensity = 1.5
+    edit_light(state, 0, diffuse_intensity=1.5)
     state.touch()
     autosave.tick(state)
     assert recovery_files(preset) == []  # still being dragged: not committed yet
@@ -197,7 +207,7 @@ def _session_with_edits(preset, name: str):
 
     state = EditorState(Document.open(preset) if preset else Document.new())
     state.add_light()
-    state.editable_light(len(state.scene.point_lights) - 1).name = name
+    edit_light(state, len(state.scene.point_lights) - 1, name=name)
     state.end_frame(interacting=False)
     autosave = Autosave(interval=0.0)
     autosave.tick(state)

@@ -24,7 +24,7 @@ def test_intensities_scale_positions_move_and_the_rest_is_set():
                        attenuation=Attenuation(1.0, 0.1, 0.3), color=(0.0, 0.5, 1.0))
     other = PointLight("b", diffuse_intensity=0.3, ambient_intensity=0.1, position=(5.0, 2.0, 5.0),
                        attenuation=Attenuation(2.0, 0.5, 0.0), motion=Motion())
-    spread_edit(before, after, [other])
+    [other] = spread_edit(before, after, [other])
     assert other.name == "b"
     assert other.diffuse_intensity == pytest.approx(0.6)  # times 2, as the edited light
     assert other.ambient_intensity == pytest.approx(0.2)  # from 0 no factor exists: the new value

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import os
 from pathlib import Path
@@ -214,7 +215,10 @@ def test_save_refuses_an_invalid_scene_and_keeps_the_old_file(tmp_path: Path):
     target = tmp_path / "keep.json"
     target.write_text("old contents")
     scene = load_preset(default_preset())
-    scene.point_lights[0].attenuation.constant = 0.0
+    light = scene.point_lights[0]
+    scene = dataclasses.replace(scene, point_lights=[
+        dataclasses.replace(light, attenuation=dataclasses.replace(light.attenuation, constant=0.0)),
+        *scene.point_lights[1:]])
     with pytest.raises(PresetError, match=r"point_lights\[0\].attenuation"):
         save_preset(scene, target)
     assert target.read_text() == "old contents"
@@ -226,8 +230,7 @@ def test_a_failure_while_writing_leaves_the_previous_file(tmp_path: Path, monkey
     original = load_preset(default_preset())
     save_preset(original, target)
     before = target.read_bytes()
-    changed = original.copy()
-    changed.name = "changed"
+    changed = dataclasses.replace(original, name="changed")
 
     def disk_full(fd: int) -> None:
         raise OSError(28, "No space left on device")

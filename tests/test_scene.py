@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from dataclasses import replace
 
 import pytest
 
@@ -30,23 +31,19 @@ def test_motion_follows_the_documented_formula():
     assert PointLight(position=(1.0, 2.0, 3.0)).position_at(5.0) == (1.0, 2.0, 3.0)
 
 
-def test_copies_are_deep_and_compare_by_value():
+def test_edits_make_new_scenes_that_compare_by_value():
     scene = load_preset(default_preset())
-    other = scene.copy()
-    assert other == scene
-    other.point_lights[0].attenuation.linear = 0.2
-    assert scene.point_lights[0].attenuation.linear == 0.1
-    assert other != scene
+    light = scene.point_lights[0]
+    other = replace(scene, point_lights=(replace(light, attenuation=replace(light.attenuation, linear=0.2)),
+                                         *scene.point_lights[1:]))
+    assert scene.point_lights[0].attenuation.linear == 0.1  # the original is untouched
+    assert other != scene and other.point_lights[1] is scene.point_lights[1]  # unchanged lights are shared
+    assert replace(scene) == scene and scene.copy() is scene  # frozen: a copy could never differ
     assert scene.has_motion
 
 
-def test_a_light_copy_knows_every_field():
-    # PointLight.copy() lists the fields by hand (deepcopy is 30x slower at 10,000 lights): a new field
-    # must be added there too.
+def test_a_light_knows_these_fields():
     from dataclasses import fields
 
-    light = PointLight("lamp", False, (0.1, 0.2, 0.3), 0.4, 0.5, (1.0, 2.0, 3.0), motion=Motion((1.0, 0.0, 0.0)))
-    copied = light.copy()
-    assert copied == light and copied.attenuation is not light.attenuation and copied.motion is not light.motion
     assert [f.name for f in fields(PointLight)] == ["name", "enabled", "color", "ambient_intensity",
                                                     "diffuse_intensity", "position", "attenuation", "motion"]

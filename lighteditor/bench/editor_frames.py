@@ -20,7 +20,7 @@ import statistics
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from lighteditor.util.resources import presets_dir
@@ -160,9 +160,9 @@ def edit_cost_table(count: int = MANY) -> str:
 
         def edit(k: int) -> None:
             state = app.state
-            light = state.editable_light(k * 97 % count)
-            light.diffuse_intensity = round(light.diffuse_intensity + 0.01, 6)
-            state.touch()
+            index = k * 97 % count
+            light = state.scene.point_lights[index]
+            state.set_light(index, replace(light, diffuse_intensity=round(light.diffuse_intensity + 0.01, 6)))
             state.end_frame(interacting=False)
 
         def test(ctx) -> None:  # noqa: ANN001 - the test engine's context
@@ -249,9 +249,9 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
                                   ended - began if off else 0.0))
 
         def edit(k: int) -> None:
-            light = app.state.editable_light(k * 97 % count)
-            light.diffuse_intensity = round(light.diffuse_intensity + 0.01, 6)
-            app.state.touch()
+            index = k * 97 % count
+            light = app.state.scene.point_lights[index]
+            app.state.set_light(index, replace(light, diffuse_intensity=round(light.diffuse_intensity + 0.01, 6)))
             app.state.end_frame(interacting=False)
 
         def test(ctx) -> None:  # noqa: ANN001 - the test engine's context

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -144,7 +145,7 @@ def cmd_import(args: argparse.Namespace) -> int:
         if not texture.exists():
             _write(texture, result.texture_png)
             complain(f"note: the ground's embedded texture is written to {texture}")
-        result.scene.ground.texture = texture.resolve()
+        result.scene = replace(result.scene, ground=replace(result.scene.ground, texture=texture.resolve()))
     save_preset(result.scene, args.output)
     return 0
 

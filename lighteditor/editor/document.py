@@ -3,21 +3,21 @@
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from pathlib import Path
 
-from lighteditor.editor.history import share_lights
 from lighteditor.scene.model import Scene
 from lighteditor.scene.presets import load_preset, save_preset
 from lighteditor.util.resources import default_preset
 
 
 class Document:
-    """`scene` is the one being edited; `saved` the scene as the file holds it, a snapshot that shares
-    its (never changed) light objects with the edited scene until the editor copies one to change it."""
+    """`scene` is the one being edited; `saved` the scene as the file holds it. Both are frozen: an edit puts a
+    new scene in `scene`, sharing what it did not change with `saved`."""
 
     def __init__(self, scene: Scene, path: Path | None) -> None:
         self.saved = scene
-        self.scene = share_lights(scene)
+        self.scene = scene
         self.path = path
         self._mtime = _mtime(path)
 
@@ -30,9 +30,7 @@ class Document:
     @classmethod
     def new(cls) -> Document:
         """An untitled document: the tutorial's scene, not yet saved anywhere."""
-        scene = load_preset(default_preset())
-        scene.name = "untitled"
-        return cls(scene, None)
+        return cls(replace(load_preset(default_preset()), name="untitled"), None)
 
     @property
     def title(self) -> str:
@@ -70,7 +68,7 @@ class Document:
         assert self.path is not None
         scene = load_preset(self.path)
         self.saved = scene
-        self.scene = share_lights(scene)
+        self.scene = scene
 
 
 def _mtime(path: Path | None) -> tuple[int, int] | None:

@@ -3,14 +3,13 @@
 The editor commits a step when an interaction ends (no widget active, no gizmo or mouse drag in
 progress), so that one slider drag, one gizmo drag or one typed value is one step.
 
-A snapshot's point lights are never changed once committed, so snapshots share the light objects
-that did not change: a step at 10,000 lights costs a list of references, not 10,000 copies. The
-editor changes a light only after copying it out of the snapshots (EditorState.editable_light).
+Scenes are frozen (scene/model.py), so a snapshot is the edited scene itself, and snapshots share every
+light an edit did not replace: a step at 10,000 lights costs a tuple of references, not 10,000 copies,
+and no one can change a committed step afterwards (an assignment raises).
 """
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 
 from lighteditor.scene.model import Scene
@@ -22,12 +21,6 @@ DEFAULT_LIMIT = 500
 class Snapshot:
     scene: Scene
     selected: int | None
-
-
-def share_lights(scene: Scene) -> Scene:
-    """A scene with its own camera, ground, material, sun and light list, sharing the light objects."""
-    return Scene(scene.name, copy.copy(scene.camera), copy.copy(scene.ground), copy.copy(scene.material),
-                 copy.copy(scene.sun), list(scene.point_lights))
 
 
 class History:

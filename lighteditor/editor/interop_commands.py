@@ -9,6 +9,7 @@ Import and the pastes are one undo step each; a failure shows its one line and c
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from lighteditor.editor import dialogs
@@ -100,7 +101,7 @@ class InteropCommands:
                 self.state.notice = Notice(f"Cannot import {Path(path).name}:\nits embedded ground texture cannot "
                                            f"be written ({why})")
                 return
-            result.scene.ground.texture = texture.resolve()
+            result.scene = replace(result.scene, ground=replace(result.scene.ground, texture=texture.resolve()))
             kept = [f"the embedded ground texture is kept as {texture}"]
         self._replace_scene(result.scene)
         self.state.reset_camera()
@@ -179,9 +180,8 @@ class InteropCommands:
         if light is None or index is None:
             return
         target = self.state.scene.point_lights[index]
-        light.name, light.position = target.name, target.position
         self.state.commit()
-        self.state.scene.point_lights[index] = light
+        self.state.set_light(index, replace(light, name=target.name, position=target.position))
         self._edited()
 
     def paste_as_new(self) -> None:
@@ -190,10 +190,10 @@ class InteropCommands:
             return
         lights = self.state.scene.point_lights
         if any(other.name == light.name for other in lights):
-            light.name = unique_name(light.name, lights)
+            light = replace(light, name=unique_name(light.name, lights))
         self.state.commit()
-        lights.append(light)
-        self.state.selected = len(lights) - 1
+        self.state.set_scene(replace(self.state.scene, point_lights=(*lights, light)))
+        self.state.selected = len(lights)
         self._edited()
 
     # ------------------------------------------------------------------------------ undo steps

@@ -1,13 +1,13 @@
 """The Lights window, top to bottom as it appears: sun, material, point lights, falloff.
 
-Each widget edits the scene in place and calls state.touch(); the app turns a finished interaction
-into one undo step.
+Each widget's change makes a new scene (the scene is frozen: dataclasses.replace) and hands it to the state
+(set_scene, set_light); the app turns a finished interaction into one undo step.
 """
 
 from __future__ import annotations
 
-import copy
 import math
+from dataclasses import replace
 
 import numpy as np
 from imgui_bundle import imgui, implot
@@ -76,7 +76,7 @@ class LightsPanel(Panel):
             if state.selected is not None:
                 imgui.separator()
                 imgui.push_id(f"light{state.selected}")
-                draw_selected_light(state, self.panel, state.editable_light(state.selected))
+                draw_selected_light(state, self.panel, state.selected)
                 imgui.pop_id()
         if imgui.collapsing_header("Sun (directional light)", imgui.TreeNodeFlags_.default_open):
             imgui.push_id("sun")
@@ -88,43 +88,45 @@ class LightsPanel(Panel):
 
 def draw_sun(state: EditorState, panel: PanelState) -> None:
     sun = state.scene.sun
-    changed, sun.color = color3("Colour", sun.color)
+    changed, color = color3("Colour", sun.color)
     imgui.set_item_tooltip("C, the sun's colour: ambient = C * Ka, diffuse = C * Kd * dot(N, -L), "
                            "specular = C * Ks * dot(V, R)^p")
-    c_entry, sun.color = panel.colour_entry.draw("sun", sun.color)
+    c_entry, color = panel.colour_entry.draw("sun", color)
     changed |= c_entry
-    c2, sun.ambient_intensity = soft_slider("Ambient", sun.ambient_intensity, 1.0)
+    c2, ambient = soft_slider("Ambient", sun.ambient_intensity, 1.0)
     imgui.set_item_tooltip("Ka: ambient = C * Ka, added at every pixel whatever the direction")
-    c3, sun.diffuse_intensity = soft_slider("Diffuse", sun.diffuse_intensity, 1.0)
+    c3, diffuse = soft_slider("Diffuse", sun.diffuse_intensity, 1.0)
     imgui.set_item_tooltip("Kd: diffuse = C * Kd * dot(N, -L) where the ground faces the sun")
-    azimuth, elevation = direction_to_angles(sun.direction)
+    direction = sun.direction
+    azimuth, elevation = direction_to_angles(direction)
     c4, azimuth = plain_slider("Azimuth", azimuth, -180.0, 180.0, "%.1f deg")
     imgui.set_item_tooltip("L, the sun's direction, turned about the vertical (diffuse uses dot(N, -L))")
     c5, elevation = plain_slider("Elevation", elevation, -90.0, 90.0, "%.1f deg")
     imgui.set_item_tooltip("L's angle above the horizon: -90 shines straight down (dot(N, -L) = 1)")
     if c4 or c5:
-        sun.direction = angles_to_direction(azimuth, max(-90.0, min(90.0, elevation)))
-    c6, vector = vec3_drag("Direction", sun.direction, 0.01, nonzero=True)
+        direction = angles_to_direction(azimuth, max(-90.0, min(90.0, elevation)))
+    c6, vector = vec3_drag("Direction", direction, 0.01, nonzero=True)
     imgui.set_item_tooltip("L as a vector, from the sun towards the scene; normalised on use as the tutorial does")
     if c6 and any(vector):
-        sun.direction = normalized(vector)  # kept normalised, as the tutorial does on the CPU
+        direction = normalized(vector)  # kept normalised, as the tutorial does on the CPU
     help_marker("From the sun towards the scene. Elevation -90 shines straight down.")
-    c7, pad = direction_pad("Direction pad", sun.direction, imgui.get_frame_height() * 5)
+    c7, pad = direction_pad("Direction pad", direction, imgui.get_frame_height() * 5)
     if c7:
-        sun.direction = normalized(pad)
+        direction = normalized(pad)
     if changed or c2 or c3 or c4 or c5 or c6 or c7:
-        state.touch()
+        state.set_scene(replace(state.scene, sun=replace(sun, color=color, ambient_intensity=ambient,
+                                                         diffuse_intensity=diffuse, direction=direction)))
 
 
 def draw_material(state: EditorState) -> None:
     material = state.scene.material
-    c1, material.specular_intensity = soft_slider("Specular intensity", material.specular_intensity, 2.0)
+    c1, intensity = soft_slider("Specular intensity", material.specular_intensity, 2.0)
     imgui.set_item_tooltip("Ks: specular = C * Ks * dot(V, R)^p for the sun and every point light")
-    c2, material.specular_power = soft_slider("Specular power", material.specular_power, 256.0,
-                                              fmt="%.1f", logarithmic=True)
+    c2, power = soft_slider("Specular power", material.specular_power, 256.0, fmt="%.1f", logarithmic=True)
     imgui.set_item_tooltip("p, the Phong exponent of dot(V, R)^p: higher is a smaller, sharper highlight")
     if c1 or c2:
-        state.touch()
+        state.set_scene(replace(state.scene, material=replace(material, specular_intensity=intensity,
+                                                              specular_power=power)))
 
 
 def draw_light_list(state: EditorState, panel: PanelState) -> None:
@@ -160,8 +162,6 @@ def draw_light_list(state: EditorState, panel: PanelState) -> None:
 def _draw_light_row(state: EditorState, i: int, light: PointLight, selection: Selection, shown: list[int]) -> None:
     imgui.push_id(f"row{i}")
     toggled, enabled = imgui.checkbox("##enabled", light.enabled)
-    if toggled:
-        state.editable_light(i).enabled = enabled
     imgui.set_item_tooltip("Enabled (unchecked: muted, still saved)")
     imgui.same_line()
     soloed = state.solo == i
@@ -182,78 +182,85 @@ def _draw_light_row(state: EditorState, i: int, light: PointLight, selection: Se
     if not lit:
         imgui.pop_style_color()
     if toggled:
-        state.touch()
+        state.set_light(i, replace(light, enabled=enabled))
     imgui.pop_id()
 
 
-def draw_selected_light(state: EditorState, panel: PanelState, light: PointLight) -> None:
-    before = copy.deepcopy(light)  # what an edit changed is spread to the other selected lights
-    changed, name = text_input("Name", light.name)
+def draw_selected_light(state: EditorState, panel: PanelState, index: int) -> None:
+    before = state.scene.point_lights[index]  # what an edit changed is spread to the other selected lights
+    key = state.light_key(before)
+    changed, name = text_input("Name", before.name)
     imgui.set_item_tooltip("The light's name in the list and the preset (groups use it without its trailing numbers)")
-    if changed:
-        light.name = name
-    c_colour, light.color = color3("Colour", light.color)
+    c_colour, color = color3("Colour", before.color)
     imgui.set_item_tooltip("C, the light's colour: (ambient + diffuse + specular) / attenuation, each times C")
-    c_entry, light.color = panel.colour_entry.draw(f"light {state.light_key(light)}", light.color, "light")
+    c_entry, color = panel.colour_entry.draw(f"light {key}", color, "light")
     c_colour |= c_entry
-    c_amb, light.ambient_intensity = soft_slider("Ambient", light.ambient_intensity, 1.0)
+    c_amb, ambient = soft_slider("Ambient", before.ambient_intensity, 1.0)
     imgui.set_item_tooltip("Ka: C * Ka, then divided by the attenuation")
-    c_dif, light.diffuse_intensity = soft_slider("Diffuse", light.diffuse_intensity, 2.0)
+    c_dif, diffuse = soft_slider("Diffuse", before.diffuse_intensity, 2.0)
     imgui.set_item_tooltip("Kd: C * Kd * dot(N, -L), L = normalize(P - position), divided by the attenuation")
-    c_pos, light.position = vec3_drag("Position", light.position)
+    c_pos, position = vec3_drag("Position", before.position)
     imgui.set_item_tooltip("The light's origin: L = normalize(P - position), d = |P - position|")
     help_marker("Position at rest; drag the gizmo in the viewport too.")
     edited = changed or c_colour or c_amb or c_dif or c_pos
     imgui.separator_text("Attenuation: constant + linear*d + exp*d^2")
-    att = light.attenuation
-    c1, att.constant = soft_slider("Constant", att.constant, 2.0, fmt="%.4f", hard_min=None, above=0.0,
-                                  why_above=" (the divisor Kc + Kl*d + Ke*d^2 would be 0 at the light)")
+    att = before.attenuation
+    c1, constant = soft_slider("Constant", att.constant, 2.0, fmt="%.4f", hard_min=None, above=0.0,
+                               why_above=" (the divisor Kc + Kl*d + Ke*d^2 would be 0 at the light)")
     imgui.set_item_tooltip("Kc in the divisor Kc + Kl*d + Ke*d^2 (1: full strength at the light; must be > 0)")
-    c2, att.linear = soft_slider("Linear", att.linear, 1.0, fmt="%.4f")
+    c2, linear = soft_slider("Linear", att.linear, 1.0, fmt="%.4f")
     imgui.set_item_tooltip("Kl in the divisor Kc + Kl*d + Ke*d^2: fading in proportion to the distance")
-    c3, att.exp = soft_slider("Exp", att.exp, 2.0, fmt="%.5f", logarithmic=True)
+    c3, exp = soft_slider("Exp", att.exp, 2.0, fmt="%.5f", logarithmic=True)
     imgui.set_item_tooltip("Ke in the divisor Kc + Kl*d + Ke*d^2: the physical 1/d^2 falloff")
     edited |= c1 or c2 or c3
+    attenuation = replace(att, constant=constant, linear=linear, exp=exp) if c1 or c2 or c3 else att
     imgui.set_next_item_width(imgui.calc_item_width() * 0.5)
     _, panel.range_text = number_input("Range", panel.range_text, 1.0, 10.0, lo=1e-6)
     imgui.set_item_tooltip("A reach in world units for 'Set from range' (the Ogre / LearnOpenGL table)")
     imgui.same_line()
     if imgui.button("Set from range") and panel.range_text > 0 and math.isfinite(panel.range_text):
-        light.attenuation = attenuation_for_range(panel.range_text)
+        attenuation = attenuation_for_range(panel.range_text)
         edited = True
     help_marker("Constant, linear and exp for a light that fades out at this range "
                 "(the Ogre / LearnOpenGL table, interpolated)")
-    edited |= draw_motion(panel, light, state.light_key(light))
-    if edited:
-        spread_edit(before, light, panel.selection.others_of(state))
-        state.touch()
+    c_motion, motion = draw_motion(panel, before.motion, key)
+    light = before
+    if edited or c_motion:
+        light = replace(before, name=name, color=color, ambient_intensity=ambient, diffuse_intensity=diffuse,
+                        position=position, attenuation=attenuation, motion=motion)
+        others = panel.selection.others_of(state)
+        spread = spread_edit(before, light, [state.scene.point_lights[i] for i in others])
+        state.set_lights({index: light, **dict(zip(others, spread, strict=True))})
     draw_falloff(state, light)
 
 
-def draw_motion(panel: PanelState, light: PointLight, key: int) -> bool:
-    moving = light.motion is not None
+def draw_motion(panel: PanelState, motion: Motion | None, key: int) -> tuple[bool, Motion | None]:
+    """The motion fields of a light (its identity `key`); whether they changed, and the motion now."""
+    moving = motion is not None
     toggled, moving = imgui.checkbox("Motion", moving)
     help_marker("position + normalize(axis) * amplitude * cos(speed * t + phase)")
     if toggled:
         if moving:
-            light.motion = panel.stashed_motion.pop(key, None) or Motion((0.0, 0.0, 1.0), 2.0, 1.0, 0.0)
+            motion = panel.stashed_motion.pop(key, None) or Motion((0.0, 0.0, 1.0), 2.0, 1.0, 0.0)
         else:
-            panel.stashed_motion[key] = light.motion  # type: ignore[assignment]
-            light.motion = None
-    motion = light.motion
+            panel.stashed_motion[key] = motion  # type: ignore[assignment]
+            motion = None
     if motion is None:
-        return toggled
+        return toggled, None
     c1, axis = vec3_drag("Axis", motion.axis, 0.01, nonzero=True)
     imgui.set_item_tooltip("axis in position(t) = position + normalize(axis) * amplitude * cos(speed * t + phase)")
-    if c1 and any(axis):
-        motion.axis = axis
-    c2, motion.amplitude = soft_slider("Amplitude", motion.amplitude, 20.0, hard_min=None)
+    if not (c1 and any(axis)):
+        axis = motion.axis
+    c2, amplitude = soft_slider("Amplitude", motion.amplitude, 20.0, hard_min=None)
     imgui.set_item_tooltip("amplitude (world units) in position + normalize(axis) * amplitude * cos(speed * t + phase)")
-    c3, motion.speed = soft_slider("Speed", motion.speed, 5.0, hard_min=None, soft_min=-5.0, fmt="%.3f rad/s")
+    c3, speed = soft_slider("Speed", motion.speed, 5.0, hard_min=None, soft_min=-5.0, fmt="%.3f rad/s")
     imgui.set_item_tooltip("speed (radians per second) in cos(speed * t + phase)")
-    c4, motion.phase = soft_slider("Phase", motion.phase, math.pi, hard_min=None, soft_min=-math.pi, fmt="%.4f rad")
+    c4, phase = soft_slider("Phase", motion.phase, math.pi, hard_min=None, soft_min=-math.pi, fmt="%.4f rad")
     imgui.set_item_tooltip("phase (radians) in cos(speed * t + phase)")
-    return toggled or c1 or c2 or c3 or c4
+    changed = toggled or c1 or c2 or c3 or c4
+    if c1 or c2 or c3 or c4:
+        motion = Motion(axis, amplitude, speed, phase)
+    return changed, motion
 
 
 def draw_falloff(state: EditorState, light: PointLight) -> None:

@@ -1,7 +1,7 @@
 """Several lights at once: a selection around the editor's one `selected` light, edits spread over it, and the
 light list's filter box and name-prefix groups.
 
-An edit made in the selected light's fields is spread to the other selected lights in the same frame, so the
+An edit made in the selected light's fields is spread to the other selected lights in the same edit, so the
 app's end-of-interaction commit records all of it as one undo step. Intensities change relatively (each light
 keeps its own, times the same factor); a position moves by the same offset; other fields take the new value.
 The name is never spread.
@@ -9,9 +9,8 @@ The name is never spread.
 
 from __future__ import annotations
 
-import copy
 import re
-from dataclasses import fields
+from dataclasses import fields, replace
 
 from imgui_bundle import imgui
 
@@ -29,25 +28,31 @@ def name_prefix(name: str) -> str:
     return (match.group(1) if match else name).strip() or name.strip()
 
 
-def spread_edit(before: PointLight, after: PointLight, others: list[PointLight]) -> None:
-    """Apply to `others` the change that turned `before` into `after` (one light's fields)."""
+def spread_edit(before: PointLight, after: PointLight, others: list[PointLight]) -> list[PointLight]:
+    """`others` with the change that turned `before` into `after` (one light's fields) applied to each."""
+    changed = {}
     for f in fields(PointLight):
         old, new = getattr(before, f.name), getattr(after, f.name)
-        if old == new or f.name == "name":
-            continue
-        for light in others:
-            if f.name in RELATIVE:
-                setattr(light, f.name, getattr(light, f.name) * new / old if old > 0 else new)
-            elif f.name == "position":
-                light.position = tuple(p + n - o for p, n, o in zip(light.position, new, old, strict=True))
-            elif f.name in ("attenuation", "motion") and old is not None and new is not None \
-                    and getattr(light, f.name) is not None:
-                part = getattr(light, f.name)
-                for sub in fields(new):
-                    if getattr(old, sub.name) != getattr(new, sub.name):
-                        setattr(part, sub.name, copy.deepcopy(getattr(new, sub.name)))
-            else:
-                setattr(light, f.name, copy.deepcopy(new))
+        if old != new and f.name != "name":
+            changed[f.name] = (old, new)
+    return [_spread(light, changed) for light in others]
+
+
+def _spread(light: PointLight, changed: dict[str, tuple[object, object]]) -> PointLight:
+    values = {}
+    for name, (old, new) in changed.items():
+        if name in RELATIVE:
+            values[name] = getattr(light, name) * new / old if old > 0 else new  # type: ignore[operator]
+        elif name == "position":
+            values[name] = tuple(p + n - o for p, n, o in zip(light.position, new, old, strict=True))  # type: ignore
+        elif name in ("attenuation", "motion") and old is not None and new is not None \
+                and getattr(light, name) is not None:
+            parts = {sub.name: getattr(new, sub.name) for sub in fields(new)  # type: ignore[arg-type]
+                     if getattr(old, sub.name) != getattr(new, sub.name)}
+            values[name] = replace(getattr(light, name), **parts)
+        else:
+            values[name] = new  # frozen: shared safely
+    return replace(light, **values)
 
 
 def matching(names: list[str], text: str, group: str) -> list[int]:
@@ -77,10 +82,10 @@ class Selection:
             chosen.add(state.selected)
         return sorted(chosen)
 
-    def others_of(self, state: EditorState) -> list[PointLight]:
-        """The other selected lights, ready to be changed (copied out of the undo history as needed)."""
+    def others_of(self, state: EditorState) -> list[int]:
+        """The indices of the other selected lights."""
         count = len(state.scene.point_lights)
-        return [state.editable_light(i) for i in sorted(self.others) if i != state.selected and i < count]
+        return [i for i in sorted(self.others) if i != state.selected and i < count]
 
     def keep_valid(self, state: EditorState) -> None:
         """Lights were added or deleted: indices moved, so the selection is the selected light alone."""

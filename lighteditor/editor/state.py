@@ -1,11 +1,11 @@
 """Everything the editor knows besides the widgets: the document, the view and the history (no GL, no UI).
 
-Panels edit `scene` in place and call `touch()`; `end_frame()` turns a finished interaction into
-one undo step. The view camera is editor state, not part of the preset, until "Save camera".
+Scenes are frozen (scene/model.py): panels edit by putting a new scene in place (`set_light`, `set_scene`,
+which call `touch()`); `end_frame()` turns a finished interaction into one undo step. The view camera is
+editor state, not part of the preset, until "Save camera".
 
-A point light is changed only through `editable_light(i)`: the edited scene shares its light
-objects with the undo history (history.py) until one is copied out to be changed, so that a
-committed edit, an undo or a redo costs a list of references whatever the light count.
+The edited scene shares every light it did not replace with the undo history (history.py), so a committed
+edit, an undo or a redo costs a tuple of references whatever the light count.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from pathlib import Path
 from lighteditor.editor.camera_control import free_position, seen_position, zoom, zoom_limits
 from lighteditor.editor.checks import SceneChecker
 from lighteditor.editor.document import Document
-from lighteditor.editor.history import History, Snapshot, share_lights
+from lighteditor.editor.history import History, Snapshot
 from lighteditor.gpu.options import DEFAULT_METHOD, RenderOptions
 from lighteditor.scene.light_table import lit_indices
 from lighteditor.scene.model import Camera, PointLight, Scene
@@ -65,7 +65,6 @@ class EditorState:
     _period_cache: tuple[int, float] = (-1, DEFAULT_PERIOD)
     _lit_cache: tuple[tuple[int, int | None], int] = ((-1, None), 0)
     _motion_cache: tuple[int, bool] = (-1, False)
-    _private: dict[int, PointLight] = field(default_factory=dict)  # lights copied out of the history
     _keys: dict[int, tuple[PointLight, int]] = field(default_factory=dict)  # a light's identity (light_key)
     _checker: SceneChecker = field(default_factory=SceneChecker)
     _next_key: int = 0
@@ -88,7 +87,6 @@ class EditorState:
         self.playing = document.scene.has_motion  # the tutorial's chase plays when it opens
         self.history.clear()
         self._committed = Snapshot(document.saved, self.selected)
-        self._private.clear()
         self._keys.clear()
         self._checker.known_good(document.saved.point_lights)  # loaded, so validated
         self._pending = False
@@ -167,8 +165,7 @@ class EditorState:
         self.history.record(self._committed)
         self._checker.trust(scene.point_lights)  # loaded, so validated
         self._committed = Snapshot(scene, self.selected)
-        self.document.scene = share_lights(scene)
-        self._private.clear()
+        self.document.scene = scene
         lights = len(scene.point_lights)
         if self.selected is not None and self.selected >= lights:
             self.selected = 0 if lights else None
@@ -197,23 +194,28 @@ class EditorState:
         self.revision += 1
         self._pending = True
 
-    def editable_light(self, index: int) -> PointLight:
-        """The light at `index`, ready to be changed in place: copied out of the undo history first
-        if it is still shared with it (once per light and committed edit)."""
-        lights = self.scene.point_lights
-        light = lights[index]
-        if self._private.get(id(light)) is not light:
-            original, light = light, light.copy()
-            key = self._keys.get(id(original))
-            if key is not None and key[0] is original:
-                self._keys[id(light)] = (light, key[1])  # the copy is the same light
-            lights[index] = light
-            self._private[id(light)] = light
-        return light
+    def set_scene(self, scene: Scene) -> None:
+        """An edit: `scene` (made from this one by dataclasses.replace) is the edited scene from now."""
+        self.document.scene = scene
+        self.touch()
 
-    def is_private(self, light: PointLight) -> bool:
-        """True for a light copied out of the history since the last commit (it may change in place)."""
-        return self._private.get(id(light)) is light
+    def set_lights(self, changed: dict[int, PointLight]) -> None:
+        """An edit of some lights: index -> the light that takes that place (made by dataclasses.replace from the
+        one there: it keeps that light's identity, light_key). The other lights stay the same objects."""
+        if not changed:
+            return
+        lights = list(self.scene.point_lights)
+        for index, light in changed.items():
+            old = lights[index]
+            key = self._keys.get(id(old))
+            if key is not None and key[0] is old and light is not old:
+                self._keys[id(light)] = (light, key[1])  # the edited light is the same light
+            lights[index] = light
+        self.set_scene(replace(self.scene, point_lights=tuple(lights)))
+
+    def set_light(self, index: int, light: PointLight) -> None:
+        """An edit of one light (see set_lights)."""
+        self.set_lights({index: light})
 
     def light_key(self, light: PointLight) -> int:
         """A number that names this light while it is edited, copied and undone (not its list index)."""
@@ -225,9 +227,8 @@ class EditorState:
         return key[1]
 
     def snapshot(self) -> Snapshot:
-        """The scene as it is now, for the history: the lights become shared (and so unchangeable)."""
-        self._private.clear()
-        return Snapshot(share_lights(self.scene), self.selected)
+        """The scene as it is now, for the history (the scene itself: it is frozen)."""
+        return Snapshot(self.scene, self.selected)
 
     def end_frame(self, interacting: bool) -> None:
         """Commit the finished interaction as one undo step (one slider drag = one step)."""
@@ -254,8 +255,7 @@ class EditorState:
             return
         if self.view_camera == self.scene.camera:  # the view shows the preset's camera: it follows it back
             self.view_camera = copy.copy(snapshot.scene.camera)
-        self.document.scene = share_lights(snapshot.scene)
-        self._private.clear()
+        self.document.scene = snapshot.scene
         lights = len(self.scene.point_lights)
         self.selected = snapshot.selected if snapshot.selected is None or snapshot.selected < lights else None
         if self.solo is not None and self.solo >= lights:
@@ -272,22 +272,17 @@ class EditorState:
         position = seen_position(self.view_camera, self.scene.ground, self.view_aspect)
         position = free_position(self.view_camera, position, [light.position for light in lights])
         light = PointLight(name=unique_name("light", lights), position=position)
-        self._private[id(light)] = light
-        lights.append(light)
-        self.selected = len(lights) - 1
-        self.touch()
+        self.selected = len(lights)
+        self.set_scene(replace(self.scene, point_lights=(*lights, light)))
 
     def deselect(self) -> None:
         self.selected = None
 
     def duplicate_light(self, index: int) -> None:
         lights = self.scene.point_lights
-        copy_ = lights[index].copy()
-        copy_.name = unique_name(copy_.name, lights)
-        self._private[id(copy_)] = copy_
-        lights.insert(index + 1, copy_)
+        twin = replace(lights[index], name=unique_name(lights[index].name, lights))  # a light of its own
         self.selected = index + 1
-        self.touch()
+        self.set_scene(replace(self.scene, point_lights=(*lights[:index + 1], twin, *lights[index + 1:])))
 
     def delete_light(self, index: int) -> None:
         self.delete_lights([index])
@@ -299,8 +294,9 @@ class EditorState:
         doomed = sorted({index for index in indices if 0 <= index < len(lights)})  # a stale selection: no crash
         if not doomed:
             return
-        for index in reversed(doomed):
-            del lights[index]
+        gone = set(doomed)
+        lights = tuple(light for index, light in enumerate(lights) if index not in gone)
+        self.document.scene = replace(self.scene, point_lights=lights)
         self.selected = min(doomed[0], len(lights) - 1) if lights else None
         if self.solo in doomed:
             self.solo = None
@@ -318,8 +314,7 @@ class EditorState:
         self.view_camera = zoom(self.view_camera, steps, zoom_limits(self.scene))
 
     def save_camera(self) -> None:
-        self.scene.camera = copy.copy(self.view_camera)
-        self.touch()
+        self.set_scene(replace(self.scene, camera=self.view_camera))
 
     def view_scene(self) -> Scene:
         """The scene as the viewport draws it: the view camera in place of the preset's."""
@@ -355,7 +350,7 @@ class EditorState:
             self.time = (self.time + seconds) % self.period
 
 
-def unique_name(base: str, lights: list[PointLight]) -> str:
+def unique_name(base: str, lights: Iterable[PointLight]) -> str:
     names = {light.name for light in lights}
     stem = base.rstrip("0123456789 ").strip() or "light"
     n = 1

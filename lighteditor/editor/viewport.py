@@ -65,7 +65,7 @@ class SceneLights:
     after an edit only the lights that changed are read again (a full read costs ~30 ms at 10,000)."""
 
     def __init__(self) -> None:
-        self._lights: list[PointLight] = []
+        self._lights: tuple[PointLight, ...] = ()
         self._table: LightTable | None = None
         self._revision = -1
 
@@ -77,9 +77,8 @@ class SceneLights:
         if table is None or len(lights) != len(self._lights):
             table = LightTable.from_lights(list(range(len(lights))), lights)
         else:
-            # A light that is not the object read last time, or that may have changed in place since.
-            changed = [i for i, (new, old) in enumerate(zip(lights, self._lights, strict=True))
-                       if new is not old or state.is_private(new)]
+            # A light that is not the object read last time (lights are frozen: the same object, the same light)
+            changed = [i for i, (new, old) in enumerate(zip(lights, self._lights, strict=True)) if new is not old]
             if len(changed) > len(lights) // 4:
                 table = LightTable.from_lights(list(range(len(lights))), lights)
             elif changed:
@@ -88,7 +87,7 @@ class SceneLights:
                 for name, column in columns.items():
                     column[changed] = getattr(rows, name)
                 table = LightTable(**columns)
-        self._lights, self._table, self._revision = list(lights), table, state.revision
+        self._lights, self._table, self._revision = lights, table, state.revision
         return table
 
 
@@ -167,7 +166,7 @@ class Viewport:
         if not interactive and self._paint_elsewhere(state, full_size):
             if wanted != self._asked:  # the last picture stays up until the painter's comes
                 self._asked = wanted
-                table, scene = self.light_table(state), painted_scene(state)
+                table, scene = self.light_table(state), state.view_scene()  # frozen: safe in another thread
                 self.painter.submit(self.shader_generation, paint_picture, wanted, scene, full_size, state.time,
                                     self._painter_options(state, scene, table, full_size), table)
             return
@@ -464,10 +463,9 @@ class Viewport:
         gizmo.set_drawlist(imgui.get_window_draw_list())
         gizmo.set_rect(self.image_min.x, self.image_min.y, size[0], size[1])
         if gizmo.manipulate(view, proj, gizmo.OPERATION.translate, gizmo.MODE.world, model):
-            light = state.editable_light(state.selected)
             moved = model.values[12:15]
-            light.position = tuple(float(p + (m - s)) for p, m, s in zip(light.position, moved, shown, strict=True))
-            state.touch()
+            position = tuple(float(p + (m - s)) for p, m, s in zip(light.position, moved, shown, strict=True))
+            state.set_light(state.selected, replace(light, position=position))
         return gizmo.is_using()
 
 
@@ -477,11 +475,3 @@ def _wake() -> None:
 
     glfw.post_empty_event()  # the idling loop draws the painter's picture at once
 
-
-def painted_scene(state: EditorState) -> Scene:
-    """The view's scene as the painter gets it: nothing the UI thread changes afterwards. Committed lights are
-    never changed (history.py) and are shared; one still being edited in place is copied, as is the list."""
-    scene = state.scene
-    lights = [light.copy() if state.is_private(light) else light for light in scene.point_lights]
-    return Scene(scene.name, copy.copy(state.view_camera), copy.copy(scene.ground), copy.copy(scene.material),
-                 copy.copy(scene.sun), lights)

@@ -10,6 +10,7 @@ to 3 significant digits so that the printed factor, given back as --intensity-sc
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -43,10 +44,11 @@ def exposure_for(scene: Scene) -> float | None:
     return float(f"{EXPOSURE_TARGET / brightest:.3g}")
 
 
-def scale_intensities(scene: Scene, factor: float) -> None:
-    """Every light's ambient and diffuse intensity times the factor (colours and falloff kept)."""
-    scene.sun.ambient_intensity *= factor
-    scene.sun.diffuse_intensity *= factor
-    for light in scene.point_lights:
-        light.ambient_intensity *= factor
-        light.diffuse_intensity *= factor
+def scale_intensities(scene: Scene, factor: float) -> Scene:
+    """The scene with every light's ambient and diffuse intensity times the factor (colours and falloff kept)."""
+    sun = scene.sun
+    return replace(scene, sun=replace(sun, ambient_intensity=sun.ambient_intensity * factor,
+                                      diffuse_intensity=sun.diffuse_intensity * factor),
+                   point_lights=[replace(light, ambient_intensity=light.ambient_intensity * factor,
+                                         diffuse_intensity=light.diffuse_intensity * factor)
+                                 for light in scene.point_lights])

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 from urllib.parse import unquote
@@ -98,7 +98,7 @@ def import_gltf(path: str | Path, ground_like: Scene | None = None, fallback_gro
     if _own_extras(gltf.document) is not None or any(_own_kind(_entry(node.data)) for node in nodes):
         result = _import_own(gltf, nodes, path, intensity_scale)
         if ground_like is not None:  # asked for on the command line: it wins over the file's own ground
-            result.scene.ground, result.scene.material = ground_like.ground, ground_like.material
+            result.scene = replace(result.scene, ground=ground_like.ground, material=ground_like.material)
             result.texture_png = None
     else:
         result = _import_foreign(gltf.document, nodes, path, ground_like, fallback_ground, intensity_scale)
@@ -347,9 +347,9 @@ def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path, intensity_scale:
         raise GltfError(f"{name}: extras.{EXTRAS_KEY}", str(error)) from None
     if stated is None:
         warnings.append(f"{name}: the scene's lighteditor entry is lost: the name is the file's")
-    _moved(scene, pieces, [(i, part[1]) for i, part in enumerate(lights) if not isinstance(part, _GltfPart)],
+    scene = _moved(scene, pieces, [(i, part[1]) for i, part in enumerate(lights) if not isinstance(part, _GltfPart)],
            name, warnings)
-    _fill_lost(scene, lost, document, nodes, lost_sun, lost_camera, scale, name, warnings)
+    scene = _fill_lost(scene, lost, document, nodes, lost_sun, lost_camera, scale, name, warnings)
     from_gltf = [part.label for part in lights if isinstance(part, _GltfPart)]
     if from_gltf:
         warnings.append(f"{name}: lighteditor's entries of {len(from_gltf)} light(s) are lost: "
@@ -359,7 +359,7 @@ def _import_own(gltf: GltfFile, nodes: list[_Node], path: Path, intensity_scale:
     elif intensity_scale is not None:  # said, so that the flag is not thought to have done something
         notes.append(f"{name}: --intensity-scale is not applied: lighteditor's entries hold the preset's own "
                      "intensities (it applies to lights whose entries a tool dropped)")
-    _mute_hidden(scene, [part.node if isinstance(part, _GltfPart) else part[1] for part in lights], name,
+    scene = _mute_hidden(scene, [part.node if isinstance(part, _GltfPart) else part[1] for part in lights], name,
                  result.notes)
     _check_camera(scene, name, warnings)
     result.scene = scene
@@ -375,40 +375,40 @@ def _light_label(document: dict[str, Any], node: _Node, count: int) -> Any:
 def _lost_light(part: _GltfPart, scale: float) -> PointLight:
     assert part.light is not None
     light = point_from_gltf(part.light, part.label, _position(part.node))
-    light.enabled = part.light.intensity > 0.0  # our export writes a muted light as intensity 0
-    light.diffuse_intensity *= scale
-    return light
+    # our export writes a muted light as intensity 0
+    return replace(light, enabled=part.light.intensity > 0.0, diffuse_intensity=light.diffuse_intensity * scale)
 
 
 def _fill_lost(scene: Scene, lost: list[str], document: dict[str, Any], nodes: list[_Node],
                lost_sun: _GltfPart | None, lost_camera: _Node | None, scale: float, name: str,
-               warnings: list[str]) -> None:
-    """The parts whose entries a tool dropped, from the glTF data as a foreign file's are."""
+               warnings: list[str]) -> Scene:
+    """The scene with the parts whose entries a tool dropped, from the glTF data as a foreign file's are."""
     if "ground" in lost:
         found = _file_ground(document, nodes, scene.point_lights)
-        scene.ground = found.ground if found else _ground(scene.point_lights)
+        scene = replace(scene, ground=found.ground if found else _ground(scene.point_lights))
         warnings.append(f"{name}: lighteditor's ground entry is lost: the ground is "
                         f"{found.how if found else 'made around the lights'}, with the checker")
     if "material" in lost:
-        scene.material = Material()
+        scene = replace(scene, material=Material())
         warnings.append(f"{name}: lighteditor's material entry is lost: the material has no highlight")
     if "sun" in lost:
         if lost_sun is not None and lost_sun.light is not None:
-            scene.sun = sun_from_gltf(lost_sun.light, _axis(lost_sun.node, (0.0, 0.0, -1.0), name))
-            scale_intensities(Scene(sun=scene.sun), scale)
+            sun = sun_from_gltf(lost_sun.light, _axis(lost_sun.node, (0.0, 0.0, -1.0), name))
+            scene = replace(scene, sun=scale_intensities(Scene(sun=sun), scale).sun)
             warnings.append(f"{name}: lighteditor's sun entry is lost: the sun is the directional light "
                             f"{lost_sun.label!r}")
         else:
-            scene.sun = _no_sun()
+            scene = replace(scene, sun=_no_sun())
             warnings.append(f"{name}: lighteditor's sun entry and the directional light are lost: the sun is off")
     if "camera" in lost:
         if lost_camera is not None:
-            scene.camera = _camera(document, lost_camera, name, warnings)
+            scene = replace(scene, camera=_camera(document, lost_camera, name, warnings))
             warnings.append(f"{name}: lighteditor's camera entry is lost: the camera is the glTF camera node")
         else:
-            scene.camera = _default_camera(scene.ground)
+            scene = replace(scene, camera=_default_camera(scene.ground))
             warnings.append(f"{name}: lighteditor's camera entry and the camera node are lost: the camera "
                             "looks at the ground's centre from above its front edge")
+    return scene
 
 
 def _light_order(node: _Node, walked: int) -> int:
@@ -431,9 +431,9 @@ def _expected_placements(scene: Scene, lights: list[tuple[int, _Node]]) -> dict[
 
 
 def _moved(scene: Scene, pieces: dict[str, tuple[dict[str, Any], _Node | None] | None],
-           lights: list[tuple[int, _Node]], name: str, warnings: list[str]) -> None:
+           lights: list[tuple[int, _Node]], name: str, warnings: list[str]) -> Scene:
     """One rule for every part of our file: where its node no longer stands where our export put it (a tool
-    added a parent, a user moved it), the part goes where the node is, moved as the node moved."""
+    added a parent, a user moved it), the part goes where the node is, moved as the node moved. The scene so moved."""
     expected = _expected_placements(scene, lights)
     light_of = {id(node): i for i, node in lights}
     nodes = {key: value[1] for key, value in pieces.items() if value is not None and value[1] is not None}
@@ -453,31 +453,36 @@ def _moved(scene: Scene, pieces: dict[str, tuple[dict[str, Any], _Node | None] |
                 kept.append("the ground (its node is turned or scaled, and lighteditor's ground is a level, "
                             "axis-aligned quad: it stays where the extras put it)")
                 continue
-            scene.ground.origin = _moved_point(delta, scene.ground.origin)
+            scene = replace(scene, ground=replace(scene.ground, origin=_moved_point(delta, scene.ground.origin)))
             moved.append("the ground")
         elif key == "camera":
             cam = scene.camera
-            cam.position, cam.target = _moved_point(delta, cam.position), _moved_point(delta, cam.target)
-            cam.up = _unit(linear @ np.asarray(cam.up))
+            scene = replace(scene, camera=replace(cam, position=_moved_point(delta, cam.position),
+                                                  target=_moved_point(delta, cam.target),
+                                                  up=_unit(linear @ np.asarray(cam.up))))
             moved.append("the camera")
         elif key == "sun":
             if shifted_only:  # a sun has no position: only a turn changes it
                 continue
-            scene.sun.direction = _unit(linear @ np.asarray(scene.sun.direction))
+            scene = replace(scene, sun=replace(scene.sun, direction=_unit(linear @ np.asarray(scene.sun.direction))))
             moved.append("the sun")
         else:
-            light = scene.point_lights[light_of[id(node)]]
-            light.position = _moved_point(delta, light.position)
+            index = light_of[id(node)]
+            light = scene.point_lights[index]
+            light = replace(light, position=_moved_point(delta, light.position))
             if light.motion is not None and not shifted_only:
                 axis = linear @ np.asarray(light.motion.axis)
                 stretch = float(np.linalg.norm(axis) / np.linalg.norm(light.motion.axis))
-                light.motion.axis, light.motion.amplitude = _unit(axis), light.motion.amplitude * stretch
+                light = replace(light, motion=replace(light.motion, axis=_unit(axis),
+                                                      amplitude=light.motion.amplitude * stretch))
+            scene = replace(scene, point_lights=(*scene.point_lights[:index], light, *scene.point_lights[index + 1:]))
             moved.append(f"light {light.name!r}")
     if moved:
         warnings.append(f"{name}: moved since lighteditor wrote it, so placed where its node is now: "
                         f"{', '.join(moved)}")
     for why in kept:
         warnings.append(f"{name}: not moved with its node: {why}")
+    return scene
 
 
 def _moved_point(delta: np.ndarray, point: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -490,14 +495,16 @@ def _unit(v: np.ndarray) -> tuple[float, float, float]:
     return (float(v[0]), float(v[1]), float(v[2]))
 
 
-def _mute_hidden(scene: Scene, light_nodes: list[_Node], name: str, notes: list[str]) -> None:
-    hidden = [light for light, node in zip(scene.point_lights, light_nodes, strict=True)
-              if not node.visible and light.enabled]
-    for light in hidden:
-        light.enabled = False
-    if hidden:
+def _mute_hidden(scene: Scene, light_nodes: list[_Node], name: str, notes: list[str]) -> Scene:
+    """The scene with the lights hidden by KHR_node_visibility muted."""
+    muted = [not node.visible and light.enabled for light, node in zip(scene.point_lights, light_nodes, strict=True)]
+    if any(muted):
+        hidden = [light for light, mute in zip(scene.point_lights, muted, strict=True) if mute]
+        scene = replace(scene, point_lights=[replace(light, enabled=False) if mute else light
+                                             for light, mute in zip(scene.point_lights, muted, strict=True)])
         notes.append(f"{name}: hidden by KHR_node_visibility, so imported muted: "
                      f"{', '.join(repr(light.name) for light in hidden)}")
+    return scene
 
 
 def _file_image(gltf: GltfFile, path: Path) -> tuple[bytes | None, str]:
@@ -618,9 +625,9 @@ def _import_foreign(document: dict[str, Any], nodes: list[_Node], path: Path, gr
         camera = given.camera if given else _default_camera(ground)
     scene = Scene(name=_scene_name(document) or path.stem, camera=camera, ground=ground, material=material,
                   sun=sun, point_lights=lights)
-    _mute_hidden(scene, light_nodes, name, notes)
-    _expose(scene, intensity_scale, name, result)
-    for light, where in zip(lights, sources, strict=True):
+    scene = _mute_hidden(scene, light_nodes, name, notes)
+    scene = _expose(scene, intensity_scale, name, result)
+    for light, where in zip(scene.point_lights, sources, strict=True):
         if not light.diffuse_intensity <= FLOAT32_MAX:
             raise GltfError(f"{where}.intensity", f"is too large for lighteditor (its diffuse intensity "
                             f"{light.diffuse_intensity:g} would pass {FLOAT32_MAX:g})")
@@ -634,7 +641,7 @@ def _import_foreign(document: dict[str, Any], nodes: list[_Node], path: Path, gr
     return result
 
 
-def _expose(scene: Scene, intensity_scale: float | None, name: str, result: ImportResult) -> None:
+def _expose(scene: Scene, intensity_scale: float | None, name: str, result: ImportResult) -> Scene:
     """One factor for all the file's intensities (module exposure), or the one asked for."""
     if intensity_scale is not None:
         factor = intensity_scale
@@ -647,8 +654,8 @@ def _expose(scene: Scene, intensity_scale: float | None, name: str, result: Impo
             f"ground to a summed light of {EXPOSURE_TARGET:g} (--intensity-scale S sets it; 1 keeps the file's "
             "numbers)" if chosen is not None else
             f"{name}: exposure: no light reaches the ground: the file's intensities are kept (x 1)")
-    scale_intensities(scene, factor)
     result.intensity_scale = factor
+    return scale_intensities(scene, factor)
 
 
 def _file_ground(document: dict[str, Any], nodes: list[_Node], lights: list[PointLight]) -> GeometryGround | None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Iterable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -25,10 +25,9 @@ def is_lit(light: PointLight, index: int, solo: int | None) -> bool:
 def as_lit(scene: Scene, solo: int | None) -> Scene:
     """A copy of `scene` with only its lit lights (is_lit) enabled: what the viewport draws, as a plain scene for
     what else must see the same lights (the float64 reference, a measurement)."""
-    lit = scene.copy()
-    for index, light in enumerate(lit.point_lights):
-        light.enabled = is_lit(light, index, solo)
-    return lit
+    lights = [light if light.enabled == is_lit(light, index, solo) else replace(light, enabled=not light.enabled)
+              for index, light in enumerate(scene.point_lights)]
+    return replace(scene, point_lights=lights)
 
 
 def lit_indices(lights: list[PointLight], solo: int | None = None) -> list[int]:
@@ -53,6 +52,11 @@ class LightTable:
     motion_amplitude: np.ndarray  # 0 where there is no motion
     motion_speed: np.ndarray
     motion_phase: np.ndarray
+
+    def __post_init__(self) -> None:
+        # Read-only, as the scene it comes from: a table is shared by the viewport, the painter and the workers
+        for f in fields(self):
+            getattr(self, f.name).flags.writeable = False
 
     @classmethod
     def from_scene(cls, scene: Scene, solo: int | None = None) -> LightTable:

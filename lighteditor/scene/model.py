@@ -1,12 +1,13 @@
 """The scene as plain data: what the tutorial's shader consumes and no more.
 
 No GL and no UI here: the renderer, the CPU reference, the presets and the editor all read these
-objects. Vectors are tuples so that a scene can be copied, compared and hashed cheaply.
+objects. Everything is frozen (frozen dataclasses, tuples; an edit is dataclasses.replace): a scene handed
+to the undo history, the autosave writer or a worker thread cannot change behind its back, and sharing
+unchanged parts (10,000 lights across undo steps) is safe by construction, not by a rule to remember.
 """
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +20,7 @@ CHECKER = "checker"
 """Ground.texture value for the built-in checkerboard in the tutorial's colours."""
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class Camera:
     """A right-handed look-at camera with a vertical field of view in degrees."""
 
@@ -31,7 +32,7 @@ class Camera:
     far: float = 50.0
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class Ground:
     """The tutorial's terrain: one quad on the plane y = origin.y, normal +y, uv 0..1 across it.
 
@@ -43,7 +44,7 @@ class Ground:
     texture: str | Path | None = CHECKER
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class Material:
     specular_intensity: float = 0.0
     specular_power: float = 0.0
@@ -54,7 +55,7 @@ class Material:
         return self.specular_intensity > 0.0
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class DirectionalLight:
     """The sun: a direction (from the light towards the scene), no origin, no falloff."""
 
@@ -64,7 +65,7 @@ class DirectionalLight:
     direction: Vec3 = (-1.0, -1.0, 0.0)
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class Attenuation:
     """The light is divided by constant + linear * d + exp * d^2 (the tutorial's names)."""
 
@@ -73,7 +74,7 @@ class Attenuation:
     exp: float = 0.0
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class Motion:
     """position(t) = position + normalize(axis) * amplitude * cos(speed * t + phase), t in seconds."""
 
@@ -83,7 +84,7 @@ class Motion:
     phase: float = 0.0
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class PointLight:
     name: str = "light"
     enabled: bool = True
@@ -95,11 +96,8 @@ class PointLight:
     motion: Motion | None = None
 
     def copy(self) -> PointLight:
-        """A copy that shares nothing mutable (field by field: deepcopy is ~30x slower at 10,000 lights)."""
-        a, m = self.attenuation, self.motion
-        return PointLight(self.name, self.enabled, self.color, self.ambient_intensity, self.diffuse_intensity,
-                          self.position, Attenuation(a.constant, a.linear, a.exp),
-                          None if m is None else Motion(m.axis, m.amplitude, m.speed, m.phase))
+        """The light itself: it is frozen, so a copy could never differ from it."""
+        return self
 
     def position_at(self, time: float) -> Vec3:
         base = np.asarray([self.position], dtype=np.float64)
@@ -111,19 +109,22 @@ class PointLight:
         return (float(moved[0, 0]), float(moved[0, 1]), float(moved[0, 2]))
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class Scene:
     name: str = "untitled"
     camera: Camera = field(default_factory=lambda: Camera((5.0, 1.0, -3.0), (5.0, 1.0, -2.0)))
     ground: Ground = field(default_factory=Ground)
     material: Material = field(default_factory=Material)
     sun: DirectionalLight = field(default_factory=DirectionalLight)
-    point_lights: list[PointLight] = field(default_factory=list)
+    point_lights: tuple[PointLight, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.point_lights, tuple):  # a list given is taken as a tuple: no one can append to it
+            object.__setattr__(self, "point_lights", tuple(self.point_lights))
 
     def copy(self) -> Scene:
-        """A copy that shares nothing mutable (vectors are tuples, so they may be shared)."""
-        return Scene(self.name, copy.copy(self.camera), copy.copy(self.ground), copy.copy(self.material),
-                     copy.copy(self.sun), [light.copy() for light in self.point_lights])
+        """The scene itself: it is frozen, so a copy could never differ from it."""
+        return self
 
     @property
     def has_motion(self) -> bool:
