@@ -76,9 +76,11 @@ def high_light():
     from lighteditor.util.resources import presets_dir
 
     def make(height: float = 8.0):
+        from dataclasses import replace
+
         scene = load_preset(presets_dir() / "tutorial20.json")
-        scene.point_lights = [PointLight("high", True, (1.0, 0.9, 0.8), 0.1, 0.9, (5.0, height, 8.0),
-                                         Attenuation(1.0, 0.05, 0.0), Motion((1.0, 0.0, 0.0), 1.0, 0.5, 0.0))]
-        return scene
+        return replace(scene, point_lights=[PointLight("high", True, (1.0, 0.9, 0.8), 0.1, 0.9, (5.0, height, 8.0),
+                                                       Attenuation(1.0, 0.05, 0.0),
+                                                       Motion((1.0, 0.0, 0.0), 1.0, 0.5, 0.0))])
 
     return make

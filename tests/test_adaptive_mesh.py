@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from scene_edits import with_light
 
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.maths.accuracy import compare, interior
@@ -119,10 +120,9 @@ def test_the_mesh_is_rebuilt_when_the_lights_move_and_kept_when_nothing_changes(
 
 
 def test_a_highlight_narrower_than_the_finest_cell_is_reported_not_met():
-    scene = _preset("studio")
-    scene.material = Material(1.0, 5000.0)
-    scene.point_lights = [PointLight("pin", True, (1.0, 1.0, 1.0), 0.0, 1.0, (5.0, 0.002, 10.0),
-                                     Attenuation(1.0, 0.0, 0.0))]
+    scene = replace(_preset("studio"), material=Material(1.0, 5000.0))
+    scene = replace(scene, point_lights=[PointLight("pin", True, (1.0, 1.0, 1.0), 0.0, 1.0, (5.0, 0.002, 10.0),
+                                     Attenuation(1.0, 0.0, 0.0))])
     mesh = build_mesh(scene, LightTable.from_scene(scene), 0.0, 1.0, max_depth=6)
     assert not mesh.met
     assert mesh.depth == 6 and mesh.worst_steps > 1.0
@@ -258,8 +258,7 @@ def test_a_uniform_mesh_that_passes_is_within_E_and_one_that_fails_truly_misses_
 
 def test_a_light_far_off_the_ground_builds_a_mesh_without_a_warning():
     # its foot's cell did not fit an int64: numpy warned "invalid value encountered in cast" (errors here)
-    scene = load_preset(presets_dir() / "tutorial20.json")
-    scene.point_lights[0].position = (1e30, 2.0, 3.0)
+    scene = with_light(load_preset(presets_dir() / "tutorial20.json"), 0, position=(1e30, 2.0, 3.0))
     mesh = build_mesh(scene, LightTable.from_scene(scene), 0.0, 1.0)
     assert mesh.met and mesh.vertex_count > 4
     assert check_uniform(scene, LightTable.from_scene(scene), 0.0, 16, 1.0).cells == 16

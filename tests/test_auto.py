@@ -12,6 +12,7 @@ from collections.abc import Callable
 
 import moderngl
 import pytest
+from scene_edits import with_light
 
 from lighteditor.gpu import auto
 from lighteditor.gpu.context import renderer_name
@@ -294,7 +295,8 @@ def test_a_checked_uniform_pick_is_within_E_and_falls_back_where_moved_lights_fa
             assert method.last_choice.method == "vertex:cells=16" and not method.fell_back
             assert compare(image, reference, mask).max_steps <= 1
         assert method._rechecked is not None and method._rechecked[1]
-        scene.point_lights[0].position = (5.0, 2.0, 8.0)  # low: 16 cells are 19 steps off (the choice's key holds)
+        scene = with_light(scene, 0, position=(5.0, 2.0, 8.0))  # low: 16 cells are 19 steps off (the choice's key
+        # holds)
         reference, mask = render_reference(scene, SIZE, 1.0)
         image = renderer.render(scene, SIZE, 1.0, RenderOptions.parse("auto"))
         assert method.fell_back and not method._rechecked[1]  # drawn with the safe pick instead

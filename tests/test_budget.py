@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scene_edits import with_light, with_part
 
 from lighteditor.bench.plan import spread_field
 from lighteditor.gpu import culled
@@ -113,7 +114,7 @@ def test_the_bounds_hold_for_boxes_wider_than_the_distance_to_the_eye_or_the_lig
         eye = tuple(rng.uniform([-3, 0.3, -3], [3, 3, 3]).tolist() if k % 2 else
                     rng.uniform([-10, 0.5, -40], [10, 4, -15]).tolist())
         scene = _one_light_scene(rng, eye, power)
-        scene.point_lights[0].position = tuple(rng.uniform([-3, 0.05, -3], [3, 0.5, 3]).tolist())
+        scene = with_light(scene, 0, position=tuple(rng.uniform([-3, 0.05, -3], [3, 0.5, 3]).tolist()))
         lights = LightTable.from_scene(scene)
         inputs = BoundInputs(lights, lights.positions_at(0.0), scene.material.specular_intensity, power,
                              np.asarray(eye), 0.0)
@@ -271,8 +272,7 @@ def test_approximating_far_lights_leaves_out_more_than_skipping_within_the_same_
 
 def test_with_no_specular_every_kept_light_is_evaluated_without_its_highlight():
     """A highlight of intensity 0 costs nothing to leave out: the shader then skips the specular term's work."""
-    scene = light_field(128)
-    scene.material.specular_intensity = 0.0
+    scene = with_part(light_field(128), "material", specular_intensity=0.0)
     frame = _frame(scene, (640, 360))
     approximated = frame_budget(scene, frame, 0.5, 16, approximate=True)
     kept = approximated.bins.ranges[..., 1]
@@ -285,8 +285,7 @@ def test_budget_bins_with_no_lights_and_with_the_ground_out_of_view():
     empty = budget_bins(bound_inputs(scene, frame), frame.view_projection, frame.ground_world[:3, 3],
                         scene.ground.size, SIZE, 16, 0.5)
     assert len(empty.bins.indices) == 0
-    away = light_field(64)
-    away.camera = Camera((20.0, 5.0, -10.0), (20.0, 10.0, -30.0))  # looking up and away
+    away = replace(light_field(64), camera=Camera((20.0, 5.0, -10.0), (20.0, 10.0, -30.0)))  # looking up and away
     frame = _frame(away)
     bins = budget_bins(bound_inputs(away, frame), frame.view_projection, frame.ground_world[:3, 3],
                        away.ground.size, SIZE, 16, 0.5)

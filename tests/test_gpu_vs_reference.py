@@ -4,6 +4,8 @@ that sums past 1, where the driver's 8-bit texture filtering used to show (shade
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -47,7 +49,7 @@ def measure(renderer, scene, size, time=0.0, method="forward"):
 def test_tutorial_preset_matches_reference(renderer, time, textured):
     scene = load_preset(default_preset())
     if not textured:
-        scene.ground.texture = None
+        scene = replace(scene, ground=replace(scene.ground, texture=None))
     result = measure(renderer, scene, (480, 300), time)
     assert result.pixels > 5000  # the ground strip is in view
     assert result.non_finite == 0
@@ -176,9 +178,8 @@ def test_the_screens_up_is_the_cameras_up_projected(renderer, side):
         point = target + t * along
         spot = PointLight("spot", True, (1.0, 1.0, 1.0), 0.0, 1.0, (point[0], 0.02, point[2]),
                           Attenuation(1e-4, 0.0, 40.0))
-        scene = asymmetric_scene([spot])
-        scene.sun = DirectionalLight((0.0, 0.0, 0.0), 0.0, 0.0, (0.0, -1.0, 0.0))
-        scene.material = Material(0.0, 1.0)
+        scene = replace(asymmetric_scene([spot]), sun=DirectionalLight((0.0, 0.0, 0.0), 0.0, 0.0, (0.0, -1.0, 0.0)),
+                        material=Material(0.0, 1.0))
         image = renderer.render(scene, size, 0.0).astype(int).sum(axis=2)
         row, column = np.unravel_index(np.argmax(image), image.shape)
         assert abs(column - (size[0] - 1) / 2) <= 1.5, (t, side, row, column)

@@ -24,12 +24,12 @@ def glowing(name: str, count: int):
     """A preset whose sun is off (no highlight either) and whose lights all have some ambient: wherever a
     method evaluates a light, the float picture is above 0 there, and nowhere else."""
     scene = load_preset(presets_dir() / f"{name}.json")
-    scene.sun = dataclasses.replace(scene.sun, ambient_intensity=0.0, diffuse_intensity=0.0)
-    scene.material.specular_intensity = 0.0  # the sun's highlight does not scale with its intensities
-    scene.point_lights = scene.point_lights[:count]
-    for light in scene.point_lights:
-        light.ambient_intensity = max(light.ambient_intensity, 0.05)
-    return scene
+    return dataclasses.replace(
+        scene, sun=dataclasses.replace(scene.sun, ambient_intensity=0.0, diffuse_intensity=0.0),
+        # the sun's highlight does not scale with its intensities
+        material=dataclasses.replace(scene.material, specular_intensity=0.0),
+        point_lights=[dataclasses.replace(light, ambient_intensity=max(light.ambient_intensity, 0.05))
+                      for light in scene.point_lights[:count]])
 
 
 def evaluated_by_gpu(renderer, scene, options) -> np.ndarray:

@@ -5,6 +5,8 @@ sums of the lights, and rendered against the reference and forward."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -29,37 +31,40 @@ def _clustered(seed: int = 1, count: int = 300) -> object:
     scene = light_field(count, seed=seed)
     rng = np.random.default_rng(seed)
     centres = rng.uniform(4, 36, (6, 2))
-    for light in scene.point_lights:
+
+    def placed(light):
         x, z = centres[rng.integers(6)] + rng.normal(0, 0.4, 2)
-        light.position = (float(x), float(rng.uniform(0.1, 1.0)), float(z))
-    return scene
+        return replace(light, position=(float(x), float(rng.uniform(0.1, 1.0)), float(z)))
+
+    return replace(scene, point_lights=[placed(light) for light in scene.point_lights])
 
 
 def _ranges(seed: int = 2, count: int = 300) -> object:
     """Ranges from a third of a unit to sixty: a node mixes steep and flat falloffs."""
     scene = light_field(count, seed=seed)
     rng = np.random.default_rng(seed)
-    for light in scene.point_lights:
-        light.attenuation = attenuation_for_range(float(rng.choice([0.3, 1.0, 4.0, 20.0, 60.0])))
-        light.ambient_intensity = float(rng.uniform(0, 0.1))
-    return scene
+    def ranged(light):
+        attenuation = attenuation_for_range(float(rng.choice([0.3, 1.0, 4.0, 20.0, 60.0])))
+        return replace(light, attenuation=attenuation, ambient_intensity=float(rng.uniform(0, 0.1)))
+
+    return replace(scene, point_lights=[ranged(light) for light in scene.point_lights])
 
 
 def _horizon(seed: int = 3, count: int = 600) -> object:
     """A low eye looking over a wide field to its horizon: tiles whose footprint is tens of units deep."""
     scene = light_field(count, seed=seed, size=(60.0, 60.0))
-    scene.camera = Camera((30.0, 1.5, -2.0), (30.0, 1.0, 30.0), (0.0, 1.0, 0.0), 60.0, 0.5, 400.0)
-    scene.material = Material(0.8, 64.0)  # a shiny ground: highlights of lights near the horizon
-    return scene
+    return replace(scene, camera=Camera((30.0, 1.5, -2.0), (30.0, 1.0, 30.0), (0.0, 1.0, 0.0), 60.0, 0.5, 400.0),
+                   material=Material(0.8, 64.0))  # a shiny ground: highlights of lights near the horizon
 
 
 def _moving(seed: int = 4, count: int = 300) -> object:
     scene = light_field(count, seed=seed)
     rng = np.random.default_rng(seed)
-    for light in scene.point_lights:
-        light.motion = Motion(tuple(rng.normal(size=3).tolist()), float(rng.uniform(0.5, 6.0)),
-                              float(rng.uniform(0.5, 3.0)), float(rng.uniform(0, 6.3)))
-    return scene
+    def moving(light):
+        return replace(light, motion=Motion(tuple(rng.normal(size=3).tolist()), float(rng.uniform(0.5, 6.0)),
+                                            float(rng.uniform(0.5, 3.0)), float(rng.uniform(0, 6.3))))
+
+    return replace(scene, point_lights=[moving(light) for light in scene.point_lights])
 
 
 FIELDS = {"clustered": _clustered, "ranges": _ranges, "horizon": _horizon, "moving": _moving}
@@ -175,8 +180,7 @@ def _worst_cut(scene, time: float, size=SIZE, budget_steps: float = 0.5, cache: 
     bins = frame_budget(scene, frame, budget_steps, tile, approximate=True, tree=tree)
     hits = ground_hits(scene, size)
     per_light = np.stack(list(light_parts(scene, hits.points, time))[1:])  # n x k x 3
-    dull = scene.copy()
-    dull.material.specular_intensity = 0.0
+    dull = replace(scene, material=replace(scene.material, specular_intensity=0.0))
     per_light_plain = np.stack(list(light_parts(dull, hits.points, time))[1:])
     rows, columns = np.nonzero(hits.mask)
     tile_rows, tile_columns = (size[1] - 1 - rows) // tile, columns // tile
@@ -228,7 +232,7 @@ def test_the_tree_with_no_lights_and_with_one():
     args = (frame.view_projection, frame.ground_world[:3, 3], scene.ground.size, SIZE, 16, 0.5)
     one = budget_bins(inputs, *args, approximate=True, tree=LightTree.build(inputs.packed()))
     assert one.skipped_bound.max() <= 0.5 * STEP_8BIT
-    scene.point_lights = []
+    scene = replace(scene, point_lights=[])
     frame = frame_inputs(scene, LightTable.from_scene(scene), SIZE, 0.0)
     inputs = bound_inputs(scene, frame)
     none = budget_bins(inputs, *args, approximate=True, tree=LightTree.build(inputs.packed()))
@@ -263,9 +267,9 @@ def test_tree_is_a_setting_of_culled_and_not_of_eps():
 def test_attenuation_of_zero_linear_and_exp_is_bounded_too():
     """A node of lights that never fade (linear = exp = 0) next to ones that do."""
     scene = _ranges(count=80)
-    for light in scene.point_lights[::3]:
-        light.attenuation = Attenuation(4.0, 0.0, 0.0)
-        light.diffuse_intensity = 0.002
+    scene = replace(scene, point_lights=[
+        replace(light, attenuation=Attenuation(4.0, 0.0, 0.0), diffuse_intensity=0.002) if k % 3 == 0 else light
+        for k, light in enumerate(scene.point_lights)])
     worst, _ = _worst_cut(scene, 0.0)
     assert worst <= 0.5 + 1e-6
 

@@ -149,10 +149,8 @@ def test_a_kept_mesh_stays_within_E_while_lights_stop_and_start_moving(renderer)
     changes what each pass holds."""
     def stopped(scene, time: float):
         """The scene with its lights held where they are at `time`."""
-        still = scene.copy()
-        for light in still.point_lights:
-            light.position, light.motion = tuple(light.position_at(time)), None
-        return still
+        return replace(scene, point_lights=[replace(light, position=tuple(light.position_at(time)), motion=None)
+                                            for light in scene.point_lights])
 
     scene = _random(2)
     method = renderer.method("vertex")
@@ -171,9 +169,8 @@ def test_a_kept_mesh_is_rechecked_for_another_eye(renderer):
     method = renderer.method("vertex")
     assert _over(renderer, scene, 0.0, 0.75) == 0
     kept, checks = method.kept, method.lighting.checks
-    moved = scene.copy()
-    x, y, z = moved.camera.position
-    moved.camera = replace(moved.camera, position=(x + 0.01, y, z))
+    x, y, z = scene.camera.position
+    moved = replace(scene, camera=replace(scene.camera, position=(x + 0.01, y, z)))
     assert _over(renderer, moved, 0.0, 0.75) == 0
     assert method.lighting.checks == checks + 1
     assert method.kept == kept + 1
@@ -203,9 +200,8 @@ def test_a_kept_mesh_whose_lattice_bound_fails_is_rebuilt(renderer):
     the ground, where the mesh built for it was left coarse (26 steps over at E = 1)."""
     def lit_at(x: float):
         scene = load_preset(presets_dir() / "tutorial20.json")
-        scene.point_lights = [PointLight("moved", True, (1.0, 1.0, 1.0), 0.0, 5.0, (x, 3.0, 10.0),
-                                         Attenuation(1.0, 0.0, 0.3))]
-        return scene
+        return replace(scene, point_lights=[PointLight("moved", True, (1.0, 1.0, 1.0), 0.0, 5.0, (x, 3.0, 10.0),
+                                                       Attenuation(1.0, 0.0, 0.3))])
 
     method = renderer.method("vertex")
     assert _over(renderer, lit_at(2.0), 0.0, 1.0) == 0
@@ -218,8 +214,8 @@ def test_a_light_too_low_for_the_finest_cell_does_not_rebuild_every_frame(render
     """The build cannot split a leaf at its finest level, so its bound decides there; the re-check applied the
     foot rule to those leaves too and rebuilt every frame (a dim light 2 cm above the ground)."""
     scene = load_preset(presets_dir() / "tutorial20.json")
-    scene.point_lights.append(PointLight("low", True, (1.0, 1.0, 1.0), 0.0, 0.01, (3.0, 0.02, 5.0),
-                                         Attenuation(1.0, 0.0, 0.0)))
+    scene = replace(scene, point_lights=[*scene.point_lights, PointLight(
+        "low", True, (1.0, 1.0, 1.0), 0.0, 0.01, (3.0, 0.02, 5.0), Attenuation(1.0, 0.0, 0.0))])
     method = renderer.method("vertex")
     built = method.built
     for frame in range(6):
@@ -234,8 +230,7 @@ def test_fewer_or_dimmer_lights_build_a_mesh_afresh(renderer):
     method = renderer.method("vertex")
     assert _over(renderer, scene, 0.0, 0.75) == 0
     many = method.last_mesh.vertex_count
-    alone = scene.copy()
-    alone.point_lights = alone.point_lights[:1]
+    alone = replace(scene, point_lights=scene.point_lights[:1])
     assert _over(renderer, alone, 0.0, 0.75) == 0
     assert method.last_mesh.vertex_count < many / 4
 

@@ -8,6 +8,7 @@ positions loses a few steps where light changes fast. Failure regions are in tes
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -155,8 +156,9 @@ def test_the_shader_is_built_for_the_scenes_light_count(renderer):
 def test_lights_out_of_view_are_skipped_by_culled_and_deferred(renderer):
     scene = light_field(64, seed=5)
     # Half the lights far off the ground, where their short reach meets nothing visible.
-    for light in scene.point_lights[::2]:
-        light.position = (light.position[0] + 500.0, light.position[1], light.position[2])
+    scene = replace(scene, point_lights=[
+        replace(light, position=(light.position[0] + 500.0, *light.position[1:])) if k % 2 == 0 else light
+        for k, light in enumerate(scene.point_lights)])
     size = (160, 90)
     renderer.render(scene, size, 0.0, RenderOptions.parse("culled"))
     bins = renderer.method("culled").last_bins
@@ -242,8 +244,8 @@ def test_the_tile_lists_start_at_multiples_of_four_and_keep_their_lights():
 def test_culled_with_lights_that_reach_every_tile_matches_forward(renderer):
     """At eps, lights whose reach covers the whole view are listed once, as global lights (and the tiles'
     own lists follow them, aligned): every light still counts once at every pixel."""
-    scene = light_field(12, light_range=5.0)
-    scene.camera = Camera((20.0, 6.0, 18.0), (20.0, 0.0, 21.0))  # the ground fills the view
+    scene = replace(light_field(12, light_range=5.0), camera=Camera((20.0, 6.0, 18.0), (20.0, 0.0, 21.0)))  # the
+    # ground fills the view
     size = (96, 60)
     frame = frame_inputs(scene, LightTable.from_scene(scene), size, 0.0)
     bins = eps_bins(scene, frame, 1e-3, 16)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -53,7 +54,7 @@ def test_an_error_in_an_included_file_names_that_file(renderer, shader_copy: Pat
 
 def test_reload_swaps_programs_or_keeps_the_last_good(renderer, gl_context, shader_copy: Path):
     scene = load_preset(default_preset())
-    scene.ground.texture = None
+    scene = replace(scene, ground=replace(scene.ground, texture=None))
     own = Renderer(gl_context, shader_copy)
     try:
         before = own.render(scene, (64, 40), 1.0)
@@ -63,9 +64,9 @@ def test_reload_swaps_programs_or_keeps_the_last_good(renderer, gl_context, shad
         with pytest.raises(ShaderError):
             own.reload_shaders()
         assert np.array_equal(own.render(scene, (64, 40), 1.0), before)  # the last good program draws
-        scene.point_lights.append(scene.point_lights[0])  # a new light count needs a new program...
-        own.render(scene, (64, 40), 1.0)  # ...compiled from the last good sources, not the broken file
-        scene.point_lights.pop()
+        more = replace(scene, point_lights=[*scene.point_lights, scene.point_lights[0]])
+        own.render(more, (64, 40), 1.0)  # a new light count needs a new program, compiled from the last good
+        # sources, not the broken file
         fs.write_text(good.replace("* TotalLight;", "* TotalLight * 2.0;"))
         assert own.reload_shaders() >= 1
         after = own.render(scene, (64, 40), 1.0)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -50,12 +51,12 @@ def test_light_on_the_surface_and_zero_constant_stay_finite():
 def test_specular_power_zero_and_huge():
     scene = top_down_scene(color=(1.0, 1.0, 1.0), ambient_intensity=0.0, diffuse_intensity=0.0,
                            position=(1.0, 1.0, 1.0), attenuation=Attenuation(1.0, 0.0, 0.0))
-    scene.sun.color = (0.0, 0.0, 0.0)  # the sun has a highlight of its own, even with Kd = 0
-    scene.material = Material(1.0, 0.0)
+    # the sun has a highlight of its own, even with Kd = 0
+    scene = replace(scene, sun=replace(scene.sun, color=(0.0, 0.0, 0.0)), material=Material(1.0, 0.0))
     lit, mask = render_reference(scene, (51, 51))
     # p = 0: s^0 = 1 wherever s > 0 (the whole visible ground here), pow is never taken at s <= 0.
     assert lit[mask] == pytest.approx(1.0)
-    scene.material = Material(1.0, 10000.0)
+    scene = replace(scene, material=Material(1.0, 10000.0))
     sharp, _ = render_reference(scene, (51, 51))
     assert np.isfinite(sharp).all()
     assert sharp[25, 25].max() == pytest.approx(1.0)  # mirror direction straight up at the centre

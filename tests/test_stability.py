@@ -7,10 +7,12 @@ not the 8-bit target would have hidden it.
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
+from scene_edits import with_light
 
 from lighteditor.gpu.deferred import GBufferRangeError
 from lighteditor.gpu.forward import TooManyLightsError
@@ -57,16 +59,13 @@ def one_light_scene(position, attenuation=None, material=None, textured=False) -
 def moved(scene: Scene, offset: float) -> Scene:
     """The same scene `offset` units from the world origin along x and z."""
     shift = np.array([offset, 0.0, offset])
-    out = scene.copy()
-
     def move(v):
         return tuple((np.asarray(v, dtype=np.float64) + shift).tolist())
 
-    out.camera.position, out.camera.target = move(out.camera.position), move(out.camera.target)
-    out.ground.origin = move(out.ground.origin)
-    for light in out.point_lights:
-        light.position = move(light.position)
-    return out
+    return replace(scene, camera=replace(scene.camera, position=move(scene.camera.position),
+                                         target=move(scene.camera.target)),
+                   ground=replace(scene.ground, origin=move(scene.ground.origin)),
+                   point_lights=[replace(light, position=move(light.position)) for light in scene.point_lights])
 
 
 # ------------------------------------------------------------------------------------------ vertex
@@ -81,8 +80,7 @@ def test_vertex_loses_the_highlight_of_a_light_close_above_a_coarse_ground(rende
     """
     position = (5.3, 0.3, 10.7)
     scene = one_light_scene(position, material=Material(0.5, 32.0))
-    dark = scene.copy()
-    dark.point_lights[0].enabled = False
+    dark = with_light(scene, 0, enabled=False)
     size = (160, 120)
     reference = render_reference(scene, size)
     base = render_reference(dark, size)[0]
@@ -314,8 +312,8 @@ def test_a_tiny_near_plane_keeps_every_method_within_a_step(renderer, near):
     culled's tiles lost every light at 1e-20. Each method now stays within 1 step; position=depth, which can
     only rebuild positions from that depth, refuses and says why."""
     scene = load_preset(presets_dir() / "tutorial20-elevated.json")
-    scene.camera = Camera(scene.camera.position, scene.camera.target, scene.camera.up, scene.camera.fov_y, near,
-                          scene.camera.far)
+    scene = replace(scene, camera=Camera(scene.camera.position, scene.camera.target, scene.camera.up,
+                                         scene.camera.fov_y, near, scene.camera.far))
     size = (160, 100)
     reference = render_reference(scene, size)
     for method in TINY_NEAR_METHODS:

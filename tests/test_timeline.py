@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
+from scene_edits import with_light
 
 from lighteditor.output.timeline import LoopError, motion_period, timeline
 from lighteditor.scene.model import Motion, PointLight, Scene
@@ -34,8 +36,9 @@ def test_commensurate_speeds_share_the_longer_common_period():
 
 def test_still_and_muted_lights_do_not_count():
     scene = scene_with_speeds(2.0, math.sqrt(2))
-    scene.point_lights[1].enabled = False
-    scene.point_lights.append(PointLight("still", motion=Motion((0, 1, 0), 0.0, 5.0, 0.0)))
+    scene = with_light(scene, 1, enabled=False)
+    scene = replace(scene, point_lights=[*scene.point_lights, PointLight("still", motion=Motion((0, 1, 0), 0.0, 5.0,
+                                                                                              0.0))])
     assert motion_period(scene) == pytest.approx(math.pi)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -322,8 +323,8 @@ def test_shader_hot_reload_shows_the_error_and_keeps_drawing(workdir: Path, driv
         shader.write_text(broken)
         assert wait_until(ctx, lambda: app.shader_error is not None)
         kept["error"] = app.shader_error
-        state.editable_light(0).diffuse_intensity = 2.0  # still draws, with the last good program
-        state.touch()
+        # still draws, with the last good program
+        state.set_light(0, replace(state.scene.point_lights[0], diffuse_intensity=2.0))
         ctx.yield_(3)
         app.call_in_frame(lambda: kept.update(during=app.viewport.read_pixels()))
         # The fix: the shader now paints everything in half its colour.

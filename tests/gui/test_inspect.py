@@ -325,9 +325,9 @@ def test_ten_thousand_lights_select_all_and_edit(workdir: Path, drive):
     from lighteditor.scene.model import PointLight
     from lighteditor.scene.presets import load_preset, save_preset
 
-    scene = load_preset(workdir / "presets" / "grid64.json")
-    scene.point_lights = [PointLight(f"spot {i}", position=(i % 100 * 0.1, 0.5, i // 100 * 0.2),
-                                     diffuse_intensity=0.01 * (1 + i % 7)) for i in range(10_000)]
+    scene = dataclasses.replace(load_preset(workdir / "presets" / "grid64.json"), point_lights=[
+        PointLight(f"spot {i}", position=(i % 100 * 0.1, 0.5, i // 100 * 0.2), diffuse_intensity=0.01 * (1 + i % 7))
+        for i in range(10_000)])
     path = workdir / "many.json"
     save_preset(scene, path)
     app = EditorApp(path)

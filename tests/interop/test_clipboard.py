@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from scene_edits import with_light
 
 from lighteditor.interop.clipboard import light_from_text, light_to_text
 from lighteditor.interop.code_export import cpp_code, cpp_light
@@ -45,8 +46,7 @@ def test_a_hand_edited_light_is_checked_like_a_preset():
 
 
 def test_one_lights_cpp_is_its_part_of_the_whole():
-    scene = load_preset(presets_dir() / "studio.json")
-    scene.point_lights[0].enabled = False
+    scene = with_light(load_preset(presets_dir() / "studio.json"), 0, enabled=False)
     whole = cpp_code(scene)
     one = cpp_light(scene, 2)
     assert one.startswith(f"// {scene.point_lights[2].name}\npl[1].Color")  # the second lit light

@@ -7,10 +7,12 @@ import math
 import re
 import shutil
 import subprocess
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
+from scene_edits import with_light
 
 from lighteditor.interop.code_export import cpp_code, float_literal, glsl_code
 from lighteditor.scene.model import Scene
@@ -24,11 +26,9 @@ AWKWARD = "awkward-names"  # a scene whose names would break a // comment if wri
 def awkward_names() -> Scene:
     """tutorial20 named with a trailing backslash (it spliced the next line into the comment: the light went black),
     a line break (it ended the comment) and non-ASCII (GLSL takes only ASCII)."""
-    scene = load_preset(presets_dir() / "tutorial20.json")
-    scene.name = "C:\\lights\\"
-    scene.point_lights[0].name = "C:\\lights\\"
-    scene.point_lights[1].name = "deux\nlignes, lumière */"
-    return scene
+    scene = replace(load_preset(presets_dir() / "tutorial20.json"), name="C:\\lights\\")
+    scene = with_light(scene, 0, name="C:\\lights\\")
+    return with_light(scene, 1, name="deux\nlignes, lumière */")
 
 
 def scene_for(preset: Path | str) -> Scene:
@@ -212,8 +212,7 @@ def test_cpp_reads_like_the_tutorial():
 
 
 def test_muted_lights_are_left_out_of_the_code():
-    scene = load_preset(presets_dir() / "studio.json")
-    scene.point_lights[0].enabled = False
+    scene = with_light(load_preset(presets_dir() / "studio.json"), 0, enabled=False)
     code = cpp_code(scene)
     assert "NUM_POINT_LIGHTS = 2;" in code and "pl[2]" not in code and "1 muted light(s) left out" in code
 

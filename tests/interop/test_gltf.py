@@ -7,11 +7,13 @@ import json
 import math
 import struct
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
+from scene_edits import with_each_light, with_light, with_part
 
 from lighteditor.interop.container import GltfError, parse_gltf
 from lighteditor.interop.conversion import gltf_window, point_to_gltf
@@ -122,9 +124,8 @@ def test_motion_is_a_linear_animation_over_one_period():
 def test_a_slow_motion_gets_at_most_max_keys_and_speeds_too_far_apart_are_refused(tmp_path: Path):
     # one period at 60 keys a second: speed 1e-4 wrote 105 MB, 1e-6 asked for 2.8 GB, 1e-30 raised from numpy
     for speed in (1e-4, 1e-30):
-        scene = load_preset(presets_dir() / "tutorial20.json")
-        for light in scene.point_lights:
-            light.motion.speed = speed
+        scene = with_each_light(load_preset(presets_dir() / "tutorial20.json"),
+                                lambda light: replace(light, motion=replace(light.motion, speed=speed)))  # noqa: B023
         document, binary = gltf_document(scene)
         times = _read_accessor(document, binary, document["animations"][0]["samplers"][0]["input"]).ravel()
         assert len(times) == SMOOTH_KEYS and times[-1] == pytest.approx(2 * math.pi / speed, rel=1e-6)
@@ -133,23 +134,25 @@ def test_a_slow_motion_gets_at_most_max_keys_and_speeds_too_far_apart_are_refuse
     out = tmp_path / "apart.glb"
     out.write_bytes(b"previous")
     scene = load_preset(presets_dir() / "tutorial20.json")
-    scene.point_lights[0].motion.speed = 0.01  # a 10-minute drift beside a fast light: 32 keys a period of the
-    scene.point_lights[1].motion.speed = 5.0  # fast one need 16,001 (this exported before, and must still)
+    motions = [light.motion for light in scene.point_lights]
+    # a 10-minute drift beside a fast light: 32 keys a period of the fast one need 16,001 (this exported before,
+    # and must still)
+    scene = with_light(with_light(scene, 0, motion=replace(motions[0], speed=0.01)), 1,
+                       motion=replace(motions[1], speed=5.0))
     document, binary = gltf_document(scene)
     assert len(_read_accessor(document, binary, document["animations"][0]["samplers"][0]["input"])) == 16_001
-    scene.point_lights[0].motion.speed = 1e-5  # 32 keys a period of the other need 16 million
+    scene = with_light(scene, 0, motion=replace(motions[0], speed=1e-5))  # 32 keys a period of the other: 16 million
     with pytest.raises(PresetError, match=r"^point_lights\[0\] \(orange\): one period of its motion .* at most "
                                           r"1,000,000 glTF keys"):
         export_gltf(scene, out)
-    scene.point_lights[0].motion.speed = 1e-300
+    scene = with_light(scene, 0, motion=replace(motions[0], speed=1e-300))
     with pytest.raises(PresetError, match="past glTF's float32 key times"):
         export_gltf(scene, out)
     assert out.read_bytes() == b"previous"
 
 
 def test_a_muted_light_is_kept_but_lights_nothing(tmp_path: Path):
-    scene = load_preset(presets_dir() / "studio.json")
-    scene.point_lights[1].enabled = False
+    scene = with_light(load_preset(presets_dir() / "studio.json"), 1, enabled=False)
     document, _ = gltf_document(scene)
     node = document["nodes"][3 + 1]
     assert node["name"] == scene.point_lights[1].name
@@ -165,8 +168,7 @@ def test_a_textured_ground_keeps_its_reference_or_its_embedded_copy(tmp_path: Pa
     image = np.zeros((4, 8, 3), np.uint8)
     image[:, :4] = (255, 0, 0)
     Image.fromarray(image).save(tmp_path / "tiles.png")
-    scene = load_preset(presets_dir() / "studio.json")
-    scene.ground.texture = (tmp_path / "tiles.png").resolve()
+    scene = with_part(load_preset(presets_dir() / "studio.json"), "ground", texture=(tmp_path / "tiles.png").resolve())
     out = tmp_path / "out" / "textured.gltf"
     out.parent.mkdir()
     export_gltf(scene, out)
@@ -196,8 +198,8 @@ def test_a_light_moved_elsewhere_keeps_its_new_place(tmp_path: Path):
 
 def test_a_light_named_like_the_sun_stays_a_light(tmp_path: Path):
     scene = load_preset(presets_dir() / "studio.json")
-    for light, name in zip(scene.point_lights, ("sun", "camera", "ground"), strict=True):
-        light.name = name
+    scene = replace(scene, point_lights=[replace(light, name=name) for light, name in
+                                         zip(scene.point_lights, ("sun", "camera", "ground"), strict=True)])
     export_gltf(scene, tmp_path / "names.gltf")
     assert import_gltf(tmp_path / "names.gltf").scene == scene
 
@@ -373,7 +375,8 @@ def test_export_refuses_a_bad_name_and_keeps_the_old_file(tmp_path: Path):
         export_gltf(scene, tmp_path / "scene.obj")
     out = tmp_path / "scene.glb"
     out.write_bytes(b"previous")
-    scene.point_lights.append(PointLight(name="bad", motion=Motion(axis=(0.0, 0.0, 0.0))))
+    bad = PointLight(name="bad", motion=Motion(axis=(0.0, 0.0, 0.0)))
+    scene = replace(scene, point_lights=[*scene.point_lights, bad])
     with pytest.raises(PresetError, match=r"motion\.axis"):
         export_gltf(scene, out)
     assert out.read_bytes() == b"previous"
@@ -385,13 +388,11 @@ def test_export_refuses_an_intensity_past_float32_and_keeps_the_old_file(tmp_pat
     # a diffuse of 3e38 (a valid preset) became a glTF intensity of 8.6e38, which no reader (ours neither) holds
     out = tmp_path / "scene.gltf"
     out.write_bytes(b"previous")
-    scene = load_preset(presets_dir() / "tutorial20.json")
-    scene.point_lights[1].diffuse_intensity = 3e38
+    scene = with_light(load_preset(presets_dir() / "tutorial20.json"), 1, diffuse_intensity=3e38)
     with pytest.raises(PresetError, match=rf"point_lights\[1\] \({scene.point_lights[1].name}\): its glTF intensity "
                                           r"8\.\d+e\+38 is past the largest float32"):
         export_gltf(scene, out)
-    scene = load_preset(presets_dir() / "tutorial20.json")
-    scene.sun.diffuse_intensity = 3e38
+    scene = with_part(load_preset(presets_dir() / "tutorial20.json"), "sun", diffuse_intensity=3e38)
     with pytest.raises(PresetError, match=r"^sun: its glTF intensity"):
         export_gltf(scene, out)
     assert out.read_bytes() == b"previous"

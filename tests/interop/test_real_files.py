@@ -21,6 +21,7 @@ import pygltflib
 import pytest
 import trimesh
 from PIL import Image
+from scene_edits import with_light, with_part
 
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.interop.exposure import brightest_ground_light
@@ -231,13 +232,13 @@ def test_a_required_extension_not_honoured_is_refused_by_name(transform_files: P
 # ------------------------------------------------------------------------------ our files through the tools
 
 def _studio(tmp_path: Path, texture: bool = False) -> Scene:
-    scene = load_preset(presets_dir() / "studio.json")
-    scene.point_lights[1].enabled = False  # a muted light: a node a pruner could take for unused
+    scene = with_light(load_preset(presets_dir() / "studio.json"), 1, enabled=False)  # a muted light: a node a
+    # pruner could take for unused
     if texture:
         image = np.zeros((4, 8, 3), np.uint8)
         image[:, :4] = (255, 0, 0)
         Image.fromarray(image).save(tmp_path / "tiles.png")
-        scene.ground.texture = (tmp_path / "tiles.png").resolve()
+        scene = with_part(scene, "ground", texture=(tmp_path / "tiles.png").resolve())
     return scene
 
 
@@ -345,7 +346,7 @@ def test_a_file_that_lost_some_entries_falls_back_per_part(tmp_path: Path):
 @pytest.mark.parametrize("suffix", [".gltf", ".glb"])
 def test_three_js_load_and_export_keeps_our_file_exact(suffix: str, tmp_path: Path):
     scene = load_preset(presets_dir() / "tutorial20.json")  # moving lights: an animation three.js writes back
-    scene.point_lights[1].enabled = False
+    scene = with_light(scene, 1, enabled=False)
     export_gltf(scene, tmp_path / "ours.glb")
     run_node("three_rewrite.mjs", str(tmp_path / "ours.glb"), str(tmp_path / f"three{suffix}"))
     result = import_gltf(tmp_path / f"three{suffix}")  # the scene's entry is on the root node three.js adds
