@@ -1,7 +1,7 @@
 """What would stop the scene from being saved, checked one changed light at a time (no GL, no UI).
 
-Validating a whole 10,000-light scene takes seconds (the JSON Schema walks every value). Committed
-lights never change (history.py), so each light object is checked once, when it first appears in a
+Validating a whole 10,000-light scene takes seconds (the JSON Schema walks every value). Lights are
+frozen (scene/model.py), so each light object is checked once, when it first appears in a
 committed scene, with the same validate_scene the save uses: the scene without its lights, then each
 new light in a scene of its own.
 """

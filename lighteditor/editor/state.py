@@ -205,11 +205,14 @@ class EditorState:
         if not changed:
             return
         lights = list(self.scene.point_lights)
+        committed = self._committed.scene.point_lights
         for index, light in changed.items():
             old = lights[index]
             key = self._keys.get(id(old))
             if key is not None and key[0] is old and light is not old:
                 self._keys[id(light)] = (light, key[1])  # the edited light is the same light
+                if index >= len(committed) or committed[index] is not old:
+                    del self._keys[id(old)]  # one frame of a drag, in no undo step: forgotten
             lights[index] = light
         self.set_scene(replace(self.scene, point_lights=tuple(lights)))
 
