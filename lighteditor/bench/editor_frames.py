@@ -248,12 +248,6 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
             results[what].append((1000.0 * worst, 1000.0 * worst_cpu, viewport.frames_drawn - drawn - off, full, off,
                                   ended - began if off else 0.0))
 
-        def edit(k: int) -> None:
-            index = k * 97 % count
-            light = app.state.scene.point_lights[index]
-            app.state.set_light(index, replace(light, diffuse_intensity=round(light.diffuse_intensity + 0.01, 6)))
-            app.state.end_frame(interacting=False)
-
         def test(ctx) -> None:  # noqa: ANN001 - the test engine's context
             app.state.playing = False
             while app.viewport is None or app.viewport.frames_drawn == 0:
@@ -276,7 +270,8 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
             ctx.key_chars_replace("")
             ctx.key_press(key.escape)
             for k in range(repeats):
-                app.call_in_frame(lambda k=k: edit(k))
+                # an edit typed into the selected light's Diffuse field, as a person makes it: then undo it, redo it
+                ctx.item_input_value(f"**/light{app.state.selected}/Diffuse", round(0.3 + 0.01 * k, 6))
                 settle(ctx)
                 measured(ctx, "undo", lambda: ctx.key_press(ctrl | key.z))
                 measured(ctx, "redo", lambda: ctx.key_press(ctrl | key.y))

@@ -149,7 +149,7 @@ class InspectViews:
         key = self._key(state, wanted_size)
         if key != self._wanted:
             self._wanted, self._wanted_content, self._wanted_size = key, content, wanted_size
-            self._start(state, wanted_size, key)
+            self._start(state, wanted_size, key, interactive)
         self._collect()
         self._rewipe()
         if self.shown is None:
@@ -169,7 +169,7 @@ class InspectViews:
             return (s.view, scene_key, s.against, s.show, id(s.snapshot))
         return (s.view, scene_key)
 
-    def _start(self, state: EditorState, size: tuple[int, int], key: tuple) -> None:
+    def _start(self, state: EditorState, size: tuple[int, int], key: tuple, interactive: bool = False) -> None:
         """Do the GPU part now; queue the rest for the worker."""
         assert self.ctx is not None and self.renderer is not None
         scene = state.view_scene().copy()
@@ -189,14 +189,17 @@ class InspectViews:
                 picture = self.renderer.render(scene, small, time, options, lights=table)
                 self._queue(_error_view, key, lit, picture, small, time)
             elif view == "compare":
-                self._compare(key, lit, table, size, time, options, state.solo)
+                self._compare(key, lit, table, size, time, options, state.solo, interactive)
         except RenderError as error:  # a method that cannot draw this scene says why, in the status bar
             self._finish(ViewImage(key, np.zeros((1, 1, 3), np.uint8), summary=f"cannot show {view}: {error}"))
         finally:
             self.ctx.screen.use()  # hand the window's framebuffer back to ImGui
 
     def _compare(self, key: tuple, scene: Scene, table: LightTable, size: tuple[int, int], time: float,
-                 options: RenderOptions, solo: int | None) -> None:
+                 options: RenderOptions, solo: int | None, interactive: bool = False) -> None:
+        """Compare's two pictures: at rest off the UI thread (the painter); while something is dragged at half size
+        here, as the viewport's reduced frames are (a value that changes every frame would keep the painter
+        a frame behind for as long as the hand moves)."""
         assert self.renderer is not None
         s = self.state
         if s.against == "reference":
@@ -212,12 +215,13 @@ class InspectViews:
             kept = solo if solo is not None and solo < len(s.snapshot.point_lights) else None  # A soloed alike
             a_scene = as_lit(lighting_over(s.snapshot, scene), kept)  # A's lighting in B's world
             a_options = options_for_a(options, len(a_scene.point_lights))  # fit for A's light count
-        if self._painter is not None and self._painter.available:
+        if self._painter is not None and self._painter.available and not interactive:
             self._views.drop()  # a view asked of the other worker before this is no longer wanted
             self._painter.submit(self.shader_generation, _compare_off_ui_thread, key, scene, table, a_scene, size,
                                  time, b_options, a_options, copy.copy(s))
             return
-        # No context for the painter here: both on the UI thread, as before
+        if self._painter is not None:
+            self._painter.drop()  # a picture of an older content: no longer wanted
         b = self.renderer.render(scene, size, time, b_options, lights=table)
         if s.against == "reference":
             self._queue(_against_reference, key, scene, size, time, b, copy.copy(s))

@@ -15,7 +15,6 @@ the whole draw (measured: a 3.5 s gap in every other thread), ctypes' glFinish d
 from __future__ import annotations
 
 import ctypes
-import os
 import threading
 import time
 from collections.abc import Callable
@@ -53,26 +52,15 @@ class WorkerGL:
         import moderngl
 
         if self._ctx is None:
-            made: list[Any] = []
-
-            def make() -> None:
-                # In a thread of its own at a lower CPU priority, which the context's rasteriser threads inherit:
-                # on a busy machine the UI thread and the window's rasteriser go first. The worker itself keeps
-                # its priority: niced while it holds Python's lock, it would keep the UI thread waiting.
-                _lower_priority()
-                try:
-                    made.append(moderngl.create_context(standalone=True, require=REQUIRED_GL, backend="egl"))
-                    unbind_egl()  # made current here; the worker makes it current on its own thread
-                except Exception as error:  # glcontext raises plain Exceptions with the loader's text
-                    made.append(error)
-
-            maker = threading.Thread(target=make, name="painter context")
-            maker.start()
-            maker.join()
-            if isinstance(made[0], Exception):
-                self.unavailable = f"no context for drawing off the UI thread: {made[0]}"
-                raise RenderError(self.unavailable) from made[0]
-            self._ctx = made[0]
+            # Its rasteriser threads run at the UI's priority: niced (tried), on a loaded machine they starved
+            # (a 4-light picture not done after 600 frames of a GUI test); the UI thread's frames do not wait
+            # for them anyway (a context of its own, and glFinish without Python's lock).
+            try:
+                self._ctx = moderngl.create_context(standalone=True, require=REQUIRED_GL, backend="egl")
+            except Exception as error:  # glcontext raises plain Exceptions with the loader's text
+                self.unavailable = f"no context for drawing off the UI thread: {error}"
+                raise RenderError(self.unavailable) from error
+            unbind_egl()  # current on this thread only inside a job (below)
         self._ctx.__enter__()
         if self.renderer is None:
             self.renderer = Renderer(self._ctx, self.shader_dir)
@@ -117,24 +105,19 @@ def render_pixels(gl: WorkerGL, scene: Scene, size: tuple[int, int], time_: floa
     return pixels if as_gl else pixels[::-1].copy()
 
 
+# One painter's job at a time in the process (the viewport's, compare's, a closed window's that still runs). In GUI
+# test runs a job now and then never finished while several painters' contexts were in use; the guess is Mesa
+# with two standalone contexts drawing at once on two threads, so they take turns (not proven: see the report).
+_one_at_a_time = threading.Lock()
+
+
 def _in_worker_gl(gl: WorkerGL, generation: int, job: Callable[..., T], args: tuple) -> T:
-    gl.enter(generation)
-    try:
-        return job(gl, *args)
-    finally:
-        gl.leave()
-
-
-WORKER_NICENESS = 10
-
-
-def _lower_priority() -> None:
-    """Lower this thread's CPU priority (Linux schedules threads one by one); threads it starts inherit it."""
-    try:
-        tid = threading.get_native_id()
-        os.setpriority(os.PRIO_PROCESS, tid, max(os.getpriority(os.PRIO_PROCESS, tid), WORKER_NICENESS))
-    except (AttributeError, OSError):  # not Linux, or not allowed: the same picture, only less polite
-        pass
+    with _one_at_a_time:
+        gl.enter(generation)
+        try:
+            return job(gl, *args)
+        finally:
+            gl.leave()
 
 
 class Painter(Generic[T]):

@@ -302,7 +302,7 @@ def test_multi_select_edits_all_relatively_in_one_undo_step(workdir: Path, drive
         kept["selected"] = selection.indices(state)
         before = [light.diffuse_intensity for light in lights]
         ctx.item_drag_with_delta("**/light1/Diffuse", (60, 0))
-        after = [light.diffuse_intensity for light in lights]
+        after = [light.diffuse_intensity for light in state.scene.point_lights]  # an edit makes a new scene
         kept["factors"] = [a / b for a, b in zip(after, before, strict=True)]
         ctx.key_press(CTRL | Key.z)  # one step for all three
         kept["undone"] = [light.diffuse_intensity for light in state.scene.point_lights] == before
