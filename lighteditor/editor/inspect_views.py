@@ -286,6 +286,12 @@ class InspectViews:
             self._fbo = self.ctx.framebuffer(color_attachments=[self._texture])
         self._texture.write(np.ascontiguousarray(pixels[::-1]).tobytes())  # GL's first row is the bottom one
 
+    def close(self) -> None:
+        """The window closes: nothing more is wanted of the painter (a running job ends by itself), GL goes."""
+        if self._painter is not None:
+            self._painter.drop()
+        self.release()
+
     def release(self) -> None:
         if self._fbo is not None:
             self._fbo.release()

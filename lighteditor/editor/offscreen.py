@@ -15,7 +15,6 @@ the whole draw (measured: a 3.5 s gap in every other thread), ctypes' glFinish d
 from __future__ import annotations
 
 import ctypes
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -105,19 +104,12 @@ def render_pixels(gl: WorkerGL, scene: Scene, size: tuple[int, int], time_: floa
     return pixels if as_gl else pixels[::-1].copy()
 
 
-# One painter's job at a time in the process (the viewport's, compare's, a closed window's that still runs). In GUI
-# test runs a job now and then never finished while several painters' contexts were in use; the guess is Mesa
-# with two standalone contexts drawing at once on two threads, so they take turns (not proven: see the report).
-_one_at_a_time = threading.Lock()
-
-
 def _in_worker_gl(gl: WorkerGL, generation: int, job: Callable[..., T], args: tuple) -> T:
-    with _one_at_a_time:
-        gl.enter(generation)
-        try:
-            return job(gl, *args)
-        finally:
-            gl.leave()
+    gl.enter(generation)
+    try:
+        return job(gl, *args)
+    finally:
+        gl.leave()
 
 
 class Painter(Generic[T]):

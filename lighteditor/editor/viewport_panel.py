@@ -32,7 +32,9 @@ class ViewportPanel(Panel):
         self.viewport.inspect = self.inspect
 
     def release(self) -> None:
-        self.inspect.release()
+        self.inspect.close()
+        if self.viewport is not None and self.viewport.painter is not None:
+            self.viewport.painter.drop()  # the window closes: nothing more is wanted of it
 
     def draw(self, state: EditorState) -> None:
         self.toolbar.draw(state)
