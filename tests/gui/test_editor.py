@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -322,8 +323,8 @@ def test_shader_hot_reload_shows_the_error_and_keeps_drawing(editor, workdir: Pa
         shader.write_text(broken)
         assert wait_until(ctx, lambda: app.shader_error is not None)
         kept["error"] = app.shader_error
-        state.editable_light(0).diffuse_intensity = 2.0  # still draws, with the last good program
-        state.touch()
+        # still draws, with the last good program
+        state.set_light(0, replace(state.scene.point_lights[0], diffuse_intensity=2.0))
         ctx.yield_(3)
         app.call_in_frame(lambda: kept.update(during=app.viewport.read_pixels()))
         # The fix: the shader now paints everything in half its colour.
@@ -504,18 +505,20 @@ def test_slow_frames_drop_resolution_while_dragging_and_refine_after(editor, dri
     def test(ctx):
         pause(ctx)
         ctx.yield_(3)
+        wait_until(ctx, lambda: app.viewport.up_to_date)
         kept["full"] = app.viewport.shown_size
         app.viewport.drawn_sizes.clear()
         ctx.set_ref("Lights")
         ctx.item_drag_with_delta("**/sun/Diffuse", (80, 0))
         ctx.yield_(3)
+        wait_until(ctx, lambda: app.viewport.up_to_date)  # the full picture is drawn off the UI thread
         kept["sizes"] = list(app.viewport.drawn_sizes)
         kept["shown"] = app.viewport.shown_size
 
     drive(app, test)
     full, sizes = kept["full"], kept["sizes"]
-    assert kept["shown"] == full and sizes[-1] == full  # refined once the drag ended
-    assert any(size[0] < full[0] for size in sizes[:-1])  # reduced while dragging
+    assert kept["shown"] == full  # refined once the drag ended
+    assert any(size[0] < full[0] for size in sizes)  # reduced while dragging
 
 
 def test_switching_the_method_live(editor, drive):
@@ -533,16 +536,19 @@ def test_switching_the_method_live(editor, drive):
         pause(ctx)
         state.selected = None
         ctx.yield_(3)
+        wait_until(ctx, lambda: app.viewport.up_to_date)  # a picture drawn off the UI thread may be on its way
         app.call_in_frame(lambda: kept.update(forward=app.viewport.read_pixels()))
         ctx.item_click("Method")
         ctx.item_click("//##Combo_00/culled")
         assert state.options.method == "culled"
         ctx.yield_(3)
+        wait_until(ctx, lambda: app.viewport.up_to_date)
         app.call_in_frame(lambda: kept.update(culled=app.viewport.read_pixels()))
         ctx.item_click("Method")
         ctx.item_input_value("//##Combo_00/##custom", "vertex:cells=2")
         assert state.options.label() == "vertex:cells=2"
         ctx.yield_(3)
+        wait_until(ctx, lambda: app.viewport.up_to_date)
         app.call_in_frame(lambda: kept.update(vertex=app.viewport.read_pixels()))
         ctx.item_click("Method")
         ctx.item_input_value("//##Combo_00/##custom", "magic")

@@ -303,7 +303,7 @@ def test_multi_select_edits_all_relatively_in_one_undo_step(editor, drive):
         kept["selected"] = selection.indices(state)
         before = [light.diffuse_intensity for light in lights]
         ctx.item_drag_with_delta("**/light1/Diffuse", (60, 0))
-        after = [light.diffuse_intensity for light in lights]
+        after = [light.diffuse_intensity for light in state.scene.point_lights]  # an edit makes a new scene
         kept["factors"] = [a / b for a, b in zip(after, before, strict=True)]
         ctx.key_press(CTRL | Key.z)  # one step for all three
         kept["undone"] = [light.diffuse_intensity for light in state.scene.point_lights] == before
@@ -326,9 +326,9 @@ def test_ten_thousand_lights_select_all_and_edit(workdir: Path, drive):
     from lighteditor.scene.model import PointLight
     from lighteditor.scene.presets import load_preset, save_preset
 
-    scene = load_preset(workdir / "presets" / "grid64.json")
-    scene.point_lights = [PointLight(f"spot {i}", position=(i % 100 * 0.1, 0.5, i // 100 * 0.2),
-                                     diffuse_intensity=0.01 * (1 + i % 7)) for i in range(10_000)]
+    scene = dataclasses.replace(load_preset(workdir / "presets" / "grid64.json"), point_lights=[
+        PointLight(f"spot {i}", position=(i % 100 * 0.1, 0.5, i // 100 * 0.2), diffuse_intensity=0.01 * (1 + i % 7))
+        for i in range(10_000)])
     path = workdir / "many.json"
     save_preset(scene, path)
     # The picture at 320x200 (the window's size is the same): what is tested is the selection and the edit, and
