@@ -7,10 +7,12 @@ image within one step of the reference and within B/255 of forward."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from scene_edits import with_light, with_part
 from test_light_tree import FIELDS  # the tree's random fields (pytest puts tests/ on the path)
 
 from lighteditor.bench.tree_field import tree_field
@@ -57,8 +59,7 @@ def _worst_bilinear(scene, time: float, size=SIZE, budget_steps: float = 0.5, ti
     assert bins.skipped_bound.max() <= budget_steps * STEP_8BIT
     hits = ground_hits(scene, size)
     per_light = np.stack(list(light_parts(scene, hits.points, time))[1:])  # n x k x 3
-    dull = scene.copy()
-    dull.material.specular_intensity = 0.0
+    dull = with_part(scene, "material", specular_intensity=0.0)
     per_light_plain = np.stack(list(light_parts(dull, hits.points, time))[1:])
     points = hits.points - frame.origin  # the frame's coordinates, as the boxes are
     rows, columns = np.nonzero(hits.mask)
@@ -177,16 +178,13 @@ def test_the_curvature_bound_holds_over_its_box(specular, power):
             ratios.append(gap / cost[k])
     assert max(ratios) > 1e-3  # the bound is not vacuous: some gaps come within a thousandth of it
     # light_value is the reference's formula
-    scene = light_field(1)
-    scene.material = scene_material
-    scene.camera = Camera(tuple(eye), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 60.0, 0.5, 400.0)
+    field = replace(light_field(1), material=scene_material,
+                    camera=Camera(tuple(eye), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 60.0, 0.5, 400.0))
     for k in range(0, len(lights), 40):
-        light = scene.point_lights[0]
-        light.position = tuple(lights[k, :3])
-        light.color = tuple(lights[k, bk.LIGHT_RED:bk.LIGHT_RED + 3])
-        light.ambient_intensity, light.diffuse_intensity = lights[k, bk.LIGHT_AMBIENT], lights[k, bk.LIGHT_DIFFUSE]
-        light.attenuation = Attenuation(*lights[k, bk.LIGHT_CONSTANT:bk.LIGHT_EXP + 1])
-        light.motion = None
+        scene = with_light(field, 0, position=tuple(lights[k, :3]),
+                           color=tuple(lights[k, bk.LIGHT_RED:bk.LIGHT_RED + 3]),
+                           ambient_intensity=lights[k, bk.LIGHT_AMBIENT], diffuse_intensity=lights[k, bk.LIGHT_DIFFUSE],
+                           attenuation=Attenuation(*lights[k, bk.LIGHT_CONSTANT:bk.LIGHT_EXP + 1]), motion=None)
         points = np.array([[box[k, 0], 0.0, box[k, 1]], [box[k, 2], 0.0, box[k, 3]]])
         expected = list(light_parts(scene, points, 0.0))[1]
         got = [bk.light_value(lights, k, p[0], p[2], 0.0, eye, specular, power) for p in points]

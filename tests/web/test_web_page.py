@@ -9,10 +9,12 @@ import math
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
+from scene_edits import with_light, with_part
 
 from lighteditor.bench.browser import Page
 from lighteditor.gpu.options import RenderOptions
@@ -39,7 +41,7 @@ def random_scenes(folder: Path) -> list[tuple[str, Scene]]:
     texture = folder / "odd.png"
     write_png(texture, np.random.default_rng(5).integers(0, 256, (23, 37, 3), dtype=np.uint8))
     png = random_scene(np.random.default_rng(11), textured=True)
-    png.ground.texture = texture
+    png = with_part(png, "ground", texture=texture)
     scenes.append(("random seed 11, a 37 x 23 PNG ground", png))
     return scenes
 
@@ -148,14 +150,11 @@ UNSAVABLE = ["lone \ud800 surrogate", "nul \u0000 character"]  # the loader refu
 def test_names_are_data_never_markup_or_script(page: Page, tmp_path: Path):
     scene = load_preset(presets_dir() / "tutorial20.json")
     lights = scene.point_lights
-    scene.point_lights = [lights[i % 2].copy() for i in range(len(HOSTILE) + len(UNSAVABLE))]
     names = [*HOSTILE, *UNSAVABLE]
-    for light, name in zip(scene.point_lights, names, strict=True):
-        light.name = name
-    scene.name = HOSTILE[0] + HOSTILE[1]
+    scene = replace(scene, name=HOSTILE[0] + HOSTILE[1],
+                    point_lights=[replace(lights[i % 2], name=name) for i, name in enumerate(names)])
     # what a file can hold goes through the loader; the two it refuses are tried as a scene in code
-    saved = scene.copy()
-    saved.point_lights = saved.point_lights[: len(HOSTILE)]
+    saved = replace(scene, point_lights=scene.point_lights[: len(HOSTILE)])
     save_preset(saved, tmp_path / "hostile.json")
     assert [light.name for light in load_preset(tmp_path / "hostile.json").point_lights] == HOSTILE
     for name in UNSAVABLE:
@@ -224,9 +223,8 @@ def test_download_preset_writes_what_validate_accepts_with_the_edits(page: Page,
     checked = subprocess.run([sys.executable, "-m", "lighteditor", "validate", str(saved)], capture_output=True,
                              text=True, timeout=120)
     assert checked.returncode == 0, checked.stderr
-    expected = scene.copy()
-    expected.point_lights[1].attenuation.linear = 0.25
-    expected.sun.direction = (0.0, -1.0, 0.0)
+    expected = with_light(scene, 1, attenuation=replace(scene.point_lights[1].attenuation, linear=0.25))
+    expected = with_part(expected, "sun", direction=(0.0, -1.0, 0.0))
     assert load_preset(saved) == expected  # what `lighteditor edit` opens
 
 

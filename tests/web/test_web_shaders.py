@@ -6,9 +6,11 @@ import difflib
 import json
 import re
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from scene_edits import with_light
 
 from lighteditor.gpu.uniforms import COMMON_DEFINES
 from lighteditor.interop import web_shaders
@@ -103,8 +105,7 @@ def test_the_embedded_json_is_inert_in_a_script_element_and_reads_back_the_same(
 
 def test_the_page_holds_no_preset_text_outside_its_data_block():
     scene = load_preset(presets_dir() / "tutorial20.json")
-    scene.name = HOSTILE[0]
-    scene.point_lights[0].name = "<img src=x onerror=alert(1)>"
+    scene = with_light(replace(scene, name=HOSTILE[0]), 0, name="<img src=x onerror=alert(1)>")
     page = html_page(scene)
     assert "<img" not in page and "alert(1)</script>" not in page
     assert page.count("<script") == 2 and page.count("</script>") == 2
