@@ -137,26 +137,32 @@ def _pinned(scene: Scene, max_error: float) -> list[str]:
 
 
 def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], everything: list[str],
-                   auto_method: str) -> tuple[list[JobTime], dict]:
-    """One round: each pinned method's and auto's (for each job length) first and steady frames."""
-    jobs, firsts, choices = [], [], {}
+                   auto_method: str, backwards: bool = False) -> tuple[list[JobTime], dict]:
+    """One round: each pinned method's and auto's (for each job length) first and steady frames; backwards: the
+    first frames in the other order (a round alternates, so that going first or last favours no one)."""
+    jobs: list = [None] * (len(pinned) + len(JOBS))
+    firsts: list[float] = [0.0] * len(jobs)
+    choices = {}
     try:
-        for method in pinned:
+        order = list(range(len(jobs)))
+        for k in reversed(order) if backwards else order:
             renderer = _fresh_renderer(ctx, everything)
-            jobs.append((renderer, method))
-            firsts.append(_first_ms(renderer, scene, method))
-        for frames in JOBS:
-            renderer = _fresh_renderer(ctx, everything)
+            if k < len(pinned):
+                jobs[k] = (renderer, pinned[k])
+                firsts[k] = _first_ms(renderer, scene, pinned[k])
+                continue
+            frames = JOBS[k - len(pinned)]
             auto = renderer.method("auto")
             auto.forget()
             auto.horizon = frames
-            jobs.append((renderer, auto_method))
-            firsts.append(_first_ms(renderer, scene, auto_method))
+            jobs[k] = (renderer, auto_method)
+            firsts[k] = _first_ms(renderer, scene, auto_method)
             choices[frames] = auto.last_choice
         steady = _steady_ms(jobs, scene)
     finally:
-        for renderer, _ in jobs:
-            renderer.release()
+        for job in jobs:
+            if job is not None:
+                job[0].release()
     return [JobTime(f, s) for f, s in zip(firsts, steady, strict=True)], choices
 
 
@@ -176,7 +182,7 @@ def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print
         measured, started = [], time.perf_counter()
         while len(measured) < ROUNDS or (len(measured) < MAX_ROUNDS
                                          and time.perf_counter() - started < SCENE_SECONDS):
-            measured.append(_measure_scene(ctx, scene, pinned, everything, auto_method))
+            measured.append(_measure_scene(ctx, scene, pinned, everything, auto_method, len(measured) % 2 == 1))
         choices = measured[-1][1]
         times = [JobTime(statistics.median(m[0][k].first_ms for m in measured),
                          statistics.median(m[0][k].steady_ms for m in measured)) for k in range(len(measured[0][0]))]
