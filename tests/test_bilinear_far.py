@@ -13,7 +13,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 from scene_edits import with_light, with_part
-from test_light_tree import FIELDS  # the tree's random fields (pytest puts tests/ on the path)
+from test_light_tree import (
+    FIELDS,  # the tree's random fields (pytest puts tests/ on the path)
+    assert_within_a_step_and_the_budget,
+)
 
 from lighteditor.bench.tree_field import tree_field
 from lighteditor.gpu.culled import frame_budget
@@ -21,9 +24,8 @@ from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.maths import budget
 from lighteditor.maths import budget_kernel as bk
-from lighteditor.maths.accuracy import compare, interior
 from lighteditor.maths.budget import Boxes, inherit_corners
-from lighteditor.maths.reference import ground_hits, light_parts, render_reference
+from lighteditor.maths.reference import ground_hits, light_parts
 from lighteditor.scene.falloff import STEP_8BIT, attenuation_for_range
 from lighteditor.scene.generate import light_field
 from lighteditor.scene.light_table import LightTable
@@ -220,13 +222,5 @@ def test_culled_with_bilinear_far_lights_stays_within_a_step_of_the_reference(re
     scene = CASES[name]()
     options = RenderOptions.parse(method)
     for time in ((0.0, 1.3) if name == "moving" else (0.0,)):
-        reference, mask = render_reference(scene, SIZE, time)
-        forward = renderer.render(scene, SIZE, time, RenderOptions.parse("forward"), linear=True)
-        image = renderer.render(scene, SIZE, time, options)
-        linear = renderer.render(scene, SIZE, time, options, linear=True)
-        result = compare(image, reference, mask, linear)
-        assert result.non_finite == 0
-        assert result.max_steps <= 1, (name, time, result)
-        cut = (forward - linear)[interior(mask)]
-        assert np.abs(cut).max() <= 0.5 * STEP_8BIT + 2e-5, (name, np.abs(cut).max() / STEP_8BIT)
-        assert np.abs(cut).max() > 0.02 * STEP_8BIT  # it does leave lights out
+        left_out = assert_within_a_step_and_the_budget(renderer, scene, SIZE, time, options, name)
+        assert left_out > 0.02  # it does leave lights out

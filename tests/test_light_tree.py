@@ -246,15 +246,23 @@ def test_culled_with_the_tree_stays_within_a_step_of_the_reference(renderer, nam
     times = (0.0, 1.3) if name == "moving" else (0.0,)
     options = RenderOptions.parse("culled:tree=true")
     for time in times:
-        reference, mask = render_reference(scene, SIZE, time)
-        forward = renderer.render(scene, SIZE, time, RenderOptions.parse("forward"), linear=True)
-        image = renderer.render(scene, SIZE, time, options)
-        linear = renderer.render(scene, SIZE, time, options, linear=True)
-        result = compare(image, reference, mask, linear)
-        assert result.non_finite == 0
-        assert result.max_steps <= 1, (name, time, result)
-        cut = (forward - linear)[interior(mask)]
-        assert np.abs(cut).max() <= 0.5 * STEP_8BIT + 2e-5, (name, np.abs(cut).max() / STEP_8BIT)
+        assert_within_a_step_and_the_budget(renderer, scene, SIZE, time, options, name)
+
+
+def assert_within_a_step_and_the_budget(renderer, scene, size: tuple[int, int], time: float, options,
+                                        name: str) -> float:
+    """The method's picture within 1 step of the float64 reference and, in float, within B = 0.5 steps of
+    forward's on the ground's interior; what it left out there, in 8-bit steps."""
+    reference, mask = render_reference(scene, size, time)
+    forward = renderer.render(scene, size, time, RenderOptions.parse("forward"), linear=True)
+    image = renderer.render(scene, size, time, options)
+    linear = renderer.render(scene, size, time, options, linear=True)
+    result = compare(image, reference, mask, linear)
+    assert result.non_finite == 0
+    assert result.max_steps <= 1, (name, time, result)
+    cut = np.abs(forward - linear)[interior(mask)].max()
+    assert cut <= 0.5 * STEP_8BIT + 2e-5, (name, cut / STEP_8BIT)
+    return float(cut / STEP_8BIT)
 
 
 def test_tree_is_a_setting_of_culled_and_not_of_eps():
