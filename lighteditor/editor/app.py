@@ -22,7 +22,7 @@ from lighteditor.editor.autosave import Autosave
 from lighteditor.editor.commands import CTRL, Command, Commands
 from lighteditor.editor.document import Document
 from lighteditor.editor.file_commands import FileCommands
-from lighteditor.editor.glfw_library import glfw
+from lighteditor.editor.glfw_library import glfw, window_open
 from lighteditor.editor.inspect_views import inspect_commands
 from lighteditor.editor.interop_commands import InteropCommands
 from lighteditor.editor.lights_panel import LightsPanel
@@ -157,6 +157,7 @@ class EditorApp:
         self.ctx = moderngl.create_context(require=330)
         self.renderer = Renderer(self.ctx, self.shader_dir)
         self.renderer.method("auto").background = True  # a changed scene is re-chosen without a stall
+        window_open(True)
         for panel in self.panels:
             panel.start(self.ctx, self.renderer)
         if self.screenshot is not None and self.viewport is not None:
@@ -170,6 +171,7 @@ class EditorApp:
         glfw.set_window_close_callback(self._window, self.files.on_close)
 
     def _before_exit(self) -> None:
+        window_open(False)
         self.autosave.close()
         for panel in self.panels:
             panel.release()

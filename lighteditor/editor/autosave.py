@@ -33,6 +33,7 @@ from lighteditor.scene.model import Scene
 from lighteditor.scene.presets import PresetError, parse_preset, scene_to_document
 from lighteditor.util.atomic import write_atomically
 from lighteditor.util.background import Latest
+from lighteditor.util.json_text import dumps_in_pieces
 
 AUTOSAVE_SECONDS = 3.0
 FORMAT = "lighteditor-recovery"
@@ -156,7 +157,7 @@ def write_recovery(target: Path, scene: Scene, preset: Path | None, base: Path) 
     wrapper = {"format": FORMAT, "preset": str(preset) if preset else None, "base_dir": str(base),
                "saved_at": time.strftime("%Y-%m-%d %H:%M:%S"), "document": scene_to_document(scene, base)}
     try:
-        write_atomically(target, json.dumps(wrapper).encode("utf-8"))
+        write_atomically(target, dumps_in_pieces(wrapper).encode("utf-8"))  # frames go on meanwhile
     except OSError as error:  # name the file: the status bar's line is all the user sees
         raise OSError(error.errno, f"cannot write the recovery file {target}: {error.strerror}") from None
 

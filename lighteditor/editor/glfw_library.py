@@ -12,4 +12,18 @@ import imgui_bundle  # noqa: F401  (must come first: it points the glfw package 
 import glfw
 # isort: on
 
-__all__ = ["glfw"]
+__all__ = ["glfw", "wake", "window_open"]
+
+_open = False  # hello_imgui's window is up (between the editor's post_init and before_exit)
+
+
+def window_open(is_open: bool) -> None:
+    global _open
+    _open = is_open
+
+
+def wake() -> None:
+    """Wake the editor's idling loop from a worker thread (a result is ready); nothing once the window is gone
+    (GLFW would print an error for an event posted after it ended)."""
+    if _open:
+        glfw.post_empty_event()

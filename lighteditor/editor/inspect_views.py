@@ -22,7 +22,7 @@ import numpy as np
 from imgui_bundle import imgui
 
 from lighteditor.editor.commands import CTRL, SHIFT, Command, Key
-from lighteditor.editor.glfw_library import glfw
+from lighteditor.editor.glfw_library import wake
 from lighteditor.editor.offscreen import Painter, WorkerGL, render_pixels
 from lighteditor.editor.state import MANY_LIGHTS, EditorState, Notice
 from lighteditor.editor.widgets import text_input
@@ -98,8 +98,8 @@ class InspectViews:
         self._wanted_size: tuple[int, int] | None = None
         # The editor's background worker (lighteditor.util.background), one for the views and one for the probe:
         # jobs on plain data (scenes, tables, pictures), the newest wins, a failure is logged and said once.
-        self._views: Latest[ViewImage] = Latest("inspect view", wake=glfw.post_empty_event)
-        self._probes: Latest[tuple[tuple, Probe | None]] = Latest("probe", wake=glfw.post_empty_event)
+        self._views: Latest[ViewImage] = Latest("inspect view", wake=wake)
+        self._probes: Latest[tuple[tuple, Probe | None]] = Latest("probe", wake=wake)
         self._painter: Painter[ViewImage] | None = None  # compare's A and B, drawn off the UI thread (start)
         self._failure_shown: str | None = None
         self._texture: moderngl.Texture | None = None
@@ -109,7 +109,7 @@ class InspectViews:
 
     def start(self, ctx: moderngl.Context, renderer: Renderer) -> None:
         self.ctx, self.renderer = ctx, renderer
-        self._painter = Painter("compare", glfw.post_empty_event, renderer.gpu.shaders.directory)
+        self._painter = Painter("compare", wake, renderer.gpu.shaders.directory)
         self.shader_generation = 0  # the viewport's: the painter's renderer follows a shader reload
 
     # ------------------------------------------------------------------------------ choosing and computing

@@ -471,7 +471,7 @@ class Viewport:
 
 
 def _wake() -> None:
-    from lighteditor.editor.glfw_library import glfw
+    from lighteditor.editor.glfw_library import wake
 
-    glfw.post_empty_event()  # the idling loop draws the painter's picture at once
+    wake()  # the idling loop draws the painter's picture at once
 

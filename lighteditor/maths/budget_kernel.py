@@ -3,6 +3,8 @@ instead of half a microsecond of numpy temporaries, so binning 1024 lights at 12
 
 The bounds themselves are explained in lighteditor.maths.budget's docstring; this module holds their only copy.
 Lights and boxes arrive packed as rows of float64 (LIGHT_* and BOX_* columns) to keep the signatures short.
+Every kernel called from Python is nogil: budget.py runs pieces on threads, and the editor bins off the UI thread,
+whose frames would otherwise wait for Python's lock as long as a kernel runs.
 """
 
 from __future__ import annotations
@@ -51,7 +53,7 @@ def cone_sine(radius: float, distance: float) -> float:
     return radius / distance if radius < distance else 1.0
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def cone_sines(radius: np.ndarray, distance: np.ndarray) -> np.ndarray:
     return np.array([cone_sine(radius[k], distance[k]) for k in range(len(radius))])
 
@@ -383,7 +385,7 @@ def add_corners(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, plane_y: 
         corners[c, corner, 3] += value
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def pair_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light_of: np.ndarray,
                 specular: float, power: float, plane_y: float, with_low: bool) -> tuple[np.ndarray, np.ndarray]:
     """light_range for each pair (box_of[k], light_of[k])."""
@@ -393,7 +395,7 @@ def pair_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light
     return low, high
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def curvature_costs(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light_of: np.ndarray,
                     specular: float, power: float, plane_y: float, eye: np.ndarray) -> np.ndarray:
     """curvature_cost for each pair (box_of[k], light_of[k])."""
@@ -403,7 +405,7 @@ def curvature_costs(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, l
     return out
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def highlight_ranges(lights: np.ndarray, boxes: np.ndarray, box_of: np.ndarray, light_of: np.ndarray,
                      specular: float, power: float, plane_y: float) -> tuple[np.ndarray, np.ndarray]:
     """highlight_range for each pair (box_of[k], light_of[k])."""
@@ -477,7 +479,7 @@ def cheapest_within(cost: np.ndarray, n: int, limit: float, scratch: np.ndarray,
     return used
 
 
-@njit(cache=CACHE, error_model="numpy", nogil=True)  # nogil: budget.py runs pieces on threads
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, parent_start: np.ndarray,
               parent_count: np.ndarray, parent_lights: np.ndarray, allowance: np.ndarray, held_back: float,
               specular: float, power: float, plane_y: float, approximate: bool, split: bool,
@@ -575,7 +577,7 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
     return start, count, kept, plain, spent, far, corners
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def farthest_reach(lights: np.ndarray, boxes: np.ndarray, start: np.ndarray, count: np.ndarray,
                    kept: np.ndarray, n: int) -> np.ndarray:
     """Per light, the farthest distance from it to a box that keeps it (0 where none does): how far a light
@@ -588,7 +590,7 @@ def farthest_reach(lights: np.ndarray, boxes: np.ndarray, start: np.ndarray, cou
     return reach
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def plane_boxes(corners: np.ndarray, plane_y: float, rect: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per tile (corners: rows x columns x 2 (y) x 2 (x) x 2 (near, far) x 3, budget.ground_footprints), the box
     around the points where its frustum's twelve edges meet the plane y = plane_y (and the corners on it), cut
@@ -631,7 +633,7 @@ def plane_boxes(corners: np.ndarray, plane_y: float, rect: np.ndarray) -> tuple[
     return box, sees
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def lattice_bounds(light: np.ndarray, of_triangle: np.ndarray, steps: np.ndarray, weights: np.ndarray,
                    corners: np.ndarray, triples: np.ndarray, safety: float) -> np.ndarray:
     """The vertex mesh's check per drawn triangle (lighteditor.maths.adaptive_mesh.bounds_from_light gives the

@@ -1,6 +1,7 @@
 """The light tree's compiled loops (numba): its build and refit (lighteditor.maths.light_tree) and the budget's walk
 down it per tile (lighteditor.maths.budget). The bounds a node's lights share are budget_kernel.node_range, whose
-formulas are the per-light bounds' own; this module only builds, refits and walks.
+formulas are the per-light bounds' own; this module only builds, refits and walks. Its kernels are nogil, as
+budget_kernel's are (and for the same reasons).
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ CACHE = bk.CACHE
 MORTON_BITS = 21  # per axis: 63 bits a code
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def _spread_bits(value: np.uint64) -> np.uint64:
     """The low 21 bits of value, two zero bits after each (the 3D Morton interleave)."""
     x = value & np.uint64(0x1FFFFF)
@@ -58,7 +59,7 @@ def _spread_bits(value: np.uint64) -> np.uint64:
     return x
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def morton_codes(positions: np.ndarray) -> np.ndarray:
     """Per light, the Morton code of its position in the lights' bounding cube (one scale for every axis, so
     that the few units of height of a wide field do not split it first)."""
@@ -81,7 +82,7 @@ def morton_codes(positions: np.ndarray) -> np.ndarray:
     return codes
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def _split(codes: np.ndarray, a: int, b: int) -> int:
     """Where [a, b) of the sorted codes splits: at the first code with the highest bit in which the range's
     codes differ (all before it have that bit clear), or in the middle where they are all equal."""
@@ -101,7 +102,7 @@ def _split(codes: np.ndarray, a: int, b: int) -> int:
     return hi
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def build_topology(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The binary tree over the sorted codes, top down (each range split by _split): per node its children
     (-1 at leaves), its first light in the sorted order and how many. Every node comes before its children, so
@@ -135,7 +136,7 @@ def build_topology(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return children, first, count
 
 
-@njit(cache=CACHE, error_model="numpy")
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def refit(lights: np.ndarray, children: np.ndarray, first: np.ndarray, order: np.ndarray) -> np.ndarray:
     """Every node's bounds (budget_kernel.NODE_*) from its lights (packed as budget_kernel reads them), children
     before parents: a leaf's from its light, an inner node's from its two children's. O(nodes)."""
@@ -222,7 +223,7 @@ def _append(out: np.ndarray, used: int, value: int) -> np.ndarray:
     return out
 
 
-@njit(cache=CACHE, error_model="numpy", nogil=True)  # nogil: budget.py runs pieces on threads
+@njit(cache=CACHE, error_model="numpy", nogil=True)
 def walk(nodes: np.ndarray, children: np.ndarray, leaf_light: np.ndarray, lights: np.ndarray, boxes: np.ndarray,
          parent_of: np.ndarray, parent_start: np.ndarray, parent_count: np.ndarray, parent_items: np.ndarray,
          allowance: np.ndarray, goal: np.ndarray, held_back: float, specular: float, power: float, plane_y: float,

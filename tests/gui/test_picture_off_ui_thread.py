@@ -127,3 +127,15 @@ def test_a_painter_that_cannot_make_a_context_leaves_the_drawing_to_the_ui_threa
     drive(app, test)
     assert seen["full"] and seen["error"] is None, seen
     assert isinstance(seen["options"], RenderOptions)
+
+
+def test_a_result_ready_after_the_window_closed_wakes_nothing(editor, drive, capfd: pytest.CaptureFixture):
+    """A worker (the painter, autosave, an inspect view) may finish after the window ended: its wake-up then
+    posts no event to a GLFW that is gone (which printed "Glfw Error 65537: ... not initialized")."""
+    from lighteditor.editor.glfw_library import wake
+
+    drive(editor(), pause)
+    capfd.readouterr()
+    wake()
+    out, err = capfd.readouterr()
+    assert "Glfw Error" not in out + err
