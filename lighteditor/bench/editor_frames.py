@@ -221,6 +221,7 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
         app.runner_params.callbacks.show_gui = _timed(app.runner_params.callbacks.show_gui, clock)
         results: dict[str, list[tuple[float, float, int, int, int, float]]] = {
             "click in the list": [], "keystroke in the filter": [], "undo": [], "redo": []}
+        frame_ms: dict[str, list[tuple[float, ...]]] = {what: [] for what in results}  # (mean, 90th percentile)
 
         def settle(ctx) -> None:  # noqa: ANN001 - the test engine's context
             """The step's frames, then until no picture is being drawn off the UI thread."""
@@ -238,7 +239,9 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
             step()
             settle(ctx)
             ended = time.perf_counter()
-            worst = max(b[0] - a[0] for a, b in itertools.pairwise(clock.stamps))
+            walls = sorted(b[0] - a[0] for a, b in itertools.pairwise(clock.stamps))
+            worst = walls[-1]
+            typical = (statistics.mean(walls), walls[int(0.9 * (len(walls) - 1))])  # every frame of the step
             # The UI thread's own CPU in its worst frame: what the step costs there, whatever else the machine
             # runs (a shared machine's load stretches the wall time of every frame alike)
             worst_cpu = max(b[2] - a[2] for a, b in itertools.pairwise(clock.stamps))
@@ -247,6 +250,7 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
             off = len(painted_sizes) - painted
             results[what].append((1000.0 * worst, 1000.0 * worst_cpu, viewport.frames_drawn - drawn - off, full, off,
                                   ended - began if off else 0.0))
+            frame_ms[what].append(tuple(1000.0 * t for t in typical))
 
         def test(ctx) -> None:  # noqa: ANN001 - the test engine's context
             app.state.playing = False
@@ -279,11 +283,12 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
         allow_slow_tests(app.runner_params)
         testing.run(test_function=test, runner_params=app.runner_params, add_ons_params=app.add_ons)
     rows = [f"{count} lights at a {size[0]}x{size[1]} viewport ({app.state.options.label()}): a person's steps",
-            "", "| step | worst frame ms (median of steps) | worst UI-thread CPU ms | UI-thread draws "
-            "| of them full size | drawn off the UI thread | picture up after s |",
-            "|---|---:|---:|---:|---:|---:|---:|"]
+            "", "| step | worst frame ms (median of steps) | frame ms: mean / 90th percentile | worst UI-thread CPU ms "
+            "| UI-thread draws | of them full size | drawn off the UI thread | picture up after s |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|"]
     for what, seen in results.items():
-        rows.append(f"| {what} | {statistics.median(w for w, *_ in seen):.0f} | "
+        mean, p90 = (statistics.median(typical[k] for typical in frame_ms[what]) for k in (0, 1))
+        rows.append(f"| {what} | {statistics.median(w for w, *_ in seen):.0f} | {mean:.0f} / {p90:.0f} | "
                     f"{statistics.median(c for _, c, *_ in seen):.0f} | "
                     f"{'/'.join(str(d) for _, _, d, *_ in seen)} | {'/'.join(str(f) for _, _, _, f, *_ in seen)} | "
                     f"{'/'.join(str(o) for *_, o, _ in seen)} | "
