@@ -349,3 +349,20 @@ def test_kernel_folders_of_other_versions_go_once_unused_for_a_month(tmp_path: P
         os.utime(folder, (month_ago, month_ago))
     assert prune_unused_kernel_folders(current) == [old]
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([current.name, recent.name, stranger.name])
+
+
+def test_a_views_tile_footprints_are_kept_read_only_and_are_what_it_computes():
+    """Moving lights seen from a still camera bin every frame at one view: its footprints are computed once."""
+    scene = light_field(16)
+    frame = _frame(scene)
+    args = (frame.view_projection, frame.ground_world[:3, 3], scene.ground.size, frame.size, 16)
+    kept = budget.ground_footprints(*args)
+    assert budget.ground_footprints(*args) is kept
+    assert not kept.box.flags.writeable and not kept.sees_ground.flags.writeable
+    computed = budget._ground_footprints(*args)
+    np.testing.assert_array_equal(kept.box, computed.box)
+    np.testing.assert_array_equal(kept.sees_ground, computed.sees_ground)
+    resized = _frame(scene, (200, 120))
+    other = budget.ground_footprints(resized.view_projection, resized.ground_world[:3, 3], scene.ground.size,
+                                     resized.size, 16)
+    assert other is not kept and other.box.shape != kept.box.shape  # another size (or view): computed afresh

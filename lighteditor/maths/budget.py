@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import functools
 import os
+import threading
+from collections import OrderedDict
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -91,9 +93,38 @@ class Footprints:
 def ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
                       size: tuple[int, int], tile: int) -> Footprints:
     """Per tile, the box around where its frustum (widened by a pixel, near to far plane) meets the ground plane,
-    cut to the ground's rectangle. The frustum is convex and bounded, so that region is the convex hull of the
-    points where its edges cross the plane: exact and finite also for tiles over the horizon
-    (budget_kernel.plane_boxes)."""
+    cut to the ground's rectangle (read-only arrays). The frustum is convex and bounded, so that region is the
+    convex hull of the points where its edges cross the plane: exact and finite also for tiles over the horizon
+    (budget_kernel.plane_boxes).
+
+    Kept for the last few views: they depend on the view, the ground and the size only, and a clip of moving lights
+    seen from a still camera bins every frame at the same view (half of a few lights' binning, about 4 ms a frame
+    at 960x600 on torches)."""
+    view_projection = np.asarray(view_projection, dtype=np.float64)
+    key = (view_projection.tobytes(), tuple(map(float, ground_origin)), tuple(map(float, ground_size)),
+           tuple(size), tile)
+    with _footprints_lock:
+        kept = _footprints.get(key)
+        if kept is not None:
+            _footprints.move_to_end(key)
+            return kept
+    prints = _ground_footprints(view_projection, ground_origin, ground_size, size, tile)
+    prints.box.setflags(write=False)
+    prints.sees_ground.setflags(write=False)
+    with _footprints_lock:
+        _footprints[key] = prints
+        while len(_footprints) > FOOTPRINTS_KEPT:
+            _footprints.popitem(last=False)
+    return prints
+
+
+FOOTPRINTS_KEPT = 16  # a view's levels (LEVELS) at two tile sizes, for two views (the editor's and a compare's)
+_footprints: OrderedDict[tuple, Footprints] = OrderedDict()
+_footprints_lock = threading.Lock()  # the editor bins in more than one worker
+
+
+def _ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
+                       size: tuple[int, int], tile: int) -> Footprints:
     rect = np.array([ground_origin[0], ground_origin[2], ground_origin[0] + ground_size[0],
                      ground_origin[2] + ground_size[1]], dtype=np.float64)
     corners = tile_corners(view_projection, size, tile)
