@@ -75,6 +75,36 @@ def test_a_still_of_each_shipped_preset_prepares_nothing_forward_does_not_need(p
     assert "for a still" in choice.explain() and "prepare" in choice.explain()
 
 
+@pytest.mark.parametrize("preset", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_a_still_that_forward_wins_at_any_coverage_is_picked_without_sampling_the_ground(preset, monkeypatch):
+    """Where forward's whole job, the ground filling the frame, is under numba's kernels (which every other
+    candidate needs), auto picks forward at once: the same pick the full weighing makes, without its sample."""
+    from lighteditor.gpu.choosing import choice as choosing
+
+    scene = load_preset(preset)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (1920, 1200), 0.0)
+    model = fallback_model("llvmpipe (LLVM 15.0.6, 256 bits)")
+    weighed = choosing._weigh(choosing._Weighing(scene, frame, auto.whole_budget(1.0), model, 1, False),
+                              [choosing._Option(f, m, w, i) for i, (f, m, w) in enumerate(auto.candidates(1.0))],
+                              1.0)
+
+    if len(scene.point_lights) > 8:  # grid64: forward's 64 lights over the whole frame cost more than the kernels
+        assert "the whole frame taken as ground" not in auto.choose(scene, frame, 1.0, model).reason
+        return
+
+    def no_sample(*_: object) -> None:
+        raise AssertionError("the ground was sampled")
+
+    monkeypatch.setattr(choosing.SceneSample, "of", no_sample)
+    at_once = auto.choose(scene, frame, 1.0, model)
+    assert at_once.method == weighed.method == "forward", weighed.explain()
+    assert at_once.prepared_kinds == () and "the whole frame taken as ground" in at_once.reason
+    assert at_once.predicted_ms >= weighed.predicted_ms  # an upper bound on what the sample predicts
+    # a longer job is weighed in full: forward's 600 frames cost more than the kernels
+    monkeypatch.undo()
+    assert "the whole frame taken as ground" not in auto.choose(scene, frame, 1.0, model, frames=600).reason
+
+
 def _studio_choice(frames: int) -> auto.Choice:
     scene = load_preset(presets_dir() / "studio.json")
     frame = frame_inputs(scene, LightTable.from_scene(scene), (960, 600), 0.0)

@@ -405,8 +405,36 @@ def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel,
         why = (f"not calibrated on this GL ({model.renderer}): {method}, the safe choice for "
                f"{len(frame.lights)} lights; `lighteditor bench --calibrate` measures this GL")
         return Choice(method, max_error, 0.0, why, (Candidate(method, None, why),), calibrated=False, frames=frames)
+    at_once = _forward_at_once(options, frame, max_error, model, frames)
+    if at_once is not None:
+        return at_once
     weighing = _Weighing(scene, frame, whole_budget(max_error, nearest), model, frames, interactive)
     return _weigh(weighing, [_Option(f, m, w, i) for i, (f, m, w) in enumerate(options)], max_error)
+
+
+def _forward_at_once(options: list[tuple[str, str, str]], frame: FrameInputs, max_error: float, model: CostModel,
+                     frames: int) -> Choice | None:
+    """forward, without sampling the ground, where its whole job is less than numba's kernels alone even if the
+    ground filled the frame: every other candidate needs the kernels, so _weigh would pick forward too (it stops
+    once no candidate's floor is below forward's job). A still of a few lights: the choice costs a tenth of a
+    millisecond instead of a millisecond (the ground sample is most of it)."""
+    n = len(frame.lights)
+    pixels = float(frame.size[0] * frame.size[1])
+    upper = model.predict("forward", Workload(pixels, pixels * (n + 1.0)))  # the constants are >= 0 (fit)
+    kernels = model.prepare("kernels")
+    if frames * upper > kernels:
+        return None
+    _, method, why = options[0]
+    left_out = (f"not prepared: its whole job is at least {kernels:.0f} ms (numba's kernels alone) against "
+                f"{method}'s {frames * upper:.0f} ms at the most")
+    considered = (Candidate(method, upper, f"{why}; {counted(n, 'light')} at every ground pixel", 0.0, frames * upper),
+                  *(Candidate(m, None, left_out, kernels) for _, m, _ in options[1:]))
+    job = "" if frames == 1 else f", {frames * upper:.0f} ms for {frames} frames"
+    reason = (f"{why}; predicted at most {upper:.1f} ms a frame{job} ({n} lights, the whole frame taken as ground): "
+              f"less than numba's kernels ({kernels:.0f} ms), which every other candidate needs")
+    if not model.calibrated:
+        reason += "; default constants: `lighteditor bench --calibrate` measures this GL"
+    return Choice(method, max_error, upper, reason, considered, model.calibrated, "", 0.0, frames)
 
 
 def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
