@@ -162,6 +162,42 @@ def test_the_save_check_names_the_light_by_its_place_now():
     assert state.problem is None
 
 
+def test_the_save_check_looks_again_only_where_lights_were_replaced_and_keeps_what_it_found(monkeypatch):
+    """The check after an edit of a few lights of many looks at those lights (and where a problem was), not at
+    every light: the problem of an untouched light stays reported, a fixed one goes, a new one is found."""
+    from lighteditor.editor import checks
+    from lighteditor.scene.generate import light_field
+
+    state = EditorState(Document.new())
+    state.set_scene(replace(state.scene, point_lights=light_field(300).point_lights))
+    state.end_frame(interacting=False)
+    assert state.problem is None
+    broken_constant(state, 200)
+    state.end_frame(interacting=False)
+    assert state.problem.startswith("point_lights[200].attenuation.constant")
+    looked: list[str] = []
+    real_check = checks.SceneChecker._check
+
+    def counted(scene, light, base_dir):
+        looked.append(light.name)
+        return real_check(scene, light, base_dir)
+
+    monkeypatch.setattr(checks.SceneChecker, "_check", staticmethod(counted))
+    edit_light(state, 7, diffuse_intensity=0.25)  # another light: the broken one is untouched
+    state.end_frame(interacting=False)
+    assert state.problem.startswith("point_lights[200].attenuation.constant")
+    assert looked == [state.scene.point_lights[7].name]  # one light checked, of 300
+    broken_constant(state, 3)
+    state.end_frame(interacting=False)
+    assert state.problem.startswith("point_lights[3].attenuation.constant")  # the first in the list
+    state.undo()
+    state.undo()
+    assert state.problem.startswith("point_lights[200].attenuation.constant")
+    edit_light(state, 200, attenuation=replace(state.scene.point_lights[200].attenuation, constant=1.0))
+    state.end_frame(interacting=False)
+    assert state.problem is None
+
+
 def test_a_lights_identity_survives_copies_commits_and_undo():
     state = fresh()
     key = state.light_key(state.scene.point_lights[1])

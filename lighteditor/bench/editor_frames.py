@@ -147,16 +147,18 @@ def edit_cost_table(count: int = MANY) -> str:
         app.runner_params.fps_idling.enable_idling = False
         app.runner_params.ini_disable = True
         costs: dict[str, list[float]] = {"committed edit": [], "undo": [], "redo": []}
+        cpu: dict[str, list[float]] = {what: [] for what in costs}  # the UI thread's own CPU in each step
         seen: dict[str, float] = {}
 
         def timed(what: str, step: Callable[[], None]) -> None:
             state, viewport = app.state, app.viewport
-            begin = time.perf_counter()
+            begin, begin_cpu = time.perf_counter(), time.thread_time()
             step()
             _ = state.problem, state.dirty  # what the frame asks next: the save check, the title's mark
             viewport.light_table(state)
             viewport.scene_lights.table(state)
             costs[what].append(1000.0 * (time.perf_counter() - begin))
+            cpu[what].append(1000.0 * (time.thread_time() - begin_cpu))
 
         def edit(k: int) -> None:
             state = app.state
@@ -184,11 +186,12 @@ def edit_cost_table(count: int = MANY) -> str:
         allow_slow_tests(app.runner_params)
         testing.run(test_function=test, runner_params=app.runner_params, add_ons_params=app.add_ons)
     rows = [f"{count} lights ({app.state.options.label()}): UI-thread ms per step",
-            "", "| step | median ms | worst ms |", "|---|---:|---:|"]
-    rows += [f"| {what} | {statistics.median(ms):.1f} | {max(ms):.1f} |" for what, ms in costs.items()]
-    rows += [f"| open the preset (load and check) | {1000 * opened:.0f} | |",
-             f"| open to the first frame drawn | {1000 * seen['first frame']:.0f} | |",
-             f"| viewport draw at {EDIT_VIEWPORT[0]}x{EDIT_VIEWPORT[1]}, for comparison | {seen['draw']:.1f} | |"]
+            "", "| step | median ms | worst ms | UI-thread CPU ms: median | worst |", "|---|---:|---:|---:|---:|"]
+    rows += [f"| {what} | {statistics.median(ms):.1f} | {max(ms):.1f} | {statistics.median(cpu[what]):.1f} | "
+             f"{max(cpu[what]):.1f} |" for what, ms in costs.items()]
+    rows += [f"| open the preset (load and check) | {1000 * opened:.0f} | | | |",
+             f"| open to the first frame drawn | {1000 * seen['first frame']:.0f} | | | |",
+             f"| viewport draw at {EDIT_VIEWPORT[0]}x{EDIT_VIEWPORT[1]}, for comparison | {seen['draw']:.1f} | | | |"]
     return "\n".join(rows)
 
 

@@ -12,6 +12,9 @@ import re
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
+from lighteditor.scene.light_table import light_identities
 from lighteditor.scene.model import PointLight, Scene
 from lighteditor.scene.presets import PresetError, validate_scene
 
@@ -22,6 +25,9 @@ class SceneChecker:
     def __init__(self) -> None:
         # id(light) -> (the light, None or the problem's field after "point_lights[i]", the problem)
         self._checked: dict[int, tuple[PointLight, tuple[str, str] | None]] = {}
+        # The last scene's lights (held: their identities stay theirs), their identities, and where a problem was:
+        # the next scene of as many lights is looked at only where it holds other objects, and where one was
+        self._last: tuple[tuple[PointLight, ...], np.ndarray, list[int]] = ((), light_identities(()), [])
 
     def known_good(self, lights: list[PointLight]) -> None:
         """Lights that were just loaded from a validated preset: nothing to check again."""
@@ -37,15 +43,26 @@ class SceneChecker:
             validate_scene(replace(scene, point_lights=[]), base_dir)
         except PresetError as error:
             return str(error)
-        lights = scene.point_lights
-        for i, light in enumerate(lights):
+        lights = tuple(scene.point_lights)
+        identities = light_identities(lights)
+        last_lights, last_identities, last_problems = self._last
+        if len(lights) == len(last_lights):  # an edit: a few lights replaced, at most
+            looked_at = sorted({*np.flatnonzero(identities != last_identities).tolist(), *last_problems})
+        else:
+            looked_at = range(len(lights))
+        problems = []
+        for i in looked_at:
+            light = lights[i]
             entry = self._checked.get(id(light))
             if entry is None or entry[0] is not light:
                 entry = (light, self._check(scene, light, base_dir))
                 self._checked[id(light)] = entry
             if entry[1] is not None:
-                rest, problem = entry[1]
-                return f"point_lights[{i}]{rest}: {problem}"
+                problems.append(i)
+        self._last = (lights, identities, problems)
+        if problems:
+            rest, problem = self._checked[id(lights[problems[0]])][1]
+            return f"point_lights[{problems[0]}]{rest}: {problem}"
         if len(self._checked) > 2 * len(lights) + 1024:  # forget lights that left the scene and its history
             self._checked = {id(light): self._checked[id(light)] for light in lights}
         return None

@@ -32,7 +32,7 @@ from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
 from lighteditor.scene.camera import look_at, perspective, view_basis, view_projection
 from lighteditor.scene.falloff import STEP_8BIT, VISIBLE_SHARE, light_radius, share_radius
-from lighteditor.scene.light_table import LightTable, is_lit, lit_indices
+from lighteditor.scene.light_table import LightTable, is_lit, light_identities, lit_indices
 from lighteditor.scene.model import PointLight, Scene
 from lighteditor.util.errors import RenderError
 
@@ -65,7 +65,8 @@ class SceneLights:
     after an edit only the lights that changed are read again (a full read costs ~30 ms at 10,000)."""
 
     def __init__(self) -> None:
-        self._lights: tuple[PointLight, ...] = ()
+        self._lights: tuple[PointLight, ...] = ()  # held: their identities below stay theirs
+        self._identities = light_identities(())
         self._table: LightTable | None = None
         self._revision = -1
 
@@ -74,20 +75,21 @@ class SceneLights:
             return self._table
         lights = state.scene.point_lights
         table = self._table
-        if table is None or len(lights) != len(self._lights):
-            table = LightTable.from_lights(list(range(len(lights))), lights)
-        else:
+        identities = light_identities(lights)
+        changed = None
+        if table is not None and len(lights) == len(self._lights):
             # A light that is not the object read last time (lights are frozen: the same object, the same light)
-            changed = [i for i, (new, old) in enumerate(zip(lights, self._lights, strict=True)) if new is not old]
-            if len(changed) > len(lights) // 4:
-                table = LightTable.from_lights(list(range(len(lights))), lights)
-            elif changed:
-                rows = LightTable.from_lights(changed, [lights[i] for i in changed])
-                columns = {f.name: getattr(table, f.name).copy() for f in fields(LightTable)}
-                for name, column in columns.items():
-                    column[changed] = getattr(rows, name)
-                table = LightTable(**columns)
-        self._lights, self._table, self._revision = lights, table, state.revision
+            changed = np.flatnonzero(identities != self._identities)
+        if changed is None or len(changed) > len(lights) // 4:
+            table = LightTable.from_lights(list(range(len(lights))), lights)
+        elif len(changed):
+            rows = LightTable.from_lights(changed, [lights[i] for i in changed])
+            columns = {f.name: getattr(table, f.name).copy() for f in fields(LightTable)}
+            for name, column in columns.items():
+                column[changed] = getattr(rows, name)
+            table = LightTable(**columns)
+        self._lights, self._identities = lights, identities
+        self._table, self._revision = table, state.revision
         return table
 
 
@@ -143,7 +145,7 @@ class Viewport:
         if self._lights is None or self._lights[0] != key:
             every = self.scene_lights.table(state)
             lit = lit_indices(state.scene.point_lights, state.solo)
-            self._lights = (key, every if len(lit) == len(every) else every.subset(np.asarray(lit, dtype=np.int64)))
+            self._lights = (key, every if len(lit) == len(every) else every.subset(lit))
         return self._lights[1]
 
     def render_if_needed(self, state: EditorState, full_size: tuple[int, int], interactive: bool) -> None:

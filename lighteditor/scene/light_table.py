@@ -7,8 +7,9 @@ that per-frame work is a few vectorised operations whatever the light count.
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, fields, replace
+from operator import attrgetter
 
 import numpy as np
 
@@ -30,10 +31,21 @@ def as_lit(scene: Scene, solo: int | None) -> Scene:
     return replace(scene, point_lights=lights)
 
 
-def lit_indices(lights: list[PointLight], solo: int | None = None) -> list[int]:
+def lit_indices(lights: Sequence[PointLight], solo: int | None = None) -> np.ndarray:
+    """The positions of the lit lights (is_lit), int64; read at C speed (a few ms at 100,000 lights)."""
     if solo is not None:
-        return [solo] if 0 <= solo < len(lights) else []
-    return [i for i, light in enumerate(lights) if light.enabled]
+        return np.array([solo] if 0 <= solo < len(lights) else [], dtype=np.int64)
+    return np.flatnonzero(np.fromiter(map(_ENABLED, lights), dtype=bool, count=len(lights)))
+
+
+_ENABLED = attrgetter("enabled")
+
+
+def light_identities(lights: Sequence[PointLight]) -> np.ndarray:
+    """Each light's object identity (id), as uint64. Lights are frozen, so the same object is the same light:
+    two tuples' identities compared say which lights an edit replaced, at C speed. Valid while something holds
+    the older tuple (a freed light's id may be reused)."""
+    return np.fromiter(map(id, lights), dtype=np.uint64, count=len(lights))
 
 
 @dataclass(frozen=True, slots=True)
