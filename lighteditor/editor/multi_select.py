@@ -123,8 +123,11 @@ class Selection:
     def shown(self, state: EditorState) -> list[int]:
         key = (state.revision, self.filter, self.group, len(state.scene.point_lights))
         if self._shown is None or self._shown[0] != key:
-            names = [light.name for light in state.scene.point_lights]
-            self._shown = (key, matching(names, self.filter, self.group))
+            if not self.filter.strip() and not self.group:  # every light: no names to read (10 ms at 100,000)
+                self._shown = (key, list(range(len(state.scene.point_lights))))
+            else:
+                names = [light.name for light in state.scene.point_lights]
+                self._shown = (key, matching(names, self.filter, self.group))
         return self._shown[1]
 
     def groups(self, state: EditorState) -> list[tuple[str, int]]:
