@@ -71,6 +71,8 @@ def test_smoke_bench_writes_csv_markdown_and_chart(tmp_path: Path, capsys):
         assert heading in markdown
     assert markdown.count("\n| deferred:normals=u8,position=depth |") == len(SMOKE.counts)
     assert "auto never exceeds E = 1" in markdown and "| tutorial20 | 2 |" in markdown
+    # the oracle compares a frame's time, so auto is asked for a long job (a still's pick would be forward's)
+    assert "auto (choosing for a job of 600 frames) within 1.25x of the oracle's frame time" in markdown
 
     with Image.open(out / "speed_vs_accuracy.png") as image:
         assert image.format == "PNG"

@@ -35,6 +35,10 @@ DEFERRED_BUDGET_LIMIT = 128  # lights: beyond this deferred under a budget is no
 QUICK_ROUND_S = 0.5  # a round of frames quicker than this: QUICK_ROUNDS of them (the means steady)
 METHOD_TIME_OFFSET = 1e-3  # seconds between two methods' frames (time_together)
 QUICK_ROUNDS = 15
+# The oracle compares a frame's time: auto is asked for a job long enough that its frames, not what it prepares
+# once, decide (bench --choice's longest job). Asked for a still, it rightly picks forward wherever preparing a
+# faster method costs more than the one frame saves.
+AUTO_JOB_FRAMES = 600
 
 
 @dataclass(slots=True)
@@ -178,6 +182,7 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,
     finally:
         auto_method.calibrate_if_missing = False  # the renderer is the process's: a later render must not stall on it
     auto_renderer = Renderer(renderer.ctx)  # auto as if alone (time_together's `own`)
+    auto_renderer.method("auto").horizon = AUTO_JOB_FRAMES
     try:
         _measure_scenes(renderer, auto_renderer, plan, flip, results, bar, accuracy_case, only, auto_label, nearest)
     finally:
@@ -254,7 +259,8 @@ def oracle_targets(results) -> list[tuple[str, str, bool]]:  # noqa: ANN001 - Re
     slowest = max(rows, key=lambda r: r.ratio)
     out = [(f"auto never exceeds E = {plan.max_error:g} (max error, every bench scene)",
             f"{worst.auto_max} steps (worst: {worst.scene})", worst.auto_max <= plan.max_error),
-           ("auto within 1.25x of the oracle's frame time on every bench scene",
+           (f"auto (choosing for a job of {AUTO_JOB_FRAMES} frames) within 1.25x of the oracle's frame time on "
+            "every bench scene",
             f"{slowest.ratio:.2f}x at worst ({slowest.scene}: {slowest.auto_pick} {slowest.auto_ms:.0f} ms "
             f"vs {slowest.oracle} {slowest.oracle_ms:.0f} ms)", slowest.ratio <= 1.25)]
     sure = max(rows, key=lambda r: r.guaranteed_ratio)
