@@ -103,11 +103,12 @@ def run_sections(results: Results) -> str:
 def _oracle_section(results: Results) -> list[str]:
     if not results.oracle:
         return []
-    from lighteditor.bench.oracle import oracle_table
+    from lighteditor.bench.oracle import AUTO_JOB_FRAMES, oracle_table
 
     return ["## auto against the oracle", "",
             "The oracle is the fastest setting measured on the scene in this run whose worst error met E; "
-            "auto's pick is made at the timing size, its error measured at the accuracy size.", "",
+            f"auto's pick is made at the timing size for a job of {AUTO_JOB_FRAMES} frames (a frame's time is what is "
+            "compared), its error measured at the accuracy size.", "",
             *oracle_table(results.oracle, results.plan.max_error), ""]
 
 
