@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from imgui_bundle import imgui
 
-from lighteditor.editor.app import EditorApp
+from lighteditor.editor.app import WINDOW_SIZE, EditorApp
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.maths.inspection import error_map, heat_colours, lights_everywhere
 from lighteditor.maths.reference import render_reference
@@ -51,7 +51,7 @@ def window_region(app, shot: Path) -> np.ndarray:
 def test_lights_per_pixel_view_shows_the_methods_counts(editor, workdir: Path, drive):
     from imgui_bundle.immapp import testing
 
-    app = editor("grid64.json")
+    app = editor("grid64.json", window=WINDOW_SIZE)  # the window's pixels against the view's: few edges
     state, views = app.state, app.viewport_panel.inspect
     shot = workdir / "window.png"
     kept = {}

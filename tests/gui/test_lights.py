@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from gui_steps import CTRL, Key, pause
 
-from lighteditor.editor.app import EditorApp
+from lighteditor.editor.app import WINDOW_SIZE, EditorApp
 
 
 def test_a_many_light_preset_opens_with_a_many_light_method(workdir: Path, drive):
@@ -119,7 +119,7 @@ def test_the_edit_menu_duplicates_deletes_and_deselects(editor, drive):
 
 
 def test_the_selected_lights_fields_are_in_view_in_the_default_layout(editor, drive):
-    app = editor()
+    app = editor(window=WINDOW_SIZE)
     kept = {}
 
     def test(ctx):
