@@ -14,7 +14,9 @@ from lighteditor.util.atomic import write_atomically
 
 
 def main(preset: Path, expected: Path, name: str = "recovered lamp") -> None:
-    app = EditorApp(preset)
+    from gui_steps import in_window, patient  # beside this file: on sys.path as the script's folder
+
+    app = in_window(EditorApp(preset))
     state = app.state
 
     def test(ctx) -> None:
@@ -34,8 +36,6 @@ def main(preset: Path, expected: Path, name: str = "recovered lamp") -> None:
         write_atomically(expected, dumps_preset(state.committed, preset.parent).encode())
         while True:  # until SIGKILL
             ctx.yield_(10)
-
-    from gui_steps import patient
 
     patient(app.runner_params)
     testing.run(test_function=test, runner_params=app.runner_params, add_ons_params=app.add_ons)

@@ -30,25 +30,18 @@ def workdir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     return tmp_path
 
 
-# The editor's window in the GUI tests: llvmpipe's blending and Xvfb's copies cost by the pixel, and at this size a
-# frame costs about a third of one at the default 1280x800 (the walks of test_hostile_walk.py are thousands of
-# frames). Every item stays in reach (the engine scrolls to it); a test of the default layout or of the picture's
-# pixels asks for editor(window=WINDOW_SIZE).
-TEST_WINDOW = (640, 400)
-
-
 @pytest.fixture
 def editor(workdir: Path) -> Callable:
     """editor(name="tutorial20.json", window=TEST_WINDOW, **options): the editor on one of the workdir's copies of
     the shipped presets in a window of that size (EditorApp's other arguments as keywords), to be run by drive or
     run_until_the_app_quits."""
+    from gui_steps import TEST_WINDOW, in_window
+
     from lighteditor.editor.app import EditorApp
 
     def open_editor(name: str = "tutorial20.json", window: tuple[int, int] = TEST_WINDOW,
                     **options: object) -> EditorApp:
-        app = EditorApp(workdir / "presets" / name, **options)
-        app.runner_params.app_window_params.window_geometry.size = window  # no saved geometry: a fresh config
-        return app
+        return in_window(EditorApp(workdir / "presets" / name, **options), window)
 
     return open_editor
 

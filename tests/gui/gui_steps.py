@@ -10,6 +10,18 @@ from imgui_bundle import imgui
 
 CTRL, SHIFT, Key = imgui.Key.mod_ctrl, imgui.Key.mod_shift, imgui.Key
 QUIT_FRAMES = 300  # an app that should quit and is still drawing after this many frames did not
+# The editor's window in the GUI tests: llvmpipe's blending and Xvfb's copies cost by the pixel, and at this size a
+# frame costs about a third of one at the default 1280x800 (the walks of test_hostile_walk.py are thousands of
+# frames). Every item stays in reach (the engine scrolls to it); a test of the default layout or of the window's
+# pixels keeps the default (lighteditor.editor.app.WINDOW_SIZE).
+TEST_WINDOW = (640, 400)
+
+
+def in_window(app, size: tuple[int, int] = TEST_WINDOW):
+    """`app` (an EditorApp not yet run) opening a window of `size`: a test's config folder is fresh, so no saved
+    geometry overrides it."""
+    app.runner_params.app_window_params.window_geometry.size = size
+    return app
 
 
 def pause(ctx) -> None:

@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from gui_steps import CTRL, Key
+from gui_steps import CTRL, Key, in_window
 
 from lighteditor.editor.app import EditorApp
 from lighteditor.editor.autosave import recovery_files
@@ -47,7 +47,7 @@ def test_unsaved_edits_survive_sigkill_and_are_restored(workdir: Path, drive):
     assert len(recovery_files(preset)) == 1
 
     edited, before = load_preset(expected), load_preset(preset)
-    app = EditorApp(preset)
+    app = in_window(EditorApp(preset))
     state = app.state
     kept = {}
 
@@ -88,7 +88,7 @@ def test_discarding_the_recovered_edits_removes_them(workdir: Path, drive):
     autosave.end_abruptly()  # as a kill ends it: its lock goes, its file stays
     assert len(recovery_files(preset)) == 1
 
-    app = EditorApp(preset)
+    app = in_window(EditorApp(preset))
 
     def test(ctx):
         ctx.item_click("//Recovered edits/Discard")
@@ -147,7 +147,7 @@ def test_two_editors_of_one_preset_keep_their_own_recovery_through_sigkill(workd
     files = recovery_files(preset)
     assert len(files) == 2, files  # one each, neither overwritten
 
-    app = EditorApp(preset)
+    app = in_window(EditorApp(preset))
     state = app.state
     kept = {}
 

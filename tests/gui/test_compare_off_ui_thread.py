@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+from gui_steps import in_window
 from imgui_bundle import imgui
 
 from lighteditor.editor import inspect_views
@@ -34,7 +35,7 @@ def test_a_with_many_lights_is_drawn_off_the_ui_thread_with_a_method_fit_for_it(
         return compare(gl, key, scene, table, a_scene, size, time_, b_options, a_options, shown)
 
     monkeypatch.setattr(inspect_views, "_compare_off_ui_thread", watched)
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = in_window(EditorApp(workdir / "presets" / "tutorial20.json"))
     app.state.options = RenderOptions.parse("forward")  # B's method: right for B's few lights, not for A's
     views = app.viewport_panel.inspect
     seen: dict[str, object] = {}
@@ -72,7 +73,7 @@ def test_compare_still_works_where_no_second_context_can_be_made(workdir: Path, 
         return made(*args, **kwargs)
 
     monkeypatch.setattr(moderngl, "create_context", refused)
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = in_window(EditorApp(workdir / "presets" / "tutorial20.json"))
     views = app.viewport_panel.inspect
     seen: dict[str, object] = {}
 

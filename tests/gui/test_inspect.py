@@ -333,7 +333,7 @@ def test_ten_thousand_lights_select_all_and_edit(workdir: Path, drive):
     save_preset(scene, path)
     # The picture at 320x200 (the window's size is the same): what is tested is the selection and the edit, and
     # on llvmpipe a full-size picture of 10,000 culled lights costs seconds a frame, most of this test's time
-    app = EditorApp(path, render_size=(320, 200))
+    app = gui_steps.in_window(EditorApp(path, render_size=(320, 200)))
     state = app.state
     state.options = RenderOptions.parse("culled")  # forward would shade 10,000 lights at every pixel
     state.show_markers = False
@@ -384,7 +384,7 @@ def test_a_from_a_preset_file_is_its_lighting_over_bs_ground_and_material(workdi
     other["material"] = {"specular_intensity": 1.0, "specular_power": 32}
     other_path = workdir / "same-lights-other-ground.json"
     other_path.write_text(json.dumps(other))
-    app = EditorApp(preset)
+    app = gui_steps.in_window(EditorApp(preset))
     views = app.viewport_panel.inspect
     kept = {}
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from gui_steps import CTRL, Key, pause
+from gui_steps import CTRL, Key, in_window, pause
 
 from lighteditor.editor.app import WINDOW_SIZE, EditorApp
 
@@ -17,7 +17,7 @@ def test_a_many_light_preset_opens_with_a_many_light_method(workdir: Path, drive
 
     crowded = workdir / "crowded.json"
     save_preset(light_field(400), crowded)
-    app = EditorApp(crowded)
+    app = in_window(EditorApp(crowded))
     state = app.state
     kept = {}
 

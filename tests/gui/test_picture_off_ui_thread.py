@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gui_steps import CTRL, Key, pause, wait_until
+from gui_steps import CTRL, Key, in_window, pause, wait_until
 
 from lighteditor.editor import offscreen
 from lighteditor.editor import viewport as viewport_module
@@ -32,7 +32,7 @@ def _settled(ctx, app: EditorApp) -> bool:
 
 def test_edit_undo_and_redo_draw_the_full_picture_off_the_ui_thread(workdir: Path, drive,
                                                                    every_picture_over_budget):
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = in_window(EditorApp(workdir / "presets" / "tutorial20.json"))
     state = app.state
     seen: dict[str, object] = {}
 
@@ -79,7 +79,7 @@ def test_the_editor_keeps_drawing_frames_while_the_picture_is_drawn_elsewhere(wo
         return painted(*args)
 
     monkeypatch.setattr(viewport_module, "paint_picture", slow)
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = in_window(EditorApp(workdir / "presets" / "tutorial20.json"))
     seen: dict[str, object] = {}
 
     def test(ctx):
@@ -111,7 +111,7 @@ def test_a_painter_that_cannot_make_a_context_leaves_the_drawing_to_the_ui_threa
         return made(*args, **kwargs)
 
     monkeypatch.setattr(moderngl, "create_context", refused)
-    app = EditorApp(workdir / "presets" / "tutorial20.json")
+    app = in_window(EditorApp(workdir / "presets" / "tutorial20.json"))
     seen: dict[str, object] = {}
 
     def test(ctx):
