@@ -60,25 +60,35 @@ def _worst_bilinear(scene, time: float, size=SIZE, budget_steps: float = 0.5, ti
     assert bins.far_light is None and bins.far_bilinear is not None
     assert bins.skipped_bound.max() <= budget_steps * STEP_8BIT
     hits = ground_hits(scene, size)
-    per_light = np.stack(list(light_parts(scene, hits.points, time))[1:])  # n x k x 3
     dull = with_part(scene, "material", specular_intensity=0.0)
-    per_light_plain = np.stack(list(light_parts(dull, hits.points, time))[1:])
     points = hits.points - frame.origin  # the frame's coordinates, as the boxes are
     rows, columns = np.nonzero(hits.mask)
     listed_tile = bins.bins.tile  # tile / SPLIT_BY where deep tiles were split
     tile_rows, tile_columns = (size[1] - 1 - rows) // listed_tile, columns // listed_tile
     ranges, plain = bins.bins.ranges, bins.bins.plain
     far = bins.far_bilinear.astype(np.float64)
-    worst = 0.0
-    for p in range(len(rows)):
-        r, c = tile_rows[p], tile_columns[p]
+    # Per pixel, how many times its tile lists each light with its highlight and without (the list's last `plain`),
+    # and the tile's far light at its ground point: what culled adds there, tile by tile
+    lights = len(LightTable.from_scene(scene))
+    shiny_listed = np.zeros((len(rows), lights), np.int16)
+    plain_listed = np.zeros((len(rows), lights), np.int16)
+    added = np.zeros((len(rows), 3))
+    tiles, tile_of = np.unique(np.stack([tile_rows, tile_columns], axis=1), axis=0, return_inverse=True)
+    for t, (r, c) in enumerate(tiles):
+        here = np.flatnonzero(tile_of.ravel() == t)
         first, count = ranges[r, c]
         listed = bins.bins.indices[first:first + count]
         without = plain[r, c]
-        added = per_light[listed[:count - without], p].sum(axis=0) + per_light_plain[listed[count - without:],
-                                                                                    p].sum(axis=0)
-        added = added + _interpolated(far[r, c], points[p:p + 1, 0], points[p:p + 1, 2])[0, :3]
-        worst = max(worst, float(np.abs(per_light[:, p].sum(axis=0) - added).max()))
+        np.add.at(shiny_listed, (here[:, None], listed[None, :count - without]), 1)
+        np.add.at(plain_listed, (here[:, None], listed[None, count - without:]), 1)
+        added[here] = _interpolated(far[r, c], points[here, 0], points[here, 2])[:, :3]
+    exact = np.zeros((len(rows), 3))
+    shiny_parts, plain_parts = light_parts(scene, hits.points, time), light_parts(dull, hits.points, time)
+    next(shiny_parts), next(plain_parts)  # the sun's: never left out
+    for i, (part, plain_part) in enumerate(zip(shiny_parts, plain_parts, strict=True)):  # one light at a time
+        exact += part
+        added += shiny_listed[:, i, None] * part + plain_listed[:, i, None] * plain_part
+    worst = float(np.abs(exact - added).max())
     corners = far[..., 1:, :3]
     varying = int((np.abs(corners - corners[..., :1, :]).max(axis=(2, 3)) > 1e-6).sum())
     return worst / STEP_8BIT, len(rows), varying
