@@ -25,6 +25,9 @@ NOT_FINITE = {"nan", "inf", "-inf", "1e308", "-1e308"}  # 1e308 is inf in ImGui'
 # The walk in four parts, each an editor of its own: every field still takes every value, and the parts (the
 # suite's longest test as one) run on both workers
 WALK_PARTS = [HOSTILE[:3], HOSTILE[3:6], HOSTILE[6:9], HOSTILE[9:]]
+# The walks are thousands of frames: in a window smaller still than the other GUI tests' (gui_steps.TEST_WINDOW)
+# a frame costs about a fifth less, and the engine scrolls to every field as it does there
+WALK_WINDOW = (480, 300)
 
 
 def _input_items(ctx) -> dict[int, int]:
@@ -60,7 +63,7 @@ def _type(ctx, item: int, value: str) -> None:
 def test_every_field_takes_every_hostile_value(editor, workdir: Path, drive, monkeypatch, values: list[str]):
     # Notes stay for the whole walk: one expiring moves the fields below it while the engine aims at them
     monkeypatch.setattr(widgets, "NOTE_SECONDS", 1e6)
-    app = editor()
+    app = editor(window=WALK_WINDOW)
     state = app.state
     selection = app.lights_panel.panel.selection
     walked: dict[int, list[str]] = {}
@@ -135,7 +138,7 @@ DIALOG_FIELDS = [("//Open preset/##path", imgui.Key.mod_ctrl | Key.o),
 def test_the_file_dialogs_path_field_takes_every_hostile_value(editor, drive):
     """The walk above sees the windows of the layout; the file dialogs' path field (a modal) gets the same
     values, each with Enter: a path that cannot be opened or saved is one message, never a crash."""
-    app = editor()
+    app = editor(window=WALK_WINDOW)
     state = app.state
     before = state.scene.copy()
     typed: dict[str, list[str]] = {field: [] for field, _ in DIALOG_FIELDS}
@@ -170,7 +173,7 @@ def test_the_file_dialogs_path_field_takes_every_hostile_value(editor, drive):
 def test_the_menus_text_fields_take_every_hostile_value(editor, drive):
     """Fields inside menus (the walk above sees the open windows only): View > Compare settings > A from preset,
     and the viewport toolbar's Method > custom method; each value with Enter."""
-    app = editor()
+    app = editor(window=WALK_WINDOW)
     state = app.state
     before = state.scene.copy()
     typed: list[str] = []
