@@ -10,10 +10,11 @@ from imgui_bundle import imgui
 
 CTRL, SHIFT, Key = imgui.Key.mod_ctrl, imgui.Key.mod_shift, imgui.Key
 QUIT_FRAMES = 300  # an app that should quit and is still drawing after this many frames did not
-# The editor's window in the GUI tests: llvmpipe's blending and Xvfb's copies cost by the pixel, and at this size a
-# frame costs about a third of one at the default 1280x800 (the walks of test_hostile_walk.py are thousands of
-# frames). Every item stays in reach (the engine scrolls to it); a test of the default layout or of the window's
-# pixels keeps the default (lighteditor.editor.app.WINDOW_SIZE).
+# The editor's window in the GUI tests: llvmpipe's blending and Xvfb's copies cost by the pixel, and at this size an
+# idle frame costs the editor's process about half the CPU of one at the default 1280x800 (8 ms, not 16), Xvfb's
+# copies less too (the walks of test_hostile_walk.py are thousands of frames). Every item stays in reach (the
+# engine scrolls to it); a test of the default layout or of the window's pixels keeps the default
+# (lighteditor.editor.app.WINDOW_SIZE).
 TEST_WINDOW = (640, 400)
 
 

@@ -26,7 +26,7 @@ NOT_FINITE = {"nan", "inf", "-inf", "1e308", "-1e308"}  # 1e308 is inf in ImGui'
 # suite's longest test as one) run on both workers
 WALK_PARTS = [HOSTILE[:3], HOSTILE[3:6], HOSTILE[6:9], HOSTILE[9:]]
 # The walks are thousands of frames: in a window smaller still than the other GUI tests' (gui_steps.TEST_WINDOW)
-# a frame costs about a fifth less, and the engine scrolls to every field as it does there
+# a frame costs a little less again (7.5 ms of CPU idle, not 8), and the walk finds the same 39 fields
 WALK_WINDOW = (480, 300)
 
 
