@@ -32,12 +32,16 @@ def workdir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 @pytest.fixture
 def editor(workdir: Path) -> Callable:
-    """editor(name="tutorial20.json", **options): the editor on one of the workdir's copies of the shipped presets
-    (EditorApp's other arguments as keywords), to be run by drive or run_until_the_app_quits."""
+    """editor(name="tutorial20.json", window=TEST_WINDOW, **options): the editor on one of the workdir's copies of
+    the shipped presets in a window of that size (EditorApp's other arguments as keywords), to be run by drive or
+    run_until_the_app_quits."""
+    from gui_steps import TEST_WINDOW, in_window
+
     from lighteditor.editor.app import EditorApp
 
-    def open_editor(name: str = "tutorial20.json", **options: object) -> EditorApp:
-        return EditorApp(workdir / "presets" / name, **options)
+    def open_editor(name: str = "tutorial20.json", window: tuple[int, int] = TEST_WINDOW,
+                    **options: object) -> EditorApp:
+        return in_window(EditorApp(workdir / "presets" / name, **options), window)
 
     return open_editor
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from imgui_bundle import imgui
 
-from lighteditor.editor.app import EditorApp
+from lighteditor.editor.app import WINDOW_SIZE, EditorApp
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.maths.inspection import error_map, heat_colours, lights_everywhere
 from lighteditor.maths.reference import render_reference
@@ -51,7 +51,7 @@ def window_region(app, shot: Path) -> np.ndarray:
 def test_lights_per_pixel_view_shows_the_methods_counts(editor, workdir: Path, drive):
     from imgui_bundle.immapp import testing
 
-    app = editor("grid64.json")
+    app = editor("grid64.json", window=WINDOW_SIZE)  # the window's pixels against the view's: few edges
     state, views = app.state, app.viewport_panel.inspect
     shot = workdir / "window.png"
     kept = {}
@@ -333,7 +333,7 @@ def test_ten_thousand_lights_select_all_and_edit(workdir: Path, drive):
     save_preset(scene, path)
     # The picture at 320x200 (the window's size is the same): what is tested is the selection and the edit, and
     # on llvmpipe a full-size picture of 10,000 culled lights costs seconds a frame, most of this test's time
-    app = EditorApp(path, render_size=(320, 200))
+    app = gui_steps.in_window(EditorApp(path, render_size=(320, 200)))
     state = app.state
     state.options = RenderOptions.parse("culled")  # forward would shade 10,000 lights at every pixel
     state.show_markers = False
@@ -384,7 +384,7 @@ def test_a_from_a_preset_file_is_its_lighting_over_bs_ground_and_material(workdi
     other["material"] = {"specular_intensity": 1.0, "specular_power": 32}
     other_path = workdir / "same-lights-other-ground.json"
     other_path.write_text(json.dumps(other))
-    app = EditorApp(preset)
+    app = gui_steps.in_window(EditorApp(preset))
     views = app.viewport_panel.inspect
     kept = {}
 

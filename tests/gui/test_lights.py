@@ -6,9 +6,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from gui_steps import CTRL, Key, pause
+from gui_steps import CTRL, Key, in_window, pause
 
-from lighteditor.editor.app import EditorApp
+from lighteditor.editor.app import WINDOW_SIZE, EditorApp
 
 
 def test_a_many_light_preset_opens_with_a_many_light_method(workdir: Path, drive):
@@ -17,7 +17,7 @@ def test_a_many_light_preset_opens_with_a_many_light_method(workdir: Path, drive
 
     crowded = workdir / "crowded.json"
     save_preset(light_field(400), crowded)
-    app = EditorApp(crowded)
+    app = in_window(EditorApp(crowded))
     state = app.state
     kept = {}
 
@@ -119,7 +119,7 @@ def test_the_edit_menu_duplicates_deletes_and_deselects(editor, drive):
 
 
 def test_the_selected_lights_fields_are_in_view_in_the_default_layout(editor, drive):
-    app = editor()
+    app = editor(window=WINDOW_SIZE)
     kept = {}
 
     def test(ctx):
