@@ -199,7 +199,8 @@ def test_bench_choice_tables_auto_against_the_best_pinned_job(renderer, uncalibr
     from lighteditor.bench import choice
     from lighteditor.gpu.choosing import calibration
 
-    monkeypatch.setattr(calibration, "kernel_load_ms", lambda: 500.0)  # as a fresh process's, without starting one
+    # as a fresh process's, without starting one
+    monkeypatch.setattr(calibration, "kernel_load_ms", lambda repetitions=3: 500.0)
     monkeypatch.setattr(choice, "SIZE", (64, 40))
     monkeypatch.setattr(choice, "ROUNDS", 1)
     monkeypatch.setattr(choice, "MAX_ROUNDS", 1)

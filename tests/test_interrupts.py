@@ -150,14 +150,20 @@ def test_ctrl_c_at_any_point_of_a_render_ends_interrupted_with_130(tmp_path: Pat
     args = ["render", str(presets_dir() / "grid64.json"), "-o", str(tmp_path / "g.png"), "--size", "480x300",
             "--frames", "400"]
     seen = []
-    for k in range(INTERRUPT_POINTS):
-        process = subprocess.Popen(lighteditor_command(*args), start_new_session=True,
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        time.sleep(0.25 + 0.35 * k)  # spread over start-up, the first frame's choosing and binning, the frames
-        running = process.poll() is None
-        os.kill(process.pid, signal.SIGINT)
-        _, stderr = process.communicate(timeout=120)
-        seen.append((k, running, process.returncode, stderr.strip().splitlines()[-1:] if stderr.strip() else []))
+    for k in range(0, INTERRUPT_POINTS, 2):  # two renders at a time, stopped 0.35 s apart: half the wall time
+        pair = [subprocess.Popen(lighteditor_command(*args), start_new_session=True, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.PIPE, text=True) for _ in range(2)]
+        started = time.monotonic()
+        stopped = []
+        for j, process in enumerate(pair):
+            # spread over start-up, the first frame's choosing and binning, the frames
+            time.sleep(max(0.0, started + 0.25 + 0.35 * (k + j) - time.monotonic()))
+            stopped.append(process.poll() is None)
+            os.kill(process.pid, signal.SIGINT)
+        for j, (process, running) in enumerate(zip(pair, stopped, strict=True)):
+            _, stderr = process.communicate(timeout=120)
+            seen.append((k + j, running, process.returncode,
+                         stderr.strip().splitlines()[-1:] if stderr.strip() else []))
     for k, running, code, last in seen:
         assert running, f"point {k}: the render had ended before the signal (make it longer)"
         assert code == 130 and last == ["lighteditor: interrupted"], (k, code, last)

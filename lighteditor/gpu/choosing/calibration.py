@@ -155,7 +155,7 @@ def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -
                 rows[family].append((features(work), ms - work.cpu_ms))
         preparation = {k: fit(v) if v else [0.0] * n for (k, v), n in zip(preparing.items(), PREPARATIONS.values(),
                                                                           strict=True)}
-        preparation["kernels"] = [kernel_load_ms()]
+        preparation["kernels"] = [kernel_load_ms(repetitions)]
     finally:
         renderer.release()
     constants = {f: fit(rows[f]) for f in FAMILIES}
