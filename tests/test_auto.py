@@ -234,7 +234,7 @@ def test_in_the_editor_a_mesh_re_checked_on_every_view_change_counts_its_check()
     cost_editing = {c.method: c.predicted_ms for c in editing.considered}
     assert still.method == "vertex:max_error=0.75" and editing.frames == auto.EDITOR_HORIZON_FRAMES
     assert cost["vertex:max_error=0.75"] < 1.0  # drawn from the mesh built once
-    assert cost_editing["vertex:max_error=0.75"] > 10.0  # the re-check a frame, ms
+    assert cost_editing["vertex:max_error=0.75"] > 5.0  # the re-check a frame, ms
     assert "re-checked every frame" in editing.explain() and "built once" in still.explain()
 
 

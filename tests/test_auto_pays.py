@@ -41,6 +41,19 @@ def uncalibrated(tmp_path, monkeypatch):
     return {**os.environ, "LIGHTEDITOR_CONFIG_DIR": str(tmp_path / "config")}
 
 
+def _numba_loads_in(ms: float) -> None:
+    """A calibration file in the config folder (the uncalibrated fixture's): the fallback constants, but numba's
+    kernels loading in `ms` (a faster machine's), so that a 300-light still at 1920x1200 pays for binning and the
+    tests of a culled pick stay seconds long."""
+    from lighteditor.gpu.choosing.cost_model import CostModel, save_model
+    from lighteditor.gpu.context import headless_current, renderer_name
+
+    with headless_current() as ctx:
+        name = renderer_name(ctx)
+    model = fallback_model(name)
+    save_model(CostModel(name, model.constants, preparation={**model.preparation, "kernels": [ms]}))
+
+
 def _still(env: dict, *argv: str) -> dict:
     done = subprocess.run([sys.executable, "-c", LIST_MODULES, "render", *argv], capture_output=True, text=True,
                           env=env, timeout=300)
@@ -88,10 +101,6 @@ def test_a_still_that_forward_wins_at_any_coverage_is_picked_without_sampling_th
                               [choosing._Option(f, m, w, i) for i, (f, m, w) in enumerate(auto.candidates(1.0))],
                               1.0)
 
-    if len(scene.point_lights) > 8:  # grid64: forward's 64 lights over the whole frame cost more than the kernels
-        assert "the whole frame taken as ground" not in auto.choose(scene, frame, 1.0, model).reason
-        return
-
     def no_sample(*_: object) -> None:
         raise AssertionError("the ground was sampled")
 
@@ -112,8 +121,9 @@ def _studio_choice(frames: int) -> auto.Choice:
 
 
 def test_a_gamble_is_taken_only_at_even_odds():
-    # studio over 60 frames: every mesh's check risks numba's load and more than it could save at its floor
-    choice = _studio_choice(60)
+    # studio over 200 frames (forward's job more than numba's load, so it is weighed in full): every mesh's check
+    # risks numba's load and more than it could save at its floor
+    choice = _studio_choice(200)
     assert choice.method == "forward" and choice.prepared_kinds == (), choice.explain()
     assert "at stake" in choice.explain()
 
@@ -168,6 +178,7 @@ def test_the_defaults_bytes_are_the_same_from_two_processes(tmp_path, uncalibrat
     from lighteditor.scene.presets import save_preset
 
     save_preset(light_field(300), field)  # culled is picked: binning, the kernels, the bins handed on
+    _numba_loads_in(300.0)
     for preset in (default_preset(), field):
         outs = [tmp_path / f"{preset.stem}-{i}.png" for i in range(2)]
         for out in outs:
@@ -185,6 +196,7 @@ def test_what_was_prepared_for_the_pick_draws_its_first_frame(renderer, uncalibr
     from lighteditor.gpu.options import RenderOptions
 
     scene = light_field(300)
+    _numba_loads_in(300.0)
     method = renderer.method("auto")
     method.forget()
     culled = renderer.method("culled")

@@ -144,14 +144,15 @@ def fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
     return coefficients.tolist()
 
 
-# One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's quiet 2-core machine: what auto uses on a GL it
-# has not calibrated (calibrating takes seconds of rendering and would stall a first render or the window).
-FALLBACK = {"forward": [0.007437, 30.92, 8.529], "culled16": [1.875, 20.11, 10.96],
-            "culled32": [1.162, 30.54, 9.005], "deferred": [1.798, 0, 160.7],
-            "vertex": [0.9051, 6.172, 41.91], "adaptive": [0.6392, 4.569, 432.4]}
-PREPARATION_FALLBACK = {"kernels": [699.1], "binning16": [2.036, 0, 26.07], "binning32": [1.26, 2.251, 28.95],
-                        "build": [234.1, 81.62, 1672], "lattice": [1.552, 143.6],
-                        "feature_rule": [0.0559], "leaves": [402, 190.5]}
+# One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's quiet 2-core machine (`bench --calibrate`,
+# 2026-12-25): what auto uses on a GL it has not calibrated (calibrating takes seconds of rendering and would stall
+# a first render or the window).
+FALLBACK = {"forward": [0.6486, 6.223, 5.787], "culled16": [1.681, 29.54, 5.676],
+            "culled32": [1.196, 25.08, 7.062], "deferred": [1.516, 0, 121.8],
+            "vertex": [0.5112, 7.886, 29.41], "adaptive": [0.7827, 1.681, 279.5]}
+PREPARATION_FALLBACK = {"kernels": [1473], "binning16": [0.9481, 2.865, 6.888], "binning32": [0.5079, 2.262, 14.26],
+                        "build": [236.1, 19.16, 2338], "lattice": [1.557, 108.9],
+                        "feature_rule": [0.0529], "leaves": [402, 190.5]}
 
 
 def calibration_path() -> Path:
