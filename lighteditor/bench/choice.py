@@ -2,7 +2,8 @@
 1, 60 and 600 frames on the bench's scenes, all measured in one run.
 
 A job's time is its first frame (the preparation: a binning, a mesh build, auto's choice) plus the frames after it
-at their steady time: first + (N - 1) x steady. Each first frame is drawn by a renderer that has drawn nothing of
+at their steady time: first + (N - 1) x steady, the first the least of the scene's rounds, the steady the
+median. Each first frame is drawn by a renderer that has drawn nothing of
 that scene (its programs compiled beforehand on another scene, as a process's first frame has them after its
 start); the steady frames of all of a scene's renderers take turns frame by frame (a moving scene's as the mean
 of a second of frames in a row, so that a mesh's rebuilds count as often as they come). The
@@ -29,8 +30,11 @@ from lighteditor.util.resources import presets_dir
 JOBS = (1, 60, 600)
 SIZE = (960, 600)
 STEADY_FRAMES = 5
+# A scene whose frames take a few ms is timed over five times the frames: there a late wake-up of the clock in
+# five frames moves a job of 60 by a tenth
+CHEAP_FRAME_MS, CHEAP_STEADY_FRAMES = 25.0, 25
 MOVING_FRAMES = 30  # a second of motion: the torches' adaptive mesh is rebuilt about every 5 frames
-ROUNDS = 3  # each scene measured at least three times: the medians (a first frame is one sample of a noisy clock)
+ROUNDS = 3  # each scene measured at least three times: the least first frame, the median steady one
 # A cheap scene is measured again until SCENE_SECONDS are spent, up to MAX_ROUNDS: a still of a few lights takes
 # milliseconds, where one late wake-up of the clock is a ratio of 2
 MAX_ROUNDS = 11
@@ -96,14 +100,14 @@ def _first_ms(renderer, scene: Scene, method: str) -> float:  # noqa: ANN001 - a
     return 1000.0 * (time.perf_counter() - t0)
 
 
-def _steady_ms(jobs: list[tuple[object, str]], scene: Scene) -> list[float]:
+def _steady_ms(jobs: list[tuple[object, str]], scene: Scene, cheap: bool = False) -> list[float]:
     """Each (renderer, method)'s frame after its first, the jobs taking turns frame by frame (the machine's load
     drifts alike over all of them), each round in another order: the median of STEADY_FRAMES for a still scene;
     for a moving one the mean of MOVING_FRAMES in a row, so that a mesh's rebuild every few frames (hundreds of
     ms, where the frames between take twenty) counts as often as it happens in a job."""
     from lighteditor.gpu.options import RenderOptions
 
-    count = MOVING_FRAMES if scene.has_motion else STEADY_FRAMES
+    count = MOVING_FRAMES if scene.has_motion else CHEAP_STEADY_FRAMES if cheap else STEADY_FRAMES
     times: list[list[float]] = [[] for _ in jobs]
     for i in range(1, count + 1):
         # each round starts elsewhere: a frame right after a CPU-heavy one (a mesh's re-check) runs slower
@@ -158,7 +162,7 @@ def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], every
             jobs[k] = (renderer, auto_method)
             firsts[k] = _first_ms(renderer, scene, auto_method)
             choices[frames] = auto.last_choice
-        steady = _steady_ms(jobs, scene)
+        steady = _steady_ms(jobs, scene, cheap=max(firsts) < CHEAP_FRAME_MS)
     finally:
         for job in jobs:
             if job is not None:
@@ -184,7 +188,8 @@ def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print
                                          and time.perf_counter() - started < SCENE_SECONDS):
             measured.append(_measure_scene(ctx, scene, pinned, everything, auto_method, len(measured) % 2 == 1))
         choices = measured[-1][1]
-        times = [JobTime(statistics.median(m[0][k].first_ms for m in measured),
+        # the first frame's least (noise on a one-off clock sample only adds), the steady frame's median
+        times = [JobTime(min(m[0][k].first_ms for m in measured),
                          statistics.median(m[0][k].steady_ms for m in measured)) for k in range(len(measured[0][0]))]
         times = [JobTime(t.first_ms + (kernels if method != "forward" else 0.0), t.steady_ms)
                  for t, method in zip(times, pinned, strict=False)] + times[len(pinned):]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -160,9 +161,24 @@ def calibration_path() -> Path:
 
 
 def load_model(renderer_name: str) -> CostModel | None:
-    """The cached constants for this GL renderer, or None (missing, damaged, older or another GL's)."""
+    """The cached constants for this GL renderer, or None (missing, damaged, older or another GL's). The file is
+    read once a process while it does not change (each new renderer's auto asks: a bench's, the editor's)."""
+    path = calibration_path()
     try:
-        data = json.loads(calibration_path().read_text())
+        status = path.stat()
+    except OSError:
+        return None
+    # an atomic save is a new inode: a rewrite within the clock's tick is seen too
+    model = _read_model(path, (status.st_ino, status.st_mtime_ns, status.st_size), renderer_name)
+    return None if model is None else CostModel(model.renderer, {k: list(v) for k, v in model.constants.items()},
+                                                model.seconds, preparation={k: list(v) for k, v in
+                                                                            model.preparation.items()})
+
+
+@lru_cache(maxsize=8)
+def _read_model(path: Path, _version: tuple[int, int, int], renderer_name: str) -> CostModel | None:
+    try:
+        data = json.loads(path.read_text())
         entry = data["renderers"][renderer_name]
         if data.get("version") != CALIBRATION_VERSION or set(entry["constants"]) != set(FAMILIES) \
                 or set(entry["preparation"]) != set(PREPARATIONS):
