@@ -156,8 +156,10 @@ def test_ctrl_c_at_any_point_of_a_render_ends_interrupted_with_130(tmp_path: Pat
         started = time.monotonic()
         stopped = []
         for j, process in enumerate(pair):
-            # spread over start-up, the first frame's choosing and binning, the frames
-            time.sleep(max(0.0, started + 0.25 + 0.35 * (k + j) - time.monotonic()))
+            # spread over start-up, the first frame's choosing and binning, the frames; from 0.5 s: under
+            # coverage.py (scripts/coverage) a SIGINT within its start-up in the child is lost, and the stop
+            # while importing is tested above
+            time.sleep(max(0.0, started + 0.5 + 0.35 * (k + j) - time.monotonic()))
             stopped.append(process.poll() is None)
             os.kill(process.pid, signal.SIGINT)
         for j, (process, running) in enumerate(zip(pair, stopped, strict=True)):
