@@ -49,8 +49,9 @@ def config(tmp_path, monkeypatch):
 def test_the_candidates_follow_the_guarantees():
     methods = [m for _, m, _ in auto.candidates(1.0)]
     assert methods == [
-        "forward", "culled:budget=0.75", "culled:budget=0.75,tile=32", "deferred:budget=0.75", "vertex:max_error=0.75",
-        "vertex:cells=16", "vertex:cells=32", "vertex:cells=64", "vertex:cells=128"]
+        "forward", "culled:budget=0.75", "culled:budget=0.75,tile=32", "culled:budget=0.75,bilinear=true",
+        "deferred:budget=0.75", "vertex:max_error=0.75", "vertex:cells=16", "vertex:cells=32", "vertex:cells=64",
+        "vertex:cells=128"]
     assert [m for _, m, _ in auto.candidates(3.0)][1] == "culled:budget=2.75"
     assert [m for _, m, _ in auto.candidates(0.5)] == ["forward"]  # nothing guarantees less than a step
 
@@ -67,6 +68,24 @@ def test_auto_picks_the_cheapest_by_the_model_and_says_why():
     assert cheap_forward.prepared_kinds == () and cheap_forward.spent_ms == 0.0
     weighed = [c for c in cheap_forward.considered[1:] if "left out: 128 lights" not in c.error]
     assert weighed and all("not prepared: its whole job is at least" in c.error for c in weighed)
+
+
+def test_bilinear_far_lights_are_picked_where_they_evaluate_fewer_lights_for_the_same_cost():
+    from lighteditor.bench.tree_field import tree_field
+
+    scene = tree_field(1000, "above")  # from above, the bilinear far light takes lights off the tiles' lists
+    frame = frame_inputs(scene, LightTable.from_scene(scene), (320, 180), 0.0)
+    model = _model(forward=1e4, culled=1.0)
+    model.constants["bilinear16"] = [0.0, 0.0, 1.0]  # the same cost an evaluation as culled's
+    model.preparation["binning_bilinear16"] = list(model.preparation["binning16"])
+    picked = auto.choose(scene, frame, 1.0, model)
+    assert picked.method == "culled:budget=0.75,bilinear=true", picked.explain()
+    assert picked.prepared.bins.far_bilinear is not None  # its bins, handed to the render
+    cost = {c.method: c.predicted_ms for c in picked.considered}
+    assert cost[picked.method] < cost[CULLED]
+    # binning with the curvature priced dearer than the frames it saves: one light at a time's constants
+    model.preparation["binning_bilinear16"][0] += 1e3
+    assert auto.choose(scene, frame, 1.0, model).method == CULLED
 
 
 def test_the_model_is_cached_per_gl_renderer(config):

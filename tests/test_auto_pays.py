@@ -121,9 +121,9 @@ def _studio_choice(frames: int) -> auto.Choice:
 
 
 def test_a_gamble_is_taken_only_at_even_odds():
-    # studio over 200 frames (forward's job more than numba's load, so it is weighed in full): every mesh's check
+    # studio over 350 frames (forward's job more than numba's load, so it is weighed in full): every mesh's check
     # risks numba's load and more than it could save at its floor
-    choice = _studio_choice(200)
+    choice = _studio_choice(350)
     assert choice.method == "forward" and choice.prepared_kinds == (), choice.explain()
     assert "at stake" in choice.explain()
 

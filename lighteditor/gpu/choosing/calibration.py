@@ -92,7 +92,8 @@ def _workload(family: str, method: str, scene: Scene, frame: FrameInputs, sample
     if family == "deferred":
         return Workload(sample.pixels, deferred_evaluations(scene, frame, sample, 0.75)[0], binning_ms)
     options = RenderOptions.parse(method)
-    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True)
+    budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True,
+                          bilinear=bool(options.bilinear))
     return Workload(sample.pixels, culled_evaluations(budget, sample, frame.size)[0])
 
 
@@ -108,6 +109,8 @@ def _time_preparations(scene: Scene, frame: FrameInputs, repetitions: int,
     for tile in (16, 32):
         binning[tile] = timed(lambda t=tile: frame_budget(scene, frame, 0.75, t, approximate=True), repetitions)
         preparing[f"binning{tile}"].append((binning_features(count, size, tile), binning[tile]))
+    preparing["binning_bilinear16"].append((binning_features(count, size, 16), timed(
+        lambda: frame_budget(scene, frame, 0.75, 16, approximate=True, bilinear=True), repetitions)))
     if count <= VERTEX_LIGHT_LIMIT:
         frozen = frozen_lights(frame)
         mesh = build_mesh(scene, frozen, 0.0, 0.75)

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lighteditor.gpu.choosing.cost_model import (
+    BINNED,
     BOUND_EVALUATIONS,
     PLAIN_COST,
     CostModel,
@@ -170,14 +171,15 @@ class _Weighing:
     def gpu_ms(self, family: str, evaluations: float) -> float:
         return self.model.predict(family, Workload(self.sample.pixels, evaluations))
 
-    def binning_ms(self, tile: int) -> float:
-        return self.model.prepare(f"binning{tile}", binning_features(self.n, self.frame.size, tile))
+    def binning_ms(self, tile: int, bilinear: bool = False) -> float:
+        kind = f"binning_bilinear{tile}" if bilinear else f"binning{tile}"
+        return self.model.prepare(kind, binning_features(self.n, self.frame.size, tile))
 
     def floor(self, option: _Option) -> tuple[float, float]:
         """(preparation, frame) at the least, in ms."""
         pixels = self.sample.pixels
-        if option.family in ("culled16", "culled32"):
-            binning = self.binning_ms(16 if option.family == "culled16" else 32)
+        if option.family in BINNED:
+            binning = self.binning_ms(*BINNED[option.family])
             per_frame = binning if self.moving else 0.0
             return self.kernels_ms() + binning, per_frame + self.gpu_ms(option.family, pixels)
         if option.family == "deferred":
@@ -220,7 +222,7 @@ class _Weighing:
         kernels = self.kernels_ms()
         load_kernels()
         self.kernels_paid = True
-        if option.family in ("culled16", "culled32"):
+        if option.family in BINNED:
             self._culled(option, kernels)
         elif option.family == "deferred":
             self._deferred(option, kernels)
@@ -232,11 +234,11 @@ class _Weighing:
     def _culled(self, option: _Option, kernels: float) -> None:
         from lighteditor.gpu.culled import bins_key
 
-        tile = 16 if option.family == "culled16" else 32
-        budget = frame_budget(self.scene, self.frame, self.budget, tile, approximate=True)
-        self.prepared_kinds.append(f"binning at {tile} pixels")
+        tile, bilinear = BINNED[option.family]
+        budget = frame_budget(self.scene, self.frame, self.budget, tile, approximate=True, bilinear=bilinear)
+        self.prepared_kinds.append(f"binning at {tile} pixels" + (" with bilinear far lights" if bilinear else ""))
         evaluations, mean, plain_mean = culled_evaluations(budget, self.sample, self.frame.size)
-        binning = self.binning_ms(tile)
+        binning = self.binning_ms(tile, bilinear)
         option.prepare_ms = kernels + binning  # done while choosing: the first frame draws with it
         option.frame_ms = self.model.predict(option.family, Workload(self.sample.pixels, evaluations,
                                                                      binning if self.moving else 0.0))

@@ -25,14 +25,17 @@ from lighteditor.util.config import config_dir
 
 CALIBRATION_FILE = "auto-calibration.json"
 CALIBRATION_VERSION = 6  # 6: preparations are predicted from calibrated models, no longer timed while choosing
-FAMILIES = ("forward", "culled16", "culled32", "deferred", "vertex", "adaptive")
+FAMILIES = ("forward", "culled16", "culled32", "bilinear16", "deferred", "vertex", "adaptive")
+# The culled families: (tile, bilinear far lights) of their binning
+BINNED = {"culled16": (16, False), "culled32": (32, False), "bilinear16": (16, True)}
 # What each preparation's model takes (a constant first): kernels, numba's import and its cached kernels' load
-# (once a process); binning, a frame's binning at a tile size (lights, lights x tiles); build, the adaptive mesh
+# (once a process); binning, a frame's binning at a tile size (lights, lights x tiles; binning_bilinear16 with
+# bilinear far lights, which weighs each pair's curvature too); build, the adaptive mesh
 # (leaves, lights x leaves); lattice, the float64 light and its bound at a mesh's lattice points (a uniform mesh's
 # check, a moving mesh's look ahead: lights x points); feature_rule, the adaptive mesh's foot rule in a re-check.
 # leaves (a count, not ms): the adaptive mesh's leaves expected for a light count, to price its build before it.
-PREPARATIONS = {"kernels": 1, "binning16": 3, "binning32": 3, "build": 3, "lattice": 2, "feature_rule": 1,
-                "leaves": 2}
+PREPARATIONS = {"kernels": 1, "binning16": 3, "binning32": 3, "binning_bilinear16": 3, "build": 3, "lattice": 2,
+                "feature_rule": 1, "leaves": 2}
 SAMPLE_SIZE = (96, 54)  # where the ground's coverage and the per-pixel work are sampled
 SAMPLE_POINTS = 96
 # What culled's evaluation of a light without its highlight costs against one with it (lighting.fs's WithSpecular
@@ -148,12 +151,14 @@ def fit(rows: list[tuple[np.ndarray, float]]) -> list[float]:
 # One calibration of llvmpipe (LLVM 15, Mesa 22.3.6) on this project's quiet 2-core machine (`bench --calibrate`,
 # 2026-12-25): what auto uses on a GL it has not calibrated (calibrating takes seconds of rendering and would stall
 # a first render or the window).
-FALLBACK = {"forward": [0.6486, 6.223, 5.787], "culled16": [1.681, 29.54, 5.676],
-            "culled32": [1.196, 25.08, 7.062], "deferred": [1.516, 0, 121.8],
-            "vertex": [0.5112, 7.886, 29.41], "adaptive": [0.7827, 1.681, 279.5]}
-PREPARATION_FALLBACK = {"kernels": [1473], "binning16": [0.9481, 2.865, 6.888], "binning32": [0.5079, 2.262, 14.26],
-                        "build": [236.1, 19.16, 2338], "lattice": [1.557, 108.9],
-                        "feature_rule": [0.0529], "leaves": [402, 190.5]}
+FALLBACK = {"forward": [0.4705, 4.603, 5.917], "culled16": [1.457, 33.85, 6.425],
+            "culled32": [1.299, 29.56, 5.857], "bilinear16": [1.365, 40.9, 6.932],
+            "deferred": [0.6525, 0, 136.1], "vertex": [0.531, 5.985, 36.94],
+            "adaptive": [0.2182, 4.385, 410.7]}
+PREPARATION_FALLBACK = {"kernels": [1548], "binning16": [0.7633, 2.981, 15.65],
+                        "binning32": [0.3729, 0, 63.87], "binning_bilinear16": [1.105, 6.529, 19],
+                        "build": [231.4, 35.16, 2213], "lattice": [1.358, 120.5],
+                        "feature_rule": [0.05567], "leaves": [402, 190.5]}
 
 
 def calibration_path() -> Path:

@@ -66,10 +66,13 @@ def _candidates(max_error: float, nearest: bool) -> tuple[tuple[str, str, str], 
     approximated = (f"what it leaves out (far lights and highlights at the middle of their range) is off by at "
                     f"most {budget:g} steps at any pixel: {held}")
     skipped = f"what it skips adds at most {budget:g} steps at any pixel: {held}"
+    interpolated = (f"what it leaves out (far lights at the middle of their range or interpolated over the tile, "
+                    f"highlights) is off by at most {budget:g} steps at any pixel: {held}")
     return (
         ("forward", "forward", "exact: within 1 step (float32 and the 8-bit rounding)"),
         ("culled16", RenderOptions.of("culled", budget=budget).label(), approximated),
         ("culled32", RenderOptions.of("culled", budget=budget, tile=32).label(), approximated),
+        ("bilinear16", RenderOptions.of("culled", budget=budget, bilinear=True).label(), interpolated),
         ("deferred", RenderOptions.of("deferred", budget=budget).label(), skipped),
         ("adaptive", RenderOptions.of("vertex", max_error=budget).label(),
          f"mesh checked to {budget:g} steps on every drawn triangle (lattice and curvature bound): {held}"),
