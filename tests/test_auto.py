@@ -27,6 +27,11 @@ from lighteditor.util.resources import default_preset
 SIZE = (96, 54)
 
 CULLED = "culled:budget=0.75"  # what auto draws culled with at E = 1
+# The tests' own preparation constants (a calibration of this machine's, fixed here): a recalibration of the
+# fallback ones moves no test's figures
+PREPARATION = {"kernels": [0.0], "binning16": [2.036, 0, 26.07], "binning32": [1.26, 2.251, 28.95],
+               "binning_bilinear16": [2.6, 0, 34.0], "build": [234.1, 81.62, 1672], "lattice": [1.552, 143.6],
+               "feature_rule": [0.0559], "leaves": [402, 190.5]}
 
 
 def _model(name: str = "llvmpipe (a test's constants)", forward: float = 1.0, culled: float = 1.0) -> auto.CostModel:
@@ -35,9 +40,8 @@ def _model(name: str = "llvmpipe (a test's constants)", forward: float = 1.0, cu
     constants["forward"] = [0.0, 0.0, forward]
     constants["culled16"] = [0.0, 0.0, culled]
     constants["vertex"] = [1e6, 0.0, 0.0]  # never the cheapest here
-    model = auto.CostModel(name, constants)
-    model.preparation["kernels"] = [0.0]  # numba's load apart: these tests weigh the candidates' own work
-    return model
+    # numba's load apart (kernels 0): these tests weigh the candidates' own work
+    return auto.CostModel(name, constants, preparation={k: list(v) for k, v in PREPARATION.items()})
 
 
 @pytest.fixture
@@ -86,6 +90,22 @@ def test_bilinear_far_lights_are_picked_where_they_evaluate_fewer_lights_for_the
     # binning with the curvature priced dearer than the frames it saves: one light at a time's constants
     model.preparation["binning_bilinear16"][0] += 1e3
     assert auto.choose(scene, frame, 1.0, model).method == CULLED
+
+
+@pytest.mark.gl
+def test_a_bilinear_pick_draws_its_first_frame_from_the_bins_the_choice_made(renderer, config, gl_context):
+    from lighteditor.bench.tree_field import tree_field
+
+    model = _model(renderer_name(gl_context), forward=1e4, culled=1.0)
+    model.constants["bilinear16"] = [0.0, 0.0, 1.0]
+    model.preparation["binning_bilinear16"] = list(model.preparation["binning16"])
+    auto.save_model(model)
+    method, culled = renderer.method("auto"), renderer.method("culled")
+    method.forget()
+    binned, adopted = culled.binned, method.adopted
+    renderer.render(tree_field(1000, "above"), (320, 180), 0.0, RenderOptions.parse("auto"))
+    assert method.last_choice.method == "culled:budget=0.75,bilinear=true", method.last_choice.explain()
+    assert method.adopted == adopted + 1 and culled.binned == binned  # the choice's bins, not binned again
 
 
 def test_the_model_is_cached_per_gl_renderer(config):
@@ -253,7 +273,7 @@ def test_in_the_editor_a_mesh_re_checked_on_every_view_change_counts_its_check()
     cost_editing = {c.method: c.predicted_ms for c in editing.considered}
     assert still.method == "vertex:max_error=0.75" and editing.frames == auto.EDITOR_HORIZON_FRAMES
     assert cost["vertex:max_error=0.75"] < 1.0  # drawn from the mesh built once
-    assert cost_editing["vertex:max_error=0.75"] > 5.0  # the re-check a frame, ms
+    assert cost_editing["vertex:max_error=0.75"] > 10.0  # the re-check a frame, ms
     assert "re-checked every frame" in editing.explain() and "built once" in still.explain()
 
 

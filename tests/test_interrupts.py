@@ -151,8 +151,9 @@ def test_ctrl_c_at_any_point_of_a_render_ends_interrupted_with_130(tmp_path: Pat
             "--frames", "400"]
     seen = []
     for k in range(0, INTERRUPT_POINTS, 2):  # two renders at a time, stopped 0.35 s apart: half the wall time
-        pair = [subprocess.Popen(lighteditor_command(*args), start_new_session=True, stdout=subprocess.DEVNULL,
-                                 stderr=subprocess.PIPE, text=True) for _ in range(2)]
+        pair = [subprocess.Popen(lighteditor_command(*args[:3], str(tmp_path / f"g{j}.png"), *args[4:]),
+                                 start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                for j in range(2)]  # each its own frames
         started = time.monotonic()
         stopped = []
         for j, process in enumerate(pair):

@@ -30,8 +30,8 @@ from lighteditor.util.resources import presets_dir
 JOBS = (1, 60, 600)
 SIZE = (960, 600)
 STEADY_FRAMES = 5
-# A scene whose frames take a few ms is timed over five times the frames: there a late wake-up of the clock in
-# five frames moves a job of 60 by a tenth
+# A still scene whose steady frames take a few ms is timed over five times the frames: there a late wake-up of the
+# clock in five frames moves a job of 60 by a tenth
 CHEAP_FRAME_MS, CHEAP_STEADY_FRAMES = 25.0, 25
 MOVING_FRAMES = 30  # a second of motion: the torches' adaptive mesh is rebuilt about every 5 frames
 ROUNDS = 3  # each scene measured at least three times: the least first frame, the median steady one
@@ -100,24 +100,33 @@ def _first_ms(renderer, scene: Scene, method: str) -> float:  # noqa: ANN001 - a
     return 1000.0 * (time.perf_counter() - t0)
 
 
-def _steady_ms(jobs: list[tuple[object, str]], scene: Scene, cheap: bool = False) -> list[float]:
+def _steady_ms(jobs: list[tuple[object, str]], scene: Scene) -> list[float]:
     """Each (renderer, method)'s frame after its first, the jobs taking turns frame by frame (the machine's load
-    drifts alike over all of them), each round in another order: the median of STEADY_FRAMES for a still scene;
+    drifts alike over all of them), each round in another order: the median of STEADY_FRAMES for a still scene
+    (CHEAP_STEADY_FRAMES where the slowest job's median of those is under CHEAP_FRAME_MS);
     for a moving one the mean of MOVING_FRAMES in a row, so that a mesh's rebuild every few frames (hundreds of
     ms, where the frames between take twenty) counts as often as it happens in a job."""
     from lighteditor.gpu.options import RenderOptions
 
-    count = MOVING_FRAMES if scene.has_motion else CHEAP_STEADY_FRAMES if cheap else STEADY_FRAMES
     times: list[list[float]] = [[] for _ in jobs]
-    for i in range(1, count + 1):
-        # each round starts elsewhere: a frame right after a CPU-heavy one (a mesh's re-check) runs slower
-        start = (i * len(jobs)) // count
-        for k in [*range(start, len(jobs)), *range(start)]:
-            renderer, method = jobs[k]
-            t0 = time.perf_counter()
-            renderer.render(scene, SIZE, i / FPS, RenderOptions.parse(method))
-            times[k].append(1000.0 * (time.perf_counter() - t0))
-    return [statistics.fmean(t) if scene.has_motion else statistics.median(t) for t in times]
+
+    def take(first: int, count: int) -> None:
+        for i in range(first, count + 1):
+            # each round starts elsewhere: a frame right after a CPU-heavy one (a mesh's re-check) runs slower
+            start = (i * len(jobs)) // count
+            for k in [*range(start, len(jobs)), *range(start)]:
+                renderer, method = jobs[k]
+                t0 = time.perf_counter()
+                renderer.render(scene, SIZE, i / FPS, RenderOptions.parse(method))
+                times[k].append(1000.0 * (time.perf_counter() - t0))
+
+    if scene.has_motion:
+        take(1, MOVING_FRAMES)
+        return [statistics.fmean(t) for t in times]
+    take(1, STEADY_FRAMES)
+    if max(statistics.median(t) for t in times) < CHEAP_FRAME_MS:
+        take(STEADY_FRAMES + 1, CHEAP_STEADY_FRAMES)
+    return [statistics.median(t) for t in times]
 
 
 def _pinned(scene: Scene, max_error: float) -> list[str]:
@@ -162,7 +171,7 @@ def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], every
             jobs[k] = (renderer, auto_method)
             firsts[k] = _first_ms(renderer, scene, auto_method)
             choices[frames] = auto.last_choice
-        steady = _steady_ms(jobs, scene, cheap=max(firsts) < CHEAP_FRAME_MS)
+        steady = _steady_ms(jobs, scene)
     finally:
         for job in jobs:
             if job is not None:

@@ -73,7 +73,8 @@ PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
 
 @functools.cache
 def load_kernels() -> None:
-    """Every kernel compiled or loaded from numba's cache, once a process (about half a second, the first time).
+    """Every kernel compiled or loaded from numba's cache, once a process (numba's import and the cached kernels'
+    load: about 1.5 s on this project's machine).
     The light tree's kernels too (tree_kernel imports budget_kernel, so budget_kernel cannot warm them)."""
     from lighteditor.maths import tree_kernel
 

@@ -118,7 +118,7 @@ def test_every_field_takes_every_hostile_value(editor, workdir: Path, drive, mon
         if os.environ.get("HOSTILE_WALK_LOG"):  # the whole list, when a run finds many
             Path(os.environ["HOSTILE_WALK_LOG"]).write_text("\n".join(trouble))
     print(f"hostile walk: {len(walked)} input items x {len(values)} values")
-    assert len(walked) >= 30, walked  # tutorial20 with a light selected: the Lights panel's fields and more
+    assert len(walked) >= 39, walked  # tutorial20 with a light selected: the Lights panel's fields and more
     assert all(kind is not None for kind in kinds.values()), f"fields not drawn through widgets: {kinds}"
     assert trouble == [], "\n".join(trouble)
     assert all(typed == values for typed in walked.values())

@@ -18,6 +18,7 @@ import moderngl
 import numpy as np
 
 from lighteditor.gpu.choosing.cost_model import (
+    FALLBACK,
     FAMILIES,
     PREPARATIONS,
     CostModel,
@@ -161,7 +162,8 @@ def calibrate(ctx: moderngl.Context, renderer_name: str, repetitions: int = 3) -
         preparation["kernels"] = [kernel_load_ms(repetitions)]
     finally:
         renderer.release()
-    constants = {f: fit(rows[f]) for f in FAMILIES}
+    # a family no case could draw keeps the fallback's constants (zeros would make it free)
+    constants = {f: fit(rows[f]) if rows[f] else list(FALLBACK[f]) for f in FAMILIES}
     misses = {f: worst_miss(rows[f], constants[f]) for f in FAMILIES}
     misses.update({k: worst_miss(v, preparation[k]) for k, v in preparing.items() if v})
     return CostModel(renderer_name, constants, time.perf_counter() - started, preparation=preparation, misses=misses)

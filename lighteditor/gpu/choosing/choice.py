@@ -171,19 +171,20 @@ class _Weighing:
     def gpu_ms(self, family: str, evaluations: float) -> float:
         return self.model.predict(family, Workload(self.sample.pixels, evaluations))
 
-    def binning_ms(self, tile: int, bilinear: bool = False) -> float:
-        kind = f"binning_bilinear{tile}" if bilinear else f"binning{tile}"
+    def binning_ms(self, family: str) -> float:
+        """A culled family's binning (BINNED), predicted."""
+        tile, _, kind = BINNED[family]
         return self.model.prepare(kind, binning_features(self.n, self.frame.size, tile))
 
     def floor(self, option: _Option) -> tuple[float, float]:
         """(preparation, frame) at the least, in ms."""
         pixels = self.sample.pixels
         if option.family in BINNED:
-            binning = self.binning_ms(*BINNED[option.family])
+            binning = self.binning_ms(option.family)
             per_frame = binning if self.moving else 0.0
             return self.kernels_ms() + binning, per_frame + self.gpu_ms(option.family, pixels)
         if option.family == "deferred":
-            return self.kernels_ms(), self.binning_ms(16) + self.gpu_ms("deferred", pixels)
+            return self.kernels_ms(), self.binning_ms("culled16") + self.gpu_ms("deferred", pixels)
         if option.family == "adaptive":
             from lighteditor.maths.adaptive_mesh import least_leaves
 
@@ -234,11 +235,11 @@ class _Weighing:
     def _culled(self, option: _Option, kernels: float) -> None:
         from lighteditor.gpu.culled import bins_key
 
-        tile, bilinear = BINNED[option.family]
+        tile, bilinear, _ = BINNED[option.family]
         budget = frame_budget(self.scene, self.frame, self.budget, tile, approximate=True, bilinear=bilinear)
         self.prepared_kinds.append(f"binning at {tile} pixels" + (" with bilinear far lights" if bilinear else ""))
         evaluations, mean, plain_mean = culled_evaluations(budget, self.sample, self.frame.size)
-        binning = self.binning_ms(tile, bilinear)
+        binning = self.binning_ms(option.family)
         option.prepare_ms = kernels + binning  # done while choosing: the first frame draws with it
         option.frame_ms = self.model.predict(option.family, Workload(self.sample.pixels, evaluations,
                                                                      binning if self.moving else 0.0))
@@ -252,7 +253,7 @@ class _Weighing:
         self.prepared_kinds.append("the fewest lights a pixel needs, at sampled points")
         option.prepare_ms = kernels
         option.frame_ms = self.model.predict("deferred", Workload(self.sample.pixels, evaluations,
-                                                                  self.binning_ms(16)))
+                                                                  self.binning_ms("culled16")))
         option.note = f"at least {least:.0f} lights a ground pixel"
 
     def _adaptive(self, option: _Option, kernels: float, best_job: float) -> None:

@@ -9,6 +9,7 @@ calibration file alone, the same on every run whatever else the machine is doing
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from dataclasses import dataclass, field
@@ -24,10 +25,13 @@ from lighteditor.util.atomic import write_atomically
 from lighteditor.util.config import config_dir
 
 CALIBRATION_FILE = "auto-calibration.json"
-CALIBRATION_VERSION = 6  # 6: preparations are predicted from calibrated models, no longer timed while choosing
+# 6: preparations are predicted from calibrated models, no longer timed while choosing; 7: culled with bilinear far
+# lights is a candidate (family bilinear16, preparation binning_bilinear16)
+CALIBRATION_VERSION = 7
 FAMILIES = ("forward", "culled16", "culled32", "bilinear16", "deferred", "vertex", "adaptive")
-# The culled families: (tile, bilinear far lights) of their binning
-BINNED = {"culled16": (16, False), "culled32": (32, False), "bilinear16": (16, True)}
+# The culled families: their binning's tile, whether it has bilinear far lights, and its preparation's model
+BINNED = {"culled16": (16, False, "binning16"), "culled32": (32, False, "binning32"),
+          "bilinear16": (16, True, "binning_bilinear16")}
 # What each preparation's model takes (a constant first): kernels, numba's import and its cached kernels' load
 # (once a process); binning, a frame's binning at a tile size (lights, lights x tiles; binning_bilinear16 with
 # bilinear far lights, which weighs each pair's curvature too); build, the adaptive mesh
@@ -173,11 +177,9 @@ def load_model(renderer_name: str) -> CostModel | None:
         status = path.stat()
     except OSError:
         return None
-    # an atomic save is a new inode: a rewrite within the clock's tick is seen too
+    # save_model replaces the file (a new inode, most often) and changes its time: either tells a new file
     model = _read_model(path, (status.st_ino, status.st_mtime_ns, status.st_size), renderer_name)
-    return None if model is None else CostModel(model.renderer, {k: list(v) for k, v in model.constants.items()},
-                                                model.seconds, preparation={k: list(v) for k, v in
-                                                                            model.preparation.items()})
+    return copy.deepcopy(model)  # the caller's to change
 
 
 @lru_cache(maxsize=8)
