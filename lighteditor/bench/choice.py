@@ -2,8 +2,8 @@
 1, 60 and 600 frames on the bench's scenes, all measured in one run.
 
 A job's time is its first frame (the preparation: a binning, a mesh build, auto's choice) plus the frames after it
-at their steady time: first + (N - 1) x steady, the first the least of the scene's rounds, the steady the
-median. Each first frame is drawn by a renderer that has drawn nothing of
+at their steady time: first + (N - 1) x steady, the first the least of the scene's rounds (a still of a few ms
+and forward's are timed STILL_PAIRS more times), the steady the median. Each first frame is drawn by a renderer that has drawn nothing of
 that scene (its programs compiled beforehand on another scene, as a process's first frame has them after its
 start); the steady frames of all of a scene's renderers take turns frame by frame (a moving scene's as the mean
 of a second of frames in a row, so that a mesh's rebuilds count as often as they come). The
@@ -16,6 +16,7 @@ timed, and their load, measured in a fresh process, is added to the first frame 
 
 from __future__ import annotations
 
+import gc
 import statistics
 import time
 from dataclasses import dataclass
@@ -39,6 +40,8 @@ ROUNDS = 3  # each scene measured at least three times: the least first frame, t
 # milliseconds, where one late wake-up of the clock is a ratio of 2
 MAX_ROUNDS = 11
 SCENE_SECONDS = 4.0
+# A still whose forward first frame is under STILL_MS is timed STILL_PAIRS more times, forward's and auto's in turns
+STILL_MS, STILL_PAIRS = 50.0, 8
 TARGET = 1.1  # auto's whole job at most this much of the best pinned one's: the bench says "NOT met" past it
 PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
 FIELDS = (16, 128, 1024)
@@ -95,9 +98,15 @@ def _fresh_renderer(ctx: moderngl.Context, methods: list[str]):  # noqa: ANN202 
 def _first_ms(renderer, scene: Scene, method: str) -> float:  # noqa: ANN001 - a Renderer
     from lighteditor.gpu.options import RenderOptions
 
-    t0 = time.perf_counter()
-    renderer.render(scene, SIZE, 0.0, RenderOptions.parse(method))
-    return 1000.0 * (time.perf_counter() - t0)
+    # the garbage of the renderers released before collected now, not inside a frame of a few ms (as timeit does)
+    gc.collect()
+    gc.disable()
+    try:
+        t0 = time.perf_counter()
+        renderer.render(scene, SIZE, 0.0, RenderOptions.parse(method))
+        return 1000.0 * (time.perf_counter() - t0)
+    finally:
+        gc.enable()
 
 
 def _steady_ms(jobs: list[tuple[object, str]], scene: Scene) -> list[float]:
@@ -179,6 +188,22 @@ def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], every
     return [JobTime(f, s) for f, s in zip(firsts, steady, strict=True)], choices
 
 
+def _more_stills(ctx: moderngl.Context, scene: Scene, everything: list[str], auto_method: str,
+                 forward: list[float], auto_still: list[float]) -> None:
+    """STILL_PAIRS more first frames of forward and of auto's still, each on a fresh renderer, in turns: a still of
+    a few ms is within the clock's noise of a round's one sample (the rounds' other jobs are not needed for it)."""
+    for i in range(STILL_PAIRS):
+        for method, samples in (("forward", forward), (auto_method, auto_still))[::1 if i % 2 else -1]:
+            renderer = _fresh_renderer(ctx, everything)
+            try:
+                if method != "forward":
+                    renderer.method("auto").forget()
+                    renderer.method("auto").horizon = 1
+                samples.append(_first_ms(renderer, scene, method))
+            finally:
+                renderer.release()
+
+
 def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print) -> list[ChoiceRow]:  # noqa: ANN001
     from lighteditor.gpu.choosing.calibration import kernel_load_ms
     from lighteditor.gpu.choosing.guarantees import candidates
@@ -198,8 +223,12 @@ def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print
             measured.append(_measure_scene(ctx, scene, pinned, everything, auto_method, len(measured) % 2 == 1))
         choices = measured[-1][1]
         # the first frame's least (noise on a one-off clock sample only adds), the steady frame's median
-        times = [JobTime(min(m[0][k].first_ms for m in measured),
-                         statistics.median(m[0][k].steady_ms for m in measured)) for k in range(len(measured[0][0]))]
+        firsts = [[m[0][k].first_ms for m in measured] for k in range(len(measured[0][0]))]
+        if "forward" in pinned and min(firsts[pinned.index("forward")]) < STILL_MS:
+            _more_stills(ctx, scene, everything, auto_method, firsts[pinned.index("forward")],
+                         firsts[len(pinned) + JOBS.index(1)])
+        times = [JobTime(min(firsts[k]), statistics.median(m[0][k].steady_ms for m in measured))
+                 for k in range(len(measured[0][0]))]
         times = [JobTime(t.first_ms + (kernels if method != "forward" else 0.0), t.steady_ms)
                  for t, method in zip(times, pinned, strict=False)] + times[len(pinned):]
         pinned_times = dict(zip(pinned, times, strict=False))
