@@ -2,12 +2,12 @@
 1, 60 and 600 frames on the bench's scenes, all measured in one run.
 
 A job's time is its first frame (the preparation: a binning, a mesh build, auto's choice) plus the frames after it
-at their steady time: first + (N - 1) x steady, the first the least of the scene's rounds (a still of a few ms
-and forward's are timed STILL_PAIRS more times), the steady the median. Each first frame is drawn by a renderer that has drawn nothing of
-that scene (its programs compiled beforehand on another scene, as a process's first frame has them after its
-start); the steady frames of all of a scene's renderers take turns frame by frame (a moving scene's as the mean
-of a second of frames in a row, so that a mesh's rebuilds count as often as they come). The
-pinned methods are auto's candidates whose error is within E by their guarantee (for a uniform mesh: where its
+at their steady time: first + (N - 1) x steady, the first the least of the scene's rounds (auto's still of a few
+ms and forward's are timed STILL_PAIRS more times), the steady the median. Each first frame is drawn by a renderer
+that has drawn nothing of that scene (its programs compiled beforehand on another scene, as a process's first
+frame has them after its start); the steady frames of all of a scene's renderers take turns frame by frame (a
+moving scene's as the mean of a second of frames in a row, so that a mesh's rebuilds count as often as they
+come). The pinned methods are auto's candidates whose error is within E by their guarantee (for a uniform mesh: where its
 check passes on the scene, as auto would check it); the best is the least whole job among them at each N. auto is
 measured afresh for each N: the frame count is part of its choice. numba's kernels are loaded before anything is
 timed, and their load, measured in a fresh process, is added to the first frame of every job that needs them
