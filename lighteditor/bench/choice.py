@@ -9,9 +9,10 @@ frame has them after its start); the steady frames of all of a scene's renderers
 moving scene's as the mean of a second of frames in a row, so that a mesh's rebuilds count as often as they
 come). The pinned methods are auto's candidates whose error is within E by their guarantee (for a uniform mesh:
 where its check passes on the scene, as auto would check it); the best is the least whole job among them at each
-N. auto is measured afresh for each N: the frame count is part of its choice. numba's kernels are loaded before anything is
-timed, and their load, measured in a fresh process, is added to the first frame of every job that needs them
-(every pinned method but forward; auto where it prepared anything or picked another), as a command pays it.
+N. auto is measured afresh for each N: the frame count is part of its choice. numba's kernels are loaded before
+anything is timed, and their load, measured in a fresh process, is added to the first frame of every job that
+needs them (every pinned method but forward; auto where it prepared anything or picked another), as a command
+pays it.
 """
 
 from __future__ import annotations
