@@ -18,6 +18,7 @@ import moderngl
 import numpy as np
 
 from lighteditor.gpu.choosing.cost_model import (
+    BINNED,
     FALLBACK,
     FAMILIES,
     PREPARATIONS,
@@ -100,18 +101,19 @@ def _workload(family: str, method: str, scene: Scene, frame: FrameInputs, sample
 
 def _time_preparations(scene: Scene, frame: FrameInputs, repetitions: int,
                        preparing: dict[str, list[tuple[np.ndarray, float]]]) -> dict[int, float]:
-    """Each preparation timed on one light field, as a row of its model (cost_model.PREPARATIONS); the binning's
-    ms per tile size."""
+    """Each preparation timed on one light field, as a row of its model (cost_model.PREPARATIONS); one light at a
+    time's binning ms per tile size (deferred's frame counts it)."""
     from lighteditor.gpu.culled import frame_budget
     from lighteditor.maths.adaptive_mesh import UniformChecker, build_mesh, feature_cells, leaf_levels
 
     count, size = len(frame.lights), frame.size
     binning = {}
-    for tile in (16, 32):
-        binning[tile] = timed(lambda t=tile: frame_budget(scene, frame, 0.75, t, approximate=True), repetitions)
-        preparing[f"binning{tile}"].append((binning_features(count, size, tile), binning[tile]))
-    preparing["binning_bilinear16"].append((binning_features(count, size, 16), timed(
-        lambda: frame_budget(scene, frame, 0.75, 16, approximate=True, bilinear=True), repetitions)))
+    for tile, bilinear, kind in BINNED.values():
+        ms = timed(lambda t=tile, b=bilinear: frame_budget(scene, frame, 0.75, t, approximate=True, bilinear=b),
+                   repetitions)
+        preparing[kind].append((binning_features(count, size, tile), ms))
+        if not bilinear:
+            binning[tile] = ms
     if count <= VERTEX_LIGHT_LIMIT:
         frozen = frozen_lights(frame)
         mesh = build_mesh(scene, frozen, 0.0, 0.75)
