@@ -8,20 +8,27 @@ from __future__ import annotations
 import csv
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 from PIL import Image
 
 from lighteditor.bench.chart import ERROR_FLOOR, SCALING_TITLE, chart_points, front_points, pareto_front
 from lighteditor.bench.measure import measure_uploads
-from lighteditor.bench.oracle import OracleRow
+from lighteditor.bench.oracle import OracleRow, guaranteed_here, job_mean_ms, oracle_scenes
 from lighteditor.bench.plan import FULL, QUICK, SMOKE, UPLOADS, BenchPlan
 from lighteditor.bench.records import Results, Row
 from lighteditor.bench.report import CSV_COLUMNS, write_results
 from lighteditor.cli.commands import main
 from lighteditor.gpu.auto import candidates
 from lighteditor.gpu.context import headless_current, renderer_name
+from lighteditor.gpu.options import RenderOptions
+from lighteditor.maths.accuracy import compare
+from lighteditor.maths.reference import render_reference
+from lighteditor.scene.light_table import LightTable
+from lighteditor.scene.model import Scene
 
 
 @pytest.mark.gl
@@ -71,8 +78,12 @@ def test_smoke_bench_writes_csv_markdown_and_chart(tmp_path: Path, capsys):
         assert heading in markdown
     assert markdown.count("\n| deferred:normals=u8,position=depth |") == len(SMOKE.counts)
     assert "auto never exceeds E = 1" in markdown and "| tutorial20 | 2 |" in markdown
-    # the oracle compares a frame's time, so auto is asked for a long job (a still's pick would be forward's)
-    assert "auto (choosing for a job of 600 frames) within 1.25x of the oracle's frame time" in markdown
+    # the oracle compares a frame's time, so auto is asked for a job of many frames (a still's pick would be
+    # forward's); it is held to the settings it may draw, the oracle shown beside
+    assert SMOKE.oracle_job_frames > 1 and FULL.oracle_job_frames == 600
+    assert (f"auto (choosing for a job of {SMOKE.oracle_job_frames} frames) within 1.25x of the fastest setting it "
+            "may draw (its error guaranteed on the scene)") in markdown
+    assert "for comparison: auto within 1.25x of the oracle" in markdown
 
     with Image.open(out / "speed_vs_accuracy.png") as image:
         assert image.format == "PNG"
@@ -92,6 +103,52 @@ def test_bench_oracle_names_a_scene_it_does_not_have(capsys):
     assert main(["bench", "--oracle", "random-2,nosuch"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "no scene nosuch" in err[0] and "random-2" in err[0]
+
+
+def _random_2() -> Scene:
+    return dict(oracle_scenes(replace(SMOKE, random_scenes=3)))["random-2"]
+
+
+def test_the_oracle_holds_auto_to_the_settings_it_may_draw():
+    """The fastest setting that met E on random-2 as measured, vertex:cells=64, has no guarantee there (its check
+    fails), so the target is held against what auto may draw; eps and budgets other than E's are measured only."""
+    scene = _random_2()
+    lights = LightTable.from_scene(scene)
+    may = {m: guaranteed_here(m, scene, lights, 1.0, True) for m in
+           ("forward", "culled:budget=0.75", "vertex:max_error=0.75", "vertex:cells=64", "vertex:cells=128",
+            "culled", "culled:eps=0.002")}
+    assert may == {"forward": True, "culled:budget=0.75": True, "vertex:max_error=0.75": True,
+                   "vertex:cells=64": False, "vertex:cells=128": True, "culled": False, "culled:eps=0.002": False}
+
+
+@pytest.mark.gl
+def test_a_uniform_mesh_whose_check_fails_is_off_by_more_than_e_on_another_ground(renderer, tmp_path: Path):
+    """Why the oracle's pick on random-2 is not aimed at: over the bench's checker vertex:cells=64 measures within
+    one step, but the same lights over a plain ground of 209/255 (where the checker's filtered edges pass through
+    values like it) put it two steps off, and the 128 cells whose check passes stay within one."""
+    Image.fromarray(np.full((4, 4, 3), 209, np.uint8)).save(tmp_path / "grey.png")
+    scene = _random_2()
+    grey = replace(scene, ground=replace(scene.ground, texture=str(tmp_path / "grey.png")))
+    size = (960, 600)
+    steps = {}
+    for name, drawn in (("checker", scene), ("grey", grey)):
+        reference = render_reference(drawn, size)
+        for method in ("vertex:cells=64", "vertex:cells=128"):
+            image = renderer.render(drawn, size, 0.0, RenderOptions.parse(method))
+            steps[name, method] = compare(image, *reference).max_steps
+    assert steps == {("checker", "vertex:cells=64"): 1, ("checker", "vertex:cells=128"): 1,
+                     ("grey", "vertex:cells=64"): 2, ("grey", "vertex:cells=128"): 1}
+
+
+@pytest.mark.gl
+def test_a_moving_scene_s_mesh_is_timed_over_the_job(renderer):
+    """job_mean_ms draws the job's frames in a row on a renderer of its own: the mesh is built and rebuilt as
+    the lights move (random-2's lights leave a mesh within a second)."""
+    scene = _random_2()
+    lights = LightTable.from_scene(scene)
+    plan = replace(SMOKE, timing_size=(64, 40))
+    assert scene.has_motion
+    assert job_mean_ms(renderer.ctx, plan, scene, lights, "vertex:max_error=0.75", 30) > 0.0
 
 
 def test_bench_docs_belongs_to_the_main_run(tmp_path: Path, capsys):

@@ -2,17 +2,17 @@
 1, 60 and 600 frames on the bench's scenes, all measured in one run.
 
 A job's time is its first frame (the preparation: a binning, a mesh build, auto's choice) plus the frames after it
-at their steady time: first + (N - 1) x steady, the first the least of the scene's rounds (auto's still of a few
-ms and forward's are timed STILL_PAIRS more times), the steady the median. Each first frame is drawn by a renderer
-that has drawn nothing of that scene (its programs compiled beforehand on another scene, as a process's first
-frame has them after its start); the steady frames of all of a scene's renderers take turns frame by frame (a
-moving scene's as the mean of a second of frames in a row, so that a mesh's rebuilds count as often as they
-come). The pinned methods are auto's candidates whose error is within E by their guarantee (for a uniform mesh:
-where its check passes on the scene, as auto would check it); the best is the least whole job among them at each
-N. auto is measured afresh for each N: the frame count is part of its choice. numba's kernels are loaded before
-anything is timed, and their load, measured in a fresh process, is added to the first frame of every job that
-needs them (every pinned method but forward; auto where it prepared anything or picked another), as a command
-pays it.
+at their steady time: first + (N - 1) x steady, the first the least of the scene's rounds (for a still of a few ms,
+auto's is forward's least plus the median difference of STILL_PAIRS pairs timed in turns), the steady the median.
+Each first frame is drawn by a renderer that has drawn nothing of that scene (its programs compiled beforehand on
+another scene, as a process's first frame has them after its start); the steady frames of all of a scene's renderers
+take turns frame by frame (a moving scene's as the mean of a second of frames in a row, so that a mesh's rebuilds
+count as often as they come). The pinned methods are auto's candidates whose error is within E by their guarantee
+(for a uniform mesh: where its check passes on the scene, as auto would check it); the best is the least whole job
+among them at each N. auto is measured afresh for each N: the frame count is part of its choice. numba's kernels are
+loaded before anything is timed, and their load, measured in a fresh process, is added to the first frame of every
+job that needs them (every pinned method but forward; auto where it prepared anything or picked another), as a
+command pays it.
 """
 
 from __future__ import annotations
@@ -41,8 +41,10 @@ ROUNDS = 3  # each scene measured at least three times: the least first frame, t
 # milliseconds, where one late wake-up of the clock is a ratio of 2
 MAX_ROUNDS = 11
 SCENE_SECONDS = 4.0
-# A still whose forward first frame is under STILL_MS is timed STILL_PAIRS more times, forward's and auto's in turns
-STILL_MS, STILL_PAIRS = 50.0, 8
+# A still whose forward first frame is under STILL_MS is timed STILL_PAIRS more times, forward's and auto's in turns:
+# auto's still is then forward's least plus the median of the pairs' differences (a ratio of two least samples of a
+# few ms moved by a tenth from run to run, both drawing with forward)
+STILL_MS, STILL_PAIRS = 50.0, 16
 TARGET = 1.1  # auto's whole job at most this much of the best pinned one's: the bench says "NOT met" past it
 PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
 FIELDS = (16, 128, 1024)
@@ -189,20 +191,25 @@ def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], every
     return [JobTime(f, s) for f, s in zip(firsts, steady, strict=True)], choices
 
 
-def _more_stills(ctx: moderngl.Context, scene: Scene, everything: list[str], auto_method: str,
-                 forward: list[float], auto_still: list[float]) -> None:
-    """STILL_PAIRS more first frames of forward and of auto's still, each on a fresh renderer, in turns: a still of
-    a few ms is within the clock's noise of a round's one sample (the rounds' other jobs are not needed for it)."""
+def _still_pairs(ctx: moderngl.Context, scene: Scene, everything: list[str],
+                 auto_method: str) -> list[tuple[float, float]]:
+    """STILL_PAIRS (forward's, auto's) first frames, each on a fresh renderer, the two in turns (which goes first
+    alternating): a still of a few ms is within the clock's noise of a round's one sample, and two frames drawn
+    one after the other share the machine's load of that moment."""
+    pairs = []
     for i in range(STILL_PAIRS):
-        for method, samples in (("forward", forward), (auto_method, auto_still))[::1 if i % 2 else -1]:
+        pair = {}
+        for method in ("forward", auto_method)[::1 if i % 2 else -1]:
             renderer = _fresh_renderer(ctx, everything)
             try:
                 if method != "forward":
                     renderer.method("auto").forget()
                     renderer.method("auto").horizon = 1
-                samples.append(_first_ms(renderer, scene, method))
+                pair[method] = _first_ms(renderer, scene, method)
             finally:
                 renderer.release()
+        pairs.append((pair["forward"], pair[auto_method]))
+    return pairs
 
 
 def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print) -> list[ChoiceRow]:  # noqa: ANN001
@@ -225,11 +232,16 @@ def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print
         choices = measured[-1][1]
         # the first frame's least (noise on a one-off clock sample only adds), the steady frame's median
         firsts = [[m[0][k].first_ms for m in measured] for k in range(len(measured[0][0]))]
+        shift = None
         if "forward" in pinned and min(firsts[pinned.index("forward")]) < STILL_MS:
-            _more_stills(ctx, scene, everything, auto_method, firsts[pinned.index("forward")],
-                         firsts[len(pinned) + JOBS.index(1)])
+            pairs = _still_pairs(ctx, scene, everything, auto_method)
+            firsts[pinned.index("forward")] += [f for f, _ in pairs]
+            shift = statistics.median(a - f for f, a in pairs)
         times = [JobTime(min(firsts[k]), statistics.median(m[0][k].steady_ms for m in measured))
                  for k in range(len(measured[0][0]))]
+        if shift is not None:  # auto's still: forward's least plus what auto added to it, pair by pair
+            still = len(pinned) + JOBS.index(1)
+            times[still] = JobTime(times[pinned.index("forward")].first_ms + shift, times[still].steady_ms)
         times = [JobTime(t.first_ms + (kernels if method != "forward" else 0.0), t.steady_ms)
                  for t, method in zip(times, pinned, strict=False)] + times[len(pinned):]
         pinned_times = dict(zip(pinned, times, strict=False))

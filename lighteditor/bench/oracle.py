@@ -36,9 +36,8 @@ QUICK_ROUND_S = 0.5  # a round of frames quicker than this: QUICK_ROUNDS of them
 METHOD_TIME_OFFSET = 1e-3  # seconds between two methods' frames (time_together)
 QUICK_ROUNDS = 15
 # The oracle compares a frame's time: auto is asked for a job long enough that its frames, not what it prepares
-# once, decide (bench --choice's longest job). Asked for a still, it rightly picks forward wherever preparing a
-# faster method costs more than the one frame saves.
-AUTO_JOB_FRAMES = 600
+# once, decide (bench --choice's longest job: BenchPlan.oracle_job_frames). Asked for a still, it rightly picks
+# forward wherever preparing a faster method costs more than the one frame saves.
 
 
 @dataclass(slots=True)
@@ -52,7 +51,7 @@ class OracleRow:
     auto_ms: float
     auto_max: int
     auto_predicted_ms: float
-    guaranteed: str  # the fastest measured of the settings auto weighs (those with a guarantee) that met E
+    guaranteed: str  # the fastest measured of the settings auto may draw here (guaranteed_here) that met E
     guaranteed_ms: float
     efficiency: float | None  # culled at the default budget: evaluations done / the least needed
     done_per_pixel: float | None
@@ -164,6 +163,38 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
                 statistics.median(c[plan.warmup:]), len(t)) for o, t, c in zip(options, times, cpu, strict=True)]
 
 
+def job_mean_ms(ctx, plan, scene: Scene, lights: LightTable, method: str, frames: int) -> float:  # noqa: ANN001
+    """A job's mean frame, its first (the mesh's build) included: `frames` frames in a row at 60 a second on a
+    renderer of its own. A moving scene's adaptive mesh is rebuilt as often as its lights leave it, which a few
+    frames near t = 0 do not show (random-2: 4.1 ms a frame over the oracle's rounds, 15.8 ms over 600 frames)."""
+    from lighteditor.gpu.options import RenderOptions
+    from lighteditor.gpu.renderer import Renderer
+
+    own = Renderer(ctx)
+    try:
+        target = own.offscreen_target(plan.timing_size, linear=False)
+        options = RenderOptions.parse(method)
+        started = time.perf_counter()
+        for k in range(frames):
+            own.draw(scene, target, k / 60.0, options, lights)
+        ctx.finish()
+        return 1000.0 * (time.perf_counter() - started) / frames
+    finally:
+        own.release()
+
+
+def guaranteed_here(method: str, scene: Scene, lights: LightTable, max_error: float, nearest: bool) -> bool:
+    """Whether auto may draw `method` on this scene: one of its candidates, a uniform mesh only where its check
+    passes (as auto checks it). The oracle's other settings (eps, budgets above E's) meet E only as measured."""
+    from lighteditor.gpu.auto import candidates, uniform_cells, whole_budget
+    from lighteditor.maths.adaptive_mesh import check_uniform
+
+    if method not in {m for _, m, _ in candidates(max_error, nearest)}:
+        return False
+    cells = uniform_cells(method)
+    return not cells or check_uniform(scene, lights, 0.0, cells, whole_budget(max_error, nearest)).met
+
+
 def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,  # noqa: ANN001
                    only: list[str] | None = None) -> None:
     """bench.measure's objects and its two case functions (passed in: measure calls this, no import cycle);
@@ -182,7 +213,7 @@ def measure_oracle(renderer, plan, flip, results, bar, time_case, accuracy_case,
     finally:
         auto_method.calibrate_if_missing = False  # the renderer is the process's: a later render must not stall on it
     auto_renderer = Renderer(renderer.ctx)  # auto as if alone (time_together's `own`)
-    auto_renderer.method("auto").horizon = AUTO_JOB_FRAMES
+    auto_renderer.method("auto").horizon = plan.oracle_job_frames
     try:
         _measure_scenes(renderer, auto_renderer, plan, flip, results, bar, accuracy_case, only, auto_label, nearest)
     finally:
@@ -207,6 +238,11 @@ def _measure_scenes(renderer, auto_renderer, plan, flip, results, bar, accuracy_
         bar.set_postfix_str(f"oracle: {len(methods)} methods and auto on {name}")
         *measured, auto = time_together(renderer, plan, [*methods, auto_label], name, scene, lights,
                                         own={auto_label: auto_renderer})
+        if scene.has_motion:  # an adaptive mesh over the job auto is asked about, its rebuilds counted
+            for row in measured:
+                if row.method.startswith("vertex:max_error"):
+                    row.median_ms = job_mean_ms(renderer.ctx, plan, scene, lights, row.method,
+                                                plan.oracle_job_frames)
         for row in measured:
             results.together[(row.method, name)] = row.median_ms
             accuracy_case(renderer, accuracy_plan, row, scene, lights, reference, flip)
@@ -226,9 +262,8 @@ def _measure_scenes(renderer, auto_renderer, plan, flip, results, bar, accuracy_
         results.rows.append(auto)
         met = [r for r in measured if r.max_steps is not None and r.max_steps <= plan.max_error]
         best = min(met, key=lambda r: r.median_ms) if met else picked
-        # A uniform mesh has a guarantee only where its check passed on this scene (auto weighed it)
-        weighed = {c.method for c in choice.considered if c.predicted_ms is not None}
-        sure = min((r for r in met if r.method in weighed), key=lambda r: r.median_ms, default=picked)
+        sure = min((r for r in met if guaranteed_here(r.method, scene, lights, plan.max_error, nearest)),
+                   key=lambda r: r.median_ms, default=picked)
         eff, done, least = efficiency(renderer, plan, scene, lights)
         results.oracle.append(OracleRow(name, len(lights), best.method, best.median_ms, best.max_steps or 0,
                                         choice.method, auto.median_ms, auto.max_steps or 0, choice.predicted_ms,
@@ -257,17 +292,19 @@ def oracle_targets(results) -> list[tuple[str, str, bool]]:  # noqa: ANN001 - Re
     plan = results.plan
     worst = max(rows, key=lambda r: r.auto_max)
     slowest = max(rows, key=lambda r: r.ratio)
+    sure = max(rows, key=lambda r: r.guaranteed_ratio)
+    # The target is held against the settings auto may draw: the fastest setting that met E as measured can be one
+    # whose error nothing bounds (random-2's vertex:cells=64 is 2 steps off over a plain 82% grey ground; see
+    # docs/methods.md, "auto against the oracle"), so it is shown beside, not aimed at.
     out = [(f"auto never exceeds E = {plan.max_error:g} (max error, every bench scene)",
             f"{worst.auto_max} steps (worst: {worst.scene})", worst.auto_max <= plan.max_error),
-           (f"auto (choosing for a job of {AUTO_JOB_FRAMES} frames) within 1.25x of the oracle's frame time on "
-            "every bench scene",
-            f"{slowest.ratio:.2f}x at worst ({slowest.scene}: {slowest.auto_pick} {slowest.auto_ms:.0f} ms "
-            f"vs {slowest.oracle} {slowest.oracle_ms:.0f} ms)", slowest.ratio <= 1.25)]
-    sure = max(rows, key=lambda r: r.guaranteed_ratio)
-    out.append(("for comparison: auto within 1.25x of the fastest setting with a guarantee (those auto weighs) "
-                "that met E", f"{sure.guaranteed_ratio:.2f}x at worst ({sure.scene}: {sure.auto_pick} "
-                f"{sure.auto_ms:.0f} ms vs {sure.guaranteed} {sure.guaranteed_ms:.0f} ms)",
-                sure.guaranteed_ratio <= 1.25))
+           (f"auto (choosing for a job of {plan.oracle_job_frames} frames) within 1.25x of the fastest setting it may "
+            "draw (its error guaranteed on the scene) that met E, every bench scene",
+            f"{sure.guaranteed_ratio:.2f}x at worst ({sure.scene}: {sure.auto_pick} {sure.auto_ms:.0f} ms vs "
+            f"{sure.guaranteed} {sure.guaranteed_ms:.0f} ms)", sure.guaranteed_ratio <= 1.25),
+           ("for comparison: auto within 1.25x of the oracle (the fastest setting that met E as measured, guaranteed "
+            "or not)", f"{slowest.ratio:.2f}x at worst ({slowest.scene}: {slowest.auto_pick} {slowest.auto_ms:.0f} "
+            f"ms vs {slowest.oracle} {slowest.oracle_ms:.0f} ms)", slowest.ratio <= 1.25)]
     # Where a pixel needs less than one light the ratio measures the tile's granularity, not the budget's work.
     effs = [r for r in rows if r.efficiency is not None and (r.least_per_pixel or 0.0) >= 1.0]
     if effs:

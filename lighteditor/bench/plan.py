@@ -37,6 +37,9 @@ class BenchPlan:
     oracle_presets: tuple[str, ...] = ("tutorial20", "studio", "torches")
     random_scenes: int = 3
     max_error: float = 1.0
+    # the job auto is asked to choose for (a frame's time decides), and over which a moving scene's adaptive mesh
+    # is timed against it (bench.oracle.job_mean_ms)
+    oracle_job_frames: int = 600
 
 
 FULL = BenchPlan(
@@ -77,6 +80,7 @@ SMOKE = BenchPlan(  # `lighteditor bench --smoke`, for the tests: a few seconds
     oracle_methods=("forward", "culled"),
     oracle_presets=("tutorial20",),
     random_scenes=1,
+    oracle_job_frames=60,  # a clip, not a still; a moving mesh timed over 60 frames, not 600
 )
 
 

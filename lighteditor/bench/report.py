@@ -103,12 +103,14 @@ def run_sections(results: Results) -> str:
 def _oracle_section(results: Results) -> list[str]:
     if not results.oracle:
         return []
-    from lighteditor.bench.oracle import AUTO_JOB_FRAMES, oracle_table
+    from lighteditor.bench.oracle import oracle_table
 
     return ["## auto against the oracle", "",
             "The oracle is the fastest setting measured on the scene in this run whose worst error met E; "
-            f"auto's pick is made at the timing size for a job of {AUTO_JOB_FRAMES} frames (a frame's time is what is "
-            "compared), its error measured at the accuracy size.", "",
+            f"auto's pick is made at the timing size for a job of {results.plan.oracle_job_frames} frames (a frame's "
+            "time is what is compared; a moving scene's adaptive mesh is timed over such a job, its rebuilds "
+            "counted), its error measured at the accuracy size. auto is held to the fastest setting it may draw "
+            "(\"fastest guaranteed\"): the oracle can be a setting whose error nothing bounds.", "",
             *oracle_table(results.oracle, results.plan.max_error), ""]
 
 

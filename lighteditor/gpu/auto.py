@@ -118,6 +118,7 @@ class AutoMethod(Method):
         self.last_choice: Choice | None = None
         self.fell_back = False  # the last frame drew the safe pick: the picked mesh missed E there
         self._rechecked: tuple[str, bool] | None = None  # a uniform pick's last re-check: (mesh key, passed)
+        self._known_key: tuple[tuple, tuple, str] | None = None  # _choice_key's last: (shading, the rest, key)
         self._key: str | None = None
         self._model: CostModel | None = None
         # The editor's background worker (lighteditor.util.background): the newest choice wins
@@ -145,9 +146,21 @@ class AutoMethod(Method):
                 self._model = fallback_model(name)
         return self._model
 
+    def _choice_key(self, scene: Scene, frame: FrameInputs, max_error: float) -> str:
+        """choice_key, hashed again only when the lights' shading columns are other arrays (they are read-only:
+        the same arrays hold the same values) or the rest differs: a clip's frames asked it every frame."""
+        shading = frame.lights.shading()
+        rest = (scene.camera, scene.material, scene.ground, scene.has_motion, frame.size, max_error, self.horizon)
+        known = self._known_key
+        if known is not None and known[1] == rest and all(a is b for a, b in zip(known[0], shading, strict=True)):
+            return known[2]
+        key = choice_key(scene, frame, max_error, self.horizon)
+        self._known_key = (shading, rest, key)
+        return key
+
     def choice(self, scene: Scene, frame: FrameInputs, max_error: float) -> Choice | None:
         """The pick for this frame; in the background mode None until the first one is ready."""
-        key = choice_key(scene, frame, max_error, self.horizon)
+        key = self._choice_key(scene, frame, max_error)
         if key == self._key and self.last_choice is not None:
             self.choosing = False
             return self.last_choice

@@ -27,6 +27,7 @@ class Renderer:
         self.gpu = GpuResources(ctx, shader_dir)
         self._methods: dict[str, Method] = {}
         self._targets: dict[tuple[tuple[int, int], bool], moderngl.Framebuffer] = {}
+        self._scene_lights: tuple[Scene, LightTable] | None = None  # the last scene drawn and its lit lights
 
     def method(self, name: str) -> Any:
         """The registered method `name`, made on first use and kept (Any: tests read a method's own fields)."""
@@ -39,8 +40,8 @@ class Renderer:
         """Clear `target` and draw the scene into all of it; `lights` defaults to the enabled ones."""
         options = options or RenderOptions()
         size = target.size
-        frame = frame_inputs(scene, lights if lights is not None else LightTable.from_scene(scene),
-                             size, time, options.camera_relative)
+        frame = frame_inputs(scene, lights if lights is not None else self._lights_of(scene), size, time,
+                             options.camera_relative)
         target.use()
         target.viewport = (0, 0, *size)
         # The tutorial's state: no depth test, back faces culled. Set every frame, since a window's
@@ -50,6 +51,13 @@ class Renderer:
         self.ctx.front_face = "ccw"
         target.clear(*CLEAR_COLOR)
         self.method(options.method).draw(scene, frame, target, options)
+
+    def _lights_of(self, scene: Scene) -> LightTable:
+        """The scene's lit lights, made once for a scene drawn frame after frame (a clip): the scene is frozen, and
+        the same table lets what is keyed on it (auto's choice, culled's bins) know it again without hashing."""
+        if self._scene_lights is None or self._scene_lights[0] is not scene:
+            self._scene_lights = (scene, LightTable.from_scene(scene))
+        return self._scene_lights[1]
 
     def reload_shaders(self) -> int:
         """Recompile every program in use from the shader files on disk; returns how many.

@@ -9,10 +9,9 @@ calibration file alone, the same on every run whatever else the machine is doing
 
 from __future__ import annotations
 
-import copy
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -120,6 +119,11 @@ class CostModel:
     # from a calibration: each model's worst relative miss on the cases it was fitted to (not saved)
     misses: dict[str, float] = field(default_factory=dict, compare=False)
 
+    def copy(self) -> CostModel:
+        """A copy whose tables can be changed without changing this one (a deepcopy cost a still 0.25 ms)."""
+        return replace(self, constants={k: list(v) for k, v in self.constants.items()},
+                       preparation={k: list(v) for k, v in self.preparation.items()}, misses=dict(self.misses))
+
     def predict(self, family: str, workload: Workload) -> float:
         """The frame's time: its CPU work plus the GPU's share from this family's constants."""
         return max(workload.cpu_ms + float(np.dot(self.constants[family], features(workload))), 0.01)
@@ -165,21 +169,22 @@ PREPARATION_FALLBACK = {"kernels": [1548], "binning16": [0.7633, 2.981, 15.65],
                         "feature_rule": [0.05567], "leaves": [402, 190.5]}
 
 
-def calibration_path() -> Path:
-    return config_dir() / CALIBRATION_FILE
+def calibration_path(create: bool = True) -> Path:
+    """The calibration file's path; its folder made where create (the writer), not for a reader."""
+    return config_dir(create) / CALIBRATION_FILE
 
 
 def load_model(renderer_name: str) -> CostModel | None:
     """The cached constants for this GL renderer, or None (missing, damaged, older or another GL's). The file is
     read once a process while it does not change (each new renderer's auto asks: a bench's, the editor's)."""
-    path = calibration_path()
+    path = calibration_path(create=False)
     try:
         status = path.stat()
     except OSError:
         return None
     # save_model replaces the file (a new inode, most often) and changes its time: either tells a new file
     model = _read_model(path, (status.st_ino, status.st_mtime_ns, status.st_size), renderer_name)
-    return copy.deepcopy(model)  # the caller's to change
+    return None if model is None else model.copy()  # the caller's to change
 
 
 @lru_cache(maxsize=8)
