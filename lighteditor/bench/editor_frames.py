@@ -7,9 +7,9 @@ being dragged, and idle frames (nothing changes, so nothing is redrawn); each as
 per frame (the process's CPU, llvmpipe's threads included: steadier than wall time on a loaded machine),
 and both as ratios to the floor. Then the idle editor with hello_imgui's idling on: its CPU use. Last, at
 10,000 lights, what a committed edit, an undo and a redo cost on the UI thread, and the time to the first frame;
-and what a person's click in the light list, a keystroke in its filter, an undo and a redo cost there at the
-full viewport: the worst frame and how many full-size redraws each caused (a click or keystroke that changes
-nothing drawn should cause none).
+and what a person's click in the light list, a turn of the mouse wheel over it, a keystroke in its filter, an undo
+and a redo cost there at the full viewport: the worst frame and how many full-size redraws each caused (a click,
+a scroll or a keystroke that changes nothing drawn should cause none).
 """
 
 from __future__ import annotations
@@ -223,7 +223,7 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
         clock = FrameClock()
         app.runner_params.callbacks.show_gui = _timed(app.runner_params.callbacks.show_gui, clock)
         results: dict[str, list[tuple[float, float, int, int, int, float]]] = {
-            "click in the list": [], "keystroke in the filter": [], "undo": [], "redo": []}
+            "click in the list": [], "scroll the list": [], "keystroke in the filter": [], "undo": [], "redo": []}
         frame_ms: dict[str, list[tuple[float, ...]]] = {what: [] for what in results}  # (mean, 90th percentile)
 
         def settle(ctx) -> None:  # noqa: ANN001 - the test engine's context
@@ -270,6 +270,10 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
                 row = k + 1
                 name = app.state.scene.point_lights[row].name
                 measured(ctx, "click in the list", lambda row=row, name=name: ctx.item_click(f"**/row{row}/{name}"))
+            # the mouse wheel over the list, a few rows a turn (the clipper draws only the rows in view)
+            ctx.mouse_move(f"**/row1/{app.state.scene.point_lights[1].name}")
+            for _ in range(repeats):
+                measured(ctx, "scroll the list", lambda: ctx.mouse_wheel_y(-3.0))
             ctx.item_click("**/##filter")
             ctx.yield_(SETTLE_FRAMES)
             for _ in range(repeats):
