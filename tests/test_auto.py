@@ -82,14 +82,36 @@ def test_bilinear_far_lights_are_picked_where_they_evaluate_fewer_lights_for_the
     model = _model(forward=1e4, culled=1.0)
     model.constants["bilinear16"] = [0.0, 0.0, 1.0]  # the same cost an evaluation as culled's
     model.preparation["binning_bilinear16"] = list(model.preparation["binning16"])
-    picked = auto.choose(scene, frame, 1.0, model)
+    # a clip: the bins are made once and its frames evaluate fewer lights (for a still, culled's bins, made first
+    # at the same floor, are paid already and draw it sooner than binning again)
+    picked = auto.choose(scene, frame, 1.0, model, frames=60)
     assert picked.method == "culled:budget=0.75,bilinear=true", picked.explain()
     assert picked.prepared.bins.far_bilinear is not None  # its bins, handed to the render
     cost = {c.method: c.predicted_ms for c in picked.considered}
     assert cost[picked.method] < cost[CULLED]
+    assert auto.choose(scene, frame, 1.0, model).method == CULLED  # the still
     # binning with the curvature priced dearer than the frames it saves: one light at a time's constants
     model.preparation["binning_bilinear16"][0] += 1e3
-    assert auto.choose(scene, frame, 1.0, model).method == CULLED
+    assert auto.choose(scene, frame, 1.0, model, frames=60).method == CULLED
+
+
+def test_what_choosing_made_is_paid_whichever_is_picked():
+    """Once a candidate is prepared, its preparation is spent whatever is picked: the pick is the cheapest from
+    there. Here culled's frames cost 0.8 of forward's and numba's load 0.3 of forward's whole job, so culled's whole
+    job is dearer than forward's, yet once the kernels are loaded and the bins made, drawing with them is cheaper
+    (before, auto drew forward and lost its preparation for nothing)."""
+    scene = light_field(64)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), SIZE, 0.0)
+    frames = 10
+    first = auto.choose(scene, frame, 1.0, _model(forward=100.0), frames=frames)
+    probe = {c.method: c.predicted_ms for c in first.considered}
+    model = _model(forward=100.0, culled=0.8 * probe["forward"] / probe[CULLED])
+    model.preparation["kernels"] = [0.3 * frames * probe["forward"]]
+    picked = auto.choose(scene, frame, 1.0, model, frames=frames)
+    job = {c.method: c.job_ms for c in picked.considered}
+    assert picked.method == CULLED, picked.explain()
+    assert job[CULLED] > job["forward"] and "paid whichever is picked: from here" in picked.reason
+    assert picked.prepared is not None and picked.prepared.bins is not None  # drawn with the bins it made
 
 
 @pytest.mark.gl
@@ -102,8 +124,12 @@ def test_a_bilinear_pick_draws_its_first_frame_from_the_bins_the_choice_made(ren
     auto.save_model(model)
     method, culled = renderer.method("auto"), renderer.method("culled")
     method.forget()
-    binned, adopted = culled.binned, method.adopted
-    renderer.render(tree_field(1000, "above"), (320, 180), 0.0, RenderOptions.parse("auto"))
+    binned, adopted, horizon = culled.binned, method.adopted, method.horizon
+    method.horizon = 60  # a clip's first frame (the still would draw the one-light-at-a-time bins made first)
+    try:
+        renderer.render(tree_field(1000, "above"), (320, 180), 0.0, RenderOptions.parse("auto"))
+    finally:
+        method.horizon = horizon
     assert method.last_choice.method == "culled:budget=0.75,bilinear=true", method.last_choice.explain()
     assert method.adopted == adopted + 1 and culled.binned == binned  # the choice's bins, not binned again
 

@@ -134,8 +134,15 @@ class _Option:
     left_out: str = ""
     prepared: Prepared | None = None
 
+    made: bool = False  # prepared by this choice: its preparation is paid whichever candidate is picked
+
     def job(self, frames: int) -> float:
         return self.prepare_ms + frames * self.frame_ms
+
+    def ahead(self, frames: int) -> float:
+        """What picking it costs from here: its frames, and its preparation unless this choice made it already (a
+        sunk cost: binned and then dropped, its bins would be paid for nothing)."""
+        return frames * self.frame_ms + (0.0 if self.made else self.prepare_ms)
 
 
 class _Weighing:
@@ -219,7 +226,7 @@ class _Weighing:
 
     def prepare(self, option: _Option, best_job: float) -> None:
         """Prepare `option`, where it can still beat best_job (a mesh's build stops at the leaves it can afford)."""
-        option.done = True
+        option.done = option.made = True
         kernels = self.kernels_ms()
         load_kernels()
         self.kernels_paid = True
@@ -459,6 +466,9 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
         option = min(waiting, key=lambda o: (floors[id(o)][0] + w.frames * floors[id(o)][1], o.order))
         prepare, frame = floors[id(option)]
         floor_job = prepare + w.frames * frame
+        # from here: numba's kernels, once loaded by this choice, are paid whichever is picked
+        floor_ahead = floor_job - (w.kernels_ms() if w.kernels_paid else 0.0)
+        best_ahead = best.ahead(w.frames)
         if w.uniform_passed and option.family == "vertex":
             option.done, option.left_out = True, f"not checked: cells={w.uniform_passed} passed, and finer costs more"
             continue
@@ -468,21 +478,25 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
                                f"and the bound is expected to fall as the cell's area: to about {expected:.2f} here")
             continue
         risked = spent + prepare - w.kernels_ms() + (0.0 if w.kernels_paid else w.kernels_ms())
-        if risked > REGRET * forward_job and best.job(w.frames) - floor_job < ODDS * risked \
-                and floor_job < best.job(w.frames) and spent + floor_job < forward_job:
+        if risked > REGRET * forward_job and best_ahead - floor_ahead < ODDS * risked \
+                and floor_ahead < best_ahead and spent + floor_job < forward_job:
             option.done, option.prepare_ms = True, prepare  # too much at stake for what it can save: this one only
             option.left_out = (f"not prepared: {risked:.0f} ms at stake (its preparation, with what choosing spent) "
-                               f"to save at most {best.job(w.frames) - floor_job:.0f} ms against {best.method}'s "
-                               f"{best.job(w.frames):.0f} ms")
+                               f"to save at most {best_ahead - floor_ahead:.0f} ms against {best.method}'s "
+                               f"{best_ahead:.0f} ms")
             continue
-        if floor_job >= best.job(w.frames) or spent + floor_job >= forward_job:
+        if floor_ahead >= best_ahead or spent + floor_job >= forward_job:
             # Every candidate still waiting costs at least as much: none is prepared.
+            paid = w.kernels_ms() if w.kernels_paid else 0.0  # numba's kernels, loaded: paid whichever is picked
             for o in waiting:
                 o_prepare, o_frame = floors[id(o)]
                 o.done, o.prepare_ms = True, o_prepare
                 o.left_out = (f"not prepared: its whole job is at least {o_prepare + w.frames * o_frame:.0f} ms "
                               f"({o_prepare:.0f} ms to prepare, {o_frame:.1f} ms a frame) against {best.method}'s "
                               f"{best.job(w.frames):.0f} ms")
+                if paid or best.made:
+                    o.left_out += (f"; from here {o_prepare - paid + w.frames * o_frame:.0f} ms against "
+                                   f"{best_ahead:.0f} ms")
             break
         if option.family == "vertex" and w.narrow(uniform_cells(option.method)):
             option.done = True  # the foot rule fails it whatever its check would find: nothing spent
@@ -490,7 +504,7 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
                                "the light is high")
             continue
         w.prepare(option, best.job(w.frames))
-        if not option.left_out and option.job(w.frames) < best.job(w.frames):
+        if not option.left_out and option.ahead(w.frames) < best.ahead(w.frames):
             spent += best.prepare_ms - w.kernels_ms() if best is not forward else 0.0
             best = option
         else:
@@ -503,6 +517,9 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
     job = "" if w.frames == 1 else f", {best.job(w.frames):.0f} ms for {w.frames} frames"
     reason = (f"{best.why}; predicted {best.frame_ms:.1f} ms a frame{job}{margin} ({n} lights, "
               f"{w.sample.pixels / 1e3:.0f}k ground pixels)")
+    if best.job(w.frames) > forward_job:
+        reason += (f"; its preparation, made while choosing, is paid whichever is picked: from here "
+                   f"{best.ahead(w.frames):.0f} ms against forward's {forward_job:.0f} ms")
     if not w.model.calibrated:
         reason += "; default constants: `lighteditor bench --calibrate` measures this GL"
     return Choice(best.method, max_error, best.frame_ms, reason, considered, w.model.calibrated,
