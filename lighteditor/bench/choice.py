@@ -2,8 +2,8 @@
 1, 60 and 600 frames on the bench's scenes, all measured in one run.
 
 A job's time is its first frame (the preparation: a binning, a mesh build, auto's choice) plus the frames after it
-at their steady time: first + (N - 1) x steady, the first the least of the scene's rounds (for a still of a few ms,
-auto's is forward's least plus the median difference of STILL_PAIRS pairs timed in turns), the steady the median.
+at their steady time: first + (N - 1) x steady, the first the least of the scene's rounds (for a still where forward is
+pinned, auto's is forward's least plus the median difference of pairs of the two timed in turns), the steady the median.
 Each first frame is drawn by a renderer that has drawn nothing of that scene (its programs compiled beforehand on
 another scene, as a process's first frame has them after its start); the steady frames of all of a scene's renderers
 take turns frame by frame (a moving scene's as the mean of a second of frames in a row, so that a mesh's rebuilds
@@ -41,10 +41,11 @@ ROUNDS = 3  # each scene measured at least three times: the least first frame, t
 # milliseconds, where one late wake-up of the clock is a ratio of 2
 MAX_ROUNDS = 11
 SCENE_SECONDS = 4.0
-# A still whose forward first frame is under STILL_MS is timed STILL_PAIRS more times, forward's and auto's in turns:
-# auto's still is then forward's least plus the median of the pairs' differences (a ratio of two least samples of a
-# few ms moved by a tenth from run to run, both drawing with forward)
+# A still whose forward first frame is under STILL_MS is timed STILL_PAIRS more times (DEAR_STILL_PAIRS where it is
+# dearer), forward's and auto's in turns: auto's still is then forward's least plus the median of the pairs'
+# differences (a ratio of two least samples of a few ms moved by a tenth from run to run, both drawing forward)
 STILL_MS, STILL_PAIRS = 50.0, 16
+DEAR_STILL_PAIRS = 4  # a dearer still (1024 lights: 1.5 s a frame, whose least of three moved by a sixth), fewer
 TARGET = 1.1  # auto's whole job at most this much of the best pinned one's: the bench says "NOT met" past it
 PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
 FIELDS = (16, 128, 1024)
@@ -191,13 +192,13 @@ def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], every
     return [JobTime(f, s) for f, s in zip(firsts, steady, strict=True)], choices
 
 
-def _still_pairs(ctx: moderngl.Context, scene: Scene, everything: list[str],
-                 auto_method: str) -> list[tuple[float, float]]:
-    """STILL_PAIRS (forward's, auto's) first frames, each on a fresh renderer, the two in turns (which goes first
+def _still_pairs(ctx: moderngl.Context, scene: Scene, everything: list[str], auto_method: str,
+                 count: int) -> list[tuple[float, float]]:
+    """`count` (forward's, auto's) first frames, each on a fresh renderer, the two in turns (which goes first
     alternating): a still of a few ms is within the clock's noise of a round's one sample, and two frames drawn
     one after the other share the machine's load of that moment."""
     pairs = []
-    for i in range(STILL_PAIRS):
+    for i in range(count):
         pair = {}
         for method in ("forward", auto_method)[::1 if i % 2 else -1]:
             renderer = _fresh_renderer(ctx, everything)
@@ -233,8 +234,9 @@ def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print
         # the first frame's least (noise on a one-off clock sample only adds), the steady frame's median
         firsts = [[m[0][k].first_ms for m in measured] for k in range(len(measured[0][0]))]
         shift = None
-        if "forward" in pinned and min(firsts[pinned.index("forward")]) < STILL_MS:
-            pairs = _still_pairs(ctx, scene, everything, auto_method)
+        if "forward" in pinned:
+            count = STILL_PAIRS if min(firsts[pinned.index("forward")]) < STILL_MS else DEAR_STILL_PAIRS
+            pairs = _still_pairs(ctx, scene, everything, auto_method, count)
             firsts[pinned.index("forward")] += [f for f, _ in pairs]
             shift = statistics.median(a - f for f, a in pairs)
         times = [JobTime(min(firsts[k]), statistics.median(m[0][k].steady_ms for m in measured))
