@@ -144,6 +144,44 @@ def test_the_model_is_cached_per_gl_renderer(config):
     assert auto.load_model("GL one") is None  # a damaged cache is recalibrated, never a crash
 
 
+def test_reading_the_model_changes_nothing_on_disk(tmp_path, monkeypatch):
+    """A first still reads the calibration: where there is none, no config folder is made for it; a model read is
+    the caller's to change (the next read is the file's again)."""
+    folder = tmp_path / "config" / "lighteditor"
+    monkeypatch.setenv("LIGHTEDITOR_CONFIG_DIR", str(folder))
+    assert auto.load_model("GL one") is None and not folder.exists()
+    auto.save_model(_model("GL one", forward=2.0))
+    read = auto.load_model("GL one")
+    read.constants["forward"][2] = 9.0
+    assert auto.load_model("GL one").constants["forward"] == [0.0, 0.0, 2.0]
+
+
+@pytest.mark.gl
+def test_the_choice_key_is_made_again_when_what_it_depends_on_changes(renderer):
+    """auto keeps its choice's key while the lights' shading arrays are the same ones and nothing else changed (a
+    clip's frames), and makes it again for other lights, another size or another job."""
+    method = renderer.method("auto")
+    scene = light_field(16)
+    lights = LightTable.from_scene(scene)
+    key = method._choice_key(scene, frame_inputs(scene, lights, SIZE, 0.0), 1.0)
+    assert method._choice_key(scene, frame_inputs(scene, lights, SIZE, 0.5), 1.0) == key  # moved: the same
+    assert method._choice_key(scene, frame_inputs(scene, lights, (64, 40), 0.0), 1.0) != key
+    brighter = with_light(scene, 0, diffuse_intensity=0.9)
+    assert method._choice_key(brighter, frame_inputs(brighter, LightTable.from_scene(brighter), SIZE, 0.0),
+                              1.0) != key
+    horizon = method.horizon
+    method.horizon = 600
+    try:
+        assert method._choice_key(scene, frame_inputs(scene, lights, SIZE, 0.0), 1.0) != key
+    finally:
+        method.horizon = horizon
+    # each key as the plain function makes it
+    assert key == auto.choice_key(scene, frame_inputs(scene, lights, SIZE, 0.0), 1.0, horizon)
+    # the renderer keeps a scene's light table while it draws that scene, and makes another for another scene
+    assert renderer._lights_of(scene) is renderer._lights_of(scene)
+    assert renderer._lights_of(brighter) is not renderer._lights_of(scene)
+
+
 @pytest.mark.gl
 def test_auto_stays_within_its_error_on_fields_and_random_scenes(renderer, config, gl_context):
     auto.save_model(_model(renderer_name(gl_context), forward=5.0, culled=1.0))

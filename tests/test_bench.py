@@ -17,7 +17,7 @@ from PIL import Image
 
 from lighteditor.bench.chart import ERROR_FLOOR, SCALING_TITLE, chart_points, front_points, pareto_front
 from lighteditor.bench.measure import measure_uploads
-from lighteditor.bench.oracle import OracleRow, guaranteed_here, job_mean_ms, oracle_scenes
+from lighteditor.bench.oracle import OracleRow, guaranteed_here, is_adaptive, job_mean_ms, oracle_scenes
 from lighteditor.bench.plan import FULL, QUICK, SMOKE, UPLOADS, BenchPlan
 from lighteditor.bench.records import Results, Row
 from lighteditor.bench.report import CSV_COLUMNS, write_results
@@ -29,6 +29,8 @@ from lighteditor.maths.accuracy import compare
 from lighteditor.maths.reference import render_reference
 from lighteditor.scene.light_table import LightTable
 from lighteditor.scene.model import Scene
+from lighteditor.scene.presets import load_preset
+from lighteditor.util.resources import presets_dir
 
 
 @pytest.mark.gl
@@ -119,6 +121,11 @@ def test_the_oracle_holds_auto_to_the_settings_it_may_draw():
             "culled", "culled:eps=0.002")}
     assert may == {"forward": True, "culled:budget=0.75": True, "vertex:max_error=0.75": True,
                    "vertex:cells=64": False, "vertex:cells=128": True, "culled": False, "culled:eps=0.002": False}
+    # beyond 32 lights auto builds and checks no mesh (the CPU would take seconds): none is held against it
+    grid = load_preset(presets_dir() / "grid64.json")
+    grid_lights = LightTable.from_scene(grid)
+    assert [guaranteed_here(m, grid, grid_lights, 1.0, True) for m in
+            ("vertex:max_error=0.75", "vertex:cells=128", "culled:budget=0.75")] == [False, False, True]
 
 
 @pytest.mark.gl
@@ -143,12 +150,15 @@ def test_a_uniform_mesh_whose_check_fails_is_off_by_more_than_e_on_another_groun
 @pytest.mark.gl
 def test_a_moving_scene_s_mesh_is_timed_over_the_job(renderer):
     """job_mean_ms draws the job's frames in a row on a renderer of its own: the mesh is built and rebuilt as
-    the lights move (random-2's lights leave a mesh within a second)."""
+    the lights move, which the oracle's few frames near t = 0 do not show."""
     scene = _random_2()
     lights = LightTable.from_scene(scene)
     plan = replace(SMOKE, timing_size=(64, 40))
     assert scene.has_motion
-    assert job_mean_ms(renderer.ctx, plan, scene, lights, "vertex:max_error=0.75", 30) > 0.0
+    # its first mesh holds about five seconds, then its lights leave it: built again over six seconds of the job
+    timing = job_mean_ms(renderer.ctx, plan, scene, lights, "vertex:max_error=0.75", 360)
+    assert timing.mean_ms > 0.0 and timing.meshes_built > 1
+    assert is_adaptive("vertex:max_error=0.75") and not is_adaptive("vertex:cells=64") and not is_adaptive("forward")
 
 
 def test_bench_docs_belongs_to_the_main_run(tmp_path: Path, capsys):

@@ -2,17 +2,20 @@
 1, 60 and 600 frames on the bench's scenes, all measured in one run.
 
 A job's time is its first frame (the preparation: a binning, a mesh build, auto's choice) plus the frames after it
-at their steady time: first + (N - 1) x steady, the first the least of the scene's rounds (for a still where forward is
-pinned, auto's is forward's least plus the median difference of pairs of the two timed in turns), the steady the median.
-Each first frame is drawn by a renderer that has drawn nothing of that scene (its programs compiled beforehand on
-another scene, as a process's first frame has them after its start); the steady frames of all of a scene's renderers
-take turns frame by frame (a moving scene's as the mean of a second of frames in a row, so that a mesh's rebuilds
-count as often as they come). The pinned methods are auto's candidates whose error is within E by their guarantee
-(for a uniform mesh: where its check passes on the scene, as auto would check it); the best is the least whole job
-among them at each N. auto is measured afresh for each N: the frame count is part of its choice. numba's kernels are
-loaded before anything is timed, and their load, measured in a fresh process, is added to the first frame of every
-job that needs them (every pinned method but forward; auto where it prepared anything or picked another), as a
-command pays it.
+at their steady time: first + (N - 1) x steady. Each first frame is drawn by a renderer that has drawn nothing of
+that scene (its programs compiled beforehand on another scene, as a process's first frame has them after its
+start); steady frames are drawn with the jobs taking turns frame by frame (a moving scene's as the mean of a second
+of frames in a row, so that a mesh's rebuilds count as often as they come). Two steps per scene:
+
+1. the best pinned method for each N: the pinned methods (auto's candidates whose error is within E by their
+   guarantee; a uniform mesh where its check passes on the scene, as auto would check it) timed together over a few
+   rounds, each job's first frame the least of the rounds and its steady frame the median;
+2. auto against it: auto's job (asked afresh for N frames: the frame count is part of its choice) and the best's,
+   timed side by side in pairs (_paired_jobs), the ratio the median of the pairs'.
+
+numba's kernels are loaded before anything is timed, and their load, measured in a fresh process, is added to the
+first frame of every job that needs them (every pinned method but forward; auto where it prepared anything or
+picked another), as a command pays it.
 """
 
 from __future__ import annotations
@@ -41,11 +44,11 @@ ROUNDS = 3  # each scene measured at least three times: the least first frame, t
 # milliseconds, where one late wake-up of the clock is a ratio of 2
 MAX_ROUNDS = 11
 SCENE_SECONDS = 4.0
-# A still whose forward first frame is under STILL_MS is timed STILL_PAIRS more times (DEAR_STILL_PAIRS where it is
-# dearer), forward's and auto's in turns: auto's still is then forward's least plus the median of the pairs'
-# differences (a ratio of two least samples of a few ms moved by a tenth from run to run, both drawing forward)
+# auto's job and the best pinned one's are timed side by side in STILL_PAIRS pairs where the best's first frame is
+# under STILL_MS, DEAR_PAIRS where it is dearer; the ratio is the pairs' median (a ratio of two least samples of a
+# few ms had moved by a tenth from run to run with both drawing forward)
 STILL_MS, STILL_PAIRS = 50.0, 16
-DEAR_STILL_PAIRS = 4  # a dearer still (1024 lights: 1.5 s a frame, whose least of three moved by a sixth), fewer
+DEAR_PAIRS = 4  # where the best's first frame is dearer (1024 lights: 1.5 s a frame), fewer pairs
 TARGET = 1.1  # auto's whole job at most this much of the best pinned one's: the bench says "NOT met" past it
 PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
 FIELDS = (16, 128, 1024)
@@ -71,10 +74,7 @@ class ChoiceRow:
     best: str
     best_ms: float
     prepared: str
-
-    @property
-    def ratio(self) -> float:
-        return self.auto_ms / self.best_ms
+    ratio: float  # the median of auto's job over the best pinned one's, pair by pair (_paired_jobs)
 
 
 def choice_scenes() -> list[tuple[str, Scene]]:
@@ -163,53 +163,52 @@ def _pinned(scene: Scene, max_error: float) -> list[str]:
 
 
 def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], everything: list[str],
-                   auto_method: str, backwards: bool = False) -> tuple[list[JobTime], dict]:
-    """One round: each pinned method's and auto's (for each job length) first and steady frames; backwards: the
-    first frames in the other order (a round alternates, so that going first or last favours no one)."""
-    jobs: list = [None] * (len(pinned) + len(JOBS))
+                   backwards: bool = False) -> list[JobTime]:
+    """One round: each pinned method's first and steady frames; backwards: the first frames in the other order (a
+    round alternates, so that going first or last favours no one)."""
+    jobs: list = [None] * len(pinned)
     firsts: list[float] = [0.0] * len(jobs)
-    choices = {}
     try:
-        order = list(range(len(jobs)))
-        for k in reversed(order) if backwards else order:
+        for k in reversed(range(len(jobs))) if backwards else range(len(jobs)):
             renderer = _fresh_renderer(ctx, everything)
-            if k < len(pinned):
-                jobs[k] = (renderer, pinned[k])
-                firsts[k] = _first_ms(renderer, scene, pinned[k])
-                continue
-            frames = JOBS[k - len(pinned)]
-            auto = renderer.method("auto")
-            auto.forget()
-            auto.horizon = frames
-            jobs[k] = (renderer, auto_method)
-            firsts[k] = _first_ms(renderer, scene, auto_method)
-            choices[frames] = auto.last_choice
+            jobs[k] = (renderer, pinned[k])
+            firsts[k] = _first_ms(renderer, scene, pinned[k])
         steady = _steady_ms(jobs, scene)
     finally:
         for job in jobs:
             if job is not None:
                 job[0].release()
-    return [JobTime(f, s) for f, s in zip(firsts, steady, strict=True)], choices
+    return [JobTime(f, s) for f, s in zip(firsts, steady, strict=True)]
 
 
-def _still_pairs(ctx: moderngl.Context, scene: Scene, everything: list[str], auto_method: str,
-                 count: int) -> list[tuple[float, float]]:
-    """`count` (forward's, auto's) first frames, each on a fresh renderer, the two in turns (which goes first
-    alternating): a still of a few ms is within the clock's noise of a round's one sample, and two frames drawn
-    one after the other share the machine's load of that moment."""
+def _paired_jobs(ctx: moderngl.Context, scene: Scene, everything: list[str], auto_method: str, best: str,
+                 frames: int, kernels: float, count: int) -> list[tuple[float, float, object]]:
+    """`count` pairs of whole jobs of `frames` frames, auto's and the best pinned method's, timed side by side: each
+    on a fresh renderer, the first frames in turns (which goes first alternating), then their steady frames taking
+    turns (_steady_ms) with only the two of them drawing. (auto's job, the best's job, auto's choice) per pair,
+    numba's load added where a job needs it. The best was found among all the pinned methods timed together;
+    its comparison with auto is made apart, since with a dozen renderers drawing in turns one job's frames came out
+    a fifth dearer than another's drawing the very same method."""
     pairs = []
     for i in range(count):
-        pair = {}
-        for method in ("forward", auto_method)[::1 if i % 2 else -1]:
-            renderer = _fresh_renderer(ctx, everything)
-            try:
-                if method != "forward":
+        renderers, firsts = {}, {}
+        try:
+            for method in (best, auto_method)[::1 if i % 2 else -1]:
+                renderer = renderers[method] = _fresh_renderer(ctx, everything)
+                if method == auto_method:
                     renderer.method("auto").forget()
-                    renderer.method("auto").horizon = 1
-                pair[method] = _first_ms(renderer, scene, method)
-            finally:
+                    renderer.method("auto").horizon = frames
+                firsts[method] = _first_ms(renderer, scene, method)
+            choice = renderers[auto_method].method("auto").last_choice
+            jobs = [(renderers[auto_method], auto_method), (renderers[best], best)]
+            steady = _steady_ms(jobs, scene) if frames > 1 else [0.0, 0.0]
+        finally:
+            for renderer in renderers.values():
                 renderer.release()
-        pairs.append((pair["forward"], pair[auto_method]))
+        auto_kernels = kernels if choice is not None and (choice.prepared_kinds or choice.method != "forward") else 0.0
+        best_kernels = kernels if best != "forward" else 0.0
+        pairs.append((JobTime(firsts[auto_method] + auto_kernels, steady[0]).job(frames),
+                      JobTime(firsts[best] + best_kernels, steady[1]).job(frames), choice))
     return pairs
 
 
@@ -229,35 +228,26 @@ def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print
         measured, started = [], time.perf_counter()
         while len(measured) < ROUNDS or (len(measured) < MAX_ROUNDS
                                          and time.perf_counter() - started < SCENE_SECONDS):
-            measured.append(_measure_scene(ctx, scene, pinned, everything, auto_method, len(measured) % 2 == 1))
-        choices = measured[-1][1]
-        # the first frame's least (noise on a one-off clock sample only adds), the steady frame's median
-        firsts = [[m[0][k].first_ms for m in measured] for k in range(len(measured[0][0]))]
-        shift = None
-        if "forward" in pinned:
-            count = STILL_PAIRS if min(firsts[pinned.index("forward")]) < STILL_MS else DEAR_STILL_PAIRS
-            pairs = _still_pairs(ctx, scene, everything, auto_method, count)
-            firsts[pinned.index("forward")] += [f for f, _ in pairs]
-            shift = statistics.median(a - f for f, a in pairs)
-        times = [JobTime(min(firsts[k]), statistics.median(m[0][k].steady_ms for m in measured))
-                 for k in range(len(measured[0][0]))]
-        if shift is not None:  # auto's still: forward's least plus what auto added to it, pair by pair
-            still = len(pinned) + JOBS.index(1)
-            times[still] = JobTime(times[pinned.index("forward")].first_ms + shift, times[still].steady_ms)
-        times = [JobTime(t.first_ms + (kernels if method != "forward" else 0.0), t.steady_ms)
-                 for t, method in zip(times, pinned, strict=False)] + times[len(pinned):]
-        pinned_times = dict(zip(pinned, times, strict=False))
-        for k, frames in enumerate(JOBS):
-            choice, auto_time = choices[frames], times[len(pinned) + k]
-            if choice is not None and (choice.prepared_kinds or choice.method != "forward"):
-                auto_time = JobTime(auto_time.first_ms + kernels, auto_time.steady_ms)
+            measured.append(_measure_scene(ctx, scene, pinned, everything, len(measured) % 2 == 1))
+        # which pinned method is best: the first frame's least (noise on a one-off clock sample only adds), the
+        # steady frame's median, over the rounds
+        times = [JobTime(min(m[k].first_ms for m in measured) + (kernels if method != "forward" else 0.0),
+                         statistics.median(m[k].steady_ms for m in measured))
+                 for k, method in enumerate(pinned)]
+        pinned_times = dict(zip(pinned, times, strict=True))
+        for frames in JOBS:
             best = min(pinned, key=lambda m, n=frames: pinned_times[m].job(n))
+            count = STILL_PAIRS if pinned_times[best].first_ms < STILL_MS else DEAR_PAIRS
+            pairs = _paired_jobs(ctx, scene, everything, auto_method, best, frames, kernels, count)
+            choice = pairs[-1][2]
+            prepared = ", ".join(choice.prepared_kinds) if choice else ""
             row = ChoiceRow(name, len(scene.point_lights), frames, choice.method if choice else "?",
-                            auto_time.job(frames), best, pinned_times[best].job(frames),
-                            ", ".join(choice.prepared_kinds) if choice else "")
+                            statistics.median(a for a, _, _ in pairs), best,
+                            statistics.median(b for _, b, _ in pairs), prepared,
+                            statistics.median(a / b for a, b, _ in pairs))
             rows.append(row)
             progress(f"  {name} x{frames}: auto -> {row.auto_pick} {row.auto_ms:.0f} ms, best {best} "
-                     f"{row.best_ms:.0f} ms ({row.ratio:.2f}x)")
+                     f"{row.best_ms:.0f} ms ({row.ratio:.2f}x, {count} pairs)")
     return rows
 
 

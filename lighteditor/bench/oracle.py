@@ -163,33 +163,60 @@ def time_together(renderer, plan, methods: list[str], name: str, scene: Scene,  
                 statistics.median(c[plan.warmup:]), len(t)) for o, t, c in zip(options, times, cpu, strict=True)]
 
 
-def job_mean_ms(ctx, plan, scene: Scene, lights: LightTable, method: str, frames: int) -> float:  # noqa: ANN001
-    """A job's mean frame, its first (the mesh's build) included: `frames` frames in a row at 60 a second on a
-    renderer of its own. A moving scene's adaptive mesh is rebuilt as often as its lights leave it, which a few
-    frames near t = 0 do not show (random-2: 4.1 ms a frame over the oracle's rounds, 15.8 ms over 600 frames)."""
+@dataclass(frozen=True, slots=True)
+class JobTiming:
+    mean_ms: float  # the job's mean frame, its first (a choice's, a mesh's build) included
+    meshes_built: int  # adaptive meshes built over the job (1 where the first held throughout)
+
+
+def job_mean_ms(ctx, plan, scene: Scene, lights: LightTable, method: str, frames: int) -> JobTiming:  # noqa: ANN001
+    """A job's `frames` frames in a row at 60 a second on a renderer of its own, its programs compiled first on
+    another scene (as a process has them by its first frame); auto is asked to choose for that job. A moving
+    scene's adaptive mesh is rebuilt as often as its lights leave it, which a few frames near t = 0 do not show
+    (random-2 at 1280x720: 4.1 ms a frame over the oracle's rounds, 17.4 ms over 600 frames)."""
     from lighteditor.gpu.options import RenderOptions
     from lighteditor.gpu.renderer import Renderer
+    from lighteditor.scene.generate import light_field
 
     own = Renderer(ctx)
     try:
-        target = own.offscreen_target(plan.timing_size, linear=False)
         options = RenderOptions.parse(method)
+        own.render(light_field(2), (32, 18), 0.0, options)
+        if options.method == "auto":
+            own.method("auto").forget()
+            own.method("auto").horizon = frames
+        vertex = own.method("vertex")
+        built = vertex.built
+        target = own.offscreen_target(plan.timing_size, linear=False)
         started = time.perf_counter()
         for k in range(frames):
             own.draw(scene, target, k / 60.0, options, lights)
         ctx.finish()
-        return 1000.0 * (time.perf_counter() - started) / frames
+        return JobTiming(1000.0 * (time.perf_counter() - started) / frames, vertex.built - built)
     finally:
         own.release()
 
 
+def is_adaptive(method: str) -> bool:
+    """Whether the method string is the adaptive mesh (vertex with max_error, not a uniform cells=K)."""
+    from lighteditor.gpu.options import RenderOptions
+
+    options = RenderOptions.parse(method)
+    return options.method == "vertex" and options.max_error > 0.0
+
+
 def guaranteed_here(method: str, scene: Scene, lights: LightTable, max_error: float, nearest: bool) -> bool:
-    """Whether auto may draw `method` on this scene: one of its candidates, a uniform mesh only where its check
-    passes (as auto checks it). The oracle's other settings (eps, budgets above E's) meet E only as measured."""
-    from lighteditor.gpu.auto import candidates, uniform_cells, whole_budget
+    """Whether auto may draw `method` on this scene: one of its candidates, a mesh only up to VERTEX_LIGHT_LIMIT
+    lights (auto builds and checks meshes on the CPU: beyond, it leaves them out) and a uniform mesh only where
+    its check passes, at t = 0 as auto checks it (a picked uniform mesh is checked again each frame its lights
+    move). The oracle's other settings (eps, budgets above E's) meet E only as measured."""
+    from lighteditor.gpu.auto import VERTEX_LIGHT_LIMIT, candidates, uniform_cells, whole_budget
     from lighteditor.maths.adaptive_mesh import check_uniform
 
-    if method not in {m for _, m, _ in candidates(max_error, nearest)}:
+    families = {m: f for f, m, _ in candidates(max_error, nearest)}
+    if method not in families:
+        return False
+    if families[method] in ("vertex", "adaptive") and not 0 < len(lights) <= VERTEX_LIGHT_LIMIT:
         return False
     cells = uniform_cells(method)
     return not cells or check_uniform(scene, lights, 0.0, cells, whole_budget(max_error, nearest)).met
@@ -238,11 +265,14 @@ def _measure_scenes(renderer, auto_renderer, plan, flip, results, bar, accuracy_
         bar.set_postfix_str(f"oracle: {len(methods)} methods and auto on {name}")
         *measured, auto = time_together(renderer, plan, [*methods, auto_label], name, scene, lights,
                                         own={auto_label: auto_renderer})
-        if scene.has_motion:  # an adaptive mesh over the job auto is asked about, its rebuilds counted
-            for row in measured:
-                if row.method.startswith("vertex:max_error"):
+        choice = auto_renderer.method("auto").last_choice
+        if scene.has_motion:
+            # an adaptive mesh over the job auto is asked about, its rebuilds counted; auto too where it draws one
+            for row in [*measured, auto]:
+                drawn = choice.method if row is auto else row.method
+                if is_adaptive(drawn):
                     row.median_ms = job_mean_ms(renderer.ctx, plan, scene, lights, row.method,
-                                                plan.oracle_job_frames)
+                                                plan.oracle_job_frames).mean_ms
         for row in measured:
             results.together[(row.method, name)] = row.median_ms
             accuracy_case(renderer, accuracy_plan, row, scene, lights, reference, flip)
@@ -253,7 +283,6 @@ def _measure_scenes(renderer, auto_renderer, plan, flip, results, bar, accuracy_
                 for attribute in ("accuracy_size", "rmse_steps", "max_steps", "within_one", "mean_flip",
                                   "non_finite"):
                     setattr(known, attribute, getattr(row, attribute))
-        choice = auto_renderer.method("auto").last_choice
         picked = replace(auto, method=choice.method)
         accuracy_case(renderer, accuracy_plan, picked, scene, lights, reference, flip)
         auto.rmse_steps, auto.max_steps, auto.within_one = picked.rmse_steps, picked.max_steps, picked.within_one

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ctypes
 import sys
+import weakref
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -89,5 +90,14 @@ def _libegl() -> ctypes.CDLL | None:
     return _egl  # type: ignore[return-value]
 
 
+_NAMES: weakref.WeakKeyDictionary[moderngl.Context, str] = weakref.WeakKeyDictionary()
+
+
 def renderer_name(ctx: moderngl.Context) -> str:
-    return f"{ctx.info['GL_RENDERER']} ({ctx.info['GL_VERSION']})"
+    """The GL renderer and version, as auto's calibration is keyed: asked once a context (ctx.info queries every
+    limit of the GL, about 0.5 ms: a fresh renderer's auto asks it on its first frame)."""
+    name = _NAMES.get(ctx)
+    if name is None:
+        info = ctx.info
+        name = _NAMES[ctx] = f"{info['GL_RENDERER']} ({info['GL_VERSION']})"
+    return name

@@ -54,7 +54,7 @@ class Renderer:
 
     def _lights_of(self, scene: Scene) -> LightTable:
         """The scene's lit lights, made once for a scene drawn frame after frame (a clip): the scene is frozen, and
-        the same table lets what is keyed on it (auto's choice, culled's bins) know it again without hashing."""
+        the same table lets auto know its choice's key again without hashing the lights."""
         if self._scene_lights is None or self._scene_lights[0] is not scene:
             self._scene_lights = (scene, LightTable.from_scene(scene))
         return self._scene_lights[1]

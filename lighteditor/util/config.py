@@ -14,11 +14,9 @@ def config_dir(create: bool = True) -> Path:
     """The config folder, made where create (a reader that finds nothing there needs no folder: auto's first
     frame reads the calibration, and a mkdir on every still was a fifth of what choosing cost)."""
     override = os.environ.get("LIGHTEDITOR_CONFIG_DIR")
-    if override:
-        folder = Path(override)
-    else:
-        base = os.environ.get("XDG_CONFIG_HOME") or str(Path.home() / ".config")
-        folder = Path(base) / "lighteditor"
+    # os.path, one Path at the end: pathlib's parsing was most of what reading the calibration cost a still
+    base = os.environ.get("XDG_CONFIG_HOME") or os.path.join(os.path.expanduser("~"), ".config")
+    folder = Path(override or os.path.join(base, "lighteditor"))
     if create:
         folder.mkdir(parents=True, exist_ok=True)
     return folder

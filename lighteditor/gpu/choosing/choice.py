@@ -1,17 +1,19 @@
-"""auto's choice for a whole job: the candidate whose preparation plus frames x frame time is least, preparing only
-what can pay for itself.
+"""auto's choice for a whole job: the candidate whose preparation plus frames x frame time is least from where the
+choice stands (what it has prepared is paid), preparing only what can pay for itself.
 
-A job is the frames that the pick will draw: 1 for a still, N for a sequence or a clip, EDITOR_HORIZON_FRAMES in
-the editor (a choice there lasts until the view or the lights change). Forward needs no preparation and its frame
-is predicted from the light count alone. Every other candidate has a floor, predicted before anything is spent on
-it (its preparation at the least it can be, the GPU's share at the least its frame can evaluate: the sun alone, a
-mesh as coarse as the foot rule allows). A candidate is prepared (binned, built, checked) only where its floor beats
-the best whole job known so far and, with what was spent preparing the others, still beats forward's: so what
-choosing spends is at most what the pick saves against forward, as predicted. Once prepared, its frame is predicted
-from what the preparation found (the lights each pixel evaluates, the mesh's vertices) and its preparation from
-the calibrated models (cost_model), never from a clock: the same inputs and calibration file give the same pick on
-every run. What was prepared for the pick (culled's bins, the adaptive mesh) is handed to the render
-(Choice.prepared), which draws its first frame with it instead of doing the work again.
+A job is the frames that the pick will draw: 1 for a still, N for a sequence or a clip, EDITOR_HORIZON_FRAMES in the
+editor (a choice there lasts until the view or the lights change). Forward needs no preparation and its frame is
+predicted from the light count alone. Every other candidate has a floor, predicted before anything is spent on it
+(its preparation at the least it can be, the GPU's share at the least its frame can evaluate: the sun alone, a mesh
+as coarse as the foot rule allows). A candidate is prepared (binned, built, checked) only where its floor beats what
+the best known so far still costs and, with what was spent preparing the others, its whole job still beats
+forward's: so what choosing spends is at most what the pick saves against forward, as predicted when each
+preparation was decided. What this choice has prepared (numba's kernels loaded, bins made) is paid whichever is
+picked, so candidates are compared on what they still cost from there (_Option.ahead), not on whole jobs. Once
+prepared, its frame is predicted from what the preparation found (the lights each pixel evaluates, the mesh's
+vertices) and its preparation from the calibrated models (cost_model), never from a clock: the same inputs and
+calibration file give the same pick on every run. What was prepared for the pick (culled's bins, the adaptive mesh)
+is handed to the render (Choice.prepared), which draws its first frame with it instead of doing the work again.
 """
 
 from __future__ import annotations
@@ -224,10 +226,12 @@ class _Weighing:
 
     # --- preparing: the real work, priced by the models -------------------------------------------------------
 
-    def prepare(self, option: _Option, best_job: float) -> None:
-        """Prepare `option`, where it can still beat best_job (a mesh's build stops at the leaves it can afford)."""
+    def prepare(self, option: _Option, best_ahead: float) -> None:
+        """Prepare `option`, where it can still beat best_ahead, what the best so far costs from here (a mesh's
+        build stops at the leaves it can afford)."""
         option.done = option.made = True
         kernels = self.kernels_ms()
+        unpaid = 0.0 if self.kernels_paid else kernels  # what loading numba's kernels still costs this choice
         load_kernels()
         self.kernels_paid = True
         if option.family in BINNED:
@@ -235,7 +239,7 @@ class _Weighing:
         elif option.family == "deferred":
             self._deferred(option, kernels)
         elif option.family == "adaptive":
-            self._adaptive(option, kernels, best_job)
+            self._adaptive(option, kernels, self.affordable_leaves(unpaid, best_ahead))
         else:
             self._uniform(option, kernels)
 
@@ -263,11 +267,10 @@ class _Weighing:
                                                                   self.binning_ms("culled16")))
         option.note = f"at least {least:.0f} lights a ground pixel"
 
-    def _adaptive(self, option: _Option, kernels: float, best_job: float) -> None:
+    def _adaptive(self, option: _Option, kernels: float, cap: int) -> None:
         from lighteditor.gpu.vertex import mesh_key
         from lighteditor.maths.adaptive_mesh import MAX_LEAVES, build_mesh, least_leaves
 
-        cap = self.affordable_leaves(kernels, best_job)
         if cap < self.expected_leaves(least_leaves):
             option.prepare_ms = kernels + self.model.prepare("build", build_features(self.n, cap))
             option.left_out = (f"not built: it pays for finding out only up to {cap} leaves, fewer than this scene "
@@ -290,9 +293,10 @@ class _Weighing:
         option.prepared = Prepared(option.method, mesh_key(self.scene, self.frame, options.max_error), mesh=mesh)
 
     def affordable_leaves(self, kernels: float, best_job: float) -> int:
-        """The most leaves at which the mesh pays for finding out: its build costs no more than what its job (build
-        and frames, a vertex a leaf about) would save against best_job. The build stops there, so a mesh that
-        cannot win loses at most what one that could would have saved."""
+        """The most leaves at which the mesh pays for finding out: its build costs no more than what its job from
+        here (numba's load where it is still to pay, the build, the frames, a vertex a leaf about) would save
+        against best_job, what the best so far costs from here. The build stops there, so a mesh that cannot win
+        loses at most what one that could would have saved."""
         from lighteditor.maths.adaptive_mesh import MAX_LEAVES
 
         def job(leaves: int) -> float:  # the build at risk twice (lost if it fails), numba's load once
@@ -399,10 +403,10 @@ def deferred_evaluations(scene: Scene, frame: FrameInputs, sample: SceneSample, 
 
 def choose(scene: Scene, frame: FrameInputs, max_error: float, model: CostModel, interactive: bool = False,
            frames: int | None = None) -> Choice:
-    """The candidate with the least predicted whole job (preparation + frames x frame) whose error is within
-    max_error. frames: the job's length (1 for a still; None: 1, or EDITOR_HORIZON_FRAMES when interactive).
-    interactive (the editor): the view and the lights change under the user's hand, so a mesh's re-check counts
-    every frame, moving lights or not."""
+    """The candidate whose error is within max_error with the least predicted cost from here: frames x frame, and its
+    preparation unless this choice made it already (module docstring). frames: the job's length (1 for a still;
+    None: 1, or EDITOR_HORIZON_FRAMES when interactive). interactive (the editor): the view and the lights change
+    under the user's hand, so a mesh's re-check counts every frame, moving lights or not."""
     frames = max(1, frames if frames is not None else EDITOR_HORIZON_FRAMES if interactive else 1)
     nearest = rounds_to_nearest(model.renderer)
     options = candidates(max_error, nearest)
@@ -483,7 +487,7 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
             option.done, option.prepare_ms = True, prepare  # too much at stake for what it can save: this one only
             option.left_out = (f"not prepared: {risked:.0f} ms at stake (its preparation, with what choosing spent) "
                                f"to save at most {best_ahead - floor_ahead:.0f} ms against {best.method}'s "
-                               f"{best_ahead:.0f} ms")
+                               f"{best_ahead:.0f} ms" + (" from here" if w.kernels_paid else ""))
             continue
         if floor_ahead >= best_ahead or spent + floor_job >= forward_job:
             # Every candidate still waiting costs at least as much: none is prepared.
@@ -503,7 +507,7 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
             option.left_out = ("left out before its check: a cell holding a light's foot or highlight is wider than "
                                "the light is high")
             continue
-        w.prepare(option, best.job(w.frames))
+        w.prepare(option, best_ahead)
         if not option.left_out and option.ahead(w.frames) < best.ahead(w.frames):
             spent += best.prepare_ms - w.kernels_ms() if best is not forward else 0.0
             best = option
@@ -512,8 +516,9 @@ def _weigh(w: _Weighing, options: list[_Option], max_error: float) -> Choice:
     if best is forward and w.kernels_paid:
         spent += w.kernels_ms()
     considered = tuple(_candidate(o, w.frames) for o in options)
-    others = sorted(o.job(w.frames) for o in options if not o.left_out and o is not best)
-    margin = f"; next {others[0]:.0f} ms" if others else ""
+    others = sorted(o.ahead(w.frames) for o in options if not o.left_out and o is not best)
+    margin = f"; next {others[0]:.0f} ms from here" if others and w.kernels_paid else (
+        f"; next {others[0]:.0f} ms" if others else "")
     job = "" if w.frames == 1 else f", {best.job(w.frames):.0f} ms for {w.frames} frames"
     reason = (f"{best.why}; predicted {best.frame_ms:.1f} ms a frame{job}{margin} ({n} lights, "
               f"{w.sample.pixels / 1e3:.0f}k ground pixels)")
