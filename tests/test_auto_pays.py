@@ -120,7 +120,7 @@ def _studio_choice(frames: int) -> auto.Choice:
     return auto.choose(scene, frame, 1.0, fallback_model("llvmpipe (LLVM 15.0.6, 256 bits)"), frames=frames)
 
 
-def test_a_gamble_is_taken_only_at_even_odds():
+def test_a_gamble_is_taken_only_where_it_can_win_more_than_it_risks():
     # studio over 350 frames (forward's job more than numba's load, so it is weighed in full): every mesh's check
     # risks numba's load and more than it could save at its floor
     choice = _studio_choice(350)

@@ -52,10 +52,11 @@ from lighteditor.scene.model import Scene
 
 # What choosing may lose against forward's whole job where a preparation does not pay (its candidate fails its
 # check or is dearer than its floor): a tenth, unless what the candidate can save at its floor is at least ODDS of
-# what it risks. Even odds: nothing says beforehand whether a check passes, so a gamble is taken only where what
-# it can win is at least what it can lose.
+# what it risks. Nothing says beforehand whether a check passes, and a floor is the sun alone where binning finds
+# a few lights a pixel (torches over 600 frames: 7.8 ms a frame at its floor, 11.8 once binned, 17 measured), so
+# the most it can win must be half as much again as what it can lose.
 REGRET = 0.1
-ODDS = 1.0
+ODDS = 1.5
 EDITOR_HORIZON_FRAMES = 60  # the frames an editor's choice is weighed over: a second or two of work at a view
 INTERIM_FORWARD_LIGHTS = 256  # beyond this, culled draws while the first pick is worked out
 # A moving scene's adaptive mesh is re-checked every frame and rebuilt when the check fails: it is checked at these
