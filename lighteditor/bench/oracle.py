@@ -293,11 +293,32 @@ def _measure_scenes(renderer, auto_renderer, plan, flip, results, bar, accuracy_
         best = min(met, key=lambda r: r.median_ms) if met else picked
         sure = min((r for r in met if guaranteed_here(r.method, scene, lights, plan.max_error, nearest)),
                    key=lambda r: r.median_ms, default=picked)
+        auto_ms, sure_ms = _side_by_side(renderer, auto_renderer, plan, name, scene, lights, auto_label, auto, sure,
+                                         choice.method)
         eff, done, least = efficiency(renderer, plan, scene, lights)
         results.oracle.append(OracleRow(name, len(lights), best.method, best.median_ms, best.max_steps or 0,
-                                        choice.method, auto.median_ms, auto.max_steps or 0, choice.predicted_ms,
-                                        sure.method, sure.median_ms, eff, done, least))
+                                        choice.method, auto_ms, auto.max_steps or 0, choice.predicted_ms,
+                                        sure.method, sure_ms, eff, done, least))
         bar.update()
+
+
+def _side_by_side(renderer, auto_renderer, plan, name: str, scene: Scene, lights: LightTable,  # noqa: ANN001
+                  auto_label: str, auto, sure, drawn: str) -> tuple[float, float]:  # noqa: ANN001 - Rows
+    """auto's frame and that of the fastest setting it may draw, timed again with only the two drawing in turns,
+    each on a renderer of its own: among a dozen methods sharing one renderer, auto's own renderer (its textures and
+    buffers evicted by theirs) drew tutorial20's 3 ms forward frame 1.28 times slower than forward did. Where
+    either draws a moving scene's adaptive mesh, the job means already taken stand."""
+    from lighteditor.gpu.renderer import Renderer
+
+    if scene.has_motion and (is_adaptive(drawn) or is_adaptive(sure.method)):
+        return auto.median_ms, sure.median_ms
+    own = Renderer(renderer.ctx)
+    try:
+        again_sure, again_auto = time_together(renderer, plan, [sure.method, auto_label], name, scene, lights,
+                                               own={sure.method: own, auto_label: auto_renderer})
+    finally:
+        own.release()
+    return again_auto.median_ms, again_sure.median_ms
 
 
 def oracle_table(rows: list[OracleRow], max_error: float) -> list[str]:
