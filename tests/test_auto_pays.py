@@ -220,6 +220,7 @@ def test_bench_choice_tables_auto_against_the_best_pinned_job(renderer, uncalibr
     monkeypatch.setattr(choice, "CHEAP_STEADY_FRAMES", 1)
     monkeypatch.setattr(choice, "STILL_PAIRS", 1)
     monkeypatch.setattr(choice, "DEAR_PAIRS", 1)
+    monkeypatch.setattr(choice, "WARM_PAIRS", 1)
     monkeypatch.setattr(choice, "MOVING_FRAMES", 1)
     monkeypatch.setattr(choice, "choice_scenes", lambda: [("tutorial20", load_preset(default_preset()))])
     rows = choice.measure_choice(renderer.ctx, progress=lambda line: None)

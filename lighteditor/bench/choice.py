@@ -49,6 +49,7 @@ SCENE_SECONDS = 4.0
 # few ms had moved by a tenth from run to run with both drawing forward)
 STILL_MS, STILL_PAIRS = 50.0, 16
 DEAR_PAIRS = 4  # where the best's first frame is dearer (1024 lights: 1.5 s a frame), fewer pairs
+WARM_PAIRS = 8  # pairs of stills drawn and not kept before the first scene's
 TARGET = 1.1  # auto's whole job at most this much of the best pinned one's: the bench says "NOT met" past it
 PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
 FIELDS = (16, 128, 1024)
@@ -223,7 +224,11 @@ def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print
     everything = ["auto", *(m for _, m, _ in candidates(max_error))]
     auto_method = f"auto:max_error={max_error:g}"
     rows = []
-    for name, scene in choice_scenes():
+    scenes = choice_scenes()
+    # Pairs of stills not kept, before any is: the first scene's pairs in a process ran a tenth slower for auto than
+    # the same scene's later (tutorial20: 1.13 against 1.04), whatever the first frames of _fresh_renderer warm.
+    _paired_jobs(ctx, scenes[0][1], everything, auto_method, "forward", 1, kernels, WARM_PAIRS)
+    for name, scene in scenes:
         pinned = _pinned(scene, max_error)
         measured, started = [], time.perf_counter()
         while len(measured) < ROUNDS or (len(measured) < MAX_ROUNDS
