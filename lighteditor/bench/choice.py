@@ -50,7 +50,6 @@ SCENE_SECONDS = 4.0
 STILL_MS, STILL_PAIRS = 50.0, 16
 DEAR_PAIRS = 4  # where the best's first frame is dearer (1024 lights: 1.5 s a frame), fewer pairs
 WARM_PAIRS = 8  # pairs of stills drawn and not kept before the first scene's
-COMPILE_SIZE = (32, 20)  # where _paired_jobs' renderers draw the scene once before their timed first frame
 TARGET = 1.1  # auto's whole job at most this much of the best pinned one's: the bench says "NOT met" past it
 PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
 FIELDS = (16, 128, 1024)
@@ -185,24 +184,18 @@ def _measure_scene(ctx: moderngl.Context, scene: Scene, pinned: list[str], every
 
 def _paired_jobs(ctx: moderngl.Context, scene: Scene, everything: list[str], auto_method: str, best: str,
                  frames: int, kernels: float, count: int) -> list[tuple[float, float, object]]:
-    """`count` pairs of whole jobs of `frames` frames, auto's and the best pinned method's, timed side by side: each on
-    a fresh renderer, the first frames in turns (which goes first alternating), then their steady frames taking
-    turns (_steady_ms) with only the two of them drawing. Each has drawn the scene once at COMPILE_SIZE before: its
-    program variant is compiled, nothing of the timed size prepared. (auto's job, the best's job, auto's choice) per
-    pair, numba's load added where a job needs it. The best was found among all the pinned methods timed together;
+    """`count` pairs of whole jobs of `frames` frames, auto's and the best pinned method's, timed side by side: each
+    on a fresh renderer, the first frames in turns (which goes first alternating), then their steady frames taking
+    turns (_steady_ms) with only the two of them drawing. (auto's job, the best's job, auto's choice) per pair,
+    numba's load added where a job needs it. The best was found among all the pinned methods timed together;
     its comparison with auto is made apart, since with a dozen renderers drawing in turns one job's frames came out
     a fifth dearer than another's drawing the very same method."""
-    from lighteditor.gpu.options import RenderOptions
-
     pairs = []
     for i in range(count):
         renderers, firsts = {}, {}
         try:
             for method in (best, auto_method)[::1 if i % 2 else -1]:
                 renderer = renderers[method] = _fresh_renderer(ctx, everything)
-                # the scene's program variant compiled first, at a size of its own (no choice, bins or mesh of the
-                # timed size is kept): the same work for both, it moved a still by a third between fresh renderers
-                renderer.render(scene, COMPILE_SIZE, 0.0, RenderOptions.parse(method))
                 if method == auto_method:
                     renderer.method("auto").forget()
                     renderer.method("auto").horizon = frames
