@@ -44,7 +44,6 @@ from lighteditor.gpu.choosing.guarantees import (
     uniform_cells,
     whole_budget,
 )
-from lighteditor.gpu.culled import bound_inputs, frame_budget
 from lighteditor.gpu.frame import FrameInputs, frame_inputs, frozen_lights
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.maths.budget import load_kernels, pixel_minimum
@@ -245,7 +244,7 @@ class _Weighing:
             self._uniform(option, kernels)
 
     def _culled(self, option: _Option, kernels: float) -> None:
-        from lighteditor.gpu.culled import bins_key
+        from lighteditor.gpu.culled import bins_key, frame_budget
 
         tile, bilinear, _ = BINNED[option.family]
         budget = frame_budget(self.scene, self.frame, self.budget, tile, approximate=True, bilinear=bilinear)
@@ -396,6 +395,8 @@ def culled_evaluations(budget: object, sample: SceneSample, size: tuple[int, int
 def deferred_evaluations(scene: Scene, frame: FrameInputs, sample: SceneSample, budget: float) -> tuple[float, float]:
     """Deferred skips what it leaves out (its budget has no far-light term): each pixel evaluates at least the
     fewest lights skipping allows there (sampled). Its evaluations a frame, sun included, and that mean."""
+    from lighteditor.gpu.culled import bound_inputs  # here: a still drawn with forward needs none of culled
+
     least = 0.0
     if len(frame.lights) and len(sample.points):
         least = float(pixel_minimum(bound_inputs(scene, frame), sample.points, budget).mean())
