@@ -219,6 +219,8 @@ def test_bench_choice_tables_auto_against_the_best_pinned_job(renderer, uncalibr
     monkeypatch.setattr(choice, "STEADY_FRAMES", 1)
     monkeypatch.setattr(choice, "CHEAP_STEADY_FRAMES", 1)
     monkeypatch.setattr(choice, "STILL_PAIRS", 1)
+    monkeypatch.setattr(choice, "STILL_SECONDS", 0.0)
+    monkeypatch.setattr(choice, "JOB_PAIRS", 1)
     monkeypatch.setattr(choice, "DEAR_PAIRS", 1)
     monkeypatch.setattr(choice, "WARM_PAIRS", 1)
     monkeypatch.setattr(choice, "MOVING_FRAMES", 1)

@@ -44,11 +44,13 @@ ROUNDS = 3  # each scene measured at least three times: the least first frame, t
 # milliseconds, where one late wake-up of the clock is a ratio of 2
 MAX_ROUNDS = 11
 SCENE_SECONDS = 4.0
-# auto's job and the best pinned one's are timed side by side in STILL_PAIRS pairs where the best's first frame is
-# under STILL_MS, DEAR_PAIRS where it is dearer; the ratio is the pairs' median (a ratio of two least samples of a
-# few ms had moved by a tenth from run to run with both drawing forward)
-STILL_MS, STILL_PAIRS = 50.0, 16
-DEAR_PAIRS = 4  # where the best's first frame is dearer (1024 lights: 1.5 s a frame), fewer pairs
+# auto's job and the best pinned one's are timed side by side in pairs, the ratio the pairs' median (a ratio of two
+# least samples of a few ms had moved by a tenth from run to run with both drawing forward). A still's first frame
+# swings by a third from renderer to renderer, the same work on both (16 pairs' median moved by 0.1 between runs,
+# 48 pairs' by 0.03): a still is drawn in as many pairs as STILL_SECONDS of first frames hold, from DEAR_PAIRS to
+# STILL_PAIRS; a longer job in JOB_PAIRS where the best's first frame is under STILL_MS, else DEAR_PAIRS
+STILL_SECONDS, STILL_PAIRS, DEAR_PAIRS = 8.0, 64, 4
+STILL_MS, JOB_PAIRS = 50.0, 16
 WARM_PAIRS = 8  # pairs of stills drawn and not kept before the first scene's
 TARGET = 1.1  # auto's whole job at most this much of the best pinned one's: the bench says "NOT met" past it
 PRESETS = ("tutorial20", "tutorial20-elevated", "studio", "torches", "grid64")
@@ -191,16 +193,19 @@ def _paired_jobs(ctx: moderngl.Context, scene: Scene, everything: list[str], aut
     its comparison with auto is made apart, since with a dozen renderers drawing in turns one job's frames came out
     a fifth dearer than another's drawing the very same method."""
     pairs = []
+    warm = everything  # the first pair's renderers compile every method's programs; the others only what it drew
     for i in range(count):
         renderers, firsts = {}, {}
         try:
             for method in (best, auto_method)[::1 if i % 2 else -1]:
-                renderer = renderers[method] = _fresh_renderer(ctx, everything)
+                renderer = renderers[method] = _fresh_renderer(ctx, warm)
                 if method == auto_method:
                     renderer.method("auto").forget()
                     renderer.method("auto").horizon = frames
                 firsts[method] = _first_ms(renderer, scene, method)
             choice = renderers[auto_method].method("auto").last_choice
+            # a fresh renderer warmed with a dozen methods took four times the pair's frames (64 pairs of stills)
+            warm = list(dict.fromkeys([best, auto_method, *([choice.method] if choice else everything)]))
             jobs = [(renderers[auto_method], auto_method), (renderers[best], best)]
             steady = _steady_ms(jobs, scene) if frames > 1 else [0.0, 0.0]
         finally:
@@ -242,7 +247,11 @@ def measure_choice(ctx: moderngl.Context, max_error: float = 1.0, progress=print
         pinned_times = dict(zip(pinned, times, strict=True))
         for frames in JOBS:
             best = min(pinned, key=lambda m, n=frames: pinned_times[m].job(n))
-            count = STILL_PAIRS if pinned_times[best].first_ms < STILL_MS else DEAR_PAIRS
+            first_ms = pinned_times[best].first_ms
+            if frames == 1:
+                count = min(STILL_PAIRS, max(DEAR_PAIRS, round(1000.0 * STILL_SECONDS / (2.0 * first_ms))))
+            else:
+                count = JOB_PAIRS if first_ms < STILL_MS else DEAR_PAIRS
             pairs = _paired_jobs(ctx, scene, everything, auto_method, best, frames, kernels, count)
             choice = pairs[-1][2]
             prepared = ", ".join(choice.prepared_kinds) if choice else ""
