@@ -7,9 +7,10 @@ being dragged, and idle frames (nothing changes, so nothing is redrawn); each as
 per frame (the process's CPU, llvmpipe's threads included: steadier than wall time on a loaded machine),
 and both as ratios to the floor. Then the idle editor with hello_imgui's idling on: its CPU use. Last, at
 10,000 lights, what a committed edit, an undo and a redo cost on the UI thread, and the time to the first frame;
-and what a person's click in the light list, a turn of the mouse wheel over it, a keystroke in its filter, an undo
-and a redo cost there at the full viewport: the worst frame and how many full-size redraws each caused (a click,
-a scroll or a keystroke that changes nothing drawn should cause none).
+and what a person's click in the light list, a turn of the mouse wheel over it, a keystroke in its filter, a value
+typed into a light's field (clicked, typed, entered: committed), an undo and a redo cost there at the full
+viewport: the worst frame and how many full-size redraws each caused (a click, a scroll or a keystroke that
+changes nothing drawn should cause none).
 """
 
 from __future__ import annotations
@@ -223,7 +224,8 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
         clock = FrameClock()
         app.runner_params.callbacks.show_gui = _timed(app.runner_params.callbacks.show_gui, clock)
         results: dict[str, list[tuple[float, float, int, int, int, float]]] = {
-            "click in the list": [], "scroll the list": [], "keystroke in the filter": [], "undo": [], "redo": []}
+            "click in the list": [], "scroll the list": [], "keystroke in the filter": [], "typed edit": [], "undo": [],
+            "redo": []}
         frame_ms: dict[str, list[tuple[float, ...]]] = {what: [] for what in results}  # (mean, 90th percentile)
 
         def settle(ctx) -> None:  # noqa: ANN001 - the test engine's context
@@ -282,8 +284,8 @@ def activity_cost_table(count: int = MANY, size: tuple[int, int] = VIEWPORT, rep
             ctx.key_press(key.escape)
             for k in range(repeats):
                 # an edit typed into the selected light's Diffuse field, as a person makes it: then undo it, redo it
-                ctx.item_input_value(f"**/light{app.state.selected}/Diffuse", round(0.3 + 0.01 * k, 6))
-                settle(ctx)
+                measured(ctx, "typed edit", lambda k=k: ctx.item_input_value(f"**/light{app.state.selected}/Diffuse",
+                                                                         round(0.3 + 0.01 * k, 6)))
                 measured(ctx, "undo", lambda: ctx.key_press(ctrl | key.z))
                 measured(ctx, "redo", lambda: ctx.key_press(ctrl | key.y))
 

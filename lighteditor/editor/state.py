@@ -16,6 +16,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import numpy as np
+
 from lighteditor.editor.camera_control import free_position, seen_position, zoom, zoom_limits
 from lighteditor.editor.checks import SceneChecker
 from lighteditor.editor.document import Document
@@ -24,6 +26,7 @@ from lighteditor.gpu.options import DEFAULT_METHOD, RenderOptions
 from lighteditor.scene.light_table import lit_indices
 from lighteditor.scene.model import Camera, PointLight, Scene
 from lighteditor.scene.presets import PresetError
+from lighteditor.util.recent import Recent
 
 DEFAULT_PERIOD = 60.0  # animation slider length when no light moves
 # Above this many lit lights forward (every light at every pixel) takes seconds a frame on a CPU
@@ -63,7 +66,6 @@ class EditorState:
     _problem_cache: tuple[int, str | None] = (-1, None)
     _dirty_cache: tuple[int, bool] = (-1, False)
     _period_cache: tuple[int, float] = (-1, DEFAULT_PERIOD)
-    _lit_cache: tuple[tuple[int, int | None], int] = ((-1, None), 0)
     _motion_cache: tuple[int, bool] = (-1, False)
     _keys: dict[int, tuple[PointLight, int]] = field(default_factory=dict)  # a light's identity (light_key)
     _checker: SceneChecker = field(default_factory=SceneChecker)
@@ -333,13 +335,16 @@ class EditorState:
         return self._period_cache[1]
 
     @property
+    def lit_rows(self) -> np.ndarray:
+        """The lit lights' positions (light_table.lit_indices), once per scene change or solo: the widgets' count
+        and the viewport's table both read them (6 ms at 100,000 lights; read-only)."""
+        lights, solo = self.scene.point_lights, self.solo
+        return _lit_rows.get((lights, solo), lambda: _read_only(lit_indices(lights, solo)))
+
+    @property
     def lit_count(self) -> int:
-        """How many lights are lit (light_table.is_lit), once per scene change or solo: several widgets show
-        it every frame, and a count costs ~7 ms at 10,000 lights."""
-        key = (self.revision, self.solo)
-        if self._lit_cache[0] != key:
-            self._lit_cache = (key, len(lit_indices(self.scene.point_lights, self.solo)))
-        return self._lit_cache[1]
+        """How many lights are lit (light_table.is_lit): several widgets show it every frame."""
+        return len(self.lit_rows)
 
     @property
     def has_motion(self) -> bool:
@@ -360,3 +365,12 @@ def unique_name(base: str, lights: Iterable[PointLight]) -> str:
     while f"{stem} {n}" in names:
         n += 1
     return f"{stem} {n}"
+
+
+# The lit rows of the last few tuples of lights (by identity) and solos: an undo at 100,000 lights finds its own
+_lit_rows: Recent[np.ndarray] = Recent()
+
+
+def _read_only(rows: np.ndarray) -> np.ndarray:
+    rows.flags.writeable = False  # shared by every reader
+    return rows

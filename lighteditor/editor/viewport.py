@@ -32,9 +32,10 @@ from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.renderer import Renderer
 from lighteditor.scene.camera import look_at, perspective, view_basis, view_projection
 from lighteditor.scene.falloff import STEP_8BIT, VISIBLE_SHARE, light_radius, share_radius
-from lighteditor.scene.light_table import LightTable, is_lit, light_identities, lit_indices
+from lighteditor.scene.light_table import LightTable, is_lit, light_identities
 from lighteditor.scene.model import PointLight, Scene
 from lighteditor.util.errors import RenderError
+from lighteditor.util.recent import Recent
 
 gizmo = imguizmo.im_guizmo
 
@@ -62,11 +63,12 @@ class DrawKey:
 
 class SceneLights:
     """Every light of the edited scene as one LightTable (row i = light i), kept up to date row by row:
-    after an edit only the lights that changed are read again (a full read costs ~30 ms at 10,000)."""
+    after an edit only the lights that changed are read again (a full read costs ~30 ms at 10,000), and the
+    tables of the last few tuples of lights are kept (an undo at 100,000 lights goes back to one of them)."""
 
     def __init__(self) -> None:
-        self._lights: tuple[PointLight, ...] = ()  # held: their identities below stay theirs
-        self._identities = light_identities(())
+        # per tuple of lights (held: their identities stay theirs): (their identities, their table)
+        self._recent: Recent[tuple[np.ndarray, LightTable]] = Recent()
         self._table: LightTable | None = None
         self._revision = -1
 
@@ -74,23 +76,28 @@ class SceneLights:
         if self._table is not None and state.revision == self._revision:
             return self._table
         lights = state.scene.point_lights
-        table = self._table
+        self._table = self._recent.get((lights,), lambda: self._read(lights))[1]
+        self._revision = state.revision
+        return self._table
+
+    def _read(self, lights: tuple[PointLight, ...]) -> tuple[np.ndarray, LightTable]:
+        """The table of `lights`: from the newest kept one where few lights differ from its."""
+        newest = self._recent.latest()
         identities = light_identities(lights)
         changed = None
-        if table is not None and len(lights) == len(self._lights):
+        if newest is not None and len(lights) == len(newest[0]):
             # A light that is not the object read last time (lights are frozen: the same object, the same light)
-            changed = np.flatnonzero(identities != self._identities)
+            changed = np.flatnonzero(identities != newest[0])
         if changed is None or len(changed) > len(lights) // 4:
-            table = LightTable.from_lights(list(range(len(lights))), lights)
-        elif len(changed):
+            return identities, LightTable.from_lights(list(range(len(lights))), lights)
+        table = newest[1]
+        if len(changed):
             rows = LightTable.from_lights(changed, [lights[i] for i in changed])
             columns = {f.name: getattr(table, f.name).copy() for f in fields(LightTable)}
             for name, column in columns.items():
                 column[changed] = getattr(rows, name)
             table = LightTable(**columns)
-        self._lights, self._identities = lights, identities
-        self._table, self._revision = table, state.revision
-        return table
+        return identities, table
 
 
 class Viewport:
@@ -116,6 +123,7 @@ class Viewport:
         self._drawn: DrawKey | None = None
         self._ms_per_pixel: float | None = None
         self._lights: tuple[tuple[int, int | None], LightTable] | None = None
+        self._markers: tuple[tuple, tuple[np.ndarray, np.ndarray]] | None = None  # (key, _marker_positions)
         self.scene_lights = SceneLights()  # every light, lit or not: the markers and the lit table
         self._drag: str | None = None  # "orbit" or "pan" while the mouse drags the picture
         self._drag_moved = 0.0
@@ -144,7 +152,7 @@ class Viewport:
         key = (state.revision, state.solo)
         if self._lights is None or self._lights[0] != key:
             every = self.scene_lights.table(state)
-            lit = lit_indices(state.scene.point_lights, state.solo)
+            lit = state.lit_rows
             self._lights = (key, every if len(lit) == len(every) else every.subset(lit))
         return self._lights[1]
 
@@ -365,10 +373,16 @@ class Viewport:
 
     def _marker_positions(self, state: EditorState, scene: Scene,
                           size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+        """Every light's marker on the screen, and which are in front: projected again only when the lights, the
+        view, the size, the picture's place or (for moving lights) the time change (100,000 lights: 15 ms)."""
         lights = scene.point_lights
         if not lights:
             return np.zeros((0, 2)), np.zeros(0, dtype=bool)
-        return self._project(scene, size, self.scene_lights.table(state).positions_at(state.time))
+        key = (state.revision, scene.camera, size, (self.image_min.x, self.image_min.y),
+               state.time if scene.has_motion else 0.0)
+        if self._markers is None or self._markers[0] != key:
+            self._markers = (key, self._project(scene, size, self.scene_lights.table(state).positions_at(state.time)))
+        return self._markers[1]
 
     def _draw_overlays(self, state: EditorState, scene: Scene, size: tuple[int, int]) -> None:
         draw = imgui.get_window_draw_list()
@@ -377,14 +391,19 @@ class Viewport:
         self.ring_label_rects = []
         if state.show_radius and state.selected is not None:
             self._draw_radius(draw, state, scene, size)
-        screen, visible = self._marker_positions(state, scene, size)
         selected = [] if state.selected is None else [state.selected]  # always marked
-        shown = range(len(scene.point_lights)) if state.show_markers else selected
-        for i in shown:
+        if state.show_markers:
+            shown, (screen, visible) = range(len(scene.point_lights)), self._marker_positions(state, scene, size)
+        else:  # the selected light's alone: 100,000 projected for one dot cost an edit's frame 15 ms
+            shown = selected
+            screen, visible = self._project(scene, size, np.asarray(
+                [scene.point_lights[i].position_at(state.time) for i in selected], dtype=np.float64).reshape(-1, 3))
+        for row, i in enumerate(shown):
             light = scene.point_lights[i]
-            if not visible[i]:
+            k = i if state.show_markers else row
+            if not visible[k]:
                 continue
-            centre = imgui.ImVec2(float(screen[i, 0]), float(screen[i, 1]))
+            centre = imgui.ImVec2(float(screen[k, 0]), float(screen[k, 1]))
             peak = max(max(light.color), 1e-6)
             colour = imgui.get_color_u32(imgui.ImVec4(*(min(1.0, c / peak) for c in light.color), 1.0))
             if is_lit(light, i, state.solo):

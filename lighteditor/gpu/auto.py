@@ -63,6 +63,7 @@ from lighteditor.gpu.resources import GpuResources
 from lighteditor.scene.light_table import digest
 from lighteditor.scene.model import Scene
 from lighteditor.util.background import Latest
+from lighteditor.util.recent import Recent
 
 __all__ = ["BOUND_EVALUATIONS", "CALIBRATION_FILE", "CALIBRATION_VERSION",
            "EDITOR_HORIZON_FRAMES", "FALLBACK", "FAMILIES", "FLOAT_MARGIN", "INTERIM_FORWARD_LIGHTS", "PLAIN_COST",
@@ -118,7 +119,7 @@ class AutoMethod(Method):
         self.last_choice: Choice | None = None
         self.fell_back = False  # the last frame drew the safe pick: the picked mesh missed E there
         self._rechecked: tuple[str, bool] | None = None  # a uniform pick's last re-check: (mesh key, passed)
-        self._known_key: tuple[tuple, tuple, str] | None = None  # _choice_key's last: (shading, the rest, key)
+        self._known_keys: Recent[dict[tuple, str]] = Recent()  # _choice_key's: per shading arrays, the rest -> key
         self._key: str | None = None
         self._model: CostModel | None = None
         # The editor's background worker (lighteditor.util.background): the newest choice wins
@@ -149,14 +150,13 @@ class AutoMethod(Method):
     def _choice_key(self, scene: Scene, frame: FrameInputs, max_error: float) -> str:
         """choice_key, hashed again only when the lights' shading columns are other arrays (they are read-only:
         the same arrays hold the same values) or the rest differs: a clip's frames asked it every frame."""
-        shading = frame.lights.shading()
         rest = (scene.camera, scene.material, scene.ground, scene.has_motion, frame.size, max_error, self.horizon)
-        known = self._known_key
-        if known is not None and known[1] == rest and all(a is b for a, b in zip(known[0], shading, strict=True)):
-            return known[2]
-        key = choice_key(scene, frame, max_error, self.horizon)
-        self._known_key = (shading, rest, key)
-        return key
+        known = self._known_keys.get(frame.lights.shading(), dict)  # the few last tables': an undo's is among them
+        if rest not in known:
+            if len(known) >= 8:  # an orbit asks of one table with a new camera every frame
+                known.clear()
+            known[rest] = choice_key(scene, frame, max_error, self.horizon)
+        return known[rest]
 
     def choice(self, scene: Scene, frame: FrameInputs, max_error: float) -> Choice | None:
         """The pick for this frame; in the background mode None until the first one is ready."""

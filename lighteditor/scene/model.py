@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from lighteditor.util.recent import Recent
+
 Vec3 = tuple[float, float, float]
 
 CHECKER = "checker"
@@ -128,7 +130,13 @@ class Scene:
 
     @property
     def has_motion(self) -> bool:
-        return any(light.motion is not None for light in self.point_lights)
+        # Answered once per tuple of lights: the editor asked a dozen times a frame, of scenes made by replace()
+        # that share their lights (a pass over 100,000 of them each), and undo and redo go back and forth
+        lights = self.point_lights
+        return _motion_of.get((lights,), lambda: any(light.motion is not None for light in lights))
+
+
+_motion_of: Recent[bool] = Recent()
 
 
 def normalized(v: Vec3) -> Vec3:
