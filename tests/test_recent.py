@@ -23,6 +23,10 @@ def test_a_value_is_kept_for_the_same_objects_not_for_equal_ones():
     assert recent.get((a, 4), make(4)) == 4  # another scalar
     assert recent.get((a, 3), make(5)) == 5  # pushed out by the two newer
     assert made == [1, 3, 4, 5] and recent.latest() == 5
+    one: Recent[int] = Recent(size=1)
+    for value in range(3):
+        one.get((value,), make(value))
+    assert len(one._entries) == 1 and one.get((1,), make(9)) == 9  # one kept: the newest
 
 
 def test_has_motion_follows_the_lights_through_undo_and_redo():
