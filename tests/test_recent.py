@@ -27,6 +27,11 @@ def test_a_value_is_kept_for_the_same_objects_not_for_equal_ones():
     for value in range(3):
         one.get((value,), make(value))
     assert len(one._entries) == 1 and one.get((1,), make(9)) == 9  # one kept: the newest
+    four: Recent[int] = Recent(size=4)
+    keys = [(float(value),) for value in range(6)]
+    for key in keys:
+        four.get(key, make(0))
+    assert [four.get(key, make(-1)) for key in keys[2:]] == [0, 0, 0, 0]  # the newest four, all kept
 
 
 def test_has_motion_follows_the_lights_through_undo_and_redo():

@@ -26,7 +26,7 @@ class Recent(Generic[T]):
             if len(held) == len(key) and all(a is b or (_scalar(a) and a == b) for a, b in zip(held, key, strict=True)):
                 return value
         value = make()
-        kept = self._entries[len(self._entries) + 1 - self.size:] if self.size > 1 else []
+        kept = self._entries[max(0, len(self._entries) + 1 - self.size):]
         self._entries = [*kept, (key, value)]  # a new list: safe to read from threads
         return value
 
