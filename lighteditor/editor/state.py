@@ -66,7 +66,6 @@ class EditorState:
     _problem_cache: tuple[int, str | None] = (-1, None)
     _dirty_cache: tuple[int, bool] = (-1, False)
     _period_cache: tuple[int, float] = (-1, DEFAULT_PERIOD)
-    _motion_cache: tuple[int, bool] = (-1, False)
     _keys: dict[int, tuple[PointLight, int]] = field(default_factory=dict)  # a light's identity (light_key)
     _checker: SceneChecker = field(default_factory=SceneChecker)
     _next_key: int = 0
@@ -348,10 +347,8 @@ class EditorState:
 
     @property
     def has_motion(self) -> bool:
-        """Whether a light moves, once per scene change (the picture's key asks every frame)."""
-        if self._motion_cache[0] != self.revision:
-            self._motion_cache = (self.revision, self.scene.has_motion)
-        return self._motion_cache[1]
+        """Whether a light moves (the picture's key asks every frame; the scene answers once per tuple of lights)."""
+        return self.scene.has_motion
 
     def advance(self, seconds: float) -> None:
         if self.playing:

@@ -86,7 +86,7 @@ class SceneLights:
         identities = light_identities(lights)
         changed = None
         if newest is not None and len(lights) == len(newest[0]):
-            # A light that is not the object read last time (lights are frozen: the same object, the same light)
+            # A light that is not the object the newest table read (lights are frozen: the same object, the same light)
             changed = np.flatnonzero(identities != newest[0])
         if changed is None or len(changed) > len(lights) // 4:
             return identities, LightTable.from_lights(list(range(len(lights))), lights)
