@@ -50,3 +50,15 @@ def test_positions_of_lights_that_do_not_move_are_a_copy_of_where_they_rest():
     assert lights.position[0, 0] == 1.0
     moving = LightTable.from_scene(Scene(point_lights=(PointLight(motion=Motion(amplitude=2.0)),)))
     assert not np.array_equal(moving.positions_at(1.0), moving.position)
+
+
+def test_a_tuples_identities_are_read_once_and_shared_read_only():
+    from lighteditor.scene.light_table import light_identities
+
+    lights = (PointLight(), PointLight(position=(1.0, 1.0, 1.0)))
+    first = light_identities(lights)
+    assert light_identities(lights) is first and not first.flags.writeable
+    assert list(first) == [id(light) for light in lights]
+    edited = (lights[0], replace(lights[1], diffuse_intensity=0.1))
+    assert list(light_identities(edited) != first) == [False, True]  # which light an edit replaced
+    assert light_identities(list(lights)) is not first  # a list may change: read each time

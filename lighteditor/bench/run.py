@@ -11,8 +11,13 @@ if TYPE_CHECKING:
 
 def run_bench(quick: bool, out: Path, tutorial_only: bool, smoke: bool = False, editor: bool = False,
               calibrate: bool = False, mesh: bool = False, oracle: list[str] | None = None,
-              docs: Path | None = None, tree: bool = False) -> int:
-    if editor:  # a window, not the headless context
+              docs: Path | None = None, tree: bool = False, editor_lights: int | None = None) -> int:
+    if editor and editor_lights:  # a window, not the headless context
+        from lighteditor.bench.editor_frames import EDIT_VIEWPORT, activity_cost_table, edit_cost_table
+
+        print(edit_cost_table(editor_lights) + "\n\n" + activity_cost_table(editor_lights, EDIT_VIEWPORT))
+        return 0
+    if editor:
         from lighteditor.bench.editor_frames import editor_table
 
         print(editor_table())

@@ -170,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="only time the tutorial preset at 1920x1200: GPU against the numpy reference")
     bench.add_argument("--editor", action="store_true",
                        help="frame times of the editor at a 1280x720 viewport (needs a display, e.g. xvfb-run)")
+    bench.add_argument("--editor-lights", type=int, metavar="N",
+                       help="with --editor: only a committed edit's, an undo's and a redo's cost and a person's steps "
+                            "at N lights (a 320x180 viewport; issue 23 measured 100000)")
     bench.add_argument("--mesh", action="store_true",
                        help="vertices against worst error: the adaptive mesh against uniform ones on three presets")
     bench.add_argument("--calibrate", action="store_true",
@@ -412,6 +415,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if args.oracle and args.out is not None:
         raise UserError("bench --oracle prints its table and writes no files: leave out --out (the full bench "
                         "writes the table, the chart and the records there)")
+    if args.editor_lights is not None and (not args.editor or args.editor_lights < 1):
+        raise UserError("bench --editor-lights N goes with --editor, and N is at least 1")
     if args.editor:
         from lighteditor.editor.launch import has_display
 
@@ -421,7 +426,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     try:
         return run_bench(quick=args.quick, out=args.out, tutorial_only=args.tutorial, smoke=args.smoke,
                          calibrate=args.calibrate, mesh=args.mesh,
-                         editor=args.editor, oracle=args.oracle, docs=args.docs, tree=args.tree)
+                         editor=args.editor, oracle=args.oracle, docs=args.docs, tree=args.tree,
+                         editor_lights=args.editor_lights)
     except BenchDependencyError as error:
         complain(str(error))
         return EXIT_FAILURE

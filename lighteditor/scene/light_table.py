@@ -15,6 +15,7 @@ import numpy as np
 
 from lighteditor.scene.falloff import effective_radius, peak_intensity
 from lighteditor.scene.model import PointLight, Scene, motion_positions
+from lighteditor.util.recent import Recent
 
 
 def is_lit(light: PointLight, index: int, solo: int | None) -> bool:
@@ -42,10 +43,22 @@ _ENABLED = attrgetter("enabled")
 
 
 def light_identities(lights: Sequence[PointLight]) -> np.ndarray:
-    """Each light's object identity (id), as uint64. Lights are frozen, so the same object is the same light:
-    two tuples' identities compared say which lights an edit replaced, at C speed. Valid while something holds
-    the older tuple (a freed light's id may be reused)."""
-    return np.fromiter(map(id, lights), dtype=np.uint64, count=len(lights))
+    """Each light's object identity (id), as uint64, read-only. Lights are frozen, so the same object is the same
+    light: two tuples' identities compared say which lights an edit replaced, at C speed. Valid while something
+    holds the older tuple (a freed light's id may be reused). A tuple's are read once (7 ms at 100,000 lights:
+    the editor's table and its save check both ask after every edit)."""
+    if isinstance(lights, tuple):
+        return _identities.get((lights,), lambda: _read_identities(lights))
+    return _read_identities(lights)
+
+
+def _read_identities(lights: Sequence[PointLight]) -> np.ndarray:
+    identities = np.fromiter(map(id, lights), dtype=np.uint64, count=len(lights))
+    identities.flags.writeable = False  # shared by every reader
+    return identities
+
+
+_identities: Recent[np.ndarray] = Recent()
 
 
 @dataclass(frozen=True, slots=True)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from operator import attrgetter
 from pathlib import Path
 
 import numpy as np
@@ -133,10 +134,11 @@ class Scene:
         # Answered once per tuple of lights: the editor asked a dozen times a frame, of scenes made by replace()
         # that share their lights (a pass over 100,000 of them each), and undo and redo go back and forth
         lights = self.point_lights
-        return _motion_of.get((lights,), lambda: any(light.motion is not None for light in lights))
+        return _motion_of.get((lights,), lambda: any(map(_MOTION, lights)))  # C speed: a Motion is true, None not
 
 
 _motion_of: Recent[bool] = Recent()
+_MOTION = attrgetter("motion")
 
 
 def normalized(v: Vec3) -> Vec3:
