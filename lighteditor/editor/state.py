@@ -11,7 +11,6 @@ edit, an undo or a redo costs a tuple of references whatever the light count.
 from __future__ import annotations
 
 import copy
-import gc
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
@@ -95,10 +94,6 @@ class EditorState:
         self.revision += 1
         self.settled += 1
         self._suggest_method()
-        if len(document.scene.point_lights) > MANY_LIGHTS:
-            # Python's full collection of the lights just read comes now, with the opening, not in the first
-            # edit's frame (55 ms of the UI thread at 100,000 lights); later ones wait for a quarter as many new
-            gc.collect()
 
     def _suggest_method(self) -> None:
         lit = len(lit_indices(self.scene.point_lights))
