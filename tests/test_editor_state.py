@@ -372,3 +372,33 @@ def test_compare_draws_a_with_a_method_fit_for_its_light_count():
     assert options_for_a(RenderOptions.parse("auto"), 12).method == "forward"
     culled = RenderOptions.parse("culled:eps=0.01")
     assert options_for_a(culled, 10_000) == culled
+
+
+def test_an_opened_scene_is_not_checked_again_when_lights_are_added_or_deleted(tmp_path, monkeypatch):
+    """The lights of an opened preset were validated by the opening: adding or deleting a light later checks the
+    new light alone (the others moved, and are the same objects), and a broken one is still found after it moved."""
+    from lighteditor.editor import checks
+    from lighteditor.scene.generate import light_field
+    from lighteditor.scene.presets import dumps_preset
+
+    path = tmp_path / "many.json"
+    path.write_text(dumps_preset(light_field(300)))
+    state = EditorState(Document.open(path))
+    looked: list[str] = []
+    real_check = checks.SceneChecker._check
+
+    def counted(scene, light, base_dir):
+        looked.append(light.name)
+        return real_check(scene, light, base_dir)
+
+    monkeypatch.setattr(checks.SceneChecker, "_check", staticmethod(counted))
+    assert state.problem is None and looked == []
+    state.add_light()
+    state.end_frame(interacting=False)
+    assert state.problem is None and looked == [state.scene.point_lights[-1].name]
+    broken_constant(state, 150)
+    state.end_frame(interacting=False)
+    state.delete_light(0)
+    state.end_frame(interacting=False)
+    assert state.problem.startswith("point_lights[149].attenuation.constant")  # it moved up; still found
+    assert len(looked) == 2  # the added light and the broken one, of 301

@@ -19,19 +19,23 @@ from lighteditor.scene.model import PointLight, Scene
 from lighteditor.scene.presets import PresetError, validate_scene
 
 _FIRST_LIGHT = re.compile(r"^point_lights\[0\]")
+_NONE = np.zeros(0, dtype=np.uint64)
 
 
 class SceneChecker:
     def __init__(self) -> None:
         # id(light) -> (the light, None or the problem's field after "point_lights[i]", the problem)
         self._checked: dict[int, tuple[PointLight, tuple[str, str] | None]] = {}
-        # The last scene's lights (held: their identities stay theirs), their identities, and where a problem was:
-        # the next scene of as many lights is looked at only where it holds other objects, and where one was
-        self._last: tuple[tuple[PointLight, ...], np.ndarray, list[int]] = ((), light_identities(()), [])
+        # The last scene's lights (held: their identities stay theirs), their identities, and the identities of
+        # those with a problem: the next scene is looked at only where it holds other objects, and at those
+        self._last: tuple[tuple[PointLight, ...], np.ndarray, np.ndarray] = ((), light_identities(()), _NONE)
 
     def known_good(self, lights: list[PointLight]) -> None:
-        """Lights that were just loaded from a validated preset: nothing to check again."""
-        self._checked = {id(light): (light, None) for light in lights}
+        """Lights that were just loaded from a validated preset: nothing to check again. They are the scene the
+        next is compared with (a dict of every light checked took 0.35 s of opening 100,000)."""
+        lights = tuple(lights)
+        self._checked = {}
+        self._last = (lights, light_identities(lights), _NONE)
 
     def trust(self, lights: list[PointLight]) -> None:
         """More lights known to be good (read back from a validated document)."""
@@ -47,9 +51,12 @@ class SceneChecker:
         identities = light_identities(lights)
         last_lights, last_identities, last_problems = self._last
         if len(lights) == len(last_lights):  # an edit: a few lights replaced, at most
-            looked_at = sorted({*np.flatnonzero(identities != last_identities).tolist(), *last_problems})
-        else:
-            looked_at = range(len(lights))
+            other = identities != last_identities
+        else:  # lights added or deleted: the others moved, and are the same objects
+            other = ~np.isin(identities, last_identities)
+        if len(last_problems):
+            other |= np.isin(identities, last_problems)
+        looked_at = np.flatnonzero(other).tolist()
         problems = []
         for i in looked_at:
             light = lights[i]
@@ -59,12 +66,13 @@ class SceneChecker:
                 self._checked[id(light)] = entry
             if entry[1] is not None:
                 problems.append(i)
-        self._last = (lights, identities, problems)
+        self._last = (lights, identities, identities[problems] if problems else _NONE)
         if problems:
             rest, problem = self._checked[id(lights[problems[0]])][1]
             return f"point_lights[{problems[0]}]{rest}: {problem}"
         if len(self._checked) > 2 * len(lights) + 1024:  # forget lights that left the scene and its history
-            self._checked = {id(light): self._checked[id(light)] for light in lights}
+            held = np.fromiter(self._checked, dtype=np.uint64, count=len(self._checked))
+            self._checked = {key: self._checked[key] for key in held[np.isin(held, identities)].tolist()}
         return None
 
     @staticmethod
