@@ -402,3 +402,15 @@ def test_an_opened_scene_is_not_checked_again_when_lights_are_added_or_deleted(t
     state.end_frame(interacting=False)
     assert state.problem.startswith("point_lights[149].attenuation.constant")  # it moved up; still found
     assert len(looked) == 2  # the added light and the broken one, of 301
+
+
+def test_identities_among_a_pool_agree_with_numpy():
+    import numpy as np
+
+    from lighteditor.editor.checks import _among
+
+    rng = np.random.default_rng(3)
+    pool = rng.integers(0, 2**62, 500).astype(np.uint64)
+    values = np.concatenate([pool[::7], rng.integers(0, 2**62, 40).astype(np.uint64)])
+    for some, among in ((values, pool), (values[:5], pool), (values, pool[:3]), (values[:0], pool), (values, pool[:0])):
+        assert np.array_equal(_among(some, among), np.isin(some, among))

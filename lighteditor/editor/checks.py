@@ -51,12 +51,14 @@ class SceneChecker:
         identities = light_identities(lights)
         last_lights, last_identities, last_problems = self._last
         if len(lights) == len(last_lights):  # an edit: a few lights replaced, at most
-            other = identities != last_identities
-        else:  # lights added or deleted: the others moved, and are the same objects
-            other = ~np.isin(identities, last_identities)
+            moved = np.flatnonzero(identities != last_identities)
+        else:  # lights added or deleted: the others moved
+            moved = np.arange(len(lights))
+        # a light the last scene held (in any place) was checked, or loaded: only the others are new
+        other = moved[~_among(identities[moved], last_identities)]
         if len(last_problems):
-            other |= np.isin(identities, last_problems)
-        looked_at = np.flatnonzero(other).tolist()
+            other = np.union1d(other, np.flatnonzero(_among(identities, last_problems)))
+        looked_at = other.tolist()
         problems = []
         for i in looked_at:
             light = lights[i]
@@ -82,3 +84,13 @@ class SceneChecker:
         except PresetError as error:
             return _FIRST_LIGHT.sub("", error.field), error.problem
         return None
+
+
+def _among(values: np.ndarray, pool: np.ndarray) -> np.ndarray:
+    """Which values are in pool (uint64 identities): np.isin took 60 ms for 100,000 against 100,000 here, a sort
+    and a binary search 10; a few values are compared with the pool one by one."""
+    if len(values) <= 16 or len(pool) <= 16:
+        return np.asarray([bool((pool == value).any()) for value in values], dtype=bool).reshape(len(values))
+    ordered = np.sort(pool)
+    places = np.minimum(np.searchsorted(ordered, values), len(ordered) - 1)
+    return ordered[places] == values
