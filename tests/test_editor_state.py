@@ -379,7 +379,7 @@ def test_an_opened_scene_is_not_checked_again_when_lights_are_added_or_deleted(t
     new light alone (the others moved, and are the same objects), and a broken one is still found after it moved."""
     from lighteditor.editor import checks
     from lighteditor.scene.generate import light_field
-    from lighteditor.scene.presets import dumps_preset
+    from lighteditor.scene.presets import dumps_preset, load_preset
 
     path = tmp_path / "many.json"
     path.write_text(dumps_preset(light_field(300)))
@@ -402,6 +402,21 @@ def test_an_opened_scene_is_not_checked_again_when_lights_are_added_or_deleted(t
     state.end_frame(interacting=False)
     assert state.problem.startswith("point_lights[149].attenuation.constant")  # it moved up; still found
     assert len(looked) == 2  # the added light and the broken one, of 301
+    edit_light(state, 10, diffuse_intensity=0.2)  # with a problem present: the edited light alone
+    state.end_frame(interacting=False)
+    assert state.problem.startswith("point_lights[149]") and len(looked) == 3
+    for _ in range(5):
+        state.undo()  # back to the opened scene: its lights were loaded, none is checked again
+    assert state.problem is None and len(looked) == 3
+    state.delete_lights(list(range(0, 300, 2)))  # half of them, then back
+    state.end_frame(interacting=False)
+    assert state.problem is None
+    state.undo()
+    assert state.problem is None and len(looked) == 3
+    state.restore_recovered(load_preset(path))  # other objects, trusted as read from a validated file
+    assert state.problem is None
+    state.undo()
+    assert state.problem is None and len(looked) == 3
 
 
 def test_identities_among_a_pool_agree_with_numpy():

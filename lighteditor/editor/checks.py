@@ -29,13 +29,16 @@ class SceneChecker:
         # The last scene's lights (held: their identities stay theirs), their identities, and the identities of
         # those with a problem: the next scene is looked at only where it holds other objects, and at those
         self._last: tuple[tuple[PointLight, ...], np.ndarray, np.ndarray] = ((), light_identities(()), _NONE)
+        self._loaded: tuple[tuple[PointLight, ...], np.ndarray] = ((), _NONE)  # the opened lights, sorted ids
 
     def known_good(self, lights: list[PointLight]) -> None:
         """Lights that were just loaded from a validated preset: nothing to check again. They are the scene the
-        next is compared with (a dict of every light checked took 0.35 s of opening 100,000)."""
+        next is compared with, and stay known (a deletion undone brings them back) by their sorted identities: a
+        dict of every light checked took 0.35 s of opening 100,000."""
         lights = tuple(lights)
         self._checked = {}
         self._last = (lights, light_identities(lights), _NONE)
+        self._loaded = (lights, np.sort(self._last[1]))
 
     def trust(self, lights: list[PointLight]) -> None:
         """More lights known to be good (read back from a validated document)."""
@@ -56,6 +59,9 @@ class SceneChecker:
             moved = np.arange(len(lights))
         # a light the last scene held (in any place) was checked, or loaded: only the others are new
         other = moved[~_among(identities[moved], last_identities)]
+        loaded, loaded_identities = self._loaded  # held: its identities stay its lights'
+        if len(other) and len(loaded):
+            other = other[~_among_sorted(identities[other], loaded_identities)]
         if len(last_problems):
             other = np.union1d(other, np.flatnonzero(_among(identities, last_problems)))
         looked_at = other.tolist()
@@ -88,9 +94,15 @@ class SceneChecker:
 
 def _among(values: np.ndarray, pool: np.ndarray) -> np.ndarray:
     """Which values are in pool (uint64 identities): np.isin took 60 ms for 100,000 against 100,000 here, a sort
-    and a binary search 10; a few values are compared with the pool one by one."""
-    if len(values) <= 16 or len(pool) <= 16:
+    and a binary search 10; a few values are compared with the pool one by one, a few-value pool at once."""
+    if len(values) <= 16:
         return np.asarray([bool((pool == value).any()) for value in values], dtype=bool).reshape(len(values))
-    ordered = np.sort(pool)
+    if len(pool) <= 16:
+        return (values[:, None] == pool[None, :]).any(axis=1)
+    return _among_sorted(values, np.sort(pool))
+
+
+def _among_sorted(values: np.ndarray, ordered: np.ndarray) -> np.ndarray:
+    """Which values are in `ordered` (sorted, not empty)."""
     places = np.minimum(np.searchsorted(ordered, values), len(ordered) - 1)
     return ordered[places] == values
