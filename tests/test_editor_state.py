@@ -27,6 +27,21 @@ def broken_constant(state: EditorState, index: int) -> None:
     edit_light(state, index, attenuation=replace(light.attenuation, constant=0.0))
 
 
+def _count_checks(monkeypatch) -> list[str]:
+    """The names of the lights the save check validates from now on, in order."""
+    from lighteditor.editor import checks
+
+    looked: list[str] = []
+    real_check = checks.SceneChecker._check
+
+    def counted(scene, light, base_dir):
+        looked.append(light.name)
+        return real_check(scene, light, base_dir)
+
+    monkeypatch.setattr(checks.SceneChecker, "_check", staticmethod(counted))
+    return looked
+
+
 def test_a_drag_over_many_frames_is_one_undo_step():
     state = fresh()
     before = state.scene.point_lights[0].diffuse_intensity
@@ -165,7 +180,6 @@ def test_the_save_check_names_the_light_by_its_place_now():
 def test_the_save_check_looks_again_only_where_lights_were_replaced_and_keeps_what_it_found(monkeypatch):
     """The check after an edit of a few lights of many looks at those lights (and where a problem was), not at
     every light: the problem of an untouched light stays reported, a fixed one goes, a new one is found."""
-    from lighteditor.editor import checks
     from lighteditor.scene.generate import light_field
 
     state = EditorState(Document.new())
@@ -175,14 +189,7 @@ def test_the_save_check_looks_again_only_where_lights_were_replaced_and_keeps_wh
     broken_constant(state, 200)
     state.end_frame(interacting=False)
     assert state.problem.startswith("point_lights[200].attenuation.constant")
-    looked: list[str] = []
-    real_check = checks.SceneChecker._check
-
-    def counted(scene, light, base_dir):
-        looked.append(light.name)
-        return real_check(scene, light, base_dir)
-
-    monkeypatch.setattr(checks.SceneChecker, "_check", staticmethod(counted))
+    looked = _count_checks(monkeypatch)
     edit_light(state, 7, diffuse_intensity=0.25)  # another light: the broken one is untouched
     state.end_frame(interacting=False)
     assert state.problem.startswith("point_lights[200].attenuation.constant")
@@ -377,21 +384,13 @@ def test_compare_draws_a_with_a_method_fit_for_its_light_count():
 def test_an_opened_scene_is_not_checked_again_when_lights_are_added_or_deleted(tmp_path, monkeypatch):
     """The lights of an opened preset were validated by the opening: adding or deleting a light later checks the
     new light alone (the others moved, and are the same objects), and a broken one is still found after it moved."""
-    from lighteditor.editor import checks
     from lighteditor.scene.generate import light_field
     from lighteditor.scene.presets import dumps_preset, load_preset
 
     path = tmp_path / "many.json"
     path.write_text(dumps_preset(light_field(300)))
     state = EditorState(Document.open(path))
-    looked: list[str] = []
-    real_check = checks.SceneChecker._check
-
-    def counted(scene, light, base_dir):
-        looked.append(light.name)
-        return real_check(scene, light, base_dir)
-
-    monkeypatch.setattr(checks.SceneChecker, "_check", staticmethod(counted))
+    looked = _count_checks(monkeypatch)
     assert state.problem is None and looked == []
     state.add_light()
     state.end_frame(interacting=False)
