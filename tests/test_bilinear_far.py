@@ -204,6 +204,56 @@ def test_the_curvature_bound_holds_over_its_box(specular, power):
                                    rtol=1e-12, atol=1e-15)
 
 
+def _highlight_pair(rng: np.random.Generator, power: float):
+    """One light near the mirror direction of a ground box seen from a random eye (highlight only: no ambient
+    or diffuse), and the box: where s comes near 1 and the highlight's curvature is largest."""
+    lights = np.zeros((1, bk.LIGHT_COLUMNS))
+    eye = np.array([0.0, rng.uniform(0.5, 30.0), 0.0])
+    distance = np.exp(rng.uniform(np.log(0.5), np.log(200.0)))
+    angle = rng.uniform(0, 2 * np.pi)
+    cx, cz = distance * np.cos(angle), distance * np.sin(angle)
+    beyond = np.exp(rng.uniform(np.log(0.3), np.log(50.0)))  # the light's distance past the box, on its mirror ray
+    turn = angle + rng.normal(0, 0.2)
+    height = max(beyond * eye[1] / distance * rng.uniform(0.5, 1.5), 0.01)
+    lights[0, :3] = cx + beyond * np.cos(turn), height, cz + beyond * np.sin(turn)
+    lights[0, bk.LIGHT_CONSTANT:bk.LIGHT_EXP + 1] = rng.choice([1.0, 0.1]), rng.uniform(0, 1), rng.uniform(0, 1)
+    lights[0, bk.LIGHT_RED:bk.LIGHT_RED + 3] = 1.0
+    lights[0, bk.LIGHT_CHANNEL] = 1.0
+    half = np.exp(rng.uniform(np.log(0.01), np.log(min(beyond, distance) * 0.5)))
+    box = np.array([[cx - half, cz - half, cx + half, cz + half * rng.uniform(0.3, 3.0)]])
+    return lights, box, eye
+
+
+def test_the_highlight_curvature_bound_holds_and_is_tight_near_the_mirror_direction():
+    """s^p's second derivative bounded through sqrt(1 - s^2) and the peaks of s^a (1 - s^2)^b: the bound must hold
+    at 17 x 17 points of every box, and come within a third of the real gap somewhere (the former bound, through
+    m^(p-2), came within a fifth at best on these pairs)."""
+    rng = np.random.default_rng(11)
+    ratios = []
+    steps = np.linspace(0.0, 1.0, 17)
+    for trial in range(600):
+        power = float((2.0, 3.0, 8.0, 16.0, 64.0, 128.0)[trial % 6])
+        lights, box, eye = _highlight_pair(rng, power)
+        boxes = Boxes.of(box, SimpleNamespace(eye=eye, plane_y=0.0))
+        cost = bk.curvature_costs(lights, boxes.packed, np.arange(1), np.arange(1), 1.0, power, 0.0, eye)[0]
+        if not np.isfinite(cost):
+            continue
+        x0, z0, x1, z1 = box[0]
+        xs, zs = np.meshgrid(x0 + steps * (x1 - x0), z0 + steps * (z1 - z0))
+        xs, zs = xs.ravel(), zs.ravel()
+        exact = np.array([bk.light_value(lights, 0, x, z, 0.0, eye, 1.0, power) for x, z in zip(xs, zs, strict=True)])
+        far = np.zeros((5, 4))
+        far[0] = box[0]
+        for corner, (x, z) in enumerate([(x0, z0), (x1, z0), (x0, z1), (x1, z1)]):
+            far[1 + corner] = bk.light_value(lights, 0, x, z, 0.0, eye, 1.0, power)
+        gap = np.abs(exact - _interpolated(far, xs, zs)[:, 0]).max()
+        assert gap <= cost * (1 + 1e-9) + 1e-15, (trial, power, gap, cost)
+        if cost > 1e-12:
+            ratios.append(gap / cost)
+    assert len(ratios) > 500
+    assert max(ratios) > 1 / 3, max(ratios)
+
+
 def test_a_child_reproduces_its_parents_bilinear_far_light():
     rng = np.random.default_rng(5)
     parent_box = np.array([[0.0, 0.0, 4.0, 2.0]])

@@ -291,6 +291,14 @@ def light_value(lights: np.ndarray, j: int, x: float, z: float, plane_y: float, 
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
+def _peak(m: float, a: float, b: float) -> float:
+    """The largest s^a (1 - s^2)^b for s in [0, m] (a >= 0, b > 0): it rises up to s^2 = a / (a + 2b) and falls
+    after, so it is at the smaller of m and that point (rounded up by SLACK, as every bound of s)."""
+    s = min(m, math.sqrt(a / (a + 2.0 * b)))
+    return _power(s, a) * math.pow(max(1.0 - s * s, 0.0), b) * (1.0 + 1e-12) + SLACK
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def curvature_cost(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float,
                    plane_y: float, eye: np.ndarray) -> float:
     """Bound of how far the bilinear interpolation of the light's exact values at the box's four corners is from
@@ -316,11 +324,13 @@ def _curvature_from(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specu
     With d >= d_n the distance to the light, h its height, A the attenuation polynomial (no coefficient
     negative, so A' = kl + 2 ke d <= 2A/d and 2 ke <= 2A/d^2), d' (unit speed along the plane) at most 1 and
     d'' <= 1/d: for Q = 1/A, |Q'| <= 2/(dA), |Q''| <= 12/(d^2 A); for D = h/d, |D'| <= h/d^2, |D''| <= 3h/d^3;
-    the unit vectors towards the light and the eye turn at most 1/d (1/L) and bend at most 4/d^2 (4/L^2), so
-    s = V.R has |s'| <= a1 = 1/L + 1/d and |s''| <= a2 = 4/L^2 + 2/(L d) + 4/d^2, and S = s^p (p >= 2, s in
-    [0, m]) has |S'| <= p m^(p-1) a1, |S''| <= p (p-1) m^(p-2) a1^2 + p m^(p-1) a2. Each product's second
-    derivative is bounded by Leibniz's rule; every bound falls with d and L, so d_n and L_n (the nearest
-    distances to the box) bound them over it."""
+    the unit vectors u (towards the eye) and v (the mirror image's ray) turn at most 1/L and 1/d and bend at most
+    4/L^2 and 4/d^2. s = u.v: as u' is normal to u, u'.v = u'.(v - s u), and |v - s u| = sqrt(1 - s^2), so
+    |s'| <= a1 sqrt(1 - s^2) with a1 = 1/L + 1/d; and s'' = u''.v + 2 u'.v' + u.v'' with u.u'' = -|u'|^2, so
+    |s''| <= a1^2 + b2 sqrt(1 - s^2) with b2 = 4/L^2 + 4/d^2. S = s^p (p >= 2, s in [0, m]): |S'| <= p a1
+    max s^(p-1) sqrt(1 - s^2), |S''| <= p (p-1) a1^2 max s^(p-2) (1 - s^2) + p (m^(p-1) a1^2 + b2 max s^(p-1)
+    sqrt(1 - s^2)), the maxima over [0, m] (_peak). Each product's second derivative is bounded by Leibniz's
+    rule; every bound falls with d and L, so d_n and L_n (the nearest distances to the box) bound them over it."""
     h = lights[j, LIGHT_Y] - plane_y
     constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
     if not h > 0.0 or constant < 0.0 or linear < 0.0 or exp < 0.0:
@@ -344,12 +354,14 @@ def _curvature_from(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specu
             return np.inf
         # m, the bound of s, from that of s^p (rounded up: SLACK)
         m = min(math.pow(specular_high, 1.0 / power) * (1.0 + 1e-12) + SLACK, 1.0)
-        below = _power(m, power - 2.0)  # m^(p-2)
         a1 = 1.0 / eye_near + 1.0 / d
-        a2 = 4.0 / (eye_near * eye_near) + 2.0 / (eye_near * d) + 4.0 / (d * d)
-        s1 = power * below * m * a1
-        s2 = power * (power - 1.0) * below * a1 * a1 + power * below * m * a2
-        bound += specular * (s2 * q + 2.0 * s1 * q1 + below * m * m * q2)
+        b2 = 4.0 / (eye_near * eye_near) + 4.0 / (d * d)
+        top = _power(m, power - 1.0)  # m^(p-1)
+        bent = _peak(m, power - 2.0, 1.0)  # largest s^(p-2) (1 - s^2) for s in [0, m]
+        turned = _peak(m, power - 1.0, 0.5)  # largest s^(p-1) sqrt(1 - s^2)
+        s1 = power * turned * a1
+        s2 = power * (power - 1.0) * bent * a1 * a1 + power * (top * a1 * a1 + turned * b2)
+        bound += specular * (s2 * q + 2.0 * s1 * q1 + top * m * q2)
     dx, dz = boxes[c, BOX_X1] - boxes[c, BOX_X0], boxes[c, BOX_Z1] - boxes[c, BOX_Z0]
     return bound * (dx * dx + dz * dz) * 0.125 * (1.0 + 1e-9)
 
