@@ -367,3 +367,30 @@ def test_a_new_files_mode_follows_the_umask_without_ever_setting_it(tmp_path, mo
         assert calls == [] and (tmp_path / "new.json").stat().st_mode & 0o777 == 0o640
     finally:
         os.umask(old)
+
+
+def test_the_fast_validators_schema_with_its_references_written_out_gives_the_same_verdicts():
+    """schema_refs.inline_refs (what jsonschema-rs checks a preset's text against) against the published schema,
+    on every shipped preset and on documents each broken in one place a reference's siblings decide."""
+    import jsonschema_rs
+
+    from lighteditor.scene.presets import _schema
+    from lighteditor.scene.schema_refs import inline_refs
+
+    inlined = inline_refs(_schema())
+    assert "$ref" not in json.dumps(inlined) and "$defs" not in inlined
+    published, written_out = jsonschema_rs.validator_for(_schema()), jsonschema_rs.validator_for(inlined)
+    base = json.loads(default_preset().read_text(encoding="utf-8"))
+    light = base["point_lights"][0]
+    breaks = [("ambient_intensity", -0.1), ("diffuse_intensity", 3.5e38), ("color", [1, -1, 0]),
+              ("position", [0, 1]), ("position", [0, 1, 2, 3]), ("attenuation", {"constant": 0, "linear": 0, "exp": 0}),
+              ("attenuation", {"constant": 1, "linear": -1, "exp": 0}), ("motion", None), ("spin", 1),
+              ("motion", {"axis": [0, 1, 0], "amplitude": 1, "speed": 1, "phase": "0"})]
+    documents = [json.loads(path.read_text(encoding="utf-8")) for path in SHIPPED_PRESETS]
+    for key, value in breaks:
+        document = copy.deepcopy(base)
+        document["point_lights"][0] = {**light, key: value}
+        documents.append(document)
+    verdicts = [published.is_valid(d) for d in documents]
+    assert [written_out.is_valid(d) for d in documents] == verdicts
+    assert verdicts.count(False) == len(breaks) - 1  # each break refused (a null motion is allowed)

@@ -321,7 +321,9 @@ def schema_holds_fast(document: Any) -> bool:
 
 @cache
 def _text_validator() -> Any:
-    return jsonschema_rs.JsonTextValidator(_schema())
+    from lighteditor.scene.schema_refs import inline_refs
+
+    return jsonschema_rs.JsonTextValidator(inline_refs(_schema()))  # the same verdicts, references written out
 
 
 def schema_holds_text(text: str) -> bool:
