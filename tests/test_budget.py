@@ -366,3 +366,21 @@ def test_a_views_tile_footprints_are_kept_read_only_and_are_what_it_computes():
     other = budget.ground_footprints(resized.view_projection, resized.ground_world[:3, 3], scene.ground.size,
                                      resized.size, 16)
     assert other is not kept and other.box.shape != kept.box.shape  # another size (or view): computed afresh
+
+
+@pytest.mark.gl
+def test_a_frame_drawn_again_with_the_same_bins_lays_out_no_lists_again(renderer):
+    """The lists' layout and texture writes are kept with the bins: a still view drawn twice lays them out once
+    and draws the same picture; a light moved lays them out again."""
+    scene = light_field(64)
+    size = (160, 90)
+    options = RenderOptions.parse("culled:budget=0.5,bilinear=true")
+    method = renderer.method("culled")
+    first = renderer.render(scene, size, 0.0, options, linear=True)
+    laid_out = method.laid_out
+    again = renderer.render(scene, size, 0.0, options, linear=True)
+    assert method.laid_out == laid_out and np.array_equal(first, again)
+    moved = with_light(scene, 0, position=(0.3, 0.4, 0.5))
+    changed = renderer.render(moved, size, 0.0, options, linear=True)
+    assert method.laid_out == laid_out + 1 and not np.array_equal(first, changed)
+    assert np.array_equal(renderer.render(scene, size, 0.0, options, linear=True), first)  # and back

@@ -107,6 +107,11 @@ class DataTexture:
         self.texture.write(np.ascontiguousarray(data, dtype=kind).tobytes())
         self.texture.use(unit)
 
+    def use(self, unit: int) -> None:
+        """Bind what was last written (nothing where nothing was)."""
+        if self.texture is not None:
+            self.texture.use(unit)
+
     def release(self) -> None:
         if self.texture is not None:
             self.texture.release()
@@ -126,6 +131,9 @@ class CulledMethod(Method):
         self.far_lights = DataTexture(gpu.ctx, 4, "f4")
         self.last_bins: TileBins | None = None  # what the last frame evaluated, for tests and the editor
         self._binned: tuple[str, TileBins, np.ndarray | None] | None = None  # the last frame's bins, by bins_key
+        # the textures' lists: bins_key, kept lights, defines, mean list length; laid_out counts them (tests)
+        self._laid_out: tuple[str, np.ndarray, tuple, float] | None = None
+        self.laid_out = 0
         self.binned = 0  # frames binned here (not kept, not adopted): tests count it
         self.trees = TreeCache()  # culled:tree=true's light tree, refitted as lights move
 
@@ -144,25 +152,16 @@ class CulledMethod(Method):
             self.binned += 1
             self._binned = (key, bins, far_lights)
         self.last_bins = bins
-        kept = np.flatnonzero(bins.kept)
-        # Only the lights that reach a tile go to the GPU, renumbered in the scene's order.
-        renumber = np.zeros(len(frame.lights), dtype=np.int32)
-        renumber[kept] = np.arange(len(kept), dtype=np.int32)
-        ranges, indices = aligned_lists(bins.ranges, renumber[bins.indices], bins.global_count, bins.plain)
-        self.indices.write(_rows(indices, INDEX_ROW * 4).reshape(-1, INDEX_ROW, 4), INDICES_UNIT)
-        self.ranges.write(ranges, RANGES_UNIT)
-
-        lights = self.storage(len(kept))
-        defines = (COMMON_DEFINES + lights.defines(len(kept))
-                   + (("TILED_LIGHTS", "1"), ("TILE_SIZE", str(bins.tile)), ("INDEX_ROW", str(INDEX_ROW))))
-        if mean_list(ranges) >= BY_FOUR_FROM:
+        if self._laid_out is None or self._laid_out[0] != key:
+            self._laid_out = (key, *self._lay_out(bins, far_lights))  # and written to the textures
+        else:  # the textures still hold this frame's lists: bound again, not rebuilt nor rewritten
+            for texture, unit in ((self.indices, INDICES_UNIT), (self.ranges, RANGES_UNIT),
+                                  (self.far_lights, FAR_LIGHTS_UNIT)):
+                texture.use(unit)
+        kept, defines, list_length = self._laid_out[1:]
+        if list_length >= BY_FOUR_FROM:
             defines += (("TILE_LISTS_BY_FOUR", "1"),)
-        if far_lights is not None and far_lights.ndim == 4:  # bilinear: a tile's box and corners, five texels
-            defines += (("TILE_FAR_BILINEAR", "1"),)
-            self.far_lights.write(far_lights.reshape(far_lights.shape[0], -1, 4), FAR_LIGHTS_UNIT)
-        elif far_lights is not None:
-            defines += (("TILE_FAR_LIGHTS", "1"),)
-            self.far_lights.write(far_lights, FAR_LIGHTS_UNIT)
+        lights = self.storage(len(kept))
         program = self.gpu.program(self.vertex_shader, self.fragment_shader, defines)
         lights.upload(program, frame.lights.subset(kept), frame.light_positions[kept])
         set_value(program, "gTileLightRanges", RANGES_UNIT)
@@ -172,6 +171,28 @@ class CulledMethod(Method):
             set_value(program, "gTileFarLights", FAR_LIGHTS_UNIT)
         draw_ground(self.gpu, program, scene, frame, target)
 
+    def _lay_out(self, bins: TileBins, far_lights: np.ndarray | None) -> tuple[np.ndarray, tuple, float]:
+        """The GPU's lists of a frame's bins, written to the textures: the kept lights (the scene's order, only
+        those that reach a tile), the program's defines and the lists' mean length. Kept with the bins: a frame
+        drawn again with the same bins (a still view, the editor redrawing) lays nothing out again (at 10,000
+        lights with split tiles, 46 ms of the 190 a frame took)."""
+        kept = np.flatnonzero(bins.kept)
+        renumber = np.zeros(len(bins.kept), dtype=np.int32)
+        renumber[kept] = np.arange(len(kept), dtype=np.int32)
+        ranges, indices = aligned_lists(bins.ranges, renumber[bins.indices], bins.global_count, bins.plain)
+        self.indices.write(_rows(indices, INDEX_ROW * 4).reshape(-1, INDEX_ROW, 4), INDICES_UNIT)
+        self.ranges.write(ranges, RANGES_UNIT)
+        defines = (COMMON_DEFINES + self.storage(len(kept)).defines(len(kept))
+                   + (("TILED_LIGHTS", "1"), ("TILE_SIZE", str(bins.tile)), ("INDEX_ROW", str(INDEX_ROW))))
+        if far_lights is not None and far_lights.ndim == 4:  # bilinear: a tile's box and corners, five texels
+            defines += (("TILE_FAR_BILINEAR", "1"),)
+            self.far_lights.write(far_lights.reshape(far_lights.shape[0], -1, 4), FAR_LIGHTS_UNIT)
+        elif far_lights is not None:
+            defines += (("TILE_FAR_LIGHTS", "1"),)
+            self.far_lights.write(far_lights, FAR_LIGHTS_UNIT)
+        self.laid_out += 1
+        return kept, defines, mean_list(ranges)
+
     def storage(self, count: int) -> LightStorage:
         """As forward's upload=auto: the uniform block while the lights fit in it, else the texture."""
         return self.block_lights if block_holds(self.block_lights, count) else self.texture_lights
@@ -179,6 +200,7 @@ class CulledMethod(Method):
     def release(self) -> None:
         for texture in (self.texture_lights, self.block_lights, self.ranges, self.indices, self.far_lights):
             texture.release()
+        self._laid_out = None  # its textures are gone
 
 
 def mean_list(ranges: np.ndarray) -> float:
