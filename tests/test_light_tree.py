@@ -286,9 +286,13 @@ def test_attenuation_of_zero_linear_and_exp_is_bounded_too():
 def test_the_tree_bench_measures_both_methods_on_both_views(renderer, capsys):
     from lighteditor.bench.tree import METHODS, SMOKE, tree_rows, tree_table
     from lighteditor.bench.tree_field import VIEWS
+    from lighteditor.gpu.headless import headless_renderer
 
+    culled = headless_renderer().method("culled")  # the bench's renderer
+    binned = culled.binned
     rows = tree_rows(SMOKE, progress=False)
     assert [(r.view, r.method) for r in rows] == [(v, m) for v in VIEWS for m in METHODS]
+    assert culled.binned == binned + len(rows)  # the timed frames drew the bins timed; only the accuracy size bins
     for row in rows:
         assert row.frame_ms > 0 and row.binning_ms > 0
         assert row.mean_evaluations > 0 and row.p99_evaluations >= row.mean_evaluations * 0.5
@@ -300,6 +304,25 @@ def test_the_tree_bench_measures_both_methods_on_both_views(renderer, capsys):
 
     table = preparation_table((50,), repetitions=1)
     assert table.splitlines()[2].startswith("| 50 | ") and table.count("\n") == 2
+
+
+def test_the_tree_bench_checks_the_issues_targets_from_its_rows():
+    from lighteditor.bench.tree import TODAY, TreeRow, methods_for, targets_table
+
+    def row(count, method, frame, binning, evaluations, worst=1):
+        return TreeRow(count, "horizon", method, "1280x720", frame, binning, 0.0, evaluations, evaluations, 1.0,
+                       1.0, worst, 0.3)
+
+    new = "culled:budget=0.5,bilinear=true"
+    rows = [row(10_000, TODAY, 1000.0, 500.0, 600.0), row(10_000, new, 200.0, 1000.0, 50.0),
+            row(100_000, TODAY, 9000.0, 9000.0, 5000.0), row(100_000, new, 700.0, 2000.0, 70.0, worst=2)]
+    lines = targets_table(rows).splitlines()
+    assert lines[2] == "| horizon | culled:budget=0.5 | met | 1.00 (not met) | 1.00 (not met) | 9.00 (not met) | " \
+                       "12.00 (not met) | 5000.0 (not met) |"
+    assert lines[3] == "| horizon | culled:budget=0.5,bilinear=true | not met | 0.20 (met) | 0.80 (not met) | " \
+                       "3.50 (not met) | 2.25 (met) | 70.0 (not met) |"
+    assert "culled:budget=0.5,bilinear=true,split=8" in methods_for(10_000)
+    assert "culled:budget=0.5,bilinear=true,split=8" not in methods_for(100_000)
 
 
 def test_the_tree_fields_keep_the_bench_density_and_refuse_an_unknown_view():

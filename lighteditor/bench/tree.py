@@ -4,8 +4,9 @@ against culled:budget=0.5,tree=true, in the same run: frame time, binning time, 
 (mean, 99th percentile) next to the skip-only floor (budget.pixel_minimum at sampled ground pixels), and the worst
 error against the float64 reference at a small size.
 
-The 100,000-light fields are timed at a smaller size than the others (today's binning there takes tens of
-seconds a frame at 1280x720 on two cores): each row says its size.
+Every field is timed at the same size in the full plan (1280x720), so that the issue's targets compare like with
+like; they are checked at the end (targets_table). split=8 runs up to 10,000 lights only (its binning at 100,000
+towards the horizon would take minutes).
 """
 
 from __future__ import annotations
@@ -20,8 +21,10 @@ import numpy as np
 
 from lighteditor.bench.tree_field import VIEWS, tree_field
 
-METHODS = ("culled:budget=0.5", "culled:budget=0.5,tree=true", "culled:budget=0.5,bilinear=true",
-           "culled:budget=0.5,bilinear=true,split=4")
+TODAY = "culled:budget=0.5"  # what the issue measured against
+METHODS = (TODAY, "culled:budget=0.5,tree=true", "culled:budget=0.5,bilinear=true",
+           "culled:budget=0.5,bilinear=true,split=4", "culled:budget=0.5,bilinear=true,split=8")
+UP_TO = {"culled:budget=0.5,bilinear=true,split=8": 10_000}  # methods run up to so many lights only
 FLOOR_SAMPLES = 400  # ground pixels at which the skip-only floor is found (each weighs every light)
 
 
@@ -35,7 +38,7 @@ class TreePlan:
 
 
 FULL = TreePlan("full", (1000, 10000, 100000),
-                {1000: (1280, 720), 10000: (1280, 720), 100000: (320, 180)}, repetitions={100000: 1})
+                {1000: (1280, 720), 10000: (1280, 720), 100000: (1280, 720)}, repetitions={100000: 1})
 QUICK = TreePlan("quick", (1000, 10000), {1000: (1280, 720), 10000: (640, 360)})
 SMOKE = TreePlan("smoke", (300,), {300: (96, 54)}, accuracy_size=(64, 36), repetitions={300: 1})
 PLANS = {plan.name: plan for plan in (FULL, QUICK, SMOKE)}
@@ -59,7 +62,7 @@ class TreeRow:
 
 
 def tree_rows(plan: TreePlan, progress: bool = True) -> list[TreeRow]:
-    from lighteditor.gpu.culled import bound_inputs, frame_bins
+    from lighteditor.gpu.culled import bins_key, bound_inputs, frame_bins
     from lighteditor.gpu.frame import frame_inputs
     from lighteditor.gpu.headless import headless_renderer
     from lighteditor.gpu.options import RenderOptions
@@ -86,11 +89,11 @@ def tree_rows(plan: TreePlan, progress: bool = True) -> list[TreeRow]:
             sample = hits.points[rng.choice(len(hits.points), min(FLOOR_SAMPLES, len(hits.points)), replace=False)]
             floor = pixel_minimum(inputs, sample - frame.origin, 0.5) if len(sample) else np.zeros(1)
             reference, mask = render_reference(scene, plan.accuracy_size)
-            for method in METHODS:
+            for method in methods_for(count):
                 options = RenderOptions.parse(method)
                 trees = TreeCache()
                 started = time.perf_counter()
-                bins, _ = frame_bins(scene, frame, options, trees)
+                bins, far = frame_bins(scene, frame, options, trees)
                 first = time.perf_counter() - started
                 prepare = trees.last_seconds if options.tree else 0.0
                 binning = [first - prepare]
@@ -100,7 +103,9 @@ def tree_rows(plan: TreePlan, progress: bool = True) -> list[TreeRow]:
                     binning.append(time.perf_counter() - started)
                 evaluations = bins.lights_per_pixel(size)[hits.mask]
                 target = renderer.offscreen_target(size, linear=False)
-                renderer.draw(scene, target, 0.0, options, lights)  # the method's own tree built, untimed
+                # the draws take the bins just timed (binning them again would add minutes at 100,000 lights)
+                renderer.method("culled").keep_bins(bins_key(scene, frame, options), bins, far)
+                renderer.draw(scene, target, 0.0, options, lights)  # the lists laid out, untimed
                 renderer.ctx.finish()
                 frames = []
                 for _ in range(repetitions):
@@ -123,6 +128,44 @@ def tree_rows(plan: TreePlan, progress: bool = True) -> list[TreeRow]:
                 if progress:
                     print(f"  {count} lights, {view}, {method}: {rows[-1].frame_ms:.0f} ms a frame", flush=True)
     return rows
+
+
+def methods_for(count: int) -> tuple[str, ...]:
+    return tuple(m for m in METHODS if count <= UP_TO.get(m, count))
+
+
+def targets_table(rows: list[TreeRow]) -> str:
+    """The issue's targets per method and view, from one run's rows: the worst error within one step everywhere;
+    at 10,000 lights at most a quarter of today's frame (the frame with its bins kept, and the whole frame with
+    the binning); 100,000 lights at most three times the 10,000-light frame (both timed at the same size); at most
+    64 evaluations a ground pixel on average at 100,000. '-' where the run has no such row."""
+    by = {(r.count, r.view, r.method): r for r in rows}
+    lines = ["| view | method | worst <= 1 step | 10,000: frame / today's | with binning | "
+             "100,000 / 10,000 frame | with binning | evals/px at 100,000 |",
+             "|---|---|---|---:|---:|---:|---:|---:|"]
+
+    def ratio(a: float, b: float, target: float) -> str:
+        return f"{a / b:.2f} ({'met' if a / b <= target else 'not met'})" if b > 0 else "-"
+
+    for view in dict.fromkeys(r.view for r in rows):
+        for method in dict.fromkeys(r.method for r in rows):
+            mine = [r for r in rows if r.view == view and r.method == method]
+            if not mine:
+                continue
+            worst = "met" if all(r.worst_steps <= 1 for r in mine) else "not met"
+            ten, today, hundred = by.get((10_000, view, method)), by.get((10_000, view, TODAY)), \
+                by.get((100_000, view, method))
+            cells = ["-"] * 5
+            if ten and today:
+                cells[0] = ratio(ten.frame_ms, today.frame_ms, 0.25)
+                cells[1] = ratio(ten.frame_ms + ten.binning_ms, today.frame_ms + today.binning_ms, 0.25)
+            if ten and hundred and ten.size == hundred.size:
+                cells[2] = ratio(hundred.frame_ms, ten.frame_ms, 3.0)
+                cells[3] = ratio(hundred.frame_ms + hundred.binning_ms, ten.frame_ms + ten.binning_ms, 3.0)
+            if hundred:
+                cells[4] = f"{hundred.mean_evaluations:.1f} ({'met' if hundred.mean_evaluations <= 64 else 'not met'})"
+            lines.append(f"| {view} | {method} | {worst} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def tree_table(rows: list[TreeRow]) -> str:
@@ -183,6 +226,8 @@ def run_tree_bench(plan_name: str) -> int:
           f"worst error at {plan.accuracy_size[0]}x{plan.accuracy_size[1]} against the float64 reference; "
           f"skip-only floor at {FLOOR_SAMPLES} sampled ground pixels of the timing size\n")
     print(tree_table(rows))
+    print("\nThe issue's targets, from these rows:\n")
+    print(targets_table(rows))
     print("\nPreparation (best of 3):\n")
     print(preparation_table(plan.counts))
     return 0

@@ -140,7 +140,11 @@ class CulledMethod(Method):
     def adopt(self, key: str, budget: BudgetBins) -> None:
         """Bins made elsewhere for the frame of bins_key `key` (auto's choice made them): drawn instead of binning
         that frame again."""
-        self._binned = (key, budget.bins, budget.far_light if budget.far_bilinear is None else budget.far_bilinear)
+        self.keep_bins(key, budget.bins, budget.far_light if budget.far_bilinear is None else budget.far_bilinear)
+
+    def keep_bins(self, key: str, bins: TileBins, far_lights: np.ndarray | None) -> None:
+        """frame_bins' result for the frame of bins_key `key`, drawn instead of binning that frame again."""
+        self._binned = (key, bins, far_lights)
 
     def draw(self, scene: Scene, frame: FrameInputs, target: moderngl.Framebuffer,
              options: RenderOptions) -> None:
