@@ -5,8 +5,8 @@ against culled:budget=0.5,tree=true, in the same run: frame time, binning time, 
 error against the float64 reference at a small size.
 
 Every field is timed at the same size in the full plan (1280x720), so that the issue's targets compare like with
-like; they are checked at the end (targets_table). split=8 runs up to 10,000 lights only (its binning at 100,000
-towards the horizon would take minutes).
+like; they are checked at the end (targets_table). split=8 is not run at 100,000 lights towards the horizon (its
+binning there would take several minutes).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from lighteditor.bench.tree_field import VIEWS, tree_field
 TODAY = "culled:budget=0.5"  # what the issue measured against
 METHODS = (TODAY, "culled:budget=0.5,tree=true", "culled:budget=0.5,bilinear=true",
            "culled:budget=0.5,bilinear=true,split=4", "culled:budget=0.5,bilinear=true,split=8")
-UP_TO = {"culled:budget=0.5,bilinear=true,split=8": 10_000}  # methods run up to so many lights only
+NOT_RUN = {("culled:budget=0.5,bilinear=true,split=8", 100_000, "horizon")}  # (method, lights, view)
 FLOOR_SAMPLES = 400  # ground pixels at which the skip-only floor is found (each weighs every light)
 
 
@@ -89,7 +89,7 @@ def tree_rows(plan: TreePlan, progress: bool = True) -> list[TreeRow]:
             sample = hits.points[rng.choice(len(hits.points), min(FLOOR_SAMPLES, len(hits.points)), replace=False)]
             floor = pixel_minimum(inputs, sample - frame.origin, 0.5) if len(sample) else np.zeros(1)
             reference, mask = render_reference(scene, plan.accuracy_size)
-            for method in methods_for(count):
+            for method in methods_for(count, view):
                 options = RenderOptions.parse(method)
                 trees = TreeCache()
                 started = time.perf_counter()
@@ -130,8 +130,8 @@ def tree_rows(plan: TreePlan, progress: bool = True) -> list[TreeRow]:
     return rows
 
 
-def methods_for(count: int) -> tuple[str, ...]:
-    return tuple(m for m in METHODS if count <= UP_TO.get(m, count))
+def methods_for(count: int, view: str) -> tuple[str, ...]:
+    return tuple(m for m in METHODS if (m, count, view) not in NOT_RUN)
 
 
 def targets_table(rows: list[TreeRow]) -> str:
