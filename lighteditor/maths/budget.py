@@ -92,24 +92,25 @@ class Footprints:
 
 
 def ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
-                      size: tuple[int, int], tile: int) -> Footprints:
+                      size: tuple[int, int], tile: int, tile_height: int | None = None,
+                      centres: bool = False) -> Footprints:
     """Per tile, the box around where its frustum (widened by a pixel, near to far plane) meets the ground plane,
-    cut to the ground's rectangle (read-only arrays). The frustum is convex and bounded, so that region is the
-    convex hull of the points where its edges cross the plane: exact and finite also for tiles over the horizon
-    (budget_kernel.plane_boxes).
+    cut to the ground's rectangle (read-only arrays); tile_height and centres as culling.tile_corners'. The
+    frustum is convex and bounded, so that region is the convex hull of the points where its edges cross the
+    plane: exact and finite also for tiles over the horizon (budget_kernel.plane_boxes).
 
     Kept for the last few views: they depend on the view, the ground and the size only, and a clip of moving lights
     seen from a still camera bins every frame at the same view (half of a few lights' binning, about 4 ms a frame
     at 960x600 on torches)."""
     view_projection = np.asarray(view_projection, dtype=np.float64)
     key = (view_projection.tobytes(), tuple(map(float, ground_origin)), tuple(map(float, ground_size)),
-           tuple(size), tile)
+           tuple(size), tile, tile_height or tile, centres)
     with _footprints_lock:
         kept = _footprints.get(key)
         if kept is not None:
             _footprints.move_to_end(key)
             return kept
-    prints = _ground_footprints(view_projection, ground_origin, ground_size, size, tile)
+    prints = _ground_footprints(view_projection, ground_origin, ground_size, size, tile, tile_height, centres)
     prints.box.setflags(write=False)
     prints.sees_ground.setflags(write=False)
     with _footprints_lock:
@@ -125,10 +126,10 @@ _footprints_lock = threading.Lock()  # the editor bins in more than one worker
 
 
 def _ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
-                       size: tuple[int, int], tile: int) -> Footprints:
+                       size: tuple[int, int], tile: int, tile_height: int | None, centres: bool) -> Footprints:
     rect = np.array([ground_origin[0], ground_origin[2], ground_origin[0] + ground_size[0],
                      ground_origin[2] + ground_size[1]], dtype=np.float64)
-    corners = tile_corners(view_projection, size, tile)
+    corners = tile_corners(view_projection, size, tile, tile_height, centres)
     box, sees = _kernel().plane_boxes(corners, float(ground_origin[1]), rect)
     # A near so small against far that float64 cannot unproject the frustum's corners (w rounds to 0): such a
     # tile may see any of the ground, so it is given all of it (plane_boxes would have said it sees none).
@@ -242,7 +243,7 @@ class BudgetBins:
 def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
                 ground_size: tuple[float, float], size: tuple[int, int], tile: int, budget_steps: float,
                 with_reach: bool = False, approximate: bool = False, tree: LightTree | None = None,
-                bilinear: bool = False, split_by: int = 1) -> BudgetBins:
+                bilinear: bool = False, split_by: int = 1, strips: int = 1) -> BudgetBins:
     """Per tile of `tile` pixels, the lights to evaluate so that what is left out costs at most budget_steps / 255.
 
     approximate=False skips the lights left out; approximate=True adds each at the middle of its range over the
@@ -256,7 +257,10 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     (budget_kernel.curvature_cost) instead of half its range: far lights vary smoothly, so coarse tiles leave
     out far more of them and their children weigh fewer (far_bilinear instead of far_light).
     split_by (with bilinear): finest tiles that would weigh more than SPLIT_FROM lights are split into split_by x
-    split_by sub-tiles (_split_finest); the bins are then at tile / split_by pixels.
+    split_by sub-tiles (_split_finest); the bins are then at tile / split_by pixels. strips (with bilinear, not
+    with split_by): they are cut into `strips` strips of tile / strips rows instead, the bins then tile x
+    tile / strips pixels. Either way a sub-tile's ground box is that of its pixels' centres (the points they
+    shade), so a strip one pixel high sees a line of the ground, not a band as deep as three of its rows.
     """
     kernel = _kernel()
     budget = budget_steps * STEP_8BIT
@@ -269,6 +273,8 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         raise ValueError("a bilinear far light is one light at a time, approximating (no tree, approximate)")
     if split_by != 1 and (not bilinear or split_by < 1 or tile % split_by):
         raise ValueError(f"split={split_by} needs bilinear far lights and a tile ({tile}) that it divides")
+    if strips != 1 and (not bilinear or strips < 1 or tile % strips or split_by != 1):
+        raise ValueError(f"strips={strips} needs bilinear far lights, a tile ({tile}) that it divides and no split")
     if tree is not None and len(tree.order) != n:
         raise ValueError(f"the light tree holds {len(tree.order)} lights, the frame {n}")
     # Level by level, coarse to fine: each tile takes its parent's survivors (all lights at the top; with a tree,
@@ -304,8 +310,9 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         split = finest and approximate  # the highlights of what the finest tiles keep
         shiny = inputs.specular_intensity > 0.0  # else every highlight is 0: leaving it out costs nothing
         held_back = budget * HIGHLIGHT_SHARE if split and shiny else 0.0
-        if finest and split_by > 1 and (count[parent] > SPLIT_FROM).any():
-            return _split_finest(inputs, view_projection, ground_origin, ground_size, size, tile, split_by, budget,
+        if finest and max(split_by, strips) > 1 and (count[parent] > SPLIT_FROM).any():
+            cut = (split_by, split_by) if split_by > 1 else (1, strips)
+            return _split_finest(inputs, view_projection, ground_origin, ground_size, size, tile, cut, budget,
                                  lights,
                                  prints, tiles, level_box, boxes, parent, start, count, kept, inherited, held_back,
                                  corners[parent], corner_box[parent], far[parent], n)
@@ -345,14 +352,16 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
 
 
 def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
-                  ground_size: tuple[float, float], size: tuple[int, int], tile: int, split_by: int, budget: float,
+                  ground_size: tuple[float, float], size: tuple[int, int], tile: int, cut: tuple[int, int],
+                  budget: float,
                   lights: np.ndarray, prints: Footprints, tiles: np.ndarray, level_box: np.ndarray, boxes: Boxes,
                   parent: np.ndarray, start: np.ndarray, count: np.ndarray, kept: np.ndarray,
                   inherited: np.ndarray, held_back: float, up_corners: np.ndarray, up_box: np.ndarray,
                   up_far: np.ndarray, n: int) -> BudgetBins:
     """The finest level with bilinear far lights where some tiles would weigh more than SPLIT_FROM lights (their
     ground box is deep: towards the horizon). Those tiles act as a coarser level (DEEP_SHARE of the budget, less
-    what their ancestors spent) and each of their tile / split_by-pixel sub-tiles is then a finest tile below
+    what their ancestors spent) and each of their sub-tiles (cut: (across, down) per tile, each tile / across x
+    tile / down pixels, its ground box that of its pixels' centres) is then a finest tile below
     them, weighing only what they kept; every other tile is a finest tile as usual. The bins are made at the
     sub-tiles' size, a tile that was not split sharing its list (and far light) with all its sub-tiles. The
     guarantee is argued as for any level: a sub-tile's footprint lies within its tile's, whose spending it
@@ -373,14 +382,16 @@ def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origi
     whole_corners, deep_corners = corners_of(whole, results[False]), corners_of(split, results[True])
     deep_spent = inherited[split] + results[True][4]
     # The sub-tiles below the deep tiles.
-    small = tile // split_by
-    sub_prints = ground_footprints(view_projection, ground_origin, ground_size, size, small)
+    across, down = cut
+    small, small_height = tile // across, tile // down
+    sub_prints = ground_footprints(view_projection, ground_origin, ground_size, size, small, small_height,
+                                   centres=True)
     sub_columns = sub_prints.box.shape[1]
     level_columns = prints.box.shape[1]
     ys, xs = np.nonzero(sub_prints.sees_ground)
-    above = (ys // split_by) * level_columns + xs // split_by  # the tile each sub-tile lies in
+    above = (ys // down) * level_columns + xs // across  # the tile each sub-tile lies in
     if not np.isin(above, tiles).all():  # as budget_bins checks each level: never a silent miss
-        raise RuntimeError(f"budget binning: a {tile // split_by}-pixel tile sees ground its parent does not")
+        raise RuntimeError(f"budget binning: a {small}x{small_height}-pixel tile sees ground its parent does not")
     deep_tiles = tiles[split]
     at = np.searchsorted(deep_tiles, above)
     below_deep = (at < len(deep_tiles)) & (deep_tiles[np.minimum(at, len(deep_tiles) - 1)] == above)
@@ -407,14 +418,14 @@ def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origi
     list_of = np.full(sub_rows * sub_columns, -1, dtype=np.int64)
     # sub-tiles of the tiles not split (clipped to the screen's sub-tile grid)
     rows_w, columns_w = tiles[whole] // level_columns, tiles[whole] % level_columns
-    for dy in range(split_by):
-        for dx in range(split_by):
-            sy, sx = rows_w * split_by + dy, columns_w * split_by + dx
+    for dy in range(down):
+        for dx in range(across):
+            sy, sx = rows_w * down + dy, columns_w * across + dx
             inside = (sy < sub_rows) & (sx < sub_columns)
             list_of[sy[inside] * sub_columns + sx[inside]] = np.flatnonzero(inside)
     list_of[ys * sub_columns + xs] = len(whole) + np.arange(len(ys))
     bins = _shared_tile_bins(small, sub_rows, sub_columns, list_of, lists_start, lists_count, all_kept, lists_plain,
-                             n)
+                             n, small_height)
     has = list_of >= 0
     skipped_bound = np.zeros(sub_rows * sub_columns)
     skipped_bound[has] = lists_spent[list_of[has]]
@@ -425,7 +436,8 @@ def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origi
 
 
 def _shared_tile_bins(tile: int, rows: int, columns: int, list_of: np.ndarray, start: np.ndarray,
-                      count: np.ndarray, kept: np.ndarray, plain: np.ndarray, n: int) -> TileBins:
+                      count: np.ndarray, kept: np.ndarray, plain: np.ndarray, n: int,
+                      tile_height: int | None = None) -> TileBins:
     """TileBins where several tiles share one list: list_of[tile] (-1: none) into the lists (start, count) of
     `kept`, laid out once each (the last plain[k] of list k without their highlight)."""
     first = np.cumsum(count) - count
@@ -438,7 +450,7 @@ def _shared_tile_bins(tile: int, rows: int, columns: int, list_of: np.ndarray, s
     used = np.zeros(n, dtype=bool)
     used[indices] = True
     return TileBins(tile, ranges.reshape(rows, columns, 2), indices.astype(np.int32), 0, used,
-                    without.reshape(rows, columns))
+                    without.reshape(rows, columns), 0 if tile_height in (None, tile) else tile_height)
 
 
 def inherit_corners(parent_box: np.ndarray, parent_corners: np.ndarray, box: np.ndarray) -> np.ndarray:
