@@ -50,23 +50,21 @@ def _interpolated(far: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
     return (1 - t) * (1 - u) * far[1] + t * (1 - u) * far[2] + (1 - t) * u * far[3] + t * u * far[4]
 
 
-def _worst_bilinear(scene, time: float, size=SIZE, budget_steps: float = 0.5, tile: int = 16, split: int = 1,
-                    strips: int = 1):
+def _worst_bilinear(scene, time: float, size=SIZE, budget_steps: float = 0.5, tile: int = 16, split: int = 1):
     """The largest gap, over every pixel seeing ground and every channel, between the exact float64 sum of the
     point lights and what culled:bilinear=true adds there (its listed lights exactly, with or without their
     highlight, plus the tile's bilinear far light at the pixel's ground point); the pixels checked; and how many
     tiles' far light is not one constant (the bilinear part is used)."""
     frame = frame_inputs(scene, LightTable.from_scene(scene), size, time)
-    bins = frame_budget(scene, frame, budget_steps, tile, approximate=True, bilinear=True, split=split,
-                        strips=strips)
+    bins = frame_budget(scene, frame, budget_steps, tile, approximate=True, bilinear=True, split=split)
     assert bins.far_light is None and bins.far_bilinear is not None
     assert bins.skipped_bound.max() <= budget_steps * STEP_8BIT
     hits = ground_hits(scene, size)
     dull = with_part(scene, "material", specular_intensity=0.0)
     points = hits.points - frame.origin  # the frame's coordinates, as the boxes are
     rows, columns = np.nonzero(hits.mask)
-    # tile / split across and down where deep tiles were split, tile across and tile / strips down for strips
-    tile_rows, tile_columns = (size[1] - 1 - rows) // bins.bins.height, columns // bins.bins.tile
+    listed_tile = bins.bins.tile  # tile / split where deep tiles were split
+    tile_rows, tile_columns = (size[1] - 1 - rows) // listed_tile, columns // listed_tile
     ranges, plain = bins.bins.ranges, bins.bins.plain
     far = bins.far_bilinear.astype(np.float64)
     # Per pixel, how many times its tile lists each light with its highlight and without (the list's last `plain`),
@@ -129,44 +127,42 @@ def test_the_budget_holds_at_every_pixel_with_split_tiles(name, monkeypatch):
         assert varying > 0, name  # and some through their corners
 
 
-@pytest.mark.parametrize("name, strips", [("horizon", 16), ("ranges", 4), ("bench-horizon", 16),
-                                          ("bench-horizon", 2)])
-def test_the_budget_holds_at_every_pixel_with_strips(name, strips, monkeypatch):
-    """strips=k: the tiles that would weigh many lights are cut into k strips of 16 / k rows, each its own list,
-    its ground box that of its pixels' centres (a one-pixel strip sees a line of the ground)."""
-    monkeypatch.setattr(budget, "SPLIT_FROM", 48)
-    scene = CASES[name]()
-    frame = frame_inputs(scene, LightTable.from_scene(scene), SIZE, 0.0)
-    cut = frame_budget(scene, frame, 0.5, 16, approximate=True, bilinear=True, strips=strips)
-    assert (cut.bins.tile, cut.bins.height) == (16, 16 // strips)
-    whole = frame_budget(scene, frame, 0.5, 16, approximate=True, bilinear=True)
-    lists = [len(np.unique(b.bins.ranges.reshape(-1, 2), axis=0)) for b in (cut, whole)]
-    assert lists[0] > lists[1]  # the strips have lists of their own
-    hits = ground_hits(scene, SIZE)
-    assert cut.bins.lights_per_pixel(SIZE)[hits.mask].mean() < whole.bins.lights_per_pixel(SIZE)[hits.mask].mean()
-    worst, pixels, varying = _worst_bilinear(scene, 0.0, strips=strips)
-    assert pixels > 1000
-    assert worst <= 0.5 + 1e-6, (name, worst)
-    assert worst > 0.05, (name, worst)  # it does leave lights out
-    assert varying > 0, name
-
-
-def test_one_pixel_strips_see_a_line_of_the_ground_and_lie_in_their_tiles():
-    """The ground boxes of strips one pixel high, from the pixels' centres, against the 16-pixel tiles' (widened
-    by a pixel): each lies in its tile's, and towards the horizon it is far shallower than a sixteenth of it."""
+def test_small_tiles_ground_boxes_are_their_pixels_centres_and_lie_in_their_tiles():
+    """With bilinear far lights a tile's ground box is that of its pixels' centres (what its fragments shade):
+    a 2-pixel tile's lies within its 16-pixel tile's (the frustum widened by a pixel, and the centres'), and
+    towards the horizon it is far shallower than an eighth of the frustum's."""
     scene = CASES["bench-horizon"]()
     frame = frame_inputs(scene, LightTable.from_scene(scene), SIZE, 0.0)
     args = (frame.view_projection, frame.ground_world[:3, 3], scene.ground.size, SIZE)
-    tiles = budget.ground_footprints(*args, 16)
-    strips = budget.ground_footprints(*args, 16, 1, centres=True)
-    assert strips.box.shape[:2] == (SIZE[1], tiles.box.shape[1])
-    rows, columns = np.nonzero(strips.sees_ground)
-    strip, tile = strips.box[rows, columns], tiles.box[rows // 16, columns]
-    assert tiles.sees_ground[rows // 16, columns].all()
-    assert (strip[:, :2] >= tile[:, :2] - 1e-9).all() and (strip[:, 2:] <= tile[:, 2:] + 1e-9).all()
-    deep = (tile[:, 3] - tile[:, 1]) > 10.0  # towards the horizon
+    for tiles in (budget.ground_footprints(*args, 16), budget.ground_footprints(*args, 16, centres=True)):
+        small = budget.ground_footprints(*args, 2, centres=True)
+        rows, columns = np.nonzero(small.sees_ground)
+        box, tile = small.box[rows, columns], tiles.box[rows // 8, columns // 8]
+        assert tiles.sees_ground[rows // 8, columns // 8].all()
+        assert (box[:, :2] >= tile[:, :2] - 1e-9).all() and (box[:, 2:] <= tile[:, 2:] + 1e-9).all()
+    frustum = budget.ground_footprints(*args, 16).box[rows // 8, columns // 8]
+    deep = (frustum[:, 3] - frustum[:, 1]) > 10.0  # towards the horizon
     assert deep.any()
-    assert np.median((strip[deep, 3] - strip[deep, 1]) / (tile[deep, 3] - tile[deep, 1])) < 1 / 16
+    assert np.median((box[deep, 3] - box[deep, 1]) / (frustum[deep, 3] - frustum[deep, 1])) < 1 / 8
+
+
+def test_split_tiles_are_halved_while_they_would_weigh_many_lights(monkeypatch):
+    """split=k halves a deep tile, and its halves again while they would weigh more than SPLIT_FROM lights, down
+    to 16 / k pixels: the bins are at that size, some lists there are the smallest tiles' own and some are shared
+    by a larger tile's cells, and the guarantee holds at every pixel."""
+    split = 8
+    monkeypatch.setattr(budget, "SPLIT_FROM", 150)
+    scene = CASES["bench-horizon"]()
+    frame = frame_inputs(scene, LightTable.from_scene(scene), SIZE, 0.0)
+    cut = frame_budget(scene, frame, 0.5, 16, approximate=True, bilinear=True, split=split)
+    assert cut.bins.tile == 16 // split
+    ranges = cut.bins.ranges.reshape(-1, 2)
+    _, shared = np.unique(ranges[ranges[:, 1] > 0], axis=0, return_counts=True)
+    assert (shared == 1).any() and (shared > 1).any()
+    worst, pixels, varying = _worst_bilinear(scene, 0.0, split=split)
+    assert pixels > 1000 and 0.05 < worst <= 0.5 + 1e-6 and varying > 0, worst
+    with pytest.raises(ValueError, match="power of two"):
+        frame_budget(scene, frame, 0.5, 12, approximate=True, bilinear=True, split=3)
 
 
 def test_bilinear_far_lights_evaluate_fewer_lights_on_the_bench_field():
@@ -310,9 +306,7 @@ def test_a_child_reproduces_its_parents_bilinear_far_light():
 
 def test_bilinear_is_a_setting_of_culled_under_the_budget_only():
     assert RenderOptions.parse("culled:bilinear=true").bilinear is True
-    assert RenderOptions.parse("culled:bilinear=true,strips=16").strips == 16
-    for refused in ("culled:eps=0.01,bilinear=true", "culled:tree=true,bilinear=true",
-                    "culled:bilinear=true,split=4,strips=4"):
+    for refused in ("culled:eps=0.01,bilinear=true", "culled:tree=true,bilinear=true"):
         with pytest.raises(ValueError, match="alternatives"):
             RenderOptions.parse(refused)
 
@@ -322,13 +316,13 @@ def test_bilinear_is_a_setting_of_culled_under_the_budget_only():
                                           ("moving", "culled:bilinear=true"), ("bench-above", "culled:bilinear=true"),
                                           ("horizon", "culled:bilinear=true,split=4"),
                                           ("bench-horizon", "culled:bilinear=true,split=4"),
-                                          ("horizon", "culled:bilinear=true,strips=16"),
-                                          ("bench-horizon", "culled:bilinear=true,strips=16")])
+                                          ("horizon", "culled:bilinear=true,split=16"),
+                                          ("bench-horizon", "culled:bilinear=true,split=16")])
 def test_culled_with_bilinear_far_lights_stays_within_a_step_of_the_reference(renderer, name, method, monkeypatch):
-    """Rendered: within one step of the reference and within B/255 of forward before the rounding. Strips (one
-    pixel high) are cut wherever a tile weighs more than 48 lights here: their ground boxes are their pixels'
-    centres', so this is what checks the GPU shading each fragment there."""
-    if "strips" in method:
+    """Rendered: within one step of the reference and within B/255 of forward before the rounding. With split=16
+    tiles are halved down to single pixels wherever they would weigh more than 48 lights here, and every box is
+    its pixels' centres': this is what checks that the GPU shades each fragment within CENTRE_MARGIN of them."""
+    if "split=16" in method:
         monkeypatch.setattr(budget, "SPLIT_FROM", 48)
     scene = CASES[name]()
     options = RenderOptions.parse(method)

@@ -48,11 +48,11 @@ def frame_bins(scene: Scene, frame: FrameInputs, options: RenderOptions,
     if options.tree:
         tree = (trees or TreeCache()).tree_for(bound_inputs(scene, frame).packed())
     bilinear = bool(options.bilinear)
-    # split is a refinement of bilinear's binning: nothing without it, nor where it does not divide the tile
-    split = options.split if bilinear and options.tile % options.split == 0 else 1
-    strips = options.strips if bilinear and options.tile % options.strips == 0 and split == 1 else 1
+    # split is a refinement of bilinear's binning: nothing without it, nor unless a power of two dividing the tile
+    split = options.split
+    split = split if bilinear and options.tile % split == 0 and not split & (split - 1) else 1
     budget = frame_budget(scene, frame, options.budget, options.tile, approximate=True, tree=tree, bilinear=bilinear,
-                          split=split, strips=strips)
+                          split=split)
     return budget.bins, budget.far_bilinear if bilinear else budget.far_light
 
 
@@ -62,7 +62,7 @@ def bins_key(scene: Scene, frame: FrameInputs, options: RenderOptions) -> str:
     return digest((frame.light_positions + frame.origin, frame.view_projection, frame.eye + frame.origin,
                    *frame.lights.shading()),
                   (frame.size, scene.material, scene.ground.origin, scene.ground.size, options.budget, options.eps,
-                   options.tile, options.tree, options.bilinear, options.split, options.strips))
+                   options.tile, options.tree, options.bilinear, options.split))
 
 
 def eps_bins(scene: Scene, frame: FrameInputs, eps: float, tile: int) -> TileBins:
@@ -80,13 +80,12 @@ def bound_inputs(scene: Scene, frame: FrameInputs) -> BoundInputs:
 
 def frame_budget(scene: Scene, frame: FrameInputs, budget: float, tile: int, with_reach: bool = False,
                  approximate: bool = False, tree: LightTree | None = None, bilinear: bool = False,
-                 split: int = 1, strips: int = 1) -> BudgetBins:
+                 split: int = 1) -> BudgetBins:
     """The frame's lights per tile so that what a pixel leaves out is off by at most `budget` steps: skipped,
     or with approximate, added at the middle of its range over the tile (lighteditor.maths.budget; with a light tree
     over bound_inputs(scene, frame).packed(), whole clusters at once)."""
     return budget_bins(bound_inputs(scene, frame), frame.view_projection, frame.ground_world[:3, 3],
-                       scene.ground.size, frame.size, tile, budget, with_reach, approximate, tree, bilinear, split,
-                       strips)
+                       scene.ground.size, frame.size, tile, budget, with_reach, approximate, tree, bilinear, split)
 
 
 class DataTexture:
@@ -189,7 +188,7 @@ class CulledMethod(Method):
         self.indices.write(_rows(indices, INDEX_ROW * 4).reshape(-1, INDEX_ROW, 4), INDICES_UNIT)
         self.ranges.write(ranges, RANGES_UNIT)
         defines = (COMMON_DEFINES + self.storage(len(kept)).defines(len(kept))
-                   + (("TILED_LIGHTS", "1"), ("TILE_SIZE", _tile_size(bins)), ("INDEX_ROW", str(INDEX_ROW))))
+                   + (("TILED_LIGHTS", "1"), ("TILE_SIZE", str(bins.tile)), ("INDEX_ROW", str(INDEX_ROW))))
         if far_lights is not None and far_lights.ndim == 4:  # bilinear: a tile's box and corners, five texels
             defines += (("TILE_FAR_BILINEAR", "1"),)
             self.far_lights.write(far_lights.reshape(far_lights.shape[0], -1, 4), FAR_LIGHTS_UNIT)
@@ -207,11 +206,6 @@ class CulledMethod(Method):
         for texture in (self.texture_lights, self.block_lights, self.ranges, self.indices, self.far_lights):
             texture.release()
         self._laid_out = None  # its textures are gone
-
-
-def _tile_size(bins: TileBins) -> str:
-    """lighting.fs's TILE_SIZE, which divides gl_FragCoord.xy: a number for square tiles, an ivec2 for strips."""
-    return str(bins.tile) if bins.height == bins.tile else f"ivec2({bins.tile}, {bins.height})"
 
 
 def mean_list(ranges: np.ndarray) -> float:

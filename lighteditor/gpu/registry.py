@@ -238,18 +238,15 @@ register(MethodSpec(
           "its exact values at the corners of the tile's ground box, charged its curvature bound: far lights "
           "vary smoothly, so coarse tiles leave out many more and binning and evaluations fall"),
      whole("split", 1, 1, 16, "with bilinear: a tile that would weigh many lights (a deep ground box, towards the "
-           "horizon) is split into split x split sub-tiles, each with its own list: fewer evaluations, more "
-           "binning (1: none; ignored without bilinear or where it does not divide tile)"),
-     whole("strips", 1, 1, 256, "with bilinear: such a tile is cut into strips of tile / strips rows instead, "
-           "each with its own list and the ground box of its pixels' centres: towards the horizon a strip one "
-           "pixel high sees a line of the ground (1: none; ignored as split is)")),
+           "horizon) is halved, again while its halves would, down to tile / split pixels, each with its own "
+           "list: fewer evaluations, more binning (1: none; ignored without bilinear or unless a power of two "
+           "that divides tile)")),
     marker="^",
     menu=("culled", "culled:eps=0.02"),
     summary="per pixel, only the lights its screen tile cannot skip within the error budget (or at eps)",
     alternatives=(BUDGET_OR_EPS, ("eps", "tree", "the tree's clusters are weighed under the budget, not at eps"),
                   ("eps", "bilinear", "the bilinear far light is weighed under the budget, not at eps"),
-                  ("tree", "bilinear", "the bilinear far light is one light at a time, not yet the tree's"),
-                  ("split", "strips", "a tile is cut one way: split x split sub-tiles, or strips")),
+                  ("tree", "bilinear", "the bilinear far light is one light at a time, not yet the tree's"),),
 ))
 register(MethodSpec(
     "deferred", "lighteditor.gpu.deferred:DeferredMethod",

@@ -62,12 +62,14 @@ HIGHLIGHT_SHARE = 0.1
 # descendants may still spend: a cut no finer than theirs will be, which they refine over their smaller boxes.
 COARSE_GOAL = 1.0
 # With bilinear far lights and split=k, a finest tile that would weigh more than SPLIT_FROM lights (a deep ground
-# box, towards the horizon: every light in it varies over the tile by its whole value) is split into k x k
-# sub-tiles, each a finest tile below it, the tile itself spending at most DEEP_SHARE of the budget
-# (_split_finest). Tried on the 10,000-light field towards the horizon: SPLIT_FROM 256, 512, 1024 and DEEP_SHARE
-# 0.5, 0.7 gave 238, 321 and 249 evaluations a ground pixel; all split most of the horizon's tiles.
-SPLIT_FROM = 256
-DEEP_SHARE = 0.5
+# box, towards the horizon: every light in it varies over the tile by its whole value) is halved, and its halves
+# again while they would, down to tile / k pixels, each deep tile bringing the spending up by DEEP_SHARE of what
+# is left of the budget (_split_finest). Tried on the 10,000-light field towards the horizon at 1280x720, split=8
+# (evaluations a ground pixel, binning): SPLIT_FROM 256 and DEEP_SHARE 0.5 88.6, 5.5 s; 64 and 0.5 74.7, 6.6 s;
+# 64 and 0.3 23.6, 6.3 s; 64 and 0.2 16.7, 8.8 s; 64 and 0.1 12.4, 17.5 s; 32 and 0.3 22.4, 6.3 s. split=4 with
+# 64 and 0.3: 73.3, 4.1 s.
+SPLIT_FROM = 64
+DEEP_SHARE = 0.3
 PIECE_TILES = 64  # fewer tiles than this a core are not worth a thread
 
 
@@ -92,10 +94,9 @@ class Footprints:
 
 
 def ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
-                      size: tuple[int, int], tile: int, tile_height: int | None = None,
-                      centres: bool = False) -> Footprints:
+                      size: tuple[int, int], tile: int, centres: bool = False) -> Footprints:
     """Per tile, the box around where its frustum (widened by a pixel, near to far plane) meets the ground plane,
-    cut to the ground's rectangle (read-only arrays); tile_height and centres as culling.tile_corners'. The
+    cut to the ground's rectangle (read-only arrays); centres as culling.tile_corners'. The
     frustum is convex and bounded, so that region is the convex hull of the points where its edges cross the
     plane: exact and finite also for tiles over the horizon (budget_kernel.plane_boxes).
 
@@ -104,13 +105,13 @@ def ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, gr
     at 960x600 on torches)."""
     view_projection = np.asarray(view_projection, dtype=np.float64)
     key = (view_projection.tobytes(), tuple(map(float, ground_origin)), tuple(map(float, ground_size)),
-           tuple(size), tile, tile_height or tile, centres)
+           tuple(size), tile, centres)
     with _footprints_lock:
         kept = _footprints.get(key)
         if kept is not None:
             _footprints.move_to_end(key)
             return kept
-    prints = _ground_footprints(view_projection, ground_origin, ground_size, size, tile, tile_height, centres)
+    prints = _ground_footprints(view_projection, ground_origin, ground_size, size, tile, centres)
     prints.box.setflags(write=False)
     prints.sees_ground.setflags(write=False)
     with _footprints_lock:
@@ -126,10 +127,10 @@ _footprints_lock = threading.Lock()  # the editor bins in more than one worker
 
 
 def _ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
-                       size: tuple[int, int], tile: int, tile_height: int | None, centres: bool) -> Footprints:
+                       size: tuple[int, int], tile: int, centres: bool) -> Footprints:
     rect = np.array([ground_origin[0], ground_origin[2], ground_origin[0] + ground_size[0],
                      ground_origin[2] + ground_size[1]], dtype=np.float64)
-    corners = tile_corners(view_projection, size, tile, tile_height, centres)
+    corners = tile_corners(view_projection, size, tile, centres)
     box, sees = _kernel().plane_boxes(corners, float(ground_origin[1]), rect)
     # A near so small against far that float64 cannot unproject the frustum's corners (w rounds to 0): such a
     # tile may see any of the ground, so it is given all of it (plane_boxes would have said it sees none).
@@ -243,7 +244,7 @@ class BudgetBins:
 def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
                 ground_size: tuple[float, float], size: tuple[int, int], tile: int, budget_steps: float,
                 with_reach: bool = False, approximate: bool = False, tree: LightTree | None = None,
-                bilinear: bool = False, split_by: int = 1, strips: int = 1) -> BudgetBins:
+                bilinear: bool = False, split_by: int = 1) -> BudgetBins:
     """Per tile of `tile` pixels, the lights to evaluate so that what is left out costs at most budget_steps / 255.
 
     approximate=False skips the lights left out; approximate=True adds each at the middle of its range over the
@@ -256,11 +257,11 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     values at the tile's ground box's corners, interpolated bilinearly, which costs its curvature bound there
     (budget_kernel.curvature_cost) instead of half its range: far lights vary smoothly, so coarse tiles leave
     out far more of them and their children weigh fewer (far_bilinear instead of far_light).
-    split_by (with bilinear): finest tiles that would weigh more than SPLIT_FROM lights are split into split_by x
-    split_by sub-tiles (_split_finest); the bins are then at tile / split_by pixels. strips (with bilinear, not
-    with split_by): they are cut into `strips` strips of tile / strips rows instead, the bins then tile x
-    tile / strips pixels. Either way a sub-tile's ground box is that of its pixels' centres (the points they
-    shade), so a strip one pixel high sees a line of the ground, not a band as deep as three of its rows.
+    split_by (with bilinear, a power of two): finest tiles that would weigh more than SPLIT_FROM lights are
+    halved, again while they would, down to tile / split_by pixels (_split_finest); the bins are then at
+    tile / split_by pixels. With bilinear every tile's ground box is that of its pixels' centres (the points they
+    shade, widened by culling.CENTRE_MARGIN), not of its frustum widened by a pixel: a small tile towards the
+    horizon sees a strip of the ground a few pixels deep, not one as deep as its rows and two more.
     """
     kernel = _kernel()
     budget = budget_steps * STEP_8BIT
@@ -271,10 +272,9 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         raise ValueError("a light tree's clusters are added at the middle of their range: it needs approximate")
     if bilinear and (tree is not None or not approximate):
         raise ValueError("a bilinear far light is one light at a time, approximating (no tree, approximate)")
-    if split_by != 1 and (not bilinear or split_by < 1 or tile % split_by):
-        raise ValueError(f"split={split_by} needs bilinear far lights and a tile ({tile}) that it divides")
-    if strips != 1 and (not bilinear or strips < 1 or tile % strips or split_by != 1):
-        raise ValueError(f"strips={strips} needs bilinear far lights, a tile ({tile}) that it divides and no split")
+    if split_by != 1 and (not bilinear or split_by < 1 or tile % split_by or split_by & (split_by - 1)):
+        raise ValueError(f"split={split_by} needs bilinear far lights and a power of two that divides the tile "
+                         f"({tile})")
     if tree is not None and len(tree.order) != n:
         raise ValueError(f"the light tree holds {len(tree.order)} lights, the frame {n}")
     # Level by level, coarse to fine: each tile takes its parent's survivors (all lights at the top; with a tree,
@@ -289,7 +289,8 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     eye = np.asarray(inputs.eye, dtype=np.float64)
     for scale, share in LEVELS:
         finest = scale == LEVELS[-1][0]
-        prints = ground_footprints(view_projection, ground_origin, ground_size, size, tile * scale)
+        # bilinear: the ground box of the pixels' centres (the points they shade), a sub-tile's within its tile's
+        prints = ground_footprints(view_projection, ground_origin, ground_size, size, tile * scale, centres=bilinear)
         level_columns = prints.box.shape[1]
         ys, xs = np.nonzero(prints.sees_ground)
         tiles = ys * level_columns + xs
@@ -310,12 +311,11 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
         split = finest and approximate  # the highlights of what the finest tiles keep
         shiny = inputs.specular_intensity > 0.0  # else every highlight is 0: leaving it out costs nothing
         held_back = budget * HIGHLIGHT_SHARE if split and shiny else 0.0
-        if finest and max(split_by, strips) > 1 and (count[parent] > SPLIT_FROM).any():
-            cut = (split_by, split_by) if split_by > 1 else (1, strips)
-            return _split_finest(inputs, view_projection, ground_origin, ground_size, size, tile, cut, budget,
+        if finest and split_by > 1 and (count[parent] > SPLIT_FROM).any():
+            return _split_finest(inputs, view_projection, ground_origin, ground_size, size, tile, split_by, budget,
                                  lights,
                                  prints, tiles, level_box, boxes, parent, start, count, kept, inherited, held_back,
-                                 corners[parent], corner_box[parent], far[parent], n)
+                                 corners[parent], corner_box[parent], n)
         if tree is None:
             start, count, kept, plain, level_spent, level_far, level_corners = _leave_out(
                 lights, boxes.packed, parent, start, count, kept, allowance, held_back, inputs.material,
@@ -352,92 +352,95 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
 
 
 def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origin: np.ndarray,
-                  ground_size: tuple[float, float], size: tuple[int, int], tile: int, cut: tuple[int, int],
-                  budget: float,
+                  ground_size: tuple[float, float], size: tuple[int, int], tile: int, split_by: int, budget: float,
                   lights: np.ndarray, prints: Footprints, tiles: np.ndarray, level_box: np.ndarray, boxes: Boxes,
                   parent: np.ndarray, start: np.ndarray, count: np.ndarray, kept: np.ndarray,
                   inherited: np.ndarray, held_back: float, up_corners: np.ndarray, up_box: np.ndarray,
-                  up_far: np.ndarray, n: int) -> BudgetBins:
+                  n: int) -> BudgetBins:
     """The finest level with bilinear far lights where some tiles would weigh more than SPLIT_FROM lights (their
-    ground box is deep: towards the horizon). Those tiles act as a coarser level (DEEP_SHARE of the budget, less
-    what their ancestors spent) and each of their sub-tiles (cut: (across, down) per tile, each tile / across x
-    tile / down pixels, its ground box that of its pixels' centres) is then a finest tile below
-    them, weighing only what they kept; every other tile is a finest tile as usual. The bins are made at the
-    sub-tiles' size, a tile that was not split sharing its list (and far light) with all its sub-tiles. The
-    guarantee is argued as for any level: a sub-tile's footprint lies within its tile's, whose spending it
-    inherits."""
+    ground box is deep: towards the horizon), halving such tiles down to tile / split_by pixels. At each size a
+    tile that would weigh more than SPLIT_FROM lights acts as a coarser level (each such level may bring the
+    spending up to a further DEEP_SHARE of what is left of the budget: 1/2, 3/4, 7/8) and its four half-size
+    sub-tiles (the ground box of their pixels' centres) weigh only what it kept; every other tile is a finest
+    tile, its list and far light shared by the cells of the smallest size it covers. The guarantee is argued as
+    for any level: a sub-tile's pixels are among its tile's, so its box lies within its tile's, whose spending
+    and far light it inherits."""
     material, eye = inputs.material, np.asarray(inputs.eye, dtype=np.float64)
-    deep = count[parent] > SPLIT_FROM
-    results = {}
-    for part, is_deep in ((np.flatnonzero(~deep), False), (np.flatnonzero(deep), True)):
-        share = DEEP_SHARE if is_deep else 1.0
-        allowance = np.maximum(budget * share - inherited[part], 0.0)
-        results[is_deep] = _leave_out(lights, boxes.packed[part], parent[part], start, count, kept, allowance,
-                                      0.0 if is_deep else held_back, material, True, not is_deep, True, eye)
-    whole, split = np.flatnonzero(~deep), np.flatnonzero(deep)
+    final = tile // split_by
+    grid_columns, grid_rows = tiles_for(size, final)
+    list_of = np.full(grid_rows * grid_columns, -1, dtype=np.int64)
+    lists: list[tuple[np.ndarray, ...]] = []  # per size: start, count, kept, plain, spent, far light (m x 5 x 4)
 
-    def corners_of(part: np.ndarray, result: tuple[np.ndarray, ...]) -> np.ndarray:
-        return inherit_corners(up_box[part], up_corners[part], level_box[part]) + result[6] + result[5][:, None, :]
+    def listed(at: np.ndarray, columns: int, cells: int, result: tuple[np.ndarray, ...], spent_before: np.ndarray,
+               box: np.ndarray, corners: np.ndarray) -> None:
+        """Finest tiles `at` (of a grid `columns` wide, each `cells` x `cells` cells of the smallest size)."""
+        first_id = sum(len(part[1]) for part in lists)
+        far = np.concatenate([box[:, None], corners], axis=1)
+        lists.append((result[0], result[1], result[2], result[3], spent_before + result[4], far))
+        rows_at, columns_at, ids = at // columns, at % columns, first_id + np.arange(len(at))
+        for dy in range(cells):
+            for dx in range(cells):
+                y, x = rows_at * cells + dy, columns_at * cells + dx
+                inside = (y < grid_rows) & (x < grid_columns)
+                list_of[y[inside] * grid_columns + x[inside]] = ids[inside]
 
-    whole_corners, deep_corners = corners_of(whole, results[False]), corners_of(split, results[True])
-    deep_spent = inherited[split] + results[True][4]
-    # The sub-tiles below the deep tiles.
-    across, down = cut
-    small, small_height = tile // across, tile // down
-    sub_prints = ground_footprints(view_projection, ground_origin, ground_size, size, small, small_height,
-                                   centres=True)
-    sub_columns = sub_prints.box.shape[1]
-    level_columns = prints.box.shape[1]
-    ys, xs = np.nonzero(sub_prints.sees_ground)
-    above = (ys // down) * level_columns + xs // across  # the tile each sub-tile lies in
-    if not np.isin(above, tiles).all():  # as budget_bins checks each level: never a silent miss
-        raise RuntimeError(f"budget binning: a {small}x{small_height}-pixel tile sees ground its parent does not")
-    deep_tiles = tiles[split]
-    at = np.searchsorted(deep_tiles, above)
-    below_deep = (at < len(deep_tiles)) & (deep_tiles[np.minimum(at, len(deep_tiles) - 1)] == above)
-    ys, xs, sub_parent = ys[below_deep], xs[below_deep], at[below_deep]
-    sub_box = sub_prints.box.reshape(-1, 4)[ys * sub_columns + xs]
-    sub_boxes = Boxes.of(sub_box, inputs)
-    d_start, d_count, d_kept = results[True][0], results[True][1], results[True][2]
-    sub_allowance = np.maximum(budget - deep_spent[sub_parent], 0.0)
-    s_start, s_count, s_kept, s_plain, s_spent, s_far, s_corners = _leave_out(
-        lights, sub_boxes.packed, sub_parent, d_start, d_count, d_kept, sub_allowance, held_back, material, True,
-        True, True, eye)
-    sub_corners = (inherit_corners(level_box[split][sub_parent], deep_corners[sub_parent], sub_box) + s_corners
-                   + s_far[:, None, :])
-    # One list per tile not split and per sub-tile; every sub-tile of a tile not split points at its tile's.
-    w_start, w_count, w_kept, w_plain = results[False][0], results[False][1], results[False][2], results[False][3]
-    lists_start = np.concatenate([w_start, s_start + len(w_kept)])
-    lists_count = np.concatenate([w_count, s_count])
-    lists_plain = np.concatenate([w_plain, s_plain])
-    all_kept = np.concatenate([w_kept, s_kept])
-    lists_spent = np.concatenate([inherited[whole] + results[False][4], deep_spent[sub_parent] + s_spent])
-    lists_far = np.concatenate([np.concatenate([level_box[whole][:, None], whole_corners], axis=1),
-                                np.concatenate([sub_box[:, None], sub_corners], axis=1)])
-    sub_rows = sub_prints.box.shape[0]
-    list_of = np.full(sub_rows * sub_columns, -1, dtype=np.int64)
-    # sub-tiles of the tiles not split (clipped to the screen's sub-tile grid)
-    rows_w, columns_w = tiles[whole] // level_columns, tiles[whole] % level_columns
-    for dy in range(down):
-        for dx in range(across):
-            sy, sx = rows_w * down + dy, columns_w * across + dx
-            inside = (sy < sub_rows) & (sx < sub_columns)
-            list_of[sy[inside] * sub_columns + sx[inside]] = np.flatnonzero(inside)
-    list_of[ys * sub_columns + xs] = len(whole) + np.arange(len(ys))
-    bins = _shared_tile_bins(small, sub_rows, sub_columns, list_of, lists_start, lists_count, all_kept, lists_plain,
-                             n, small_height)
+    here, columns, pixels, spent_share, sees = tiles, prints.box.shape[1], tile, 0.0, prints.sees_ground.ravel()
+    while True:
+        deep = count[parent] > SPLIT_FROM if pixels > final else np.zeros(len(here), dtype=bool)
+        finest = np.flatnonzero(~deep)
+        if len(finest):
+            result = _leave_out(lights, boxes.packed[finest], parent[finest], start, count, kept,
+                                np.maximum(budget - inherited[finest], 0.0), held_back, material, True, True, True,
+                                eye)
+            corners = (inherit_corners(up_box[finest], up_corners[finest], level_box[finest]) + result[6]
+                       + result[5][:, None, :])
+            listed(here[finest], columns, pixels // final, result, inherited[finest], level_box[finest], corners)
+        split = np.flatnonzero(deep)
+        if not len(split):
+            break
+        spent_share = 1.0 - (1.0 - spent_share) * (1.0 - DEEP_SHARE)
+        result = _leave_out(lights, boxes.packed[split], parent[split], start, count, kept,
+                            np.maximum(budget * spent_share - inherited[split], 0.0), 0.0, material, True, False,
+                            True, eye)
+        split_corners = (inherit_corners(up_box[split], up_corners[split], level_box[split]) + result[6]
+                         + result[5][:, None, :])
+        # the half-size tiles below the deep ones
+        pixels //= 2
+        sub_prints = ground_footprints(view_projection, ground_origin, ground_size, size, pixels, centres=True)
+        sub_columns = sub_prints.box.shape[1]
+        ys, xs = np.nonzero(sub_prints.sees_ground)
+        above = (ys // 2) * columns + xs // 2  # the tile each sub-tile lies in
+        if not sees[above].all():  # as budget_bins checks each level: never a silent miss
+            raise RuntimeError(f"budget binning: a {pixels}-pixel tile sees ground its parent does not")
+        sees = sub_prints.sees_ground.ravel()
+        deep_tiles = here[split]
+        at = np.searchsorted(deep_tiles, above)
+        below = (at < len(deep_tiles)) & (deep_tiles[np.minimum(at, len(deep_tiles) - 1)] == above)
+        sub_parent = at[below]
+        up_box, up_corners = level_box[split][sub_parent], split_corners[sub_parent]
+        inherited = (inherited[split] + result[4])[sub_parent]
+        here, columns = ys[below] * sub_columns + xs[below], sub_columns
+        level_box = sub_prints.box.reshape(-1, 4)[here]
+        boxes = Boxes.of(level_box, inputs)
+        parent, start, count, kept = sub_parent, result[0], result[1], result[2]
+
+    offsets = np.cumsum([0] + [len(part[2]) for part in lists])[:-1]
+    lists_start = np.concatenate([part[0] + offset for part, offset in zip(lists, offsets, strict=True)])
+    lists_count, all_kept, lists_plain, lists_spent, lists_far = (
+        np.concatenate([part[k] for part in lists]) for k in (1, 2, 3, 4, 5))
+    bins = _shared_tile_bins(final, grid_rows, grid_columns, list_of, lists_start, lists_count, all_kept,
+                             lists_plain, n)
     has = list_of >= 0
-    skipped_bound = np.zeros(sub_rows * sub_columns)
+    skipped_bound = np.zeros(grid_rows * grid_columns)
     skipped_bound[has] = lists_spent[list_of[has]]
-    far_bilinear = np.zeros((sub_rows * sub_columns, 5, 4), dtype=np.float32)
+    far_bilinear = np.zeros((grid_rows * grid_columns, 5, 4), dtype=np.float32)
     far_bilinear[has] = lists_far[list_of[has]]
-    return BudgetBins(bins, skipped_bound.reshape(sub_rows, sub_columns), np.zeros(0), None,
-                      far_bilinear.reshape(sub_rows, sub_columns, 5, 4))
+    return BudgetBins(bins, skipped_bound.reshape(grid_rows, grid_columns), np.zeros(0), None,
+                      far_bilinear.reshape(grid_rows, grid_columns, 5, 4))
 
 
 def _shared_tile_bins(tile: int, rows: int, columns: int, list_of: np.ndarray, start: np.ndarray,
-                      count: np.ndarray, kept: np.ndarray, plain: np.ndarray, n: int,
-                      tile_height: int | None = None) -> TileBins:
+                      count: np.ndarray, kept: np.ndarray, plain: np.ndarray, n: int) -> TileBins:
     """TileBins where several tiles share one list: list_of[tile] (-1: none) into the lists (start, count) of
     `kept`, laid out once each (the last plain[k] of list k without their highlight)."""
     first = np.cumsum(count) - count
@@ -450,7 +453,7 @@ def _shared_tile_bins(tile: int, rows: int, columns: int, list_of: np.ndarray, s
     used = np.zeros(n, dtype=bool)
     used[indices] = True
     return TileBins(tile, ranges.reshape(rows, columns, 2), indices.astype(np.int32), 0, used,
-                    without.reshape(rows, columns), 0 if tile_height in (None, tile) else tile_height)
+                    without.reshape(rows, columns))
 
 
 def inherit_corners(parent_box: np.ndarray, parent_corners: np.ndarray, box: np.ndarray) -> np.ndarray:

@@ -99,17 +99,12 @@ class TileBins:
     tile's lights are evaluated without their highlight (lighteditor.maths.budget); None: every light with it.
     """
 
-    tile: int  # pixels across
+    tile: int
     ranges: np.ndarray  # rows x columns x 2, int32
     indices: np.ndarray  # int32 light rows
     global_count: int
     kept: np.ndarray  # bool per light: evaluated somewhere
     plain: np.ndarray | None = None  # rows x columns, int32
-    tile_height: int = 0  # pixels high where it differs from `tile` (strips: culled's strips=k), else 0
-
-    @property
-    def height(self) -> int:
-        return self.tile_height or self.tile
 
     def lights_per_pixel(self, size: tuple[int, int]) -> np.ndarray:
         """H x W, top row first (as images are read back): how many lights each pixel evaluates."""
@@ -123,14 +118,13 @@ class TileBins:
 
     def _per_pixel(self, per_tile: np.ndarray, size: tuple[int, int]) -> np.ndarray:
         width, height = size
-        rows = (height - 1 - np.arange(height)) // self.height
+        rows = (height - 1 - np.arange(height)) // self.tile
         columns = np.arange(width) // self.tile
         return per_tile[rows[:, None], columns[None, :]]
 
 
-def tiles_for(size: tuple[int, int], tile: int, height: int | None = None) -> tuple[int, int]:
-    """(columns, rows) of tiles `tile` pixels across and `height` (default: tile) high covering the size."""
-    return -(-size[0] // tile), -(-size[1] // (height or tile))
+def tiles_for(size: tuple[int, int], tile: int) -> tuple[int, int]:
+    return -(-size[0] // tile), -(-size[1] // tile)
 
 
 def tile_footprints(view_projection: np.ndarray, plane_y: float, size: tuple[int, int],
@@ -144,22 +138,16 @@ def tile_footprints(view_projection: np.ndarray, plane_y: float, size: tuple[int
     return _tile_rays(view_projection, plane_y, size, tile)
 
 
-def tile_corners(view_projection: np.ndarray, size: tuple[int, int], tile: int, tile_height: int | None = None,
-                 centres: bool = False) -> np.ndarray:
+def tile_corners(view_projection: np.ndarray, size: tuple[int, int], tile: int, centres: bool = False) -> np.ndarray:
     """Per tile widened by PIXEL_MARGIN, its frustum's corners: rows x columns x 2 (y) x 2 (x) x 2 (near, far) x 3.
-    tile_height: tiles of tile x tile_height pixels. centres: the frustum through the tile's pixels' centres
-    widened by CENTRE_MARGIN instead (all its pixels shade: a tile one pixel high sees a line of the ground)."""
-    tile_height = tile_height or tile
-    columns, rows = tiles_for(size, tile, tile_height)
+    centres: the frustum through the tile's pixels' centres widened by CENTRE_MARGIN instead (what its fragments
+    shade: a small tile towards the horizon sees a strip of the ground a few pixels deep, not three more)."""
+    columns, rows = tiles_for(size, tile)
     width, height = size
-
-    def span(extent: int) -> np.ndarray:
-        if centres:
-            return np.array([0.5 - CENTRE_MARGIN, extent - 0.5 + CENTRE_MARGIN])
-        return np.array([-PIXEL_MARGIN, extent + PIXEL_MARGIN])
-
-    x = np.arange(columns)[:, None] * tile + span(tile)[None, :]
-    y = np.arange(rows)[:, None] * tile_height + span(tile_height)[None, :]
+    margin = (np.array([0.5 - CENTRE_MARGIN, tile - 0.5 + CENTRE_MARGIN]) if centres
+              else np.array([-PIXEL_MARGIN, tile + PIXEL_MARGIN]))
+    x = np.arange(columns)[:, None] * tile + margin[None, :]
+    y = np.arange(rows)[:, None] * tile + margin[None, :]
     ndc = np.empty((rows, columns, 2, 2, 2, 4))  # row, column, corner y, corner x, near/far, xyzw
     ndc[..., 0] = (2.0 * x / width - 1.0)[None, :, None, :, None]
     ndc[..., 1] = (2.0 * y / height - 1.0)[:, None, :, None, None]
