@@ -5,8 +5,8 @@ against culled:budget=0.5,tree=true, in the same run: frame time, binning time, 
 error against the float64 reference at a small size.
 
 Every field is timed at the same size in the full plan (1280x720), so that the issue's targets compare like with
-like; they are checked at the end (targets_table). split=8 is not run at 100,000 lights towards the horizon (its
-binning there would take several minutes).
+like; they are checked at the end (targets_table). split=16 (deep tiles halved down to single pixels) bins for
+minutes at 100,000 lights towards the horizon: the full plan takes about twenty minutes on two cores.
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ from lighteditor.bench.tree_field import VIEWS, tree_field
 
 TODAY = "culled:budget=0.5"  # what the issue measured against
 METHODS = (TODAY, "culled:budget=0.5,tree=true", "culled:budget=0.5,bilinear=true",
-           "culled:budget=0.5,bilinear=true,split=4", "culled:budget=0.5,bilinear=true,split=8")
-NOT_RUN = {("culled:budget=0.5,bilinear=true,split=8", 100_000, "horizon")}  # (method, lights, view)
+           "culled:budget=0.5,bilinear=true,split=4", "culled:budget=0.5,bilinear=true,split=16")
+NOT_RUN: set[tuple[str, int, str]] = set()  # (method, lights, view) left out of a run
 FLOOR_SAMPLES = 400  # ground pixels at which the skip-only floor is found (each weighs every light)
 
 
