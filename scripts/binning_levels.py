@@ -1,7 +1,9 @@
 """Where a frame's binning goes, level by level, on the bench's tree field (docs/light-tree.md).
 
-For each level of tiles (coarse to fine; split tiles' sub-tiles last): how many tiles, how many lights a tile
-weighs on average (its parent's kept list), how many it keeps, and the time. Binning only, no GL.
+For each call of the kernel (a level of tiles, coarse to fine; with split, each size's finest tiles, then its deep
+ones): how many tiles, whether they are finest (their lists are drawn) or coarser (their children weigh what they
+keep), how many lights a tile weighs on average (its parent's kept list), how many it keeps, and the time.
+Binning only, no GL.
 
     .venv/bin/python scripts/binning_levels.py --lights 100000 --view horizon --method culled:budget=0.5,bilinear=true
 """
@@ -42,7 +44,8 @@ def main() -> None:
               *rest: object) -> tuple[np.ndarray, ...]:
         began = time.perf_counter()
         result = leave_out(lights, boxes, parent, start, count, *rest)
-        levels.append((len(parent), float(count[parent].mean()) if len(parent) else 0.0,
+        kind = "finest" if rest[5] else "coarser"  # rest: kept, allowance, held back, material, approximate, split
+        levels.append((kind, len(parent), float(count[parent].mean()) if len(parent) else 0.0,
                        float(result[1].mean()) if len(parent) else 0.0, time.perf_counter() - began))
         return result
 
@@ -55,10 +58,10 @@ def main() -> None:
     evaluations = bins.lights_per_pixel(size)[hits.mask]
     print(f"{args.lights} lights, {args.view}, {args.method}, {args.size}: binning {total:.2f} s, "
           f"evaluations a ground pixel {evaluations.mean():.1f} (p99 {np.percentile(evaluations, 99):.0f})")
-    print("| level | tiles | lights weighed a tile | kept a tile | s |")
-    print("|---:|---:|---:|---:|---:|")
-    for k, (tiles, weighed, kept, seconds) in enumerate(levels):
-        print(f"| {k} | {tiles:,} | {weighed:,.0f} | {kept:,.0f} | {seconds:.2f} |")
+    print("| call | tiles | kind | lights weighed a tile | kept a tile | s |")
+    print("|---:|---:|---|---:|---:|---:|")
+    for k, (kind, tiles, weighed, kept, seconds) in enumerate(levels):
+        print(f"| {k} | {tiles:,} | {kind} | {weighed:,.0f} | {kept:,.0f} | {seconds:.2f} |")
 
 
 if __name__ == "__main__":
