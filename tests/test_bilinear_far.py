@@ -265,7 +265,7 @@ def _highlight_pair(rng: np.random.Generator, power: float):
 def test_the_highlight_curvature_bound_holds_and_is_tight_near_the_mirror_direction():
     """s^p's second derivative bounded through sqrt(1 - s^2) and the peaks of s^a (1 - s^2)^b: the bound must hold
     at 17 x 17 points of every box, and come within a third of the real gap somewhere (the former bound, through
-    m^(p-2), came within a fifth at best on these pairs)."""
+    m^(p-2), came within 0.21 at best on these pairs)."""
     rng = np.random.default_rng(11)
     ratios = []
     steps = np.linspace(0.0, 1.0, 17)

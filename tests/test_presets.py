@@ -394,3 +394,24 @@ def test_the_fast_validators_schema_with_its_references_written_out_gives_the_sa
     verdicts = [published.is_valid(d) for d in documents]
     assert [written_out.is_valid(d) for d in documents] == verdicts
     assert verdicts.count(False) == len(breaks) - 1  # each break refused (a null motion is allowed)
+
+
+def test_references_are_written_out_only_where_the_verdicts_cannot_change():
+    from lighteditor.scene.schema_refs import inline_refs
+
+    definitions = {"n": {"type": "number", "minimum": -5}, "o": {"type": "object", "additionalProperties": False},
+                   "loop": {"items": {"$ref": "#/$defs/loop"}}}
+    # a bound beside a reference: the stricter one joins the definition
+    assert inline_refs({"$defs": definitions, "items": {"$ref": "#/$defs/n", "minimum": 0}}) == \
+        {"items": {"type": "number", "minimum": 0}}
+    # properties beside additionalProperties: false would change what it allows: kept apart
+    assert inline_refs({"$defs": definitions, "items": {"$ref": "#/$defs/o", "properties": {"a": True}}}) == \
+        {"items": {"allOf": [{"type": "object", "additionalProperties": False}, {"properties": {"a": True}}]}}
+    # data is data, booleans are schemas
+    kept = {"$defs": definitions, "const": {"$ref": "#/$defs/n"}, "not": False, "items": {"$ref": "#/$defs/n"}}
+    assert inline_refs(kept) == {"const": {"$ref": "#/$defs/n"}, "not": False, "items": definitions["n"]}
+    # recursive, remote or nested definitions: the schema as it is
+    for unchanged in ({"$defs": definitions, "items": {"$ref": "#/$defs/loop"}},
+                      {"$defs": definitions, "items": {"$ref": "other.json#/$defs/n"}},
+                      {"$defs": definitions, "items": {"$defs": {"m": {}}, "$ref": "#/$defs/n"}}):
+        assert inline_refs(unchanged) is unchanged

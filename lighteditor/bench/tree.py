@@ -6,7 +6,7 @@ error against the float64 reference at a small size.
 
 Every field is timed at the same size in the full plan (1280x720), so that the issue's targets compare like with
 like; they are checked at the end (targets_table). split=16 (deep tiles halved down to single pixels) bins for
-minutes at 100,000 lights towards the horizon: the full plan takes about twenty minutes on two cores.
+minutes at 100,000 lights towards the horizon: the full plan takes about a quarter of an hour on two cores.
 """
 
 from __future__ import annotations

@@ -132,8 +132,8 @@ class CulledMethod(Method):
         self.far_lights = DataTexture(gpu.ctx, 4, "f4")
         self.last_bins: TileBins | None = None  # what the last frame evaluated, for tests and the editor
         self._binned: tuple[str, TileBins, np.ndarray | None] | None = None  # the last frame's bins, by bins_key
-        # the textures' lists: bins_key, kept lights, defines, mean list length; laid_out counts them (tests)
-        self._laid_out: tuple[str, np.ndarray, tuple, float] | None = None
+        # the textures' lists: bins_key, the bins, kept lights, defines, mean list length; laid_out counts them
+        self._laid_out: tuple[str, TileBins, np.ndarray, tuple, float] | None = None
         self.laid_out = 0
         self.binned = 0  # frames binned here (not kept, not adopted): tests count it
         self.trees = TreeCache()  # culled:tree=true's light tree, refitted as lights move
@@ -157,13 +157,14 @@ class CulledMethod(Method):
             self.binned += 1
             self._binned = (key, bins, far_lights)
         self.last_bins = bins
-        if self._laid_out is None or self._laid_out[0] != key:
-            self._laid_out = (key, *self._lay_out(bins, far_lights))  # and written to the textures
+        # by the bins themselves too: a tree's refit and rebuild give different valid bins for one key
+        if self._laid_out is None or self._laid_out[0] != key or self._laid_out[1] is not bins:
+            self._laid_out = (key, bins, *self._lay_out(bins, far_lights))  # and written to the textures
         else:  # the textures still hold this frame's lists: bound again, not rebuilt nor rewritten
             for texture, unit in ((self.indices, INDICES_UNIT), (self.ranges, RANGES_UNIT),
                                   (self.far_lights, FAR_LIGHTS_UNIT)):
                 texture.use(unit)
-        kept, defines, list_length = self._laid_out[1:]
+        kept, defines, list_length = self._laid_out[2:]
         if list_length >= BY_FOUR_FROM:
             defines += (("TILE_LISTS_BY_FOUR", "1"),)
         lights = self.storage(len(kept))

@@ -127,7 +127,7 @@ _footprints_lock = threading.Lock()  # the editor bins in more than one worker
 
 
 def _ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
-                       size: tuple[int, int], tile: int, centres: bool) -> Footprints:
+                       size: tuple[int, int], tile: int, centres: bool = False) -> Footprints:
     rect = np.array([ground_origin[0], ground_origin[2], ground_origin[0] + ground_size[0],
                      ground_origin[2] + ground_size[1]], dtype=np.float64)
     corners = tile_corners(view_projection, size, tile, centres)
@@ -360,11 +360,11 @@ def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origi
     """The finest level with bilinear far lights where some tiles would weigh more than SPLIT_FROM lights (their
     ground box is deep: towards the horizon), halving such tiles down to tile / split_by pixels. At each size a
     tile that would weigh more than SPLIT_FROM lights acts as a coarser level (each such level may bring the
-    spending up to a further DEEP_SHARE of what is left of the budget: 1/2, 3/4, 7/8) and its four half-size
-    sub-tiles (the ground box of their pixels' centres) weigh only what it kept; every other tile is a finest
-    tile, its list and far light shared by the cells of the smallest size it covers. The guarantee is argued as
-    for any level: a sub-tile's pixels are among its tile's, so its box lies within its tile's, whose spending
-    and far light it inherits."""
+    spending up to a further DEEP_SHARE of what is left of the budget: 0.3, then 0.51, then 0.66 of it, ...)
+    and its four half-size sub-tiles (the ground box of their pixels' centres) weigh only what it kept; every
+    other tile is a finest tile, its list and far light shared by the cells of the smallest size it covers. The
+    guarantee is argued as for any level: a sub-tile's pixels are among its tile's, so its box lies within its
+    tile's, whose spending and far light it inherits."""
     material, eye = inputs.material, np.asarray(inputs.eye, dtype=np.float64)
     final = tile // split_by
     grid_columns, grid_rows = tiles_for(size, final)
