@@ -307,7 +307,7 @@ def test_the_tree_bench_measures_both_methods_on_both_views(renderer, capsys):
 
 
 def test_the_tree_bench_checks_the_issues_targets_from_its_rows():
-    from lighteditor.bench.tree import TODAY, TreeRow, methods_for, targets_table
+    from lighteditor.bench.tree import TODAY, TreeRow, targets_table
 
     def row(count, method, frame, binning, evaluations, worst=1):
         return TreeRow(count, "horizon", method, "1280x720", frame, binning, 0.0, evaluations, evaluations, 1.0,
@@ -321,8 +321,6 @@ def test_the_tree_bench_checks_the_issues_targets_from_its_rows():
                        "12.00 (not met) | 5000.0 (not met) |"
     assert lines[3] == "| horizon | culled:budget=0.5,bilinear=true | not met | 0.20 (met) | 0.80 (not met) | " \
                        "3.50 (not met) | 2.25 (met) | 70.0 (not met) |"
-    assert methods_for(100_000, "horizon")[0] == TODAY and "culled:budget=0.5,bilinear=true,split=16" in \
-        methods_for(100_000, "horizon")
 
 
 def test_the_tree_fields_keep_the_bench_density_and_refuse_an_unknown_view():

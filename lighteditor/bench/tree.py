@@ -24,7 +24,6 @@ from lighteditor.bench.tree_field import VIEWS, tree_field
 TODAY = "culled:budget=0.5"  # what the issue measured against
 METHODS = (TODAY, "culled:budget=0.5,tree=true", "culled:budget=0.5,bilinear=true",
            "culled:budget=0.5,bilinear=true,split=4", "culled:budget=0.5,bilinear=true,split=16")
-NOT_RUN: set[tuple[str, int, str]] = set()  # (method, lights, view) left out of a run
 FLOOR_SAMPLES = 400  # ground pixels at which the skip-only floor is found (each weighs every light)
 
 
@@ -89,7 +88,7 @@ def tree_rows(plan: TreePlan, progress: bool = True) -> list[TreeRow]:
             sample = hits.points[rng.choice(len(hits.points), min(FLOOR_SAMPLES, len(hits.points)), replace=False)]
             floor = pixel_minimum(inputs, sample - frame.origin, 0.5) if len(sample) else np.zeros(1)
             reference, mask = render_reference(scene, plan.accuracy_size)
-            for method in methods_for(count, view):
+            for method in METHODS:
                 options = RenderOptions.parse(method)
                 trees = TreeCache()
                 started = time.perf_counter()
@@ -128,10 +127,6 @@ def tree_rows(plan: TreePlan, progress: bool = True) -> list[TreeRow]:
                 if progress:
                     print(f"  {count} lights, {view}, {method}: {rows[-1].frame_ms:.0f} ms a frame", flush=True)
     return rows
-
-
-def methods_for(count: int, view: str) -> tuple[str, ...]:
-    return tuple(m for m in METHODS if (m, count, view) not in NOT_RUN)
 
 
 def targets_table(rows: list[TreeRow]) -> str:
