@@ -327,8 +327,7 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
                 finest, split)
         spent, far = inherited + level_spent, far[parent] + level_far
         if bilinear:
-            corners = (inherit_corners(corner_box[parent], corners[parent], level_box) + level_corners
-                       + level_far[:, None, :])
+            corners = far_corners(corner_box[parent], corners[parent], level_box, level_corners, level_far)
             corner_box = level_box
         parent_tiles, parent_columns, parent_scale = tiles, level_columns, scale
 
@@ -392,8 +391,7 @@ def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origi
             result = _leave_out(lights, boxes.packed[finest], parent[finest], start, count, kept,
                                 np.maximum(budget - inherited[finest], 0.0), held_back, material, True, True, True,
                                 eye)
-            corners = (inherit_corners(up_box[finest], up_corners[finest], level_box[finest]) + result[6]
-                       + result[5][:, None, :])
+            corners = far_corners(up_box[finest], up_corners[finest], level_box[finest], result[6], result[5])
             listed(here[finest], columns, pixels // final, result, inherited[finest], level_box[finest], corners)
         split = np.flatnonzero(deep)
         if not len(split):
@@ -402,8 +400,7 @@ def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origi
         result = _leave_out(lights, boxes.packed[split], parent[split], start, count, kept,
                             np.maximum(budget * spent_share - inherited[split], 0.0), 0.0, material, True, False,
                             True, eye)
-        split_corners = (inherit_corners(up_box[split], up_corners[split], level_box[split]) + result[6]
-                         + result[5][:, None, :])
+        split_corners = far_corners(up_box[split], up_corners[split], level_box[split], result[6], result[5])
         # the half-size tiles below the deep ones
         pixels //= 2
         sub_prints = ground_footprints(view_projection, ground_origin, ground_size, size, pixels, centres=True)
@@ -454,6 +451,13 @@ def _shared_tile_bins(tile: int, rows: int, columns: int, list_of: np.ndarray, s
     used[indices] = True
     return TileBins(tile, ranges.reshape(rows, columns, 2), indices.astype(np.int32), 0, used,
                     without.reshape(rows, columns))
+
+
+def far_corners(parent_box: np.ndarray, parent_corners: np.ndarray, box: np.ndarray, own_corners: np.ndarray,
+                own_constant: np.ndarray) -> np.ndarray:
+    """Per tile, its bilinear far light at its box's corners (m x 4 corners x 4): its parent's restricted to the
+    box, plus what it interpolates itself (own_corners) and what it adds as a constant (own_constant, m x 4)."""
+    return inherit_corners(parent_box, parent_corners, box) + own_corners + own_constant[:, None, :]
 
 
 def inherit_corners(parent_box: np.ndarray, parent_corners: np.ndarray, box: np.ndarray) -> np.ndarray:
