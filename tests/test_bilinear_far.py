@@ -22,7 +22,7 @@ from lighteditor.bench.tree_field import tree_field
 from lighteditor.gpu.culled import frame_budget
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.maths import budget
+from lighteditor.maths import budget, culling
 from lighteditor.maths import budget_kernel as bk
 from lighteditor.maths.budget import Boxes, inherit_corners
 from lighteditor.maths.reference import ground_hits, light_parts
@@ -144,6 +144,45 @@ def test_small_tiles_ground_boxes_are_their_pixels_centres_and_lie_in_their_tile
     deep = (frustum[:, 3] - frustum[:, 1]) > 10.0  # towards the horizon
     assert deep.any()
     assert np.median((box[deep, 3] - box[deep, 1]) / (frustum[deep, 3] - frustum[deep, 1])) < 1 / 8
+
+
+def test_the_centres_margin_is_the_rasterizers_subpixel_step_and_only_ever_widens(monkeypatch):
+    """CENTRE_MARGIN is one step of the subpixel grid the rasterizer snaps vertices to (GL_SUBPIXEL_BITS, 8
+    assumed): a GL that reports fewer bits widens it (at most to GL's least, 4 bits), none narrows it, and the
+    ground boxes of the centres widen with it (the footprints' cache knows the margin)."""
+    monkeypatch.setattr(culling, "CENTRE_MARGIN", 2.0 ** -culling.SUBPIXEL_BITS)
+    assert culling.CENTRE_MARGIN == 1 / 256
+    culling.fit_centre_margin(12)
+    assert culling.CENTRE_MARGIN == 1 / 256  # a finer grid: float32's rounding would come near
+    culling.fit_centre_margin(6)
+    assert culling.CENTRE_MARGIN == 1 / 64
+    culling.fit_centre_margin(0)  # a GL that reports none: GL's least
+    assert culling.CENTRE_MARGIN == 1 / 16
+    culling.fit_centre_margin(8)
+    assert culling.CENTRE_MARGIN == 1 / 16  # a process's bins hold on every context it drew with
+    scene = CASES["bench-horizon"]()
+    frame = frame_inputs(scene, LightTable.from_scene(scene), SIZE, 0.0)
+    args = (frame.view_projection, frame.ground_world[:3, 3], scene.ground.size, SIZE, 2)
+    wide = budget.ground_footprints(*args, centres=True).box
+    monkeypatch.setattr(culling, "CENTRE_MARGIN", 1 / 256)
+    narrow = budget.ground_footprints(*args, centres=True).box
+    seen = budget.ground_footprints(*args, centres=True).sees_ground
+    assert (wide[seen][:, :2] <= narrow[seen][:, :2]).all() and (wide[seen][:, 2:] >= narrow[seen][:, 2:]).all()
+    assert (wide[seen][:, 3] - wide[seen][:, 1] > narrow[seen][:, 3] - narrow[seen][:, 1] + 1e-9).mean() > 0.9
+
+
+@pytest.mark.gl
+def test_a_renderer_fits_the_margin_to_its_gl_at_its_first_draw(renderer, monkeypatch):
+    """The renderer reads GL_SUBPIXEL_BITS once the context is current: llvmpipe snaps to 1/256 of a pixel."""
+    from lighteditor.gpu.context import subpixel_bits
+
+    bits = subpixel_bits(renderer.ctx)
+    assert bits >= 4
+    monkeypatch.setattr(culling, "CENTRE_MARGIN", 0.0)
+    monkeypatch.setattr(renderer, "_margin_fitted", False)
+    renderer.render(CASES["bench-above"](), (32, 18), 0.0, RenderOptions.parse("forward"))
+    fitted = culling.CENTRE_MARGIN
+    assert fitted == 2.0 ** -min(bits, culling.SUBPIXEL_BITS)
 
 
 def test_split_tiles_are_halved_while_they_would_weigh_many_lights(monkeypatch):

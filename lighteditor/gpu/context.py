@@ -7,6 +7,7 @@ import sys
 import weakref
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Any
 
 import moderngl
 
@@ -90,14 +91,24 @@ def _libegl() -> ctypes.CDLL | None:
     return _egl  # type: ignore[return-value]
 
 
-_NAMES: weakref.WeakKeyDictionary[moderngl.Context, str] = weakref.WeakKeyDictionary()
+_INFO: weakref.WeakKeyDictionary[moderngl.Context, dict[str, Any]] = weakref.WeakKeyDictionary()
+
+
+def gl_info(ctx: moderngl.Context) -> dict[str, Any]:
+    """ctx.info, asked once a context (it queries every limit of the GL, about 0.5 ms: a fresh renderer's auto asks
+    for the GL's name on its first frame)."""
+    info = _INFO.get(ctx)
+    if info is None:
+        info = _INFO[ctx] = ctx.info
+    return info
 
 
 def renderer_name(ctx: moderngl.Context) -> str:
-    """The GL renderer and version, as auto's calibration is keyed: asked once a context (ctx.info queries every
-    limit of the GL, about 0.5 ms: a fresh renderer's auto asks it on its first frame)."""
-    name = _NAMES.get(ctx)
-    if name is None:
-        info = ctx.info
-        name = _NAMES[ctx] = f"{info['GL_RENDERER']} ({info['GL_VERSION']})"
-    return name
+    """The GL renderer and version, as auto's calibration is keyed."""
+    info = gl_info(ctx)
+    return f"{info['GL_RENDERER']} ({info['GL_VERSION']})"
+
+
+def subpixel_bits(ctx: moderngl.Context) -> int:
+    """GL_SUBPIXEL_BITS: the rasterizer snaps vertices to 1 / 2^bits of a pixel (GL's least, 4, where unknown)."""
+    return int(gl_info(ctx).get("GL_SUBPIXEL_BITS", 4))

@@ -20,6 +20,7 @@ from lighteditor.gpu.method import Method, MethodLookup
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.resources import GpuResources
 from lighteditor.gpu.uniforms import COMMON_DEFINES, set_value
+from lighteditor.maths import culling
 from lighteditor.maths.budget import BoundInputs, BudgetBins, budget_bins
 from lighteditor.maths.culling import TileBins, bin_lights, screen_bounds
 from lighteditor.maths.light_tree import LightTree, TreeCache
@@ -62,7 +63,7 @@ def bins_key(scene: Scene, frame: FrameInputs, options: RenderOptions) -> str:
     return digest((frame.light_positions + frame.origin, frame.view_projection, frame.eye + frame.origin,
                    *frame.lights.shading()),
                   (frame.size, scene.material, scene.ground.origin, scene.ground.size, options.budget, options.eps,
-                   options.tile, options.tree, options.bilinear, options.split))
+                   options.tile, options.tree, options.bilinear, options.split, culling.CENTRE_MARGIN))
 
 
 def eps_bins(scene: Scene, frame: FrameInputs, eps: float, tile: int) -> TileBins:

@@ -8,12 +8,14 @@ from typing import Any
 import moderngl
 import numpy as np
 
+from lighteditor.gpu.context import subpixel_bits
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.method import Method
 from lighteditor.gpu.options import RenderOptions
 from lighteditor.gpu.programs import ShaderError, compile_program
 from lighteditor.gpu.registry import method_spec
 from lighteditor.gpu.resources import CLEAR_COLOR, GpuResources
+from lighteditor.maths.culling import fit_centre_margin
 from lighteditor.scene.light_table import LightTable
 from lighteditor.scene.model import Scene
 from lighteditor.util.errors import RenderError
@@ -28,6 +30,7 @@ class Renderer:
         self._methods: dict[str, Method] = {}
         self._targets: dict[tuple[tuple[int, int], bool], moderngl.Framebuffer] = {}
         self._scene_lights: tuple[Scene, LightTable] | None = None  # the last scene drawn and its lit lights
+        self._margin_fitted = False
 
     def method(self, name: str) -> Any:
         """The registered method `name`, made on first use and kept (Any: tests read a method's own fields)."""
@@ -39,6 +42,9 @@ class Renderer:
              options: RenderOptions | None = None, lights: LightTable | None = None) -> None:
         """Clear `target` and draw the scene into all of it; `lights` defaults to the enabled ones."""
         options = options or RenderOptions()
+        if not self._margin_fitted:  # at the first draw, the context current (moderngl keeps ctx.info's first answer)
+            fit_centre_margin(subpixel_bits(self.ctx))  # the bins' boxes around the pixels' centres hold on this GL
+            self._margin_fitted = True
         size = target.size
         frame = frame_inputs(scene, lights if lights is not None else self._lights_of(scene), size, time,
                              options.camera_relative)

@@ -36,6 +36,7 @@ from types import ModuleType
 
 import numpy as np
 
+from lighteditor.maths import culling
 from lighteditor.maths.culling import TileBins, tile_corners, tiles_for
 from lighteditor.maths.light_tree import LightTree
 from lighteditor.scene.falloff import STEP_8BIT
@@ -105,7 +106,7 @@ def ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, gr
     at 960x600 on torches)."""
     view_projection = np.asarray(view_projection, dtype=np.float64)
     key = (view_projection.tobytes(), tuple(map(float, ground_origin)), tuple(map(float, ground_size)),
-           tuple(size), tile, centres)
+           tuple(size), tile, culling.CENTRE_MARGIN if centres else None)
     with _footprints_lock:
         kept = _footprints.get(key)
         if kept is not None:

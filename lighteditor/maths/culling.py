@@ -19,10 +19,23 @@ import numpy as np
 
 PIXEL_MARGIN = 1.0
 """Pixels added around each projected bound: the GPU interpolates positions in float32."""
-CENTRE_MARGIN = 1.0 / 16.0
+SUBPIXEL_BITS = 8
+"""The rasterizer's subpixel precision the bins assume (GL_SUBPIXEL_BITS: 8 on llvmpipe and NVIDIA's drivers; GL
+asks for 4 at least). Renderer widens CENTRE_MARGIN for a context that reports fewer (fit_centre_margin)."""
+CENTRE_MARGIN = 2.0 ** -SUBPIXEL_BITS
 """Pixels added around the pixels' centres where a tile's ground box is that of the points its pixels shade
-(tile_corners(centres=True)): a fragment's position is interpolated at its pixel's centre, off in float32 by
-about 1e-4 of a pixel there (vertices of up to a few hundred units, camera-relative)."""
+(tile_corners(centres=True)). A rasterizer snaps the vertices to a grid of 2^-GL_SUBPIXEL_BITS pixels and
+interpolates over the snapped triangle, so a fragment gets the position the exact triangle has within half a
+step (per axis) of its pixel's centre; a whole step covers that twice, and float32's interpolation (about 1e-4
+of a pixel, vertices of up to a few hundred units camera-relative) besides (docs/light-tree.md)."""
+
+
+def fit_centre_margin(subpixel_bits: int) -> None:
+    """Widen CENTRE_MARGIN to a GL's subpixel grid where it is coarser than SUBPIXEL_BITS (at least GL's 4 bits
+    assumed): a process's bins then hold on every context it draws with. Never narrowed: finer grids than 1/256
+    of a pixel would bring the margin near float32's rounding."""
+    global CENTRE_MARGIN
+    CENTRE_MARGIN = max(CENTRE_MARGIN, 2.0 ** -min(max(int(subpixel_bits), 4), SUBPIXEL_BITS))
 
 
 @dataclass(frozen=True, slots=True)
