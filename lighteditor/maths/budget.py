@@ -37,7 +37,7 @@ from types import ModuleType
 import numpy as np
 
 from lighteditor.maths import culling
-from lighteditor.maths.culling import TileBins, tile_corners, tiles_for
+from lighteditor.maths.culling import TileBins, tile_edges, tiles_for
 from lighteditor.maths.light_tree import LightTree
 from lighteditor.scene.falloff import STEP_8BIT
 from lighteditor.scene.light_table import LightTable
@@ -97,9 +97,9 @@ class Footprints:
 def ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
                       size: tuple[int, int], tile: int, centres: bool = False) -> Footprints:
     """Per tile, the box around where its frustum (widened by a pixel, near to far plane) meets the ground plane,
-    cut to the ground's rectangle (read-only arrays); centres as culling.tile_corners'. The
+    cut to the ground's rectangle (read-only arrays); centres as culling.tile_edges'. The
     frustum is convex and bounded, so that region is the convex hull of the points where its edges cross the
-    plane: exact and finite also for tiles over the horizon (budget_kernel.plane_boxes).
+    plane: exact and finite also for tiles over the horizon (budget_kernel.grid_plane_boxes).
 
     Kept for the last few views: they depend on the view, the ground and the size only, and a clip of moving lights
     seen from a still camera bins every frame at the same view (half of a few lights' binning, about 4 ms a frame
@@ -131,12 +131,11 @@ def _ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, g
                        size: tuple[int, int], tile: int, centres: bool = False) -> Footprints:
     rect = np.array([ground_origin[0], ground_origin[2], ground_origin[0] + ground_size[0],
                      ground_origin[2] + ground_size[1]], dtype=np.float64)
-    corners = tile_corners(view_projection, size, tile, centres)
-    box, sees = _kernel().plane_boxes(corners, float(ground_origin[1]), rect)
+    x_ndc, y_ndc = tile_edges(size, tile, centres)
     # A near so small against far that float64 cannot unproject the frustum's corners (w rounds to 0): such a
-    # tile may see any of the ground, so it is given all of it (plane_boxes would have said it sees none).
-    lost = ~np.isfinite(corners).all(axis=(2, 3, 4, 5))
-    box[lost], sees[lost] = rect, True
+    # tile may see any of the ground, so the kernel gives it all of it.
+    box, sees = _kernel().grid_plane_boxes(np.linalg.inv(view_projection), x_ndc, y_ndc, float(ground_origin[1]),
+                                           rect)
     return Footprints(tile, box, sees)
 
 

@@ -88,8 +88,9 @@ def _power(base: float, exponent: float) -> float:
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
 def _specular_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float, power: float,
-                    with_low: bool) -> tuple[float, float]:
-    """(Least, largest) s^p over the box: s = dot(V, R), V towards the eye, R the mirror image's ray.
+                    with_low: bool) -> tuple[float, float, float]:
+    """(Least, largest) s^p over the box, and the largest s: s = dot(V, R), V towards the eye, R the mirror image's
+    ray.
 
     Every point of a box lies within `radius` of its centre c, so the direction from a point X to any of them is
     within beta = asin(radius / |c - X|) of the direction to c (every direction where X is within the ball).
@@ -103,7 +104,7 @@ def _specular_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: fl
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
 def _specular_over(boxes: np.ndarray, c: int, rx: float, h: float, rz: float, spread: float, power: float,
-                   with_low: bool) -> tuple[float, float]:
+                   with_low: bool) -> tuple[float, float, float]:
     """_specular_range's bound for R = (rx, h, rz) at the box's centre, each light within `spread` of where R
     starts (0 for one light; a light tree's node: its lights' ball): R then varies by at most the box's radius
     plus spread, so that sum is the radius of the light's cone."""
@@ -125,11 +126,11 @@ def _specular_over(boxes: np.ndarray, c: int, rx: float, h: float, rz: float, sp
     s = 1.0 if overlap else min(cos_theta * cos_beta + sin_theta * sin_beta + SLACK, 1.0)
     high = _power(s, power) if s > 0.0 else 0.0
     if not with_low:
-        return 0.0, high
+        return 0.0, high, s
     cos_sum = cos_theta * cos_beta - sin_theta * sin_beta - SLACK  # theta + beta below 90 degrees exactly where
     sin_sum = sin_theta * cos_beta + cos_theta * sin_beta  # its cosine is > 0 and its sine >= 0
     low = _power(cos_sum, power) if cos_sum > 0.0 and sin_sum >= 0.0 and not anywhere else 0.0
-    return low, high
+    return low, high, s
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
@@ -151,8 +152,9 @@ def _nearest(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float) ->
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
 def _factors(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float, plane_y: float,
-             with_low: bool) -> tuple[float, float, float, float, float, float]:
-    """(nearest, farthest, diffuse low, diffuse high, s^p low, s^p high) of the light over the box: the distances
+             with_low: bool) -> tuple[float, float, float, float, float, float, float]:
+    """(nearest, farthest, diffuse low, diffuse high, s^p low, s^p high, the largest s where the highlight is
+    added, else 0) of the light over the box: the distances
     bound the attenuation and the diffuse factor h / d (both monotonic in the distance), and the shader adds
     neither the diffuse term nor the highlight where N.L <= 0 (a light below the plane). with_low=False leaves
     the far side's at 0."""
@@ -161,18 +163,18 @@ def _factors(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: fl
     on_light = nearest == 0.0  # the light on the surface: it shines straight down the normal
     lit = h >= 0.0 or on_light  # below the plane only the ambient term reaches the ground
     if specular > 0.0:
-        specular_low, specular_high = _specular_range(lights, j, boxes, c, h, power, with_low)
+        specular_low, specular_high, cosine = _specular_range(lights, j, boxes, c, h, power, with_low)
     else:
-        specular_low = specular_high = 0.0
+        specular_low = specular_high = cosine = 0.0
     diffuse_high = (1.0 if on_light else min(max(h / nearest, 0.0), 1.0)) if lit else 0.0
     if not lit:
-        specular_high = 0.0
+        specular_high = cosine = 0.0
     if not with_low:
-        return nearest, 0.0, 0.0, diffuse_high, 0.0, specular_high
+        return nearest, 0.0, 0.0, diffuse_high, 0.0, specular_high, cosine
     farthest = _farthest(lights, j, boxes, c, h)
     above = h > 0.0  # at the far side the factors at their least (no highlight where h <= 0)
     diffuse_low = min(max(h / farthest, 0.0), 1.0) if above else 0.0
-    return nearest, farthest, diffuse_low, diffuse_high, specular_low if above else 0.0, specular_high
+    return nearest, farthest, diffuse_low, diffuse_high, specular_low if above else 0.0, specular_high, cosine
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
@@ -181,7 +183,7 @@ def light_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular:
     """(low, high): the light's (Ka + Kd * diffuse factor + Ks * s^p) / attenuation over the box, before its
     colour and the texture, at the box's nearest and farthest points with _factors' bounds. with_low=False
     leaves low at 0 (the skip-only bound)."""
-    nearest, farthest, diffuse_low, diffuse_high, specular_low, specular_high = _factors(
+    nearest, farthest, diffuse_low, diffuse_high, specular_low, specular_high, _ = _factors(
         lights, j, boxes, c, specular, power, plane_y, with_low)
     constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
     ambient, diffuse = lights[j, LIGHT_AMBIENT], lights[j, LIGHT_DIFFUSE]
@@ -198,8 +200,8 @@ def highlight_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specu
     """(low, high) of the light's highlight alone, Ks * s^p / attenuation, over the box: light_range's terms."""
     if specular <= 0.0:
         return 0.0, 0.0
-    nearest, farthest, _, _, specular_low, specular_high = _factors(lights, j, boxes, c, specular, power, plane_y,
-                                                                    True)
+    nearest, farthest, _, _, specular_low, specular_high, _ = _factors(lights, j, boxes, c, specular, power,
+                                                                       plane_y, True)
     constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
     high = _light_over(0.0, 0.0, 0.0, specular, specular_high, constant, linear, exp, nearest)
     low = _light_over(0.0, 0.0, 0.0, specular, specular_low, constant, linear, exp, farthest)
@@ -243,8 +245,8 @@ def node_range(nodes: np.ndarray, k: int, boxes: np.ndarray, c: int, specular: f
         mz = 0.5 * (nodes[k, NODE_Z0] + nodes[k, NODE_Z1])
         ex, ey, ez = nodes[k, NODE_X1] - mx, nodes[k, NODE_Y1] - my, nodes[k, NODE_Z1] - mz
         spread = math.sqrt(ex * ex + ey * ey + ez * ez)
-        specular_low, specular_high = _specular_over(boxes, c, boxes[c, BOX_CX] - mx, my - plane_y,
-                                                     boxes[c, BOX_CZ] - mz, spread, power, True)
+        specular_low, specular_high, _ = _specular_over(boxes, c, boxes[c, BOX_CX] - mx, my - plane_y,
+                                                        boxes[c, BOX_CZ] - mz, spread, power, True)
         if h1 < 0.0:
             specular_high = 0.0
         if not h0 > 0.0:
@@ -295,7 +297,10 @@ def _peak(m: float, a: float, b: float) -> float:
     """The largest s^a (1 - s^2)^b for s in [0, m] (a >= 0, b > 0): it rises up to s^2 = a / (a + 2b) and falls
     after, so it is at the smaller of m and that point (rounded up by SLACK, as every bound of s)."""
     s = min(m, math.sqrt(a / (a + 2.0 * b)))
-    return _power(s, a) * math.pow(max(1.0 - s * s, 0.0), b) * (1.0 + 1e-12) + SLACK
+    rest = max(1.0 - s * s, 0.0)
+    # the two exponents _curvature_from asks for without pow (a few ulps, which the rounding up covers)
+    lowered = rest if b == 1.0 else (math.sqrt(rest) if b == 0.5 else math.pow(rest, b))
+    return _power(s, a) * lowered * (1.0 + 1e-12) + SLACK
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
@@ -304,16 +309,15 @@ def curvature_cost(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specul
     """Bound of how far the bilinear interpolation of the light's exact values at the box's four corners is from
     the light over the box, before its colour and the texture (_curvature_from with the box's nearest distance
     and highlight bound)."""
-    h = lights[j, LIGHT_Y] - plane_y
-    specular_high = _specular_range(lights, j, boxes, c, h, power, False)[1] if specular > 0.0 else 0.0
-    return _curvature_from(lights, j, boxes, c, specular, power, plane_y, eye, _nearest(lights, j, boxes, c, h),
-                           specular_high)
+    nearest, _, _, _, _, _, cosine = _factors(lights, j, boxes, c, specular, power, plane_y, False)
+    return _curvature_from(lights, j, boxes, c, specular, power, plane_y, eye, nearest, cosine)
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
 def _curvature_from(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specular: float, power: float,
-                    plane_y: float, eye: np.ndarray, d: float, specular_high: float) -> float:
-    """curvature_cost given the light's nearest distance d to the box and the bound of s^p over it.
+                    plane_y: float, eye: np.ndarray, d: float, m: float) -> float:
+    """curvature_cost given the light's nearest distance d to the box and m, the bound of s over it where the
+    highlight is added (0 where it is not: _factors).
 
     The interpolation along x, then along z, is each off by at most its edge^2 / 8 times the second derivative
     along it, so the bilinear one by (dx^2 + dz^2) / 8 times a bound H of the light's second derivative along a
@@ -343,7 +347,7 @@ def _curvature_from(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specu
     diffuse_factor = min(h / d, 1.0)
     d1, d2 = h / (d * d), 3.0 * h / (d * d * d)
     bound += lights[j, LIGHT_DIFFUSE] * (d2 * q + 2.0 * d1 * q1 + diffuse_factor * q2)
-    if specular > 0.0 and specular_high > 0.0:
+    if specular > 0.0 and m > 0.0:
         if not power >= 2.0:
             return np.inf
         ex = max(max(boxes[c, BOX_X0] - eye[0], eye[0] - boxes[c, BOX_X1]), 0.0)
@@ -352,8 +356,6 @@ def _curvature_from(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, specu
         eye_near = math.sqrt(ex * ex + ey * ey + ez * ez)
         if not eye_near > 0.0:
             return np.inf
-        # m, the bound of s, from that of s^p (rounded up: SLACK)
-        m = min(math.pow(specular_high, 1.0 / power) * (1.0 + 1e-12) + SLACK, 1.0)
         a1 = 1.0 / eye_near + 1.0 / d
         b2 = 4.0 / (eye_near * eye_near) + 4.0 / (d * d)
         top = _power(m, power - 1.0)  # m^(p-1)
@@ -371,7 +373,7 @@ def light_range_and_curvature(lights: np.ndarray, j: int, boxes: np.ndarray, c: 
                               plane_y: float, eye: np.ndarray, trivial: float) -> tuple[float, float, float]:
     """(low, high) as light_range (with its low) and curvature_cost, sharing the distance and highlight bounds;
     the curvature is not worked out (inf) where the light's constant costs at most `trivial`."""
-    nearest, farthest, diffuse_low, diffuse_high, specular_low, specular_high = _factors(
+    nearest, farthest, diffuse_low, diffuse_high, specular_low, specular_high, cosine = _factors(
         lights, j, boxes, c, specular, power, plane_y, True)
     constant, linear, exp = lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP]
     ambient, diffuse = lights[j, LIGHT_AMBIENT], lights[j, LIGHT_DIFFUSE]
@@ -380,7 +382,7 @@ def light_range_and_curvature(lights: np.ndarray, j: int, boxes: np.ndarray, c: 
     low = min(low * LOW_SAFETY, high)
     if lights[j, LIGHT_CHANNEL] * (high - low) * 0.5 <= trivial:
         return low, high, np.inf
-    return low, high, _curvature_from(lights, j, boxes, c, specular, power, plane_y, eye, nearest, specular_high)
+    return low, high, _curvature_from(lights, j, boxes, c, specular, power, plane_y, eye, nearest, cosine)
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
@@ -514,10 +516,10 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
     start = np.empty(m, np.int64)
     total, widest = 0, 0
     for c in range(m):
-        start[c] = total
         total += parent_count[parent_of[c]]
         widest = max(widest, parent_count[parent_of[c]])
-    kept = np.empty(total, np.int64)
+    kept = np.empty(total, np.int64)  # room for every light weighed; each box's list follows the last one's
+    written = 0
     count = np.zeros(m, np.int64)
     plain = np.zeros(m, np.int64)
     spent = np.zeros(m)
@@ -575,6 +577,7 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
                     far[c, channel] += value * lights[j, LIGHT_RED + channel]
                 far[c, 3] += value
         spent[c] = used
+        start[c] = written
         k = 0
         for i in range(n):
             if not left_out[i] and not without[i]:
@@ -586,7 +589,8 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
                 k += 1
                 plain[c] += 1
         count[c] = k
-    return start, count, kept, plain, spent, far, corners
+        written += k
+    return start, count, kept[:written], plain, spent, far, corners
 
 
 @njit(cache=CACHE, error_model="numpy", nogil=True)
@@ -602,46 +606,71 @@ def farthest_reach(lights: np.ndarray, boxes: np.ndarray, start: np.ndarray, cou
     return reach
 
 
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def _plane_box(corners: np.ndarray, plane_y: float, rect: np.ndarray, box: np.ndarray) -> bool:
+    """The box around the points where a frustum's twelve edges (corners: 2 (y) x 2 (x) x 2 (near, far) x 3) meet
+    the plane y = plane_y (and its corners on it), cut to rect (x0, z0, x1, z1), into box; False where it sees
+    none of it."""
+    low_x = low_z = np.inf
+    high_x = high_z = -np.inf
+    for a in range(2):
+        for b in range(2):
+            for k in range(2):
+                # each edge once: from this corner along each index that is 0 here
+                for axis in range(3):
+                    if (a, b, k)[axis] == 1:
+                        continue
+                    a2, b2, k2 = a + (axis == 0), b + (axis == 1), k + (axis == 2)
+                    hs = corners[a, b, k, 1] - plane_y
+                    he = corners[a2, b2, k2, 1] - plane_y
+                    for end, h in ((0, hs), (1, he)):  # a corner on the plane
+                        if h == 0.0:
+                            p = corners[a2, b2, k2] if end else corners[a, b, k]
+                            low_x, high_x = min(low_x, p[0]), max(high_x, p[0])
+                            low_z, high_z = min(low_z, p[2]), max(high_z, p[2])
+                    if (hs <= 0.0) != (he <= 0.0):  # the edge crosses the plane
+                        t = hs / (hs - he)
+                        x = corners[a, b, k, 0] + t * (corners[a2, b2, k2, 0] - corners[a, b, k, 0])
+                        z = corners[a, b, k, 2] + t * (corners[a2, b2, k2, 2] - corners[a, b, k, 2])
+                        low_x, high_x = min(low_x, x), max(high_x, x)
+                        low_z, high_z = min(low_z, z), max(high_z, z)
+    x0, z0 = max(low_x, rect[0]), max(low_z, rect[1])
+    x1, z1 = min(high_x, rect[2]), min(high_z, rect[3])
+    if x0 <= x1 and z0 <= z1:
+        box[0], box[1], box[2], box[3] = x0, z0, x1, z1
+        return True
+    return False
+
+
 @njit(cache=CACHE, error_model="numpy", nogil=True)
-def plane_boxes(corners: np.ndarray, plane_y: float, rect: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per tile (corners: rows x columns x 2 (y) x 2 (x) x 2 (near, far) x 3, budget.ground_footprints), the box
-    around the points where its frustum's twelve edges meet the plane y = plane_y (and the corners on it), cut
-    to rect (x0, z0, x1, z1); zeros and False where the tile sees none of it."""
-    rows, columns = corners.shape[0], corners.shape[1]
+def grid_plane_boxes(inverse: np.ndarray, x_ndc: np.ndarray, y_ndc: np.ndarray, plane_y: float,
+                     rect: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per tile of a grid, _plane_box (zeros and False where it sees none of the plane), its frustum unprojected
+    here (inverse: the view-projection's inverse; x_ndc: columns x 2 and y_ndc: rows x 2, each tile's edges in
+    normalised device coordinates, on the near and far planes) without holding every corner at once. A tile whose
+    corners are not all finite (float64 could not unproject them) is given all of rect."""
+    rows, columns = len(y_ndc), len(x_ndc)
     box = np.zeros((rows, columns, 4))
     sees = np.zeros((rows, columns), np.bool_)
+    corners = np.empty((2, 2, 2, 3))
     for r in range(rows):
         for c in range(columns):
-            low_x = low_z = np.inf
-            high_x = high_z = -np.inf
+            finite = True
             for a in range(2):
                 for b in range(2):
                     for k in range(2):
-                        # each edge once: from this corner along each index that is 0 here
-                        for axis in range(3):
-                            if (a, b, k)[axis] == 1:
-                                continue
-                            a2, b2, k2 = a + (axis == 0), b + (axis == 1), k + (axis == 2)
-                            hs = corners[r, c, a, b, k, 1] - plane_y
-                            he = corners[r, c, a2, b2, k2, 1] - plane_y
-                            for end, h in ((0, hs), (1, he)):  # a corner on the plane
-                                if h == 0.0:
-                                    p = corners[r, c, a2, b2, k2] if end else corners[r, c, a, b, k]
-                                    low_x, high_x = min(low_x, p[0]), max(high_x, p[0])
-                                    low_z, high_z = min(low_z, p[2]), max(high_z, p[2])
-                            if (hs <= 0.0) != (he <= 0.0):  # the edge crosses the plane
-                                t = hs / (hs - he)
-                                x = corners[r, c, a, b, k, 0] + t * (corners[r, c, a2, b2, k2, 0]
-                                                                     - corners[r, c, a, b, k, 0])
-                                z = corners[r, c, a, b, k, 2] + t * (corners[r, c, a2, b2, k2, 2]
-                                                                     - corners[r, c, a, b, k, 2])
-                                low_x, high_x = min(low_x, x), max(high_x, x)
-                                low_z, high_z = min(low_z, z), max(high_z, z)
-            x0, z0 = max(low_x, rect[0]), max(low_z, rect[1])
-            x1, z1 = min(high_x, rect[2]), min(high_z, rect[3])
-            if x0 <= x1 and z0 <= z1:
-                box[r, c, 0], box[r, c, 1], box[r, c, 2], box[r, c, 3] = x0, z0, x1, z1
+                        x, y, z = x_ndc[c, b], y_ndc[r, a], -1.0 if k == 0 else 1.0
+                        w = inverse[3, 0] * x + inverse[3, 1] * y + inverse[3, 2] * z + inverse[3, 3]
+                        for i in range(3):
+                            value = (inverse[i, 0] * x + inverse[i, 1] * y + inverse[i, 2] * z
+                                     + inverse[i, 3]) / w
+                            corners[a, b, k, i] = value
+                            finite = finite and np.isfinite(value)
+            if not finite:
+                box[r, c, 0], box[r, c, 1], box[r, c, 2], box[r, c, 3] = rect[0], rect[1], rect[2], rect[3]
                 sees[r, c] = True
+            else:
+                sees[r, c] = _plane_box(corners, plane_y, rect, box[r, c])
     return box, sees
 
 
@@ -689,6 +718,6 @@ def warm() -> None:
                   0.0, approximate, approximate, approximate, np.ones(3))
     highlight_ranges(lights, boxes, index, index, 0.5, 16.0, 0.0)
     farthest_reach(lights, boxes, index, np.ones(1, np.int64), index, 1)
-    plane_boxes(np.zeros((1, 1, 2, 2, 2, 3)), 0.0, np.zeros(4))
+    grid_plane_boxes(np.eye(4), np.zeros((1, 2)), np.zeros((1, 2)), 0.0, np.zeros(4))
     lattice_bounds(np.zeros((3, 3)), np.zeros((1, 3), np.int64), np.ones((1, 4)), np.eye(3), np.arange(3),
                    np.array([[0, 1, 2, 0]]), 1.0)

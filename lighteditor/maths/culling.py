@@ -24,7 +24,7 @@ SUBPIXEL_BITS = 8
 asks for 4 at least). Renderer widens CENTRE_MARGIN for a context that reports fewer (fit_centre_margin)."""
 CENTRE_MARGIN = 2.0 ** -SUBPIXEL_BITS
 """Pixels added around the pixels' centres where a tile's ground box is that of the points its pixels shade
-(tile_corners(centres=True)). A rasterizer snaps the vertices to a grid of 2^-GL_SUBPIXEL_BITS pixels and
+(tile_edges(centres=True)). A rasterizer snaps the vertices to a grid of 2^-GL_SUBPIXEL_BITS pixels and
 interpolates over the snapped triangle, so a fragment gets the position the exact triangle has within half a
 step (per axis) of its pixel's centre; a whole step covers that twice, and float32's interpolation (about 1e-4
 of a pixel, vertices of up to a few hundred units camera-relative) besides (docs/light-tree.md)."""
@@ -151,24 +151,33 @@ def tile_footprints(view_projection: np.ndarray, plane_y: float, size: tuple[int
     return _tile_rays(view_projection, plane_y, size, tile)
 
 
-def tile_corners(view_projection: np.ndarray, size: tuple[int, int], tile: int, centres: bool = False) -> np.ndarray:
-    """Per tile widened by PIXEL_MARGIN, its frustum's corners: rows x columns x 2 (y) x 2 (x) x 2 (near, far) x 3.
-    centres: the frustum through the tile's pixels' centres widened by CENTRE_MARGIN instead (what its fragments
-    shade: a small tile towards the horizon sees a strip of the ground a few pixels deep, not three more)."""
+def tile_edges(size: tuple[int, int], tile: int, centres: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Per column and per row of tiles widened by PIXEL_MARGIN, its two edges in normalised device coordinates
+    (columns x 2, rows x 2; rows from the bottom, as gl_FragCoord). centres: the edges of the tile's pixels'
+    centres widened by CENTRE_MARGIN instead (what its fragments shade: a small tile towards the horizon sees a
+    strip of the ground a few pixels deep, not three more)."""
     columns, rows = tiles_for(size, tile)
     width, height = size
     margin = (np.array([0.5 - CENTRE_MARGIN, tile - 0.5 + CENTRE_MARGIN]) if centres
               else np.array([-PIXEL_MARGIN, tile + PIXEL_MARGIN]))
     x = np.arange(columns)[:, None] * tile + margin[None, :]
     y = np.arange(rows)[:, None] * tile + margin[None, :]
+    return 2.0 * x / width - 1.0, 2.0 * y / height - 1.0
+
+
+def tile_corners(view_projection: np.ndarray, size: tuple[int, int], tile: int) -> np.ndarray:
+    """Per tile widened by PIXEL_MARGIN (tile_edges), its frustum's corners: rows x columns x 2 (y) x 2 (x) x 2
+    (near, far) x 3."""
+    x_ndc, y_ndc = tile_edges(size, tile)
+    rows, columns = len(y_ndc), len(x_ndc)
     ndc = np.empty((rows, columns, 2, 2, 2, 4))  # row, column, corner y, corner x, near/far, xyzw
-    ndc[..., 0] = (2.0 * x / width - 1.0)[None, :, None, :, None]
-    ndc[..., 1] = (2.0 * y / height - 1.0)[:, None, :, None, None]
+    ndc[..., 0] = x_ndc[None, :, None, :, None]
+    ndc[..., 1] = y_ndc[:, None, :, None, None]
     ndc[..., 2] = np.array([-1.0, 1.0])  # the corner's points on the near and far planes
     ndc[..., 3] = 1.0
     points = ndc @ np.linalg.inv(view_projection).T
     # w rounds to 0 where float64 cannot unproject a plane (far/near past ~1e16: the far one, camera-relative):
-    # the corner is then not finite, and both callers treat such a tile as seeing any of the ground.
+    # the corner is then not finite, and the callers treat such a tile as seeing any of the ground.
     with np.errstate(divide="ignore", invalid="ignore"):
         return points[..., :3] / points[..., 3:]
 
