@@ -270,10 +270,25 @@ def light_value(lights: np.ndarray, j: int, x: float, z: float, plane_y: float, 
                 power: float) -> float:
     """The light's exact (Ka + Kd * D + Ks * S) / attenuation at the ground point (x, plane_y, z), before its
     colour and the texture, as lighting.fs and the float64 reference compute it (a bilinear far light's corners)."""
+    ux, uy, uz = eye[0] - x, eye[1] - plane_y, eye[2] - z
+    to_eye = math.sqrt(ux * ux + uy * uy + uz * uz)
+    if to_eye > 0.0:
+        ux, uy, uz = ux / to_eye, uy / to_eye, uz / to_eye
+    else:  # the eye on the point: no highlight (s = 0)
+        ux = uy = uz = 0.0
+    return light_value_seen(lights, j, x, z, plane_y, ux, uy, uz, specular, power)
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def light_value_seen(lights: np.ndarray, j: int, x: float, z: float, plane_y: float, ux: float, uy: float,
+                     uz: float, specular: float, power: float) -> float:
+    """light_value given (ux, uy, uz), the unit vector from the point towards the eye (zeros where the eye is on
+    it): the same for every light at a point, so a box's corners work it out once (corner_views)."""
     lx, ly, lz = x - lights[j, LIGHT_X], plane_y - lights[j, LIGHT_Y], z - lights[j, LIGHT_Z]
     distance = math.sqrt(lx * lx + ly * ly + lz * lz)
     if distance > 0.0:
-        lx, ly, lz = lx / distance, ly / distance, lz / distance
+        inverse = 1.0 / distance
+        lx, ly, lz = lx * inverse, ly * inverse, lz * inverse
     else:  # a light on the surface shines straight down the normal
         lx, ly, lz = 0.0, -1.0, 0.0
     diffuse_factor = -ly
@@ -281,13 +296,10 @@ def light_value(lights: np.ndarray, j: int, x: float, z: float, plane_y: float, 
     if diffuse_factor > 0.0:
         strength += lights[j, LIGHT_DIFFUSE] * diffuse_factor
         if specular > 0.0:
-            vx, vy, vz = eye[0] - x, eye[1] - plane_y, eye[2] - z
-            to_eye = math.sqrt(vx * vx + vy * vy + vz * vz)
-            if to_eye > 0.0:
-                # reflect(L, N) with N = +y flips L's y; L is unit, so is its reflection
-                s = (vx * lx - vy * ly + vz * lz) / to_eye
-                if s > 0.0:
-                    strength += specular * _power(s, power)
+            # reflect(L, N) with N = +y flips L's y; L is unit, so is its reflection
+            s = ux * lx - uy * ly + uz * lz
+            if s > 0.0:
+                strength += specular * _power(s, power)
     return strength / max(_polynomial(lights[j, LIGHT_CONSTANT], lights[j, LIGHT_LINEAR], lights[j, LIGHT_EXP],
                                       distance), ATTENUATION_FLOOR)
 
@@ -386,14 +398,30 @@ def light_range_and_curvature(lights: np.ndarray, j: int, boxes: np.ndarray, c: 
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
-def add_corners(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, plane_y: float, eye: np.ndarray,
-                specular: float, power: float, corners: np.ndarray) -> None:
-    """Adds the light's exact value (RGB, and colourless fourth) at the box's corners to corners[c] (4 corners:
-    (x0, z0), (x1, z0), (x0, z1), (x1, z1), by 4 channels)."""
+def corner_views(boxes: np.ndarray, c: int, plane_y: float, eye: np.ndarray, views: np.ndarray) -> None:
+    """Per corner of box c ((x0, z0), (x1, z0), (x0, z1), (x1, z1)), its x, z and the unit vector towards the eye
+    (light_value's), into views (4 x 5): what add_corners shares between the lights."""
     for corner in range(4):
         x = boxes[c, BOX_X1] if corner & 1 else boxes[c, BOX_X0]
         z = boxes[c, BOX_Z1] if corner & 2 else boxes[c, BOX_Z0]
-        value = light_value(lights, j, x, z, plane_y, eye, specular, power)
+        ux, uy, uz = eye[0] - x, eye[1] - plane_y, eye[2] - z
+        to_eye = math.sqrt(ux * ux + uy * uy + uz * uz)
+        if to_eye > 0.0:
+            ux, uy, uz = ux / to_eye, uy / to_eye, uz / to_eye
+        else:
+            ux = uy = uz = 0.0
+        views[corner, 0], views[corner, 1] = x, z
+        views[corner, 2], views[corner, 3], views[corner, 4] = ux, uy, uz
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def add_corners(lights: np.ndarray, j: int, views: np.ndarray, plane_y: float, specular: float, power: float,
+                corners: np.ndarray, c: int) -> None:
+    """Adds the light's exact value (RGB, and colourless fourth) at the box's corners (views: corner_views') to
+    corners[c] (4 corners by 4 channels)."""
+    for corner in range(4):
+        value = light_value_seen(lights, j, views[corner, 0], views[corner, 1], plane_y, views[corner, 2],
+                                 views[corner, 3], views[corner, 4], specular, power)
         for channel in range(3):
             corners[c, corner, channel] += value * lights[j, LIGHT_RED + channel]
         corners[c, corner, 3] += value
@@ -526,6 +554,7 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
     far = np.zeros((m, 4))
     corners = np.zeros((m if bilinear else 0, 4, 4))
     exact = np.zeros(widest, np.bool_)  # bilinear: this light is added through its corners' exact values
+    views = np.zeros((4, 5))  # bilinear: the box's corners and their directions towards the eye
     cost, middle, scratch = np.empty(widest), np.empty(widest), np.empty(widest)
     highlight_middle = np.empty(widest)
     kept_cost, at = np.empty(widest), np.empty(widest, np.int64)
@@ -567,9 +596,11 @@ def leave_out(lights: np.ndarray, boxes: np.ndarray, parent_of: np.ndarray, pare
             used += cheapest_within(kept_cost, k, limit - used, scratch, kept_without)
             for q in range(k):
                 without[at[q]] = kept_without[q]
+        if bilinear:
+            corner_views(boxes, c, plane_y, eye, views)
         for i in range(n):
             if bilinear and left_out[i] and exact[i]:
-                add_corners(lights, parent_lights[first + i], boxes, c, plane_y, eye, specular, power, corners)
+                add_corners(lights, parent_lights[first + i], views, plane_y, specular, power, corners, c)
             elif approximate and (left_out[i] or without[i]):
                 value = middle[i] if left_out[i] else highlight_middle[i]
                 j = parent_lights[first + i]
