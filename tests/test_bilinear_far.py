@@ -7,9 +7,11 @@ image within one step of the reference and within B/255 of forward."""
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import replace
 from types import SimpleNamespace
 
+import moderngl
 import numpy as np
 import pytest
 from scene_edits import with_light, with_part
@@ -134,8 +136,9 @@ def test_small_tiles_ground_boxes_are_their_pixels_centres_and_lie_in_their_tile
     scene = CASES["bench-horizon"]()
     frame = frame_inputs(scene, LightTable.from_scene(scene), SIZE, 0.0)
     args = (frame.view_projection, frame.ground_world[:3, 3], scene.ground.size, SIZE)
-    for tiles in (budget.ground_footprints(*args, 16), budget.ground_footprints(*args, 16, centres=True)):
-        small = budget.ground_footprints(*args, 2, centres=True)
+    margin = culling.CENTRE_MARGIN
+    for tiles in (budget.ground_footprints(*args, 16), budget.ground_footprints(*args, 16, margin)):
+        small = budget.ground_footprints(*args, 2, margin)
         rows, columns = np.nonzero(small.sees_ground)
         box, tile = small.box[rows, columns], tiles.box[rows // 8, columns // 8]
         assert tiles.sees_ground[rows // 8, columns // 8].all()
@@ -163,12 +166,95 @@ def test_the_centres_margin_is_the_rasterizers_subpixel_step_and_only_ever_widen
     scene = CASES["bench-horizon"]()
     frame = frame_inputs(scene, LightTable.from_scene(scene), SIZE, 0.0)
     args = (frame.view_projection, frame.ground_world[:3, 3], scene.ground.size, SIZE, 2)
-    wide = budget.ground_footprints(*args, centres=True).box
-    monkeypatch.setattr(culling, "CENTRE_MARGIN", 1 / 256)
-    narrow = budget.ground_footprints(*args, centres=True).box
-    seen = budget.ground_footprints(*args, centres=True).sees_ground
+    wide = budget.ground_footprints(*args, 1 / 16).box
+    narrow = budget.ground_footprints(*args, 1 / 256).box
+    seen = budget.ground_footprints(*args, 1 / 256).sees_ground
     assert (wide[seen][:, :2] <= narrow[seen][:, :2]).all() and (wide[seen][:, 2:] >= narrow[seen][:, 2:]).all()
     assert (wide[seen][:, 3] - wide[seen][:, 1] > narrow[seen][:, 3] - narrow[seen][:, 1] + 1e-9).mean() > 0.9
+    # every level of a binning takes the margin in force when it began
+    monkeypatch.setattr(budget, "_footprints", OrderedDict())
+    frame_budget(scene, frame, 0.5, 16, approximate=True, bilinear=True)
+    assert {(key[4], key[5]) for key in budget._footprints} == {(16 * scale, 1 / 16) for scale, _ in budget.LEVELS}
+
+
+SHADED_POINT = """#version 330 core
+in vec3 WorldPos0;
+out vec4 FragColor;
+void main() { FragColor = vec4(WorldPos0, 1.0); }
+"""
+
+
+def _shaded_points(renderer, scene, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, object]:
+    """Where the GPU shades each ground pixel: the tutorial's vertex shader over the ground's triangles, writing
+    the interpolated WorldPos0 to a float target. (rows from the bottom, columns, points), and the frame."""
+    from lighteditor.gpu.resources import ground_mesh_data, vertex_format
+    from lighteditor.gpu.uniforms import set_scene_uniforms
+
+    ctx = renderer.ctx
+    program = ctx.program(vertex_shader=renderer.gpu.shaders.read("lighting.vs"), fragment_shader=SHADED_POINT)
+    frame = frame_inputs(scene, LightTable.from_scene(scene), size, 0.0)
+    set_scene_uniforms(program, scene, frame)
+    vertices, indices = ground_mesh_data(scene.ground.size, 1)  # the ground culled draws (draw_ground, one cell)
+    vertex_buffer, index_buffer = ctx.buffer(vertices.tobytes()), ctx.buffer(indices.tobytes())
+    vao = ctx.vertex_array(program, [(vertex_buffer, *vertex_format(program))], index_buffer=index_buffer,
+                           index_element_size=4)
+    colour = ctx.texture(size, 4, dtype="f4")
+    target = ctx.framebuffer([colour])
+    try:
+        target.use()
+        target.viewport = (0, 0, *size)
+        target.clear(0.0, 0.0, 0.0, 0.0)
+        ctx.enable_only(moderngl.CULL_FACE)  # the tutorial's state, as Renderer.draw sets it
+        vao.render(moderngl.TRIANGLES)
+        data = np.frombuffer(target.read(components=4, dtype="f4"), np.float32).reshape(size[1], size[0], 4)
+    finally:
+        renderer.gpu.park()  # a framebuffer is released only while unbound
+        for thing in (target, colour, vao, vertex_buffer, index_buffer, program):
+            thing.release()
+    rows, columns = np.nonzero(data[..., 3] > 0.0)
+    return rows, columns, data[rows, columns, :3].astype(np.float64), frame
+
+
+def _ground_around_the_eye(scene, side: float):
+    x, _, z = scene.camera.position
+    return replace(scene, ground=replace(scene.ground, origin=(x - side / 2, 0.0, z - side / 2), size=(side, side)))
+
+
+def _low_eye_over_a_large_ground():
+    """The bench's view from above brought down to 1 unit over a 500-unit ground."""
+    scene = CASES["bench-above"]()
+    camera = scene.camera
+    (x, height, z), (tx, ty, tz) = camera.position, camera.target
+    low = replace(camera, position=(x, 1.0, z), target=(tx, ty / height, tz), near=min(camera.near, 0.25))
+    return _ground_around_the_eye(replace(scene, camera=low), 500.0)
+
+
+def _a_far_larger_ground():
+    """The bench's view from above over a 16,000-unit ground."""
+    return _ground_around_the_eye(CASES["bench-above"](), 16000.0)
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", ["bench-horizon", "bench-above", "low-eye", "large-ground"])
+def test_every_fragment_is_shaded_inside_its_tiles_ground_box(renderer, name):
+    """The premise of every budget: the point the GPU shades for a pixel (its interpolated WorldPos0, read back
+    from a float target) lies in its tile's ground box, for the boxes of the pixels' centres (1-, 2- and 16-pixel
+    tiles, CENTRE_MARGIN) and the frustum's (16 pixels). A low eye over a 500-unit ground and a 16,000-unit
+    ground are where float32's rounding of the ground's coordinates outgrows a 1/256-pixel margin
+    (culling.WORLD_ROUNDING covers it)."""
+    size = (1280, 720)  # small pixels: where the rounding in world units outgrows the margin in pixels
+    scene = {"low-eye": _low_eye_over_a_large_ground, "large-ground": _a_far_larger_ground}.get(name, CASES.get(name))()
+    rows, columns, points, frame = _shaded_points(renderer, scene, size)
+    assert len(points) > size[0] * size[1] // 4
+    args = (frame.view_projection, frame.ground_world[:3, 3], scene.ground.size, size)
+    for tile, margin in ((1, culling.CENTRE_MARGIN), (2, culling.CENTRE_MARGIN), (16, culling.CENTRE_MARGIN),
+                         (16, None)):
+        prints = budget.ground_footprints(*args, tile, margin)
+        assert prints.sees_ground[rows // tile, columns // tile].all(), (name, tile)
+        box = prints.box[rows // tile, columns // tile]
+        x, z = points[:, 0], points[:, 2]
+        outside = np.maximum.reduce([box[:, 0] - x, x - box[:, 2], box[:, 1] - z, z - box[:, 3]])
+        assert (outside <= 0.0).all(), (name, tile, margin, int((outside > 0).sum()), float(outside.max()))
 
 
 @pytest.mark.gl

@@ -89,8 +89,8 @@ def _power(base: float, exponent: float) -> float:
 @njit(cache=CACHE, error_model="numpy", inline="always")
 def _specular_range(lights: np.ndarray, j: int, boxes: np.ndarray, c: int, h: float, power: float,
                     with_low: bool) -> tuple[float, float, float]:
-    """(Least, largest) s^p over the box, and the largest s: s = dot(V, R), V towards the eye, R the mirror image's
-    ray.
+    """Bounds of s^p over the box (least, largest), and the upper bound of s they come from: s = dot(V, R), V
+    towards the eye, R the mirror image's ray.
 
     Every point of a box lies within `radius` of its centre c, so the direction from a point X to any of them is
     within beta = asin(radius / |c - X|) of the direction to c (every direction where X is within the ball).

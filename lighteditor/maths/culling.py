@@ -13,6 +13,7 @@ Coordinates are the frame's (camera-relative by default): `view_projection` maps
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,18 +25,30 @@ SUBPIXEL_BITS = 8
 asks for 4 at least). Renderer widens CENTRE_MARGIN for a context that reports fewer (fit_centre_margin)."""
 CENTRE_MARGIN = 2.0 ** -SUBPIXEL_BITS
 """Pixels added around the pixels' centres where a tile's ground box is that of the points its pixels shade
-(tile_edges(centres=True)). A rasterizer snaps the vertices to a grid of 2^-GL_SUBPIXEL_BITS pixels and
+(tile_edges with centre_margin). A rasterizer snaps the vertices to a grid of 2^-GL_SUBPIXEL_BITS pixels and
 interpolates over the snapped triangle, so a fragment gets the position the exact triangle has within half a
 step (per axis) of its pixel's centre; a whole step covers that twice, and float32's interpolation (about 1e-4
 of a pixel, vertices of up to a few hundred units camera-relative) besides (docs/light-tree.md)."""
 
 
+WORLD_ROUNDING = 8.0 * 2.0**-24
+"""Every ground box (budget.ground_footprints) is widened on the ground by this times the largest coordinate of
+the ground's points (its farthest corner from the frame's origin: the eye, camera-relative): the point a fragment
+shades is off by the float32 rounding of its vertex (the mesh's position, gWorld's translation, their sum: three
+half-steps of 2^-23 of the coordinates) and of the interpolation (a few steps more), in world units, which no
+margin in pixels covers where a pixel's ground is small (a low eye, a large ground). Measured on llvmpipe: 1.7e-4
+units on a 16,000-unit ground seen from 24 up, a quarter of 2^-24 of that corner's distance
+(tests/test_bilinear_far.py reads back where fragments are shaded)."""
+_fit_lock = threading.Lock()  # the editor's window and its workers' contexts fit on their own threads
+
+
 def fit_centre_margin(subpixel_bits: int) -> None:
     """Widen CENTRE_MARGIN to a GL's subpixel grid where it is coarser than SUBPIXEL_BITS (at least GL's 4 bits
     assumed): a process's bins then hold on every context it draws with. Never narrowed: finer grids than 1/256
-    of a pixel would bring the margin near float32's rounding."""
+    of a pixel would bring the margin near float32's rounding. A binning reads the margin once (budget_bins)."""
     global CENTRE_MARGIN
-    CENTRE_MARGIN = max(CENTRE_MARGIN, 2.0 ** -min(max(int(subpixel_bits), 4), SUBPIXEL_BITS))
+    with _fit_lock:
+        CENTRE_MARGIN = max(CENTRE_MARGIN, 2.0 ** -min(max(int(subpixel_bits), 4), SUBPIXEL_BITS))
 
 
 @dataclass(frozen=True, slots=True)
@@ -151,14 +164,15 @@ def tile_footprints(view_projection: np.ndarray, plane_y: float, size: tuple[int
     return _tile_rays(view_projection, plane_y, size, tile)
 
 
-def tile_edges(size: tuple[int, int], tile: int, centres: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def tile_edges(size: tuple[int, int], tile: int,
+               centre_margin: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Per column and per row of tiles widened by PIXEL_MARGIN, its two edges in normalised device coordinates
-    (columns x 2, rows x 2; rows from the bottom, as gl_FragCoord). centres: the edges of the tile's pixels'
-    centres widened by CENTRE_MARGIN instead (what its fragments shade: a small tile towards the horizon sees a
-    strip of the ground a few pixels deep, not three more)."""
+    (columns x 2, rows x 2; rows from the bottom, as gl_FragCoord). With centre_margin (CENTRE_MARGIN as read
+    once by the binning): the edges of the tile's pixels' centres widened by that instead (what its fragments
+    shade: a small tile towards the horizon sees a strip of the ground a few pixels deep, not three more)."""
     columns, rows = tiles_for(size, tile)
     width, height = size
-    margin = (np.array([0.5 - CENTRE_MARGIN, tile - 0.5 + CENTRE_MARGIN]) if centres
+    margin = (np.array([0.5 - centre_margin, tile - 0.5 + centre_margin]) if centre_margin is not None
               else np.array([-PIXEL_MARGIN, tile + PIXEL_MARGIN]))
     x = np.arange(columns)[:, None] * tile + margin[None, :]
     y = np.arange(rows)[:, None] * tile + margin[None, :]
