@@ -7,6 +7,7 @@ image within one step of the reference and within B/255 of forward."""
 
 from __future__ import annotations
 
+import math
 from collections import OrderedDict
 from dataclasses import replace
 from types import SimpleNamespace
@@ -184,7 +185,7 @@ void main() { FragColor = vec4(WorldPos0, 1.0); }
 """
 
 
-def _shaded_points(renderer, scene, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, object]:
+def _shaded_points(renderer, scene, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, object]:
     """Where the GPU shades each ground pixel: the tutorial's vertex shader over the ground's triangles, writing
     the interpolated WorldPos0 to a float target. (rows from the bottom, columns, points), and the frame."""
     from lighteditor.gpu.resources import ground_mesh_data, vertex_format
@@ -234,16 +235,33 @@ def _a_far_larger_ground():
     return _ground_around_the_eye(CASES["bench-above"](), 16000.0)
 
 
+def _looking_at_the_ground_edge(side: float, pitch: float):
+    """From 24 units over the middle of a ground `side` across, `pitch` degrees down, its far edge in view."""
+    scene = CASES["bench-above"]()
+    eye = (side / 2, 24.0, side / 2)
+    yaw, down = math.radians(23.0), math.radians(pitch)
+    ahead = (math.sin(yaw) * math.cos(down), -math.sin(down), math.cos(yaw) * math.cos(down))
+    camera = replace(scene.camera, position=eye, target=tuple(e + 10.0 * a for e, a in zip(eye, ahead, strict=True)),
+                     near=0.5, far=3.0 * side)
+    return replace(scene, camera=camera, ground=replace(scene.ground, origin=(0.0, 0.0, 0.0), size=(side, side)))
+
+
+SHADED_SCENES = {"low-eye": _low_eye_over_a_large_ground, "large-ground": _a_far_larger_ground,
+                 "ground-edge": lambda: _looking_at_the_ground_edge(500.0, 20.0),
+                 "far-ground-edge": lambda: _looking_at_the_ground_edge(16000.0, 5.0)}
+
+
 @pytest.mark.gl
-@pytest.mark.parametrize("name", ["bench-horizon", "bench-above", "low-eye", "large-ground"])
+@pytest.mark.parametrize("name", ["bench-horizon", "bench-above", *SHADED_SCENES])
 def test_every_fragment_is_shaded_inside_its_tiles_ground_box(renderer, name):
     """The premise of every budget: the point the GPU shades for a pixel (its interpolated WorldPos0, read back
     from a float target) lies in its tile's ground box, for the boxes of the pixels' centres (1-, 2- and 16-pixel
     tiles, CENTRE_MARGIN) and the frustum's (16 pixels). A low eye over a 500-unit ground and a 16,000-unit
     ground are where float32's rounding of the ground's coordinates outgrows a 1/256-pixel margin
-    (culling.WORLD_ROUNDING covers it)."""
+    (culling.WORLD_ROUNDING covers it); a ground's far edge in view is where fragments are shaded off the ground
+    (culling.edge_reach covers it)."""
     size = (1280, 720)  # small pixels: where the rounding in world units outgrows the margin in pixels
-    scene = {"low-eye": _low_eye_over_a_large_ground, "large-ground": _a_far_larger_ground}.get(name, CASES.get(name))()
+    scene = SHADED_SCENES.get(name, CASES.get(name))()
     rows, columns, points, frame = _shaded_points(renderer, scene, size)
     assert len(points) > size[0] * size[1] // 4
     args = (frame.view_projection, frame.ground_world[:3, 3], scene.ground.size, size)

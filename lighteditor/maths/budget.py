@@ -95,25 +95,28 @@ class Footprints:
 
 
 def ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
-                      size: tuple[int, int], tile: int, centre_margin: float | None = None) -> Footprints:
+                      size: tuple[int, int], tile: int, centre_margin: float | None = None,
+                      snap: float | None = None) -> Footprints:
     """Per tile, the box around where its frustum (widened by a pixel, near to far plane) meets the ground plane,
-    cut to the ground's rectangle, then widened by the float32 rounding of the ground's coordinates
-    (culling.WORLD_ROUNDING; read-only arrays); centre_margin as culling.tile_edges'. The frustum is convex and
-    bounded, so that region is the convex hull of the points where its edges cross the plane: exact and finite
-    also for tiles over the horizon (budget_kernel.grid_plane_boxes).
+    cut to the ground's rectangle grown by how far beyond it a fragment may be shaded (culling.edge_reach for a
+    subpixel step of `snap`, CENTRE_MARGIN by default), then widened by the float32 rounding of the ground's
+    coordinates (culling.WORLD_ROUNDING; read-only arrays); centre_margin as culling.tile_edges'. The frustum is
+    convex and bounded, so that region is the convex hull of the points where its edges cross the plane: exact
+    and finite also for tiles over the horizon (budget_kernel.grid_plane_boxes).
 
     Kept for the last few views: they depend on the view, the ground and the size only, and a clip of moving lights
     seen from a still camera bins every frame at the same view (half of a few lights' binning, about 4 ms a frame
     at 960x600 on torches)."""
     view_projection = np.asarray(view_projection, dtype=np.float64)
+    snap = culling.CENTRE_MARGIN if snap is None else snap
     key = (view_projection.tobytes(), tuple(map(float, ground_origin)), tuple(map(float, ground_size)),
-           tuple(size), tile, centre_margin)
+           tuple(size), tile, centre_margin, snap, culling.WORLD_ROUNDING)
     with _footprints_lock:
         kept = _footprints.get(key)
         if kept is not None:
             _footprints.move_to_end(key)
             return kept
-    prints = _ground_footprints(view_projection, ground_origin, ground_size, size, tile, centre_margin)
+    prints = _ground_footprints(view_projection, ground_origin, ground_size, size, tile, centre_margin, snap)
     prints.box.setflags(write=False)
     prints.sees_ground.setflags(write=False)
     with _footprints_lock:
@@ -129,16 +132,20 @@ _footprints_lock = threading.Lock()  # the editor bins in more than one worker
 
 
 def _ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
-                       size: tuple[int, int], tile: int, centre_margin: float | None = None) -> Footprints:
+                       size: tuple[int, int], tile: int, centre_margin: float | None = None,
+                       snap: float = 2.0**-8) -> Footprints:
     rect = np.array([ground_origin[0], ground_origin[2], ground_origin[0] + ground_size[0],
                      ground_origin[2] + ground_size[1]], dtype=np.float64)
     x_ndc, y_ndc = tile_edges(size, tile, centre_margin)
+    # Fragments just outside the rectangle's projection are shaded off it (edge_reach): the cut is that much
+    # wider, the same for every tile, so that a tile's box still lies within its parent's.
+    reach = culling.edge_reach(view_projection, ground_origin, ground_size, size, snap)
+    cut = rect + np.array([-reach, -reach, reach, reach])
     # A near so small against far that float64 cannot unproject the frustum's corners (w rounds to 0): such a
     # tile may see any of the ground, so the kernel gives it all of it.
     box, sees = _kernel().grid_plane_boxes(np.linalg.inv(view_projection), x_ndc, y_ndc, float(ground_origin[1]),
-                                           rect)
-    # Not cut to the rectangle again: a fragment rounded just off the ground is still in its box. Every box
-    # grows alike, so a tile's still lies within its parent's.
+                                           cut)
+    # Every box grows alike, so a tile's still lies within its parent's.
     corners = np.array([[x, ground_origin[1], z] for x in rect[::2] for z in rect[1::2]])
     rounding = culling.WORLD_ROUNDING * float(np.sqrt((corners * corners).sum(axis=1)).max())
     box[sees] += np.array([-rounding, -rounding, rounding, rounding])
@@ -295,10 +302,12 @@ def budget_bins(inputs: BoundInputs, view_projection: np.ndarray, ground_origin:
     eye = np.asarray(inputs.eye, dtype=np.float64)
     # bilinear: the ground box of the pixels' centres (the points they shade), a sub-tile's within its tile's; the
     # margin read once, so that every level of this binning has the same (another context may widen it meanwhile)
-    centre_margin = culling.CENTRE_MARGIN if bilinear else None
+    snap = culling.CENTRE_MARGIN
+    centre_margin = snap if bilinear else None
     for scale, share in LEVELS:
         finest = scale == LEVELS[-1][0]
-        prints = ground_footprints(view_projection, ground_origin, ground_size, size, tile * scale, centre_margin)
+        prints = ground_footprints(view_projection, ground_origin, ground_size, size, tile * scale, centre_margin,
+                                   snap)
         level_columns = prints.box.shape[1]
         ys, xs = np.nonzero(prints.sees_ground)
         tiles = ys * level_columns + xs
@@ -412,7 +421,8 @@ def _split_finest(inputs: BoundInputs, view_projection: np.ndarray, ground_origi
         split_corners = far_corners(up_box[split], up_corners[split], level_box[split], result[6], result[5])
         # the half-size tiles below the deep ones
         pixels //= 2
-        sub_prints = ground_footprints(view_projection, ground_origin, ground_size, size, pixels, centre_margin)
+        sub_prints = ground_footprints(view_projection, ground_origin, ground_size, size, pixels, centre_margin,
+                                       centre_margin)
         sub_columns = sub_prints.box.shape[1]
         ys, xs = np.nonzero(sub_prints.sees_ground)
         above = (ys // 2) * columns + xs // 2  # the tile each sub-tile lies in

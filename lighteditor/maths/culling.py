@@ -164,6 +164,27 @@ def tile_footprints(view_projection: np.ndarray, plane_y: float, size: tuple[int
     return _tile_rays(view_projection, plane_y, size, tile)
 
 
+def edge_reach(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
+               size: tuple[int, int], snap: float) -> float:
+    """How far beyond the ground's rectangle a fragment may be shaded: a rasterizer decides coverage on the snapped
+    vertices but may interpolate at the exact pixel centre, so a pixel whose centre lies up to half a subpixel
+    step (snap / 2) outside the rectangle's projection is shaded at the plane point under it. A screen move of
+    one pixel moves a plane point at distance d from an eye h above the plane by at most d^2 / (f h) (f the
+    focal length in pixels), largest at the rectangle's farthest corner: snap times that (twice the half-step).
+    inf with the eye on the plane."""
+    view_projection = np.asarray(view_projection, dtype=np.float64)
+    # the eye: where clip x, y and w vanish; f: |row y| / |row w| of a rigid view under a perspective projection
+    eye = np.linalg.solve(view_projection[[0, 1, 3], :3], -view_projection[[0, 1, 3], 3])
+    focal = np.linalg.norm(view_projection[1, :3]) / np.linalg.norm(view_projection[3, :3]) * size[1] / 2.0
+    height = abs(float(eye[1] - ground_origin[1]))
+    xs = (ground_origin[0], ground_origin[0] + ground_size[0])
+    zs = (ground_origin[2], ground_origin[2] + ground_size[1])
+    farthest = max(float(np.hypot(np.hypot(x - eye[0], z - eye[2]), height)) for x in xs for z in zs)
+    if not height > 0.0 or not focal > 0.0:
+        return float("inf")
+    return snap * farthest * farthest / (focal * height)
+
+
 def tile_edges(size: tuple[int, int], tile: int,
                centre_margin: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Per column and per row of tiles widened by PIXEL_MARGIN, its two edges in normalised device coordinates
