@@ -38,7 +38,8 @@ shades is off by the float32 rounding of its vertex (the mesh's position, gWorld
 half-steps of 2^-23 of the coordinates) and of the interpolation (a few steps more), in world units, which no
 margin in pixels covers where a pixel's ground is small (a low eye, a large ground). Measured on llvmpipe: 1.7e-4
 units on a 16,000-unit ground seen from 24 up, a quarter of 2^-24 of that corner's distance
-(tests/test_bilinear_far.py reads back where fragments are shaded)."""
+(tests/test_bilinear_far.py reads back where fragments are shaded). Not enough under grazing views of far larger
+grounds, nor with camera_relative=false far from the origin (docs/light-tree.md: where the argument stops)."""
 _fit_lock = threading.Lock()  # the editor's window and its workers' contexts fit on their own threads
 
 
