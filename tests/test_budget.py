@@ -22,7 +22,7 @@ from lighteditor.gpu import culled
 from lighteditor.gpu.culled import bound_inputs, frame_budget
 from lighteditor.gpu.frame import frame_inputs
 from lighteditor.gpu.options import RenderOptions
-from lighteditor.maths import budget
+from lighteditor.maths import budget, culling
 from lighteditor.maths.accuracy import compare, interior
 from lighteditor.maths.budget import (
     BoundInputs,
@@ -359,7 +359,7 @@ def test_a_views_tile_footprints_are_kept_read_only_and_are_what_it_computes():
     kept = budget.ground_footprints(*args)
     assert budget.ground_footprints(*args) is kept
     assert not kept.box.flags.writeable and not kept.sees_ground.flags.writeable
-    computed = budget._ground_footprints(*args)
+    computed = budget._ground_footprints(*args, None, culling.CENTRE_MARGIN)
     np.testing.assert_array_equal(kept.box, computed.box)
     np.testing.assert_array_equal(kept.sees_ground, computed.sees_ground)
     resized = _frame(scene, (200, 120))

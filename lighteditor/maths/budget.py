@@ -132,8 +132,7 @@ _footprints_lock = threading.Lock()  # the editor bins in more than one worker
 
 
 def _ground_footprints(view_projection: np.ndarray, ground_origin: np.ndarray, ground_size: tuple[float, float],
-                       size: tuple[int, int], tile: int, centre_margin: float | None = None,
-                       snap: float = 2.0**-8) -> Footprints:
+                       size: tuple[int, int], tile: int, centre_margin: float | None, snap: float) -> Footprints:
     rect = np.array([ground_origin[0], ground_origin[2], ground_origin[0] + ground_size[0],
                      ground_origin[2] + ground_size[1]], dtype=np.float64)
     x_ndc, y_ndc = tile_edges(size, tile, centre_margin)

@@ -270,13 +270,18 @@ def light_value(lights: np.ndarray, j: int, x: float, z: float, plane_y: float, 
                 power: float) -> float:
     """The light's exact (Ka + Kd * D + Ks * S) / attenuation at the ground point (x, plane_y, z), before its
     colour and the texture, as lighting.fs and the float64 reference compute it (a bilinear far light's corners)."""
-    ux, uy, uz = eye[0] - x, eye[1] - plane_y, eye[2] - z
+    ux, uy, uz = _towards_eye(x, plane_y, z, eye)
+    return light_value_seen(lights, j, x, z, plane_y, ux, uy, uz, specular, power)
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def _towards_eye(x: float, y: float, z: float, eye: np.ndarray) -> tuple[float, float, float]:
+    """The unit vector from (x, y, z) towards the eye; zeros where the eye is on the point (no highlight: s = 0)."""
+    ux, uy, uz = eye[0] - x, eye[1] - y, eye[2] - z
     to_eye = math.sqrt(ux * ux + uy * uy + uz * uz)
     if to_eye > 0.0:
-        ux, uy, uz = ux / to_eye, uy / to_eye, uz / to_eye
-    else:  # the eye on the point: no highlight (s = 0)
-        ux = uy = uz = 0.0
-    return light_value_seen(lights, j, x, z, plane_y, ux, uy, uz, specular, power)
+        return ux / to_eye, uy / to_eye, uz / to_eye
+    return 0.0, 0.0, 0.0
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
@@ -404,12 +409,7 @@ def corner_views(boxes: np.ndarray, c: int, plane_y: float, eye: np.ndarray, vie
     for corner in range(4):
         x = boxes[c, BOX_X1] if corner & 1 else boxes[c, BOX_X0]
         z = boxes[c, BOX_Z1] if corner & 2 else boxes[c, BOX_Z0]
-        ux, uy, uz = eye[0] - x, eye[1] - plane_y, eye[2] - z
-        to_eye = math.sqrt(ux * ux + uy * uy + uz * uz)
-        if to_eye > 0.0:
-            ux, uy, uz = ux / to_eye, uy / to_eye, uz / to_eye
-        else:
-            ux = uy = uz = 0.0
+        ux, uy, uz = _towards_eye(x, plane_y, z, eye)
         views[corner, 0], views[corner, 1] = x, z
         views[corner, 2], views[corner, 3], views[corner, 4] = ux, uy, uz
 
