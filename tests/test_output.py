@@ -125,15 +125,16 @@ def test_a_failing_frame_stops_the_pipeline_and_leaves_only_complete_files(tmp_p
     assert no_temporaries(tmp_path)
 
 
-def interrupt(args: list[str], ready: Callable[[], bool]) -> subprocess.CompletedProcess:
-    """Run lighteditor, wait until `ready()`, press Ctrl+C, wait for it to exit.
+def interrupt(args: list[str], ready: Callable[..., bool]) -> subprocess.CompletedProcess:
+    """Run lighteditor, wait until `ready()` (or `ready(process)`), press Ctrl+C, wait for it to exit.
 
     As a terminal does, SIGINT goes to the whole process group (the --jobs workers too).
     """
     process = subprocess.Popen(lighteditor_command(*args), start_new_session=True,
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    check = ready if ready.__code__.co_argcount == 0 else (lambda: ready(process))
     deadline = time.monotonic() + 120
-    while not ready() and time.monotonic() < deadline and process.poll() is None:
+    while not check() and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.05)
     os.killpg(process.pid, signal.SIGINT)
     _, stderr = process.communicate(timeout=60)
@@ -171,6 +172,33 @@ def test_ctrl_c_leaves_only_complete_frames_and_no_temporaries(tmp_path: Path):
             image.load()  # a truncated PNG raises here
             assert image.size == (640, 400)
     assert no_temporaries(tmp_path)
+
+
+def _group_size(leader: int) -> int:
+    """How many processes are in the process group `leader` leads (/proc: Linux)."""
+    count = 0
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:  # the process ended meanwhile
+            continue
+        count += int(fields[2]) == leader  # after the name: state, ppid, pgrp
+    return count
+
+
+@pytest.mark.gl
+@pytest.mark.slow
+def test_ctrl_c_while_the_workers_start_prints_no_traceback(tmp_path: Path):
+    """Ctrl+C as soon as the --jobs workers exist, while they still import: each holds it until it has its own
+    handling (it used to die in its import with a KeyboardInterrupt traceback, about half the time here)."""
+    presets = [str(TUTORIAL), str(presets_dir() / "tutorial20-elevated.json")]
+    for _ in range(3):
+        result = interrupt(["render", *presets, "--out-dir", str(tmp_path), "--frames", "400", "--size", "320x200",
+                            "--jobs", "2"], lambda process: _group_size(process.pid) >= 3)
+        assert result.returncode == 130, result.stderr
+        assert "Traceback" not in result.stderr, result.stderr
+        assert result.stderr.strip().splitlines()[-1] == "lighteditor: interrupted"
+        assert no_temporaries(tmp_path)
 
 
 @pytest.mark.gl

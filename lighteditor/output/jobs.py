@@ -16,6 +16,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -363,7 +364,8 @@ def run_processes(jobs: list[RenderJob], workers: int) -> Iterator[JobResult]:
     stop = context.Event()
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker,
                              initargs=(stop, os.getpid())) as pool:
-        pending = {pool.submit(_run_in_worker, job) for job in jobs}
+        with _workers_start_with_ctrl_c_held():
+            pending = {pool.submit(_run_in_worker, job) for job in jobs}  # submit starts the workers
         try:
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -376,6 +378,21 @@ def run_processes(jobs: list[RenderJob], workers: int) -> Iterator[JobResult]:
             raise
 
 
+@contextmanager
+def _workers_start_with_ctrl_c_held() -> Iterator[None]:
+    """Ctrl+C blocked in this thread while it starts the workers: they inherit the mask, so one still importing
+    when Ctrl+C comes holds it, pending, until _start_worker has set its own handling (not a KeyboardInterrupt
+    traceback). Here it is held, not lost: unblocked, a pending one is delivered at once."""
+    if not hasattr(signal, "pthread_sigmask"):  # not on POSIX
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 _stop: Any = None  # in a --jobs worker process: the parent's event that asks every job to stop
 _busy = False  # in a --jobs worker process: a job is running
 PARENT_POLL_S = 0.5  # how often a --jobs worker checks that its parent is alive
@@ -384,6 +401,8 @@ PARENT_POLL_S = 0.5  # how often a --jobs worker checks that its parent is alive
 def _start_worker(stop: Any, parent: int) -> None:
     global _stop
     interrupts.stop_between_frames()  # the parent decides on Ctrl+C, and says so by `stop`
+    if hasattr(signal, "pthread_sigmask"):  # started with Ctrl+C held (_workers_start_with_ctrl_c_held)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     _stop = stop
     # the parent's pid as it gave it: one that died while this worker started would otherwise never be missed
     threading.Thread(target=_exit_with_the_parent, args=(parent,), name="parent-watch", daemon=True).start()
